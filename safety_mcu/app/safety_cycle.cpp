@@ -111,6 +111,10 @@ const CycleResult& SafetyCycle::run(std::uint64_t now_us, bool overrun, bool res
   in.overrun = overrun;
   in.reset_input = reset_input;
   in.robot_write_ok = last_write_ok_;
+  // Frames first: now_us was sampled just before this call, and a frame that arrives while the
+  // link read waits would otherwise carry a stamp later than now_us ("from the future" once a
+  // slow read or a pre-emption there exceeds max_future_us).
+  in.rejected_frames = drain(now_us);
   const hw::LinkStatus rs = link_->read(now_us, &robot_);
   in.robot_read_ok = rs == hw::LinkStatus::kOk;
   if (!in.robot_read_ok) {
@@ -118,7 +122,6 @@ const CycleResult& SafetyCycle::run(std::uint64_t now_us, bool overrun, bool res
     counters_.last_link_error = rs;
   }
   in.robot = &robot_;
-  in.rejected_frames = drain(now_us);
   const CycleResult& r = monitor_.step(in);
   const hw::LinkStatus ws = link_->write(now_us, r.command);
   last_write_ok_ = ws == hw::LinkStatus::kOk;

@@ -1,5 +1,5 @@
-// One safety cycle of the process, wiring the core to its I/O: read the robot link, drain the
-// protocol socket through the receiver checker, decide, write the command, send SafetyStatus
+// One safety cycle of the process, wiring the core to its I/O: drain the protocol socket
+// through the receiver checker, read the robot link, decide, write the command, send SafetyStatus
 // (and every N cycles a Heartbeat) to the host.
 //
 // Everything is allocated in the constructor; run() never allocates, throws or blocks (the

@@ -203,6 +203,23 @@ TEST(SafetyCycle, CountsACorruptDatagramAndFaultsOnTheSecond) {
   CHECK_TRUE(rig.link.last_command.safety_stop_1);
 }
 
+TEST(SafetyCycle, AcceptsAFrameThatArrivesWhileTheLinkReadIsSlow) {
+  // The host stamps a frame while safety_mcu waits 20 ms on the bus (a slow answer or a
+  // pre-emption): judged against the cycle's own time sample it would be "from the future".
+  Rig rig;
+  for (int i = 0; i < 5; ++i) rig.cycle_with_human(3.0);
+  const std::uint64_t now = mono_us();
+  rig.link.during_read = [&rig, now] {
+    rig.host.send(protocol::Payload{testing::human_at(3.0, 0, now + 20'000)}, now + 20'000);
+  };
+  const std::uint32_t accepted = rig.cycle->io_counters().accepted_spheres;
+  CHECK(rig.cycle->run(now, false, false).mode != protocol::SafetyMode::kFault);
+  rig.link.during_read = nullptr;
+  CHECK(rig.cycle->run(now + 20'500, false, false).mode != protocol::SafetyMode::kFault);
+  LONGS_EQUAL(0, rig.cycle->io_counters().rejected);
+  LONGS_EQUAL(accepted + 1, rig.cycle->io_counters().accepted_spheres);
+}
+
 TEST(SafetyCycle, FaultsWhenTheRobotLinkTimesOut) {
   Rig rig;
   rig.cycle_with_human(3.0);

@@ -56,6 +56,7 @@ hw::LinkStatus FakeRobotLink::finalize() {
 hw::LinkStatus FakeRobotLink::read(std::uint64_t /*now_us*/, RobotState* s) {
   if (state_ != hw::LinkState::kActive) return hw::LinkStatus::kWrongState;
   ++counters_.reads;
+  if (during_read) during_read();
   if (fail_reads_with != hw::LinkStatus::kOk) return fail_reads_with;
   *s = robot;
   return hw::LinkStatus::kOk;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "hybridcell/hw/robot_link.hpp"
@@ -35,6 +36,7 @@ class FakeRobotLink final : public hw::RobotLink {
   StopCommand last_command;                               // what write() got last
   hw::LinkStatus fail_reads_with = hw::LinkStatus::kOk;   // injected read outcome
   hw::LinkStatus fail_writes_with = hw::LinkStatus::kOk;  // injected write outcome
+  std::function<void()> during_read;                      // runs inside read(): a slow bus
 
  private:
   hw::LinkState state_ = hw::LinkState::kUnconfigured;
