@@ -8,7 +8,8 @@ add_library(hc_humans
   src/performer.cpp
   src/virtual_kinect.cpp
   src/scene.cpp
-  src/cell_script.cpp)
+  src/cell_script.cpp
+  src/worker_body.cpp)
 add_library(hybridcell::humans ALIAS hc_humans)
 target_include_directories(hc_humans PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "hybridcell/humans/performer.hpp"
+#include "hybridcell/humans/worker_body.hpp"
 
 namespace hybridcell::humans {
 
@@ -23,14 +24,6 @@ struct CellLayout {
   Eigen::Vector3d bin_m{-1.2, 0.9, 0.75};        // part pick point
   Eigen::Vector3d table_m{0.6, 0.0, 0.85};       // place point in front of the robot
   Eigen::Vector3d robot_area_m{1.1, 0.1, 1.05};  // reach point inside the robot's workspace
-};
-
-enum class ActionKind : unsigned char { kWalk, kPick, kPlace, kReach, kIdle };
-
-struct Action {
-  ActionKind kind = ActionKind::kIdle;
-  Eigen::Vector3d target = Eigen::Vector3d::Zero();  // walk: floor point; others: hand point
-  double duration_s = 1.0;                           // walk: derived from distance and speed
 };
 
 // The cycle described above for `layout`.
@@ -46,14 +39,7 @@ class ScriptedWorker final : public Performer {
   double cycle_s() const { return cycle_s_; }
 
  private:
-  struct Step {
-    Action action;
-    double start_s = 0;
-    Eigen::Vector2d from = Eigen::Vector2d::Zero();  // root at the start
-    Eigen::Vector2d to = Eigen::Vector2d::Zero();    // root at the end
-    double heading = 0;                              // facing direction, rad
-  };
-  std::vector<Step> steps_;
+  std::vector<BodyStep> steps_;
   double cycle_s_ = 0;
   double h_ = 1.75;
   double speed_ = 1.2;
