@@ -1,0 +1,38 @@
+// The protocol RobotPlan that safety_mcu rolls out, cut from a TimedPath.
+//
+// safety_mcu uses a plan only while it is fresh (plan_max_age_s, 0.2 s by default: re-send at
+// >= 5 Hz), covers the current time, and matches the measured q and qd (plan_tolerance_rad,
+// plan_velocity_tolerance_rad_s); otherwise it falls back to its worst-case roll-out (safe,
+// only slower). So the host cuts the window at the robot's actual progress along the path
+// (progress_from_q), not at the wall-clock time the job was sent: kuka_sim's start ramp, stops
+// and override all shift the robot's progress against the path's own clock.
+// Cost O(window points); no allocation; never throws.
+#pragma once
+
+#include <cstdint>
+
+#include "hybridcell/motion/timed_path.hpp"
+#include "hybridcell/protocol/messages.hpp"
+
+namespace hybridcell::motion {
+
+struct PlanWindowConfig {
+  double horizon_s = 1.5;          // path time covered (>= safety_mcu's stopping horizon)
+  std::size_t max_points = protocol::kMaxWaypoints;  // 2..kMaxWaypoints
+};
+
+// Fills *out with the window of `path` from path time `progress_s` to progress_s + horizon:
+// waypoint 0 (q at progress_s) at `now_us`, the others at their path-time offsets. Past the end
+// the window is one waypoint at the final posture (robot holds). False (and *out holds still:
+// waypoint_count 0) for an empty path, a non-finite progress or a bad config.
+bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t now_us,
+                       std::uint32_t plan_id, const PlanWindowConfig& config,
+                       protocol::RobotPlan* out);
+
+// Path time in [hint_s - back_s, hint_s + ahead_s] (clamped to the path) whose posture is nearest
+// to the measured `q` (max-norm over joints, rad); *distance_rad gets that distance. Use the last
+// progress as the hint. Returns hint_s clamped when the path is empty.
+double progress_from_q(const TimedPath& path, const JointArray& q, double hint_s, double back_s,
+                       double ahead_s, double* distance_rad = nullptr);
+
+}  // namespace hybridcell::motion
