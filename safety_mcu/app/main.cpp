@@ -211,11 +211,12 @@ int main(int argc, char** argv) {
     if (r.mode != last_mode || r.reasons != last_reasons) {
       std::printf(
           "safety_mcu: event=mode mode=%s reasons=0x%x faults=0x%x gap_m=%.3f "
-          "required_m=%.3f cycle=%llu\n",
+          "required_m=%.3f cycle=%llu t_us=%llu\n",
           mode_name(r.mode), r.reasons, r.fault_flags,
           r.separation_computed ? r.separation.min_gap_m : -1.0,
           r.separation_computed ? r.separation.required_m : -1.0,
-          static_cast<unsigned long long>(cycle.monitor().counters().cycles));
+          static_cast<unsigned long long>(cycle.monitor().counters().cycles),
+          static_cast<unsigned long long>(woke));
       std::fflush(stdout);
       last_mode = r.mode;
       last_reasons = r.reasons;
@@ -235,13 +236,13 @@ int main(int argc, char** argv) {
       }
       std::printf(
           "safety_mcu: event=report cycles=%llu overruns=%llu lateness_p99_us=%llu "
-          "lateness_max_us=%llu spheres=%u plans=%u rejected=%u link_read_fail=%u "
+          "lateness_max_us=%llu spheres=%u plans=%u rejected=%u ignored=%u link_read_fail=%u "
           "link_write_fail=%u last_link_error=%s rejected_by=\"%s\"\n",
           static_cast<unsigned long long>(stats->cycles),
           static_cast<unsigned long long>(stats->overruns),
           static_cast<unsigned long long>(stats->lateness.quantile(0.99)),
           static_cast<unsigned long long>(stats->lateness.max()), c.accepted_spheres,
-          c.accepted_plans, c.rejected, c.link_read_failures, c.link_write_failures,
+          c.accepted_plans, c.rejected, c.ignored, c.link_read_failures, c.link_write_failures,
           link_status_name(c.last_link_error), used ? why.data() : "none");
       std::fflush(stdout);
     }

@@ -17,6 +17,16 @@ protocol::CheckerConfig checker_config(const CycleIoConfig& io) {
   return c;
 }
 
+// Rejections that say nothing about the channel's health and that anybody on the network can
+// produce at will: a repeated, reordered or replayed frame, a forged one, another host session,
+// a datagram from a foreign address. They are dropped and counted but never held against the
+// host: "a forged or replayed frame never changes the robot's mode" (issue 9). Missing genuine
+// data still stops the robot through the watchdog.
+bool changes_nothing(protocol::Verdict v) {
+  return v == protocol::Verdict::kRepeated || v == protocol::Verdict::kOld ||
+         v == protocol::Verdict::kForged || v == protocol::Verdict::kWrongConnection;
+}
+
 }  // namespace
 
 SafetyCycle::SafetyCycle(const RobotModel& model, const MonitorConfig& monitor,
@@ -35,7 +45,11 @@ std::uint32_t SafetyCycle::drain(std::uint64_t now_us) {
     std::size_t size = 0;
     const protocol::UdpStatus st = endpoint_->receive(rx_buf_, &size);
     if (st == protocol::UdpStatus::kWouldBlock || st == protocol::UdpStatus::kNotOpen) break;
-    if (st != protocol::UdpStatus::kOk) {  // truncated or foreign: dropped, counted as bad input
+    if (st == protocol::UdpStatus::kForeignSender) {
+      ++counters_.ignored;
+      continue;
+    }
+    if (st != protocol::UdpStatus::kOk) {  // larger than any frame: dropped, counted as bad input
       ++rejected;
       continue;
     }
@@ -43,8 +57,12 @@ std::uint32_t SafetyCycle::drain(std::uint64_t now_us) {
     const protocol::Verdict v =
         checker_.check(std::span<const std::uint8_t>(rx_buf_.data(), size), now_us, &rx_frame_);
     if (v != protocol::Verdict::kAccept) {
-      ++rejected;
       counters_.last_reject = v;
+      if (changes_nothing(v)) {
+        ++counters_.ignored;
+      } else {
+        ++rejected;
+      }
       continue;
     }
     if (const auto* s = std::get_if<protocol::HumanSpheres>(&rx_frame_.payload)) {
@@ -77,7 +95,7 @@ void SafetyCycle::send_status(std::uint64_t now_us, const CycleResult& r) {
   status_.fault_flags = r.fault_flags;
   status_.cycle_count = mc.cycles;
   status_.overrun_count = mc.overruns;
-  status_.rejected_count = counters_.rejected;
+  status_.rejected_count = counters_.rejected + counters_.ignored;  // all reasons
   status_.fieldbus_error_count = mc.link_errors;
 
   protocol::FrameHeader h;

@@ -1,6 +1,8 @@
 // One safety cycle of the process, wiring the core to its I/O: drain the protocol socket
 // through the receiver checker, read the robot link, decide, write the command, send SafetyStatus
-// (and every N cycles a Heartbeat) to the host.
+// (and every N cycles a Heartbeat) to the host. Corrupt, truncated, late, implausible frames
+// count as rejected (the monitor faults on a second within its window); repeated, reordered,
+// replayed and forged frames and foreign datagrams are only dropped and counted (`ignored`).
 //
 // Everything is allocated in the constructor; run() never allocates, throws or blocks (the
 // socket is non-blocking, the link's read/write are bounded by its response timeout) and
@@ -34,7 +36,8 @@ struct CycleIoCounters {
   std::uint32_t accepted_spheres = 0;
   std::uint32_t accepted_plans = 0;
   std::uint32_t accepted_heartbeats = 0;
-  std::uint32_t rejected = 0;
+  std::uint32_t rejected = 0;  // counted towards the monitor's reject-window FAULT
+  std::uint32_t ignored = 0;   // repeated, old, forged, other session, foreign address: dropped
   std::uint32_t drain_limit_hits = 0;  // more than kMaxDatagramsPerCycle waiting
   std::uint32_t send_failures = 0;
   std::uint32_t link_read_failures = 0;

@@ -203,6 +203,30 @@ TEST(SafetyCycle, CountsACorruptDatagramAndFaultsOnTheSecond) {
   CHECK_TRUE(rig.link.last_command.safety_stop_1);
 }
 
+TEST(SafetyCycle, DropsRepeatedReplayedAndForgedFramesWithoutFaulting) {
+  Rig rig;
+  for (int i = 0; i < 5; ++i) rig.cycle_with_human(3.0);  // sequences 1..5 accepted
+  std::array<std::uint8_t, protocol::kMaxFrameSize> buf{};
+  for (const std::uint32_t seq : {5u, 3u, 6u}) {  // a duplicate, a replay, a forgery
+    protocol::FrameHeader h;
+    h.source_id = 1;
+    h.destination_id = 2;
+    h.connection_id = 0xC0FFEE;
+    h.sequence = seq;
+    h.timestamp_us = mono_us();
+    std::size_t n = 0;
+    CHECK(protocol::encode(h, protocol::Payload{testing::human_at(0.5, 0, mono_us())},
+                           rig.host.key, buf, &n) == protocol::DecodeStatus::kOk);
+    if (seq == 6) buf[n - 1] ^= 1;  // in the tag: the CRC still holds, the HMAC does not
+    CHECK(rig.host.udp.send(std::span<const std::uint8_t>(buf.data(), n)) ==
+          protocol::UdpStatus::kOk);
+  }
+  CHECK(rig.cycle->run(mono_us(), false, false).mode != protocol::SafetyMode::kFault);
+  LONGS_EQUAL(0, rig.cycle->io_counters().rejected);
+  LONGS_EQUAL(3, rig.cycle->io_counters().ignored);
+  LONGS_EQUAL(5, rig.cycle->io_counters().accepted_spheres);  // none of the three was taken
+}
+
 TEST(SafetyCycle, AcceptsAFrameThatArrivesWhileTheLinkReadIsSlow) {
   // The host stamps a frame while safety_mcu waits 20 ms on the bus (a slow answer or a
   // pre-emption): judged against the cycle's own time sample it would be "from the future".

@@ -147,14 +147,18 @@ hw::MotionStatus KukaSim::submit(const hw::MotionJob& job) {
 
 void KukaSim::log_line(const hw::ControllerReport& r, const char* why) {
   if (log_ == nullptr) return;
-  const double t = std::chrono::duration<double>(Clock::now() - start_time_).count();
+  const Clock::time_point now = Clock::now();
+  const double t = std::chrono::duration<double>(now - start_time_).count();
+  // CLOCK_MONOTONIC µs (steady_clock on Linux), to line up with safety_mcu's log on one machine.
+  const auto mono_us = static_cast<long long>(
+      std::chrono::duration_cast<std::chrono::microseconds>(now.time_since_epoch()).count());
   std::fprintf(log_,
                "kuka_sim t=%.3f event=%s stop=%s drives=%s watchdog=%s hb=%u cmd_hb=%u "
-               "override=%u program=%u q=",
+               "override=%u program=%u mono_us=%lld q=",
                t, why, stop_name(r.robot.stop), (r.flags & hw::kFlagDrivesOn) ? "on" : "off",
                (r.flags & hw::kFlagWatchdogTripped) ? "tripped" : "ok",
                r.robot.controller_heartbeat, r.command_echo, r.robot.override_pct,
-               static_cast<unsigned>(r.robot.program));
+               static_cast<unsigned>(r.robot.program), mono_us);
   for (std::size_t j = 0; j < r.robot.joint_count; ++j) {
     std::fprintf(log_, j == 0 ? "%.4f" : ",%.4f", r.robot.q[j]);
   }
