@@ -22,10 +22,19 @@ struct ImpairmentConfig {
   std::uint32_t seed = 1;
 };
 
+// What a delivery is, for the proxy's trace: the datagram itself (possibly corrupted or
+// truncated), or a copy the network made of it or of an earlier one.
+enum class DeliveryKind : std::uint8_t { kOriginal, kReordered, kDuplicate, kReplay, kForeign };
+
+const char* to_string(DeliveryKind k);
+
 struct Delivery {
   std::vector<std::uint8_t> bytes;
   double delay_ms = 0;
-  bool foreign = false;
+  bool foreign = false;  // sent from another socket
+  DeliveryKind kind = DeliveryKind::kOriginal;
+  bool corrupted = false;
+  bool truncated = false;
 };
 
 struct ImpairmentCounters {
@@ -49,7 +58,7 @@ class Impairment {
   std::mt19937_64 rng_;
   ImpairmentCounters counters_;
   std::vector<std::vector<std::uint8_t>> history_;
-  std::vector<std::uint8_t> held_;  // datagram held back for reordering
+  Delivery held_;  // datagram held back for reordering
   bool holding_ = false;
 };
 

@@ -4,8 +4,16 @@
 //
 // udp_impair --listen PORT --forward PORT [--bind-forward PORT] [--drop P] [--duplicate P]
 //   [--reorder P] [--corrupt P] [--truncate P] [--replay P] [--foreign P] [--delay-ms D]
-//   [--jitter-ms J] [--blackout-after-ms T] [--seed S] [--duration-s N]
+//   [--jitter-ms J] [--blackout-after-ms T] [--seed S] [--duration-s N] [--start-clean]
+//   [--trace FILE]
 // Prints one JSON line of counters when it ends (duration, SIGINT or SIGTERM).
+// --start-clean: relay unimpaired until the first SIGUSR1; every SIGUSR1 toggles the
+// impairments on or off, so a test can open and close fault windows in one running cell.
+// --trace FILE: one line per datagram sent downstream and per toggle, stamped with
+// CLOCK_MONOTONIC µs (same clock as safety_mcu's and kuka_sim's logs on one machine):
+//   t_us=T kind=original|reordered|duplicate|replay|foreign|clean corrupted=0|1 truncated=0|1
+//   type=N seq=N len=N        (type and sequence read from the protocol header, 0 if short)
+//   t_us=T event=impair on|off last_forward_us=T
 #include <arpa/inet.h>
 #include <poll.h>
 #include <signal.h>
@@ -28,7 +36,9 @@ using hybridcell::sim::ImpairmentConfig;
 namespace {
 
 volatile sig_atomic_t g_stop = 0;
+volatile sig_atomic_t g_toggles = 0;
 void on_signal(int) { g_stop = 1; }
+void on_toggle(int) { g_toggles = g_toggles + 1; }
 
 double now_ms() {
   timespec ts{};
@@ -71,7 +81,35 @@ int udp_socket(std::uint16_t port) {
 struct Pending {
   std::vector<std::uint8_t> bytes;
   bool foreign;
+  const char* kind;
+  bool corrupted, truncated;
 };
+
+bool flag(int argc, char** argv, const char* name) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], name) == 0) return true;
+  }
+  return false;
+}
+
+long long mono_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<long long>(ts.tv_sec) * 1'000'000 + ts.tv_nsec / 1000;
+}
+
+// Protocol header fields for the trace: type at byte 3, sequence (LE u32) at bytes 16..19.
+void trace_delivery(std::FILE* f, const Pending& p) {
+  unsigned type = 0, seq = 0;
+  if (p.bytes.size() >= 20) {
+    type = p.bytes[3];
+    seq = static_cast<unsigned>(p.bytes[16]) | (static_cast<unsigned>(p.bytes[17]) << 8) |
+          (static_cast<unsigned>(p.bytes[18]) << 16) | (static_cast<unsigned>(p.bytes[19]) << 24);
+  }
+  std::fprintf(f, "t_us=%lld kind=%s corrupted=%d truncated=%d type=%u seq=%u len=%zu\n",
+               mono_us(), p.kind, p.corrupted ? 1 : 0, p.truncated ? 1 : 0, type, seq,
+               p.bytes.size());
+}
 
 }  // namespace
 
@@ -98,8 +136,19 @@ int main(int argc, char** argv) {
   const auto bind_forward =
       static_cast<std::uint16_t>(number(argc, argv, "--bind-forward", 0, 0, 65535));
 
+  const char* trace_path = value(argc, argv, "--trace");
+  std::FILE* trace = trace_path ? std::fopen(trace_path, "w") : nullptr;
+  if (trace_path && !trace) {
+    std::fprintf(stderr, "udp_impair: cannot write trace %s: %s\n", trace_path, std::strerror(errno));
+    return 2;
+  }
+  bool impairing = !flag(argc, argv, "--start-clean");
+  int toggles_seen = 0;
+  long long last_forward_us = 0;
+
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
+  signal(SIGUSR1, on_toggle);
   const int up = udp_socket(listen_port);
   const int down = udp_socket(bind_forward);
   const int stranger = udp_socket(0);
@@ -118,11 +167,25 @@ int main(int argc, char** argv) {
   std::vector<std::uint8_t> buf(65536);
   const double t0 = now_ms();
   while (!g_stop && (duration_s == 0 || now_ms() - t0 < duration_s * 1e3)) {
+    while (toggles_seen != g_toggles) {
+      ++toggles_seen;
+      impairing = !impairing;
+      if (trace) {
+        std::fprintf(trace, "t_us=%lld event=impair %s last_forward_us=%lld\n", mono_us(),
+                     impairing ? "on" : "off", last_forward_us);
+        std::fflush(trace);
+      }
+    }
     const double t = now_ms();
     while (!queue.empty() && queue.begin()->first <= t) {
       const Pending& p = queue.begin()->second;
       sendto(p.foreign ? stranger : down, p.bytes.data(), p.bytes.size(), 0,
              reinterpret_cast<const sockaddr*>(&target), sizeof target);
+      last_forward_us = mono_us();
+      if (trace) {
+        trace_delivery(trace, p);
+        std::fflush(trace);
+      }
       queue.erase(queue.begin());
     }
     int timeout = 50;
@@ -136,12 +199,17 @@ int main(int argc, char** argv) {
       if (n >= 0) {
         client = from;
         have_client = true;
+        const std::vector<std::uint8_t> d(buf.begin(), buf.begin() + n);
         if (blackout_after >= 0 && now_ms() - t0 >= blackout_after) {
           ++blacked_out;
+        } else if (!impairing) {
+          queue.emplace(now_ms(), Pending{d, false, "clean", false, false});
         } else {
-          const std::vector<std::uint8_t> d(buf.begin(), buf.begin() + n);
           for (Delivery& out : imp.process(d)) {
-            queue.emplace(now_ms() + out.delay_ms, Pending{std::move(out.bytes), out.foreign});
+            queue.emplace(now_ms() + out.delay_ms,
+                          Pending{std::move(out.bytes), out.foreign,
+                                  hybridcell::sim::to_string(out.kind), out.corrupted,
+                                  out.truncated});
           }
         }
       }
@@ -164,5 +232,6 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(k.reordered), static_cast<unsigned long long>(k.corrupted),
       static_cast<unsigned long long>(k.truncated), static_cast<unsigned long long>(k.replayed),
       static_cast<unsigned long long>(k.foreign), static_cast<unsigned long long>(blacked_out));
+  if (trace) std::fclose(trace);
   return 0;
 }
