@@ -3,7 +3,11 @@
 // CLOCK_MONOTONIC) or writes a recording (simulation time), and writes the nominal calibration.
 //
 //   sim_kinects [--scenario worker|clips|boxer] [--sensors N] [--seconds S] [--seed N]
-//               (--send ADDR:PORT | --record FILE) [--calibration-out FILE]
+//               (--send ADDR:PORT | --record FILE) [--calibration-out FILE] [--truth FILE]
+//
+// --truth writes the people's true bodies (sim/verify truth_log.hpp) at 60 Hz: CLOCK_MONOTONIC
+// times with --send (written as the stream goes, so the file ends where the stream did),
+// simulation seconds with --record.
 //
 // Scenarios: worker = the scripted assembly worker; clips = CMU 01_01 walking past Boxing_Toes;
 // boxer = Boxing_Toes alone. Sensors stand on a 3 m ring at 2.2 m aimed at the cell centre.
@@ -22,6 +26,7 @@
 #include "hybridcell/humans/scene.hpp"
 #include "hybridcell/hw/skeleton_recording.hpp"
 #include "hybridcell/hw/skeleton_udp.hpp"
+#include "hybridcell/verify/truth_log.hpp"
 
 namespace {
 
@@ -54,10 +59,50 @@ void write_calibration(const humans::Scene& scene, const std::string& path, std:
   if (!out) fail("cannot write calibration " + path);
 }
 
+constexpr double kTruthPeriodS = 1.0 / 60.0;
+
+// Writes truth samples on the kTruthPeriodS grid up to simulation time `until_s`.
+class TruthWriter {
+ public:
+  TruthWriter(const humans::Scene& scene, const std::string& path, double time_offset_s)
+      : scene_(scene), offset_s_(time_offset_s) {
+    if (path.empty()) return;
+    file_ = std::fopen(path.c_str(), "w");
+    if (file_ == nullptr) fail("cannot write truth " + path);
+  }
+  ~TruthWriter() {
+    if (file_ != nullptr) std::fclose(file_);
+  }
+  TruthWriter(const TruthWriter&) = delete;
+  TruthWriter& operator=(const TruthWriter&) = delete;
+
+  void write_until(double until_s) {
+    if (file_ == nullptr) return;
+    for (; static_cast<double>(next_) * kTruthPeriodS <= until_s; ++next_) {
+      const double t = static_cast<double>(next_) * kTruthPeriodS;
+      const std::vector<humans::Pose> poses = scene_.truth(t);
+      for (std::size_t p = 0; p < poses.size(); ++p) {
+        const verify::BodyCapsules c = verify::body_capsules(poses[p]);
+        line_.clear();
+        verify::append_truth_line(offset_s_ + t, static_cast<std::uint32_t>(p), c.data(), c.size(), &line_);
+        if (std::fputs(line_.c_str(), file_) < 0) fail("truth write failed");
+      }
+    }
+    std::fflush(file_);
+  }
+
+ private:
+  const humans::Scene& scene_;
+  double offset_s_;
+  std::FILE* file_ = nullptr;
+  std::uint64_t next_ = 0;
+  std::string line_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenario = "worker", send, record, calibration_out;
+  std::string scenario = "worker", send, record, calibration_out, truth;
   int sensors = 4;
   double seconds = 20;
   std::uint64_t seed = 42;
@@ -72,6 +117,7 @@ int main(int argc, char** argv) {
     else if (a == "--send") send = v;
     else if (a == "--record") record = v;
     else if (a == "--calibration-out") calibration_out = v;
+    else if (a == "--truth") truth = v;
     else fail("unknown option " + a);
   }
   if (sensors < 1 || sensors > 16) fail("--sensors must be 1..16");
@@ -113,6 +159,8 @@ int main(int argc, char** argv) {
   if (!record.empty()) {
     hw::SkeletonRecorder rec;
     if (!rec.open(record, &error)) fail(error);
+    TruthWriter truth_out(scene, truth, 0.0);
+    truth_out.write_until(seconds);
     for (const humans::Delivery& d : deliveries) {
       if (!rec.write(static_cast<std::uint64_t>(d.arrival_s * 1e6), d.frame)) fail("write failed: " + record);
     }
@@ -127,13 +175,16 @@ int main(int argc, char** argv) {
     fail("cannot open a socket to " + send);
   }
   const std::uint64_t t0 = monotonic_us();
+  TruthWriter truth_out(scene, truth, static_cast<double>(t0) * 1e-6);
   std::size_t sent = 0;
   for (humans::Delivery d : deliveries) {
     const std::uint64_t due = t0 + static_cast<std::uint64_t>(d.arrival_s * 1e6);
     while (monotonic_us() < due) std::this_thread::sleep_for(std::chrono::microseconds(300));
+    truth_out.write_until(d.arrival_s);
     d.frame.capture_time_us += t0;
     sent += tx.send(d.frame) == hw::StreamStatus::kOk ? 1 : 0;
   }
+  truth_out.write_until(seconds);
   std::printf("sim_kinects: sent %zu of %zu frames to %s\n", sent, deliveries.size(), send.c_str());
   return 0;
 }

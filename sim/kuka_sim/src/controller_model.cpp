@@ -234,6 +234,13 @@ void ControllerModel::advance(double dt) {
   }
 }
 
+int ControllerModel::requested_stop_category() const {
+  const bool stop1 = have_command_ && !bad_command_ && cmd_.safety_stop_1;
+  if (stop1 || watchdog_tripped_) return 1;
+  if (!have_command_ || bad_command_ || cmd_.safety_stop_2) return 2;
+  return 0;
+}
+
 hw::ControllerReport ControllerModel::report() const {
   hw::ControllerReport r;
   r.robot.joint_count = static_cast<std::uint8_t>(robot_.joint_count);

@@ -72,6 +72,16 @@ bool KukaSim::start(std::string* error) {
       return false;
     }
   }
+  if (!config_.trace_path.empty()) {
+    trace_ = std::fopen(config_.trace_path.c_str(), "w");
+    if (trace_ == nullptr) {
+      *error = "kuka_sim: cannot open trace file " + config_.trace_path;
+      stop();
+      return false;
+    }
+    std::setvbuf(trace_, nullptr, _IOFBF, 1 << 20);
+    std::fprintf(trace_, "# kuka_sim trace: t = CLOCK_MONOTONIC s; q rad; qd rad/s\n");
+  }
   start_time_ = Clock::now();
   if ((config_.modbus_port >= 0 && !start_modbus(error)) ||
       (!config_.can_interface.empty() && !start_can(error)) ||
@@ -166,6 +176,21 @@ void KukaSim::log_line(const hw::ControllerReport& r, const char* why) {
   std::fflush(log_);
 }
 
+void KukaSim::trace_line(const hw::ControllerReport& r, int requested, Clock::time_point now) {
+  // steady_clock is CLOCK_MONOTONIC on Linux (libstdc++), the clock the truth log uses.
+  const double t = std::chrono::duration<double>(now.time_since_epoch()).count();
+  std::fprintf(trace_, "kuka t=%.6f requested=%d stop=%s drives=%s q=", t, requested,
+               stop_name(r.robot.stop), (r.flags & hw::kFlagDrivesOn) ? "on" : "off");
+  for (std::size_t j = 0; j < r.robot.joint_count; ++j) {
+    std::fprintf(trace_, j == 0 ? "%.6f" : ",%.6f", r.robot.q[j]);
+  }
+  std::fputs(" qd=", trace_);
+  for (std::size_t j = 0; j < r.robot.joint_count; ++j) {
+    std::fprintf(trace_, j == 0 ? "%.5f" : ",%.5f", r.robot.qd[j]);
+  }
+  std::fputc('\n', trace_);
+}
+
 void KukaSim::cycle_loop() {
   const auto period = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(config_.controller.cycle_s));
@@ -179,12 +204,15 @@ void KukaSim::cycle_loop() {
     const ActiveFault f = fault_now();
     hw::ControllerReport r;
     std::deque<hw::MotionStatus> events;
+    int requested = 0;
     {
       std::lock_guard lock(model_mutex_);
       model_.step(std::chrono::duration<double>(now - start_time_).count());
       r = model_.report();
       events = model_.take_events();
+      requested = model_.requested_stop_category();
     }
+    if (trace_ != nullptr) trace_line(r, requested, now);
     if (!events.empty()) {
       std::lock_guard lock(events_mutex_);
       pending_events_.insert(pending_events_.end(), events.begin(), events.end());
@@ -235,6 +263,8 @@ void KukaSim::stop() {
   close_motion();
   if (log_ != nullptr && log_ != stdout) std::fclose(log_);
   log_ = nullptr;
+  if (trace_ != nullptr) std::fclose(trace_);
+  trace_ = nullptr;
 }
 
 }  // namespace hybridcell::sim

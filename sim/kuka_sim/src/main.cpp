@@ -1,7 +1,7 @@
 // kuka_sim: the simulated KR C4 controller as a process. Runs until SIGINT/SIGTERM.
 // Usage: kuka_sim [--robot FILE] [--bind ADDR] [--modbus-port N|-1] [--max-clients N]
 //                 [--can IFACE] [--motion-port N|-1] [--cycle-ms X] [--heartbeat-timeout-ms X]
-//                 [--rt-priority P] [--log FILE|-]
+//                 [--rt-priority P] [--log FILE|-] [--trace FILE]
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -35,7 +35,7 @@ int usage(const char* why) {
   std::fprintf(stderr,
                "kuka_sim: %s\nusage: kuka_sim [--robot FILE] [--bind ADDR] [--modbus-port N|-1] "
                "[--max-clients N] [--can IFACE] [--motion-port N|-1] [--cycle-ms X] "
-               "[--heartbeat-timeout-ms X] [--rt-priority P] [--log FILE|-]\n",
+               "[--heartbeat-timeout-ms X] [--rt-priority P] [--log FILE|-] [--trace FILE]\n",
                why);
   return 2;
 }
@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
       ok = parse_int(v, 0, 99, &config.rt_priority);
     } else if (a == "--log") {
       config.log_path = v;
+    } else if (a == "--trace") {
+      config.trace_path = v;
     } else {
       return usage(("unknown option " + a).c_str());
     }

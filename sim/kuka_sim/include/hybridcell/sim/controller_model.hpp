@@ -61,6 +61,9 @@ class ControllerModel {
   bool drives_on() const { return drives_on_; }
   bool watchdog_tripped() const { return watchdog_tripped_; }
   double lambda() const { return lambda_; }
+  // The stop category the controller is asked for as of the last step: 1 (stop 1 or the
+  // watchdog), 2 (stop 2, no command yet, or a bad block), 0 (none). For kuka_sim's trace.
+  int requested_stop_category() const;
   // Braking time for stop category 1 or 2 derived from the robot file (see .cpp).
   double braking_time_s(int category) const;
   void set_joints(const hw::JointArray& q);  // teleport (test setup only)

@@ -35,6 +35,10 @@ struct KukaSimConfig {
   std::string can_interface;                 // empty: no CAN
   int motion_port = hw::kDefaultMotionPort;  // -1: no motion channel
   std::string log_path;                      // empty: stdout; "-": no log
+  // Per-cycle trace for verify_safety (format: sim/verify/include/hybridcell/verify/kuka_trace.hpp):
+  // CLOCK_MONOTONIC time, q, qd, requested stop category, stop state, drives. Empty: none.
+  // Written from the cycle thread into a 1 MiB stdio buffer (one fprintf a cycle, ~2 µs).
+  std::string trace_path;
   double log_period_s = 0.5;  // periodic state line (plus one on every stop-state change)
   int rt_priority = 0;        // > 0: SCHED_FIFO for the bus and cycle threads (a real
                               // controller's bus stack is real-time); refusal is logged
@@ -92,6 +96,7 @@ class KukaSim {
   void accept_command(const safety::StopCommand& cmd, bool valid);
   void cycle_loop();
   void log_line(const hw::ControllerReport& r, const char* why);
+  void trace_line(const hw::ControllerReport& r, int requested, Clock::time_point now);
 
   bool start_modbus(std::string* error);
   void modbus_loop();
@@ -115,6 +120,7 @@ class KukaSim {
   std::atomic<bool> running_{false};
   std::vector<std::thread> threads_;
   std::FILE* log_ = nullptr;
+  std::FILE* trace_ = nullptr;
   safety::StopState logged_stop_ = safety::StopState::kNone;
   Clock::time_point start_time_{};
 
