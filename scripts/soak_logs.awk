@@ -1,0 +1,1 @@
+{ print "ok" > "/dev/null" } END { print "lines=" NR }

@@ -1,0 +1,130 @@
+// verify_safety: issue 8's ground-truth safety checks after a run (safety_checks.hpp).
+//
+//   verify_safety --truth FILE --kuka FILE --robot FILE --base "x y z roll pitch yaw"
+//                 (--safety-config | --separation-config) FILE [--json]
+//
+// --base: the robot base in the cell, m and deg (as safety_mcu.conf's robot_base.*).
+// Exit 0: both checks hold; 1: a violation (each listed with its time); 2: bad input (the
+// message names the file and line), or the logs do not overlap in time.
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "hybridcell/verify/safety_checks.hpp"
+
+namespace {
+
+using namespace hybridcell;
+
+int bad_input(const std::string& why) {
+  std::fprintf(stderr, "verify_safety: %s\n", why.c_str());
+  return 2;
+}
+
+bool parse_base(const std::string& s, safety::RobotModel* robot) {
+  std::istringstream in(s);
+  double v[6];
+  for (double& x : v) {
+    if (!(in >> x) || !std::isfinite(x)) return false;
+  }
+  std::string rest;
+  if (in >> rest) return false;
+  constexpr double kDeg = M_PI / 180.0;
+  robot->base_position = Eigen::Vector3d(v[0], v[1], v[2]);
+  robot->base_rotation = safety::rotation_from_rpy(v[3] * kDeg, v[4] * kDeg, v[5] * kDeg);
+  return true;
+}
+
+void print_text(const verify::VerifyConfig& c, const verify::VerifyResult& r) {
+  std::printf("verify_safety instants=%zu covered=%zu outside=%zu moving=%zu in_range=%zu latency_s=%.4f\n",
+              r.instants, r.covered, r.outside, r.moving, r.in_range, c.latency_s);
+  std::size_t na = 0, nb = 0, ng = 0;
+  for (const verify::Violation& v : r.violations) {
+    na += v.check == 'a';
+    nb += v.check == 'b';
+    ng += v.check == 'g';
+  }
+  std::printf("verify_safety check=a %s worst_margin_m=%.4f at_t=%.6f\n", na ? "FAIL" : "ok",
+              r.worst_margin_a_m, r.worst_margin_a_t_s);
+  std::printf("verify_safety check=b %s min_distance_moving_m=%.4f at_t=%.6f min_distance_m=%.4f\n",
+              nb ? "FAIL" : "ok", r.min_distance_moving_m, r.min_distance_moving_t_s, r.min_distance_m);
+  if (ng) std::printf("verify_safety check=truth FAIL gaps=%zu\n", ng);
+  for (const verify::Violation& v : r.violations) {
+    std::printf("violation check=%c t=%.6f until=%.6f distance_m=%.4f required_m=%.4f what=\"%s\"\n",
+                v.check, v.t_s, v.t_end_s, v.distance_m, v.required_m, v.what.c_str());
+  }
+  std::printf("verify_safety result=%s violation_instants=%zu\n", r.ok() ? "pass" : "FAIL",
+              r.violation_count);
+}
+
+void print_json(const verify::VerifyConfig& c, const verify::VerifyResult& r) {
+  nlohmann::json v = nlohmann::json::array();
+  for (const verify::Violation& x : r.violations) {
+    v.push_back({{"check", std::string(1, x.check)}, {"t_s", x.t_s}, {"t_end_s", x.t_end_s}, {"distance_m", x.distance_m},
+                 {"required_m", x.required_m}, {"what", x.what}});
+  }
+  const nlohmann::json j = {{"pass", r.ok()},
+                            {"instants", r.instants},
+                            {"covered", r.covered},
+                            {"outside", r.outside},
+                            {"moving", r.moving},
+                            {"in_range", r.in_range},
+                            {"latency_s", c.latency_s},
+                            {"worst_margin_a_m", r.worst_margin_a_m},
+                            {"worst_margin_a_t_s", r.worst_margin_a_t_s},
+                            {"min_distance_moving_m", r.min_distance_moving_m},
+                            {"min_distance_m", r.min_distance_m},
+                            {"violation_instants", r.violation_count},
+                            {"violations", v}};
+  std::printf("%s\n", j.dump(2).c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string truth_path, kuka_path, robot_path, base, config_path;
+  bool json = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--json") {
+      json = true;
+      continue;
+    }
+    if (i + 1 >= argc) return bad_input("option " + a + " needs a value (or is unknown)");
+    const std::string v = argv[++i];
+    if (a == "--truth") truth_path = v;
+    else if (a == "--kuka") kuka_path = v;
+    else if (a == "--robot") robot_path = v;
+    else if (a == "--base") base = v;
+    else if (a == "--safety-config" || a == "--separation-config") config_path = v;
+    else return bad_input("unknown option " + a);
+  }
+  if (truth_path.empty() || kuka_path.empty() || robot_path.empty() || base.empty() ||
+      config_path.empty()) {
+    return bad_input(
+        "usage: verify_safety --truth FILE --kuka FILE --robot FILE --base \"x y z r p y\" "
+        "--safety-config FILE [--json]");
+  }
+  std::string error;
+  safety::RobotModel robot;
+  if (!safety::load_robot_model(robot_path, &robot, &error)) return bad_input(error);
+  if (!parse_base(base, &robot)) return bad_input("--base wants six numbers: x y z (m) roll pitch yaw (deg)");
+  verify::VerifyConfig config;
+  if (!verify::VerifyConfig::from_safety_config(config_path, robot, &config, &error)) {
+    return bad_input(config_path + ": " + error);
+  }
+  verify::TruthLog truth;
+  if (!verify::load_truth_log(truth_path, &truth, &error)) return bad_input(error);
+  verify::KukaTrace trace;
+  if (!verify::load_kuka_trace(kuka_path, &trace, &error)) return bad_input(error);
+  const verify::VerifyResult r = verify::verify_safety(robot, config, truth, trace);
+  if (r.covered == 0 && r.violation_count == 0) {
+    return bad_input("the truth log and the kuka trace do not overlap in time");
+  }
+  if (json) print_json(config, r);
+  else print_text(config, r);
+  return r.ok() ? 0 : 1;
+}
