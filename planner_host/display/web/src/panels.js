@@ -15,7 +15,11 @@ const MODES = ['RUN', 'SLOW', 'STOP', 'FAULT'];
 
 export function renderPanels(state) {
   const ins = state.instruction;
-  setText('step', ins.step > 0 ? 'Step ' + ins.step + ' of ' + ins.step_count : 'Waiting for the cell');
+  const KINDS = { pick: 'pick', place_intake: 'place for the robot', place_fixture: 'place on the fixture',
+    return: 'return to the bin', correct: 'correct the pose', finish: 'by hand', wait: 'wait', done: 'done' };
+  const kind = KINDS[ins.kind] ? ' \u00b7 ' + KINDS[ins.kind] : '';
+  const confirm = ins.confirm_id ? ' \u00b7 confirm when done' : '';
+  setText('step', (ins.step > 0 ? 'Step ' + ins.step + ' of ' + ins.step_count : 'Waiting for the cell') + kind + confirm);
   setText('instruction-text', ins.text || '\u00a0');
   setText('part-name', ins.part_name ? 'Part: ' + ins.part_name : '');
   setText('look-alike-hint', ins.look_alike_hint ? '\u26a0 ' + ins.look_alike_hint : '');

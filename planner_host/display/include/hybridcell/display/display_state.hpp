@@ -34,6 +34,13 @@ struct InstructionView {
   std::string part_name;
   std::string look_alike_hint;  // e.g. "Not SECOND COMPRESSOR: look for 14 blades"; may be empty
   std::string speech;           // spoken once when it changes; empty = speak `text`
+  // What the human is asked to do, for the page's badge and for the simulated worker:
+  // "pick", "place_intake" (control point 2, at `place`), "place_fixture" (at `place`),
+  // "return" (the part in hand to the bin), "correct" (the part at control point 2),
+  // "finish" (a finishing step by hand), "wait", "done"; empty = not set.
+  std::string kind;
+  std::optional<Pose> place;    // where the part goes (part frame -> cell frame)
+  std::string confirm_id;       // set when the step is confirmed on the display (tap "Done")
 };
 
 // The part of the current step in the 3D view: drawn at target + exploded offset, then animated
@@ -90,6 +97,7 @@ struct DisplayState {
   std::vector<PlacedPart> assembled;
   std::vector<Alert> alerts;
   std::string pose_correction;  // e.g. "Rotate FRONT SHAFT 90 deg clockwise"; empty = none
+  std::vector<std::string> pose_corrections;  // the same as separate lines, in the order to apply
   SafetyView safety;
   TopView top_view;
 };

@@ -1,0 +1,87 @@
+// The cell's configuration file (config/cell/*.json, format "hybridcell-cell/1"): the assembly
+// manifest, the robot and where it stands, the table, the fixture, the two control points with
+// their depth sensors, the endpoints of the other processes and the flow's timings.
+// Frame: the cell frame, metres, z up, floor z = 0. Relative paths are relative to the file.
+// Unknown keys are ignored (other processes read the same file for their own keys).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hybridcell::cell {
+
+// Thrown by load_cell_config; what() reads "<file>: <key.path>: <problem>".
+class CellConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Endpoint {
+  std::string host;
+  std::uint16_t port = 0;
+  [[nodiscard]] std::string str() const { return host + ":" + std::to_string(port); }
+};
+
+struct DepthSensorConfig {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d look_at_m = Eigen::Vector3d::Zero();
+  // "scan_server": frames from the scan channel (sim_world, or a recorder serving the same
+  // protocol); "openni2": a live device through hw_adapters' DepthCamera (device URI in `device`).
+  std::string source = "scan_server";
+  std::string device;
+};
+
+struct ControlPointConfig {
+  std::string name;  // "cp1" or "cp2"
+  std::string role;  // "bin" or "robot_intake"
+  Eigen::Vector3d region_min_m = Eigen::Vector3d::Zero(), region_max_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d anchor_m = Eigen::Vector3d::Zero();  // cp1: bin_top_m; cp2: place_m (table top)
+  DepthSensorConfig sensor;
+};
+
+struct CellTimings {
+  double scan_period_s = 1.0;          // control point scans while a part is awaited there
+  int scan_frames = 1;                 // frames per scan request (1..20)
+  double human_step_confirm_s = 0.0;   // > 0: a human's own step counts as done after this long
+                                       // without a tap on the display (the simulated worker);
+                                       // 0: only the display's confirmation (real cell)
+  double robot_plan_period_s = 0.1;    // RobotPlan to safety_mcu while a plan runs (>= 5 Hz)
+  double spheres_period_s = 1.0 / 30;  // HumanSpheres at least this often
+};
+
+struct CellConfig {
+  std::string file;  // as given to the loader
+  std::string name;
+  std::string manifest_path;  // absolute or relative to the working directory after loading
+  std::string robot_file;
+  Eigen::Vector3d robot_base_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d robot_base_rpy_deg = Eigen::Vector3d::Zero();
+  std::vector<double> home_q_rad;
+  Eigen::Vector3d table_center_m = Eigen::Vector3d::Zero(), table_size_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d fixture_m = Eigen::Vector3d::Zero();
+  double fixture_yaw_deg = 0;
+  ControlPointConfig cp1, cp2;
+  std::string skeleton_sensors_path, tracking_path;  // tracking's calibration and config files
+  struct {
+    Endpoint safety_mcu, host_bind, motion, scan, skeleton_listen, display_bind;
+    std::string key_file;
+  } endpoints;
+  std::string robot_kind = "kuka_sim";  // "kuka_sim" or "kuka_krc4" (informational + checks)
+  CellTimings timings;
+};
+
+// Reads and checks the file. Throws CellConfigError naming the file and the key path for a
+// missing file, bad JSON, a missing key, a wrong type, a non-finite or out-of-range value
+// (region min > max, a port outside 1..65535, a control point outside the table for cp2, ...).
+[[nodiscard]] CellConfig load_cell_config(const std::string& path);
+// The same checks on JSON text; `origin` names the source in messages and is the base of relative
+// paths (its directory).
+[[nodiscard]] CellConfig parse_cell_config(const std::string& text, const std::string& origin);
+
+// "host:port" -> Endpoint; false on a malformed string or a port outside 1..65535.
+[[nodiscard]] bool parse_endpoint(const std::string& s, Endpoint* out);
+
+}  // namespace hybridcell::cell

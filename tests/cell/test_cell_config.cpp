@@ -1,0 +1,134 @@
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "hybridcell/cell/cell_config.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace hybridcell::cell;
+
+namespace {
+
+const std::string kSim = std::string(HC_SOURCE_DIR) + "/config/cell/jet_engine_sim.json";
+
+nlohmann::json shipped() {
+  std::ifstream in(kSim);
+  return nlohmann::json::parse(in);
+}
+
+// Parses `j` as if it were the shipped file (same folder, so relative paths resolve) and returns
+// the error message, or "" when it loads.
+std::string error_of(const nlohmann::json& j) {
+  try {
+    (void)parse_cell_config(j.dump(), kSim);
+  } catch (const CellConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_GROUP(CellConfig){};
+
+TEST(CellConfig, LoadsTheShippedSimulatedCell) {
+  const CellConfig c = load_cell_config(kSim);
+  DOUBLES_EQUAL(1.9, c.robot_base_m.x(), 1e-12);
+  DOUBLES_EQUAL(180, c.robot_base_rpy_deg.z(), 1e-12);
+  STRCMP_EQUAL("bin", c.cp1.role.c_str());
+  STRCMP_EQUAL("robot_intake", c.cp2.role.c_str());
+  LONGS_EQUAL(30300, c.endpoints.scan.port);
+  LONGS_EQUAL(6, c.home_q_rad.size());
+  CHECK(c.timings.human_step_confirm_s > 0);  // the simulated worker does not tap the screen
+}
+
+TEST(CellConfig, LoadsTheHardwareCellWithTheSameLayout) {
+  const CellConfig hw = load_cell_config(std::string(HC_SOURCE_DIR) + "/config/cell/jet_engine_hw.json");
+  const CellConfig sim = load_cell_config(kSim);
+  STRCMP_EQUAL("openni2", hw.cp1.sensor.source.c_str());
+  STRCMP_EQUAL("kuka_krc4", hw.robot_kind.c_str());
+  CHECK(hw.robot_base_m.isApprox(sim.robot_base_m));
+  CHECK(hw.cp2.anchor_m.isApprox(sim.cp2.anchor_m));
+  DOUBLES_EQUAL(0, hw.timings.human_step_confirm_s, 0);  // a person confirms on the screen
+}
+
+TEST(CellConfig, NamesTheFileWhenItIsMissing) {
+  try {
+    (void)load_cell_config("/nonexistent/cell.json");
+    FAIL("no error");
+  } catch (const CellConfigError& e) {
+    STRCMP_CONTAINS("/nonexistent/cell.json", e.what());
+  }
+}
+
+TEST(CellConfig, RefusesTextThatIsNotJson) {
+  try {
+    (void)parse_cell_config("{ \"format\": ", kSim);
+    FAIL("no error");
+  } catch (const CellConfigError& e) {
+    STRCMP_CONTAINS("not valid JSON", e.what());
+  }
+}
+
+TEST(CellConfig, NamesTheKeyPathOfAMissingKey) {
+  auto j = shipped();
+  j["robot"].erase("base_position_m");
+  STRCMP_CONTAINS("robot.base_position_m: missing", error_of(j).c_str());
+}
+
+TEST(CellConfig, NamesTheKeyPathOfAWrongType) {
+  auto j = shipped();
+  j["fixture"]["yaw_deg"] = "zero";
+  STRCMP_CONTAINS("fixture.yaw_deg: must be a number", error_of(j).c_str());
+}
+
+TEST(CellConfig, NamesTheElementOfANonFiniteVector) {
+  auto j = shipped();
+  j["table"]["center_m"][1] = 1e300;
+  STRCMP_CONTAINS("table.center_m[1]", error_of(j).c_str());
+}
+
+TEST(CellConfig, RefusesARegionWhoseMinimumIsAboveItsMaximum) {
+  auto j = shipped();
+  j["control_points"][0]["region_min_m"][0] = 5.0;
+  STRCMP_CONTAINS("control_points[0].region_min_m", error_of(j).c_str());
+}
+
+TEST(CellConfig, RefusesAPortOutsideTheValidRange) {
+  auto j = shipped();
+  j["endpoints"]["motion"] = "127.0.0.1:70000";
+  STRCMP_CONTAINS("endpoints.motion", error_of(j).c_str());
+  j["endpoints"]["motion"] = "no-port";
+  STRCMP_CONTAINS("endpoints.motion", error_of(j).c_str());
+}
+
+TEST(CellConfig, RefusesAnIntakeThatIsNotOnTheRobotsTable) {
+  auto j = shipped();
+  j["control_points"][1]["place_m"] = {0.0, 0.0, 0.8};
+  STRCMP_CONTAINS("place_m", error_of(j).c_str());
+}
+
+TEST(CellConfig, RefusesAMissingManifestFile) {
+  auto j = shipped();
+  j["manifest"] = "no/such/manifest.json";
+  STRCMP_CONTAINS("manifest: no such file", error_of(j).c_str());
+}
+
+TEST(CellConfig, RefusesAnUnknownDepthSource) {
+  auto j = shipped();
+  j["control_points"][0]["sensor"]["source"] = "webcam";
+  STRCMP_CONTAINS("control_points[0].sensor.source", error_of(j).c_str());
+}
+
+TEST(CellConfig, RefusesATimingOutOfRange) {
+  auto j = shipped();
+  j["timings"]["robot_plan_period_s"] = 1.0;  // safety_mcu needs >= 5 Hz
+  STRCMP_CONTAINS("timings.robot_plan_period_s", error_of(j).c_str());
+}
+
+TEST(CellConfig, IgnoresKeysItDoesNotKnow) {
+  auto j = shipped();
+  j["world"] = {{"anything", 1}};
+  STRCMP_EQUAL("", error_of(j).c_str());
+}
