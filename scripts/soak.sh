@@ -7,15 +7,21 @@
 #   - every line of every log accounted for (scripts/soak_logs.awk; an unknown line fails).
 #
 # Usage: scripts/soak.sh [--build DIR] [--seconds N] [--work DIR] [--host CMD] [--keep]
-#                        [--rss-growth-kb N] [--scenario NAME]
+#                        [--host-patterns FILE] [--rss-growth-kb N] [--scenario NAME]
+#                        [--link-errors N]
 #   --host CMD: the process between sim_kinects and safety_mcu; default track_humans. CMD is
 #     run by bash with these variables set: BIN, WORK, SKEL_PORT (skeletons in), MCU_PORT
 #     (safety_mcu's port), HOST_PORT (this process's port), KEY (key file), SECONDS_TOTAL.
-#     So planner_host can replace track_humans without editing this script.
+#     So planner_host can replace track_humans without editing this script; --host-patterns
+#     names a file of regexes (one a line) for the replacement's output lines.
+#   --link-errors N: safety_mcu's max_consecutive_link_errors (shipped: 1, the first late Modbus
+#     answer latches FAULT). A larger value turns short runs into STOP, so that on a loaded
+#     machine the robot moves enough for the ground-truth check to see motion near the worker.
+#   --rss-growth-kb: the memory bound, per process, from 10 s into the run to its end.
 # Prints one "soak ..." summary line per check and "soak result=pass|FAIL"; exit 0 on pass.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=$root/build seconds=60 work="" keep=0 rss_growth_kb=2048 scenario=worker host_cmd=""
+build=$root/build seconds=60 work="" keep=0 rss_growth_kb=2048 scenario=worker host_cmd="" host_patterns="" link_errors=""
 while (($#)); do
   case $1 in
     --build) build=$2; shift 2 ;;
@@ -23,6 +29,8 @@ while (($#)); do
     --work) work=$2; shift 2 ;;
     --host) host_cmd=$2; shift 2 ;;
     --keep) keep=1; shift ;;
+    --host-patterns) host_patterns=$2; shift 2 ;;
+    --link-errors) link_errors=$2; shift 2 ;;
     --rss-growth-kb) rss_growth_kb=$2; shift 2 ;;
     --scenario) scenario=$2; shift 2 ;;
     *) echo "soak: unknown option $1" >&2; exit 2 ;;
@@ -57,6 +65,9 @@ sed -e "s|^robot_file = .*|robot_file = $robot_file|" \
     -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|" \
     -e "s|^report_every_s = .*|report_every_s = 5|" \
     "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
+if [[ -n $link_errors ]]; then
+  sed -i -e "s|^max_consecutive_link_errors = .*|max_consecutive_link_errors = $link_errors|" "$work/safety_mcu.conf"
+fi
 
 echo "soak: ${seconds} s, work files in $work"
 "$bin/kuka_sim" --robot "$robot_file" --modbus-port "$modbus" --motion-port "$motion" \
@@ -142,13 +153,17 @@ late_max=$(sed -nE 's/.*"lateness_max_us": ([0-9]+).*/\1/p' <<<"$stats")
 overrun_faults=0
 while read -r hex; do
   ((hex & 64)) && overrun_faults=$((overrun_faults + 1))
-done < <(sed -nE 's/.*event=mode mode=FAULT reasons=(0x[0-9a-f]+).*/\1/p' "$work/safety_mcu.out")
+done < <(sed -nE 's/.*event=mode mode=FAULT reasons=0x[0-9a-f]+ faults=(0x[0-9a-f]+).*/\1/p' "$work/safety_mcu.out")
+link_faults=0
+while read -r hex; do
+  ((hex & 32)) && link_faults=$((link_faults + 1))
+done < <(sed -nE 's/.*event=mode mode=FAULT reasons=0x[0-9a-f]+ faults=(0x[0-9a-f]+).*/\1/p' "$work/safety_mcu.out")
 expect=$((seconds * 250))
 if [[ -z $cycles ]] || ((cycles < expect * 95 / 100)) || ((overrun_faults > 0)); then
   echo "soak check=deadlines FAIL cycles=${cycles:-?} (>= $((expect * 95 / 100)) expected) overruns=${overruns:-?} overrun_faults=$overrun_faults"
   fail=1
 else
-  echo "soak check=deadlines ok cycles=$cycles overruns=$overruns lateness_max_us=$late_max overrun_faults=0 (tolerance: max_consecutive_overruns=$(sed -nE 's/^max_consecutive_overruns = ([0-9]+).*/\1/p' "$work/safety_mcu.conf") in a row)"
+  echo "soak check=deadlines ok cycles=$cycles overruns=$overruns lateness_max_us=$late_max overrun_faults=0 fieldbus_fault_lines=$link_faults (tolerance: max_consecutive_overruns=$(sed -nE 's/^max_consecutive_overruns = ([0-9]+).*/\1/p' "$work/safety_mcu.conf") in a row)"
 fi
 
 # Memory: RSS growth of each process from 10 s into the run to its end.
@@ -164,14 +179,26 @@ rss_report=$(awk -v lim="$rss_growth_kb" '
 if [[ $rss_report == *FAIL ]]; then echo "soak check=memory FAIL bound=${rss_growth_kb}kB ${rss_report% FAIL}"; fail=1
 else echo "soak check=memory ok bound=${rss_growth_kb}kB ${rss_report% ok}"; fi
 
-# Every line of every log.
-if awk -f "$root/scripts/soak_logs.awk" "$work"/kuka_sim.log "$work"/kuka_sim.out "$work"/kuka_trace.log \
-     "$work"/safety_mcu.out "$work"/safety_mcu.err "$work"/host.out "$work"/sim_kinects.out \
-     "$work"/sim_kinects_calib.out "$work"/truth.log "$work"/rss.log "$work"/operator.log \
-     "$work"/motion_status.log "$work"/verify.out >"$work/lines.out"; then
-  echo "soak check=logs ok $(tail -n 1 "$work/lines.out")"
+# Every line of every log, and the expected number of the periodic ones.
+logs=(kuka_sim.log kuka_sim.out kuka_trace.log safety_mcu.out safety_mcu.err host.out sim_kinects.out
+      sim_kinects_calib.out truth.log rss.log operator.log motion_status.log verify.out)
+if awk -v host_patterns="$host_patterns" -f "$root/scripts/soak_logs.awk" "${logs[@]/#/$work/}" \
+     >"$work/lines.out"; then
+  lines_ok=1
 else
-  echo "soak check=logs FAIL"; head -n 10 "$work/lines.out"; fail=1
+  lines_ok=0
+fi
+count_of() { sed -nE "s/^file=$1 lines=([0-9]+)$/\1/p" "$work/lines.out"; }
+trace_lines=$(count_of kuka_trace.log) truth_lines=$(count_of truth.log)
+reports=$(grep -c "event=report" "$work/safety_mcu.out" || true)
+# kuka_sim ran ~seconds + 2.5 s at 250 Hz; the truth is 60 Hz for `seconds`; reports every 5 s.
+if ((lines_ok)) && ((${trace_lines:-0} >= seconds * 250 * 95 / 100)) &&
+   ((${truth_lines:-0} >= seconds * 60)) && ((reports >= seconds / 5)); then
+  echo "soak check=logs ok $(tail -n 1 "$work/lines.out") trace_lines=$trace_lines truth_lines=$truth_lines reports=$reports"
+else
+  echo "soak check=logs FAIL trace_lines=${trace_lines:-0} (>= $((seconds * 250 * 95 / 100))) truth_lines=${truth_lines:-0} (>= $((seconds * 60))) reports=$reports (>= $((seconds / 5)))"
+  grep -v '^file=' "$work/lines.out" | head -n 20
+  fail=1
 fi
 echo "soak operator_resets=$(wc -l <"$work/operator.log") modes=\"$(awk '/event=mode/ {split($3, m, "="); if (m[2] != l) {c[m[2]]++; l = m[2]}} END {for (k in c) printf "%s:%d ", k, c[k]}' "$work/safety_mcu.out")\""
 if ((fail)); then SOAK_FAILED=1; echo "soak result=FAIL (logs kept in $work)"; exit 1; fi
