@@ -34,7 +34,8 @@ sed -e "s|^robot_file = .*|robot_file = $root/config/robots/kr6r900sixx.robot|" 
 
 echo "== hybridcell demo: safety chain of the simulated cell, ${seconds} s, work files in $work"
 "$bin/kuka_sim" --robot "$root/config/robots/kr6r900sixx.robot" --modbus-port "$modbus" \
-  --motion-port "$motion" --rt-priority 70 --log "$work/kuka_sim.log" >"$work/kuka_sim.out" 2>&1 &
+  --motion-port "$motion" --rt-priority 70 --log "$work/kuka_sim.log" --trace "$work/kuka_trace.log" \
+  >"$work/kuka_sim.out" 2>&1 &
 pids+=($!)
 sleep 0.5
 "$bin/safety_mcu" --config "$work/safety_mcu.conf" --run-for "$((seconds + 5))" \
@@ -48,7 +49,7 @@ pids+=($!)
 pids+=($!)
 sleep 1
 "$bin/sim_kinects" --scenario worker --sensors 4 --seconds "$seconds" --send "127.0.0.1:$skel" \
-  >"$work/sim_kinects.out" 2>&1 &
+  --truth "$work/truth.log" >"$work/sim_kinects.out" 2>&1 &
 kinects=$!
 pids+=($kinects)
 
@@ -97,3 +98,12 @@ done
 echo "-- summary: entered RUN ${count[RUN]}x, STOP ${count[STOP]}x, FAULT ${count[FAULT]}x;" \
      "loop: $(tail -n 1 "$work/safety_mcu.out")"
 echo "   tracker: $(tail -n 1 "$work/track_humans.out")"
+# The ground-truth check of issue 8: kuka_sim's trace against the worker's true body.
+if [[ -x "$bin/verify_safety" ]]; then
+  kill -TERM "${pids[0]}" 2>/dev/null || true  # kuka_sim closes its trace
+  wait "${pids[0]}" 2>/dev/null || true
+  echo "-- ground truth (verify_safety: robot braking whenever the true body is within the separation)"
+  "$bin/verify_safety" --truth "$work/truth.log" --kuka "$work/kuka_trace.log" \
+    --robot "$root/config/robots/kr6r900sixx.robot" --base "1.9 0 0 0 0 180" \
+    --safety-config "$work/safety_mcu.conf" | sed 's/^/   /' || echo "   verify_safety found a violation"
+fi
