@@ -4,7 +4,6 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <utility>
 
 #include "hybridcell/hw/motion_job.hpp"
@@ -161,12 +160,19 @@ bool parse_joints(const std::string* s, JointArray* q, std::uint8_t* count) {
   return n > 0;
 }
 
+// Shortest text that parses back to exactly `v` (at most 24 characters). A fixed "%.6f" both
+// cut large values short and wrote small speeds as "0.0000", which the receiver refuses.
+std::string number_text(double v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), v);
+  return ec == std::errc() ? std::string(buf, end) : std::string("nan");
+}
+
 std::string joints_text(const JointArray& q, std::uint8_t count) {
   std::string out;
-  char buf[32];
   for (std::uint8_t i = 0; i < count; ++i) {
-    std::snprintf(buf, sizeof(buf), i == 0 ? "%.6f" : " %.6f", q[i]);
-    out += buf;
+    if (i > 0) out += ' ';
+    out += number_text(q[i]);
   }
   return out;
 }
@@ -303,10 +309,9 @@ std::string encode_job(const MotionJob& job) {
   if (!job.part.empty()) out += " part=\"" + escaped(job.part) + "\"";
   if (job.points.empty()) return out + "/>";
   out += ">";
-  char buf[32];
   for (const Waypoint& w : job.points) {
-    std::snprintf(buf, sizeof(buf), "%.4f", w.speed);
-    out += "<Point q=\"" + joints_text(w.q, job.joint_count) + "\" speed=\"" + buf + "\"/>";
+    out += "<Point q=\"" + joints_text(w.q, job.joint_count) + "\" speed=\"" +
+           number_text(w.speed) + "\"/>";
   }
   return out + "</Job>";
 }

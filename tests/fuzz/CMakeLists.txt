@@ -1,0 +1,77 @@
+# libFuzzer targets for every parser that takes outside input (fuzz/*.cpp, docs/reliability.md
+# "Fuzzing"). Each ctest builds its target with clang (ASan + UBSan; rebuilt only when a source
+# changed), replays fuzz/regressions/<name>/ and the seeds, then fuzzes for HC_FUZZ_SECONDS.
+# The targets link only the pure parsing code and the header-only or shared libraries it needs,
+# so none of them pulls in PCL or OMPL.
+set(HC_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs in the test suite")
+set(hc_fuzz_runner ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh)
+set(hc_src ${CMAKE_SOURCE_DIR})
+
+# hc_add_fuzz(NAME name SOURCES ... [ARGS clang-args...] [FLAGS libfuzzer-flags...])
+function(hc_add_fuzz)
+  cmake_parse_arguments(F "" "NAME" "SOURCES;ARGS;FLAGS" ${ARGN})
+  add_test(NAME ${F_NAME}_fuzz
+    COMMAND ${hc_fuzz_runner} ${F_NAME} ${HC_FUZZ_SECONDS} ${CMAKE_BINARY_DIR}/fuzz
+            ${hc_src}/fuzz/corpus/${F_NAME} ${hc_src}/fuzz/regressions/${F_NAME} --
+            ${hc_src}/fuzz/${F_NAME}_fuzz.cpp ${F_SOURCES} ${F_ARGS})
+  list(JOIN F_FLAGS " " flags)
+  set_tests_properties(${F_NAME}_fuzz PROPERTIES LABELS "fuzz" TIMEOUT 600 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "FUZZ_FLAGS=${flags}")
+endfunction()
+
+set(eigen -isystem /usr/include/eigen3)
+set(safety_inc -I${hc_src}/safety_mcu/core/include -I${hc_src}/protocol/include)
+set(hw_inc -I${hc_src}/hw_adapters/include -I${hc_src}/hw_adapters/host/include)
+file(GLOB hc_fuzz_protocol_sources ${hc_src}/protocol/src/*.cpp)
+
+hc_add_fuzz(NAME protocol SOURCES ${hc_fuzz_protocol_sources}
+            ARGS -I${hc_src}/protocol/include -lsodium)
+hc_add_fuzz(NAME robot_model
+            SOURCES ${hc_src}/safety_mcu/core/src/kv_text.cpp
+                    ${hc_src}/safety_mcu/core/src/robot_model.cpp
+                    ${hc_src}/safety_mcu/core/src/kinematics.cpp
+            ARGS ${safety_inc} ${eigen})
+hc_add_fuzz(NAME safety_config
+            SOURCES ${hc_src}/safety_mcu/app/app_config.cpp
+                    ${hc_src}/safety_mcu/core/src/kv_text.cpp
+                    ${hc_src}/safety_mcu/core/src/robot_model.cpp
+                    ${hc_src}/safety_mcu/core/src/kinematics.cpp
+            ARGS ${safety_inc} -I${hc_src}/safety_mcu/app ${eigen}
+                 -DHC_FUZZ_CONFIG_DIR="${hc_src}/config"
+            FLAGS -dict=${hc_src}/fuzz/dict/safety_config.dict)
+hc_add_fuzz(NAME fieldbus SOURCES ${hc_src}/hw_adapters/fieldbus/fieldbus_map.cpp
+            ARGS ${hw_inc} ${safety_inc} ${eigen})
+hc_add_fuzz(NAME motion_xml SOURCES ${hc_src}/hw_adapters/motion/motion_xml.cpp
+            ARGS ${hw_inc} ${safety_inc} ${eigen})
+
+if(NOT HC_SAFETY_ONLY)
+  hc_add_fuzz(NAME skeleton_json
+              SOURCES ${hc_src}/hw_adapters/host/src/skeleton_json.cpp
+                      ${hc_src}/hw_adapters/host/src/skeleton.cpp
+              ARGS ${hw_inc} ${safety_inc} ${eigen})
+  hc_add_fuzz(NAME tracking_config
+              SOURCES ${hc_src}/planner_host/tracking/src/tracking_config.cpp
+                      ${hc_src}/planner_host/tracking/src/calibration.cpp
+                      ${hc_src}/hw_adapters/host/src/skeleton.cpp
+              ARGS -I${hc_src}/planner_host/tracking/include ${hw_inc} ${safety_inc} ${eigen})
+  hc_add_fuzz(NAME manifest
+              SOURCES ${hc_src}/planner_host/planning/src/manifest.cpp
+                      ${hc_src}/planner_host/planning/src/mesh_io.cpp
+                      ${hc_src}/planner_host/planning/src/mesh.cpp
+              ARGS -I${hc_src}/planner_host/planning/include ${eigen} -lassimp
+              FLAGS -max_len=4096)
+  hc_add_fuzz(NAME mesh
+              SOURCES ${hc_src}/planner_host/planning/src/mesh_io.cpp
+                      ${hc_src}/planner_host/planning/src/mesh.cpp
+                      ${hc_src}/planner_host/parts/src/mesh_assimp.cpp
+                      ${hc_src}/planner_host/parts/src/mesh.cpp
+              ARGS -I${hc_src}/planner_host/planning/include -I${hc_src}/planner_host/parts/include
+                   ${eigen} -lassimp
+              FLAGS -max_len=8192)
+  set(display_args -I${hc_src}/planner_host/display/src -I${hc_src}/planner_host/display/include
+                   ${safety_inc} ${eigen})
+  hc_add_fuzz(NAME display_ws SOURCES ${hc_src}/planner_host/display/src/client_message.cpp
+              ARGS ${display_args})
+  hc_add_fuzz(NAME display_http SOURCES ${hc_src}/planner_host/display/src/file_table.cpp
+              ARGS ${display_args})
+endif()
