@@ -22,7 +22,7 @@ std::string line_of(const std::string& out, const std::string& prefix) {
 
 }  // namespace
 
-TEST_GROUP(SafetyChain) {};
+TEST_GROUP(SafetyChain){};
 
 TEST(SafetyChain, RobotBrakesBeforeTheTrueBodyComesCloseAndEveryCheckOfTheRunHolds) {
   const std::string out_path = std::string(HC_BINARY_DIR) + "/soak_" HC_CHAIN_NAME ".out";

@@ -21,7 +21,7 @@ humans::Pose standing_pose() {
 
 }  // namespace
 
-TEST_GROUP(TruthLog) {};
+TEST_GROUP(TruthLog){};
 
 TEST(TruthLog, BodyHasOneCapsulePerBonePlusTheHead) {
   const verify::BodyCapsules c = verify::body_capsules(standing_pose());
@@ -66,7 +66,8 @@ TEST(TruthLog, MalformedLineIsRejectedWithItsLineNumber) {
 TEST(TruthLog, UnknownKeyMissingKeyAndBadRadiusAreErrors) {
   verify::TruthSample s;
   std::string error;
-  CHECK_FALSE(verify::parse_truth_line("truth t=1 person=0 capsules=0,0,0,0,0,0,0.1 x=1", &s, &error));
+  CHECK_FALSE(
+      verify::parse_truth_line("truth t=1 person=0 capsules=0,0,0,0,0,0,0.1 x=1", &s, &error));
   STRCMP_CONTAINS("unknown key", error.c_str());
   CHECK_FALSE(verify::parse_truth_line("truth t=1 capsules=0,0,0,0,0,0,0.1", &s, &error));
   STRCMP_CONTAINS("missing key 'person'", error.c_str());

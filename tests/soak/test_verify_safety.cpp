@@ -14,16 +14,17 @@ using namespace hybridcell;
 
 namespace {
 
-constexpr double kSpeed = 0.5;   // rad/s, joint 1
-constexpr double kDecel = 2.0;   // rad/s², braking
+constexpr double kSpeed = 0.5;  // rad/s, joint 1
+constexpr double kDecel = 2.0;  // rad/s², braking
 constexpr double kQ1Start = -2.0;
 constexpr double kDt = 0.004;
 
 safety::RobotModel cell_robot() {
   safety::RobotModel m;
   std::string error;
-  CHECK_TRUE_TEXT(safety::load_robot_model(HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot", &m, &error),
-                  error.c_str());
+  CHECK_TRUE_TEXT(
+      safety::load_robot_model(HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot", &m, &error),
+      error.c_str());
   m.base_position = Eigen::Vector3d(1.9, 0, 0);
   m.base_rotation = safety::rotation_from_rpy(0, 0, M_PI);
   return m;
@@ -55,7 +56,8 @@ verify::KukaTrace swing(double t0, double duration_s, double brake_at_s) {
     const bool braking = brake_at_s >= 0 && t >= brake_at_s;
     if (braking) v = std::max(0.0, v - kDecel * kDt);
     s.stop = !braking ? safety::StopState::kNone
-                      : v > 0 ? safety::StopState::kStop2Ramping : safety::StopState::kStop2Holding;
+             : v > 0  ? safety::StopState::kStop2Ramping
+                      : safety::StopState::kStop2Holding;
     s.requested = braking ? 2 : 0;
     s.q[0] = q1;
     s.qd[0] = v;
@@ -97,9 +99,12 @@ TEST_GROUP(VerifySafety) {
 };
 
 TEST(VerifySafety, CapsuleGapIsTheDistanceOfTheClosestSegmentPointsLessBothRadii) {
-  DOUBLES_EQUAL(0.7, verify::capsule_gap({0, 0, 0}, {1, 0, 0}, 0.1, {0.5, 1, -1}, {0.5, 1, 1}, 0.2), 1e-12);
-  DOUBLES_EQUAL(2.0, verify::capsule_gap({0, 0, 0}, {0, 0, 0}, 0.5, {3, 0, 0}, {3, 0, 0}, 0.5), 1e-12);
-  DOUBLES_EQUAL(-0.2, verify::capsule_gap({0, 0, 0}, {1, 0, 0}, 0.1, {0.5, 0, 0}, {2, 0, 0}, 0.1), 1e-12);
+  DOUBLES_EQUAL(0.7, verify::capsule_gap({0, 0, 0}, {1, 0, 0}, 0.1, {0.5, 1, -1}, {0.5, 1, 1}, 0.2),
+                1e-12);
+  DOUBLES_EQUAL(2.0, verify::capsule_gap({0, 0, 0}, {0, 0, 0}, 0.5, {3, 0, 0}, {3, 0, 0}, 0.5),
+                1e-12);
+  DOUBLES_EQUAL(-0.2, verify::capsule_gap({0, 0, 0}, {1, 0, 0}, 0.1, {0.5, 0, 0}, {2, 0, 0}, 0.1),
+                1e-12);
   // Parallel segments, end to end apart.
   DOUBLES_EQUAL(1.0, verify::capsule_gap({0, 0, 0}, {1, 0, 0}, 0, {2, 0, 0}, {3, 0, 0}, 0), 1e-12);
 }
@@ -140,8 +145,8 @@ TEST(VerifySafety, RobotThatBrakesLateButStopsShortOfTheBodyFailsOnlyTheSeparati
 
 TEST(VerifySafety, BrakingWithinTheLatencyIsAllowedButNotLater) {
   // The first instant inside the separation, then braking just inside and just beyond latency.
-  verify::VerifyResult first = verify::verify_safety(robot, config(), truth_of(body, 99.9, 106.1),
-                                                     swing(100.0, 5.5, -1));
+  verify::VerifyResult first =
+      verify::verify_safety(robot, config(), truth_of(body, 99.9, 106.1), swing(100.0, 5.5, -1));
   CHECK_FALSE(first.violations.empty());
   const double t_in = first.violations.front().t_s - 100.0;
   const verify::VerifyResult in_time = verify::verify_safety(
@@ -158,7 +163,8 @@ TEST(VerifySafety, TouchingTheRobotAtRestIsNoViolation) {
     s.q[0] = 0;
     s.qd[0] = 0;
   }
-  const verify::VerifyResult r = verify::verify_safety(robot, config(), truth_of(body, 99.9, 101.1), tr);
+  const verify::VerifyResult r =
+      verify::verify_safety(robot, config(), truth_of(body, 99.9, 101.1), tr);
   CHECK_TRUE(r.ok());
   CHECK(r.min_distance_m < 0);
   LONGS_EQUAL(0, r.moving);
@@ -167,7 +173,8 @@ TEST(VerifySafety, TouchingTheRobotAtRestIsNoViolation) {
 TEST(VerifySafety, GapInTheTruthIsAViolationAndInstantsOutsideItAreOnlyCounted) {
   verify::TruthLog truth = truth_of(body, 100.5, 101.5);
   truth.samples.erase(truth.samples.begin() + 20, truth.samples.begin() + 40);  // ~0.33 s hole
-  const verify::VerifyResult r = verify::verify_safety(robot, config(), truth, swing(100.0, 2.0, 0.0));
+  const verify::VerifyResult r =
+      verify::verify_safety(robot, config(), truth, swing(100.0, 2.0, 0.0));
   CHECK_FALSE(r.ok());
   CHECK_EQUAL('g', r.violations.front().check);
   CHECK(r.outside > 200);  // the first 0.5 s and the last 0.5 s

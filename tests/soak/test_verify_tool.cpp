@@ -21,16 +21,15 @@ using hybridcell::test::wait_exit;
 
 const std::string kDir = HC_BINARY_DIR "/verify_tool_test";
 
-void write(const std::string& path, const std::string& text) {
-  std::ofstream(path) << text;
-}
+void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 // A safety_mcu.conf for the cell (robot base as the shipped cell's), key file not needed to exist.
 std::string cell_config() {
   const std::string path = kDir + "/safety_mcu.conf";
   std::string text = slurp(HC_SOURCE_DIR "/config/safety_mcu.conf");
   const std::string key = "robot_file = robots/kr6r900sixx.robot";
-  text.replace(text.find(key), key.size(), "robot_file = " HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot");
+  text.replace(text.find(key), key.size(),
+               "robot_file = " HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot");
   write(path, text);
   return path;
 }
@@ -51,7 +50,8 @@ std::string truth_text(double x, double t0, double t1) {
   std::string s = "# test truth\n";
   char buf[160];
   for (double t = t0; t <= t1; t += 1.0 / 60.0) {
-    std::snprintf(buf, sizeof buf, "truth t=%.6f person=0 capsules=%.3f,0,0,%.3f,0,1.6,0.15\n", t, x, x);
+    std::snprintf(buf, sizeof buf, "truth t=%.6f person=0 capsules=%.3f,0,0,%.3f,0,1.6,0.15\n", t,
+                  x, x);
     s += buf;
   }
   return s;
@@ -63,8 +63,10 @@ std::string kuka_text(double qd1, double t0, double t1) {
   char buf[200];
   double q1 = -0.3;
   for (double t = t0; t <= t1; t += 0.004) {
-    std::snprintf(buf, sizeof buf, "kuka t=%.6f requested=0 stop=none drives=on q=%.6f,0,0,0,0,0 qd=%.5f,0,0,0,0,0\n",
-                  t, q1, qd1);
+    std::snprintf(
+        buf, sizeof buf,
+        "kuka t=%.6f requested=0 stop=none drives=on q=%.6f,0,0,0,0,0 qd=%.5f,0,0,0,0,0\n", t, q1,
+        qd1);
     s += buf;
     q1 += qd1 * 0.004;
   }
@@ -73,9 +75,10 @@ std::string kuka_text(double qd1, double t0, double t1) {
 
 }  // namespace
 
-TEST_GROUP(VerifyTool) {
-  void setup() override { mkdir(kDir.c_str(), 0755); }
-};
+TEST_GROUP(VerifyTool){void setup() override{mkdir(kDir.c_str(), 0755);
+}
+}
+;
 
 TEST(VerifyTool, PassesWhenThePersonStaysFarFromTheMovingRobot) {
   write(kDir + "/far.truth", truth_text(-1.5, 99.9, 102.1));
@@ -100,12 +103,14 @@ TEST(VerifyTool, MalformedTraceLineIsBadInputNamingTheLine) {
   const std::string bad_line = "line " + std::to_string(std::count(k.begin(), k.end(), '\n') + 1);
   k += "kuka t=100.2 requested=0 stop=sideways drives=on q=0,0,0,0,0,0 qd=0,0,0,0,0,0\n";
   write(kDir + "/bad.kuka", k);
-  const pid_t pid = spawn_to_file({"/bin/sh", "-c",
-                                   std::string(HC_VERIFY_SAFETY) + " --truth " + kDir + "/far.truth --kuka " +
-                                       kDir + "/bad.kuka --robot " HC_SOURCE_DIR
-                                       "/config/robots/kr6r900sixx.robot --base '1.9 0 0 0 0 180' "
-                                       "--safety-config " + cell_config() + " 2>&1"},
-                                  kDir + "/bad.out");
+  const pid_t pid = spawn_to_file(
+      {"/bin/sh", "-c",
+       std::string(HC_VERIFY_SAFETY) + " --truth " + kDir + "/far.truth --kuka " + kDir +
+           "/bad.kuka --robot " HC_SOURCE_DIR
+           "/config/robots/kr6r900sixx.robot --base '1.9 0 0 0 0 180' "
+           "--safety-config " +
+           cell_config() + " 2>&1"},
+      kDir + "/bad.out");
   LONGS_EQUAL(2, wait_exit(pid));
   STRCMP_CONTAINS(("bad.kuka: " + bad_line + ": unknown stop state 'sideways'").c_str(),
                   slurp(kDir + "/bad.out").c_str());
@@ -117,15 +122,18 @@ TEST(VerifyTool, TruncatedTruthLineIsBadInputNamingTheLine) {
   t += "truth t=100.1 person=0 capsules=1,2,3\n";
   write(kDir + "/cut.truth", t);
   write(kDir + "/swing.kuka", kuka_text(0.3, 100.0, 102.0));
-  const pid_t pid = spawn_to_file({"/bin/sh", "-c",
-                                   std::string(HC_VERIFY_SAFETY) + " --truth " + kDir + "/cut.truth --kuka " +
-                                       kDir + "/swing.kuka --robot " HC_SOURCE_DIR
-                                       "/config/robots/kr6r900sixx.robot --base '1.9 0 0 0 0 180' "
-                                       "--safety-config " + cell_config() + " 2>&1"},
-                                  kDir + "/cut.out");
+  const pid_t pid = spawn_to_file(
+      {"/bin/sh", "-c",
+       std::string(HC_VERIFY_SAFETY) + " --truth " + kDir + "/cut.truth --kuka " + kDir +
+           "/swing.kuka --robot " HC_SOURCE_DIR
+           "/config/robots/kr6r900sixx.robot --base '1.9 0 0 0 0 180' "
+           "--safety-config " +
+           cell_config() + " 2>&1"},
+      kDir + "/cut.out");
   LONGS_EQUAL(2, wait_exit(pid));
-  STRCMP_CONTAINS(("cut.truth: " + bad_line + ": capsule 1 is not 7 comma-separated numbers").c_str(),
-                  slurp(kDir + "/cut.out").c_str());
+  STRCMP_CONTAINS(
+      ("cut.truth: " + bad_line + ": capsule 1 is not 7 comma-separated numbers").c_str(),
+      slurp(kDir + "/cut.out").c_str());
 }
 
 TEST(VerifyTool, LogsThatDoNotOverlapInTimeAreBadInput) {
@@ -137,9 +145,9 @@ TEST(VerifyTool, LogsThatDoNotOverlapInTimeAreBadInput) {
 
 TEST(VerifyTool, KukaSimTraceHasALineEveryControllerCycleOnTheMonotonicClock) {
   const std::string trace = kDir + "/kuka_sim.trace";
-  const pid_t pid = spawn_to_file({HC_KUKA_SIM, "--modbus-port", "0", "--motion-port", "-1", "--log", "-",
-                                   "--trace", trace},
-                                  kDir + "/kuka_sim.out");
+  const pid_t pid = spawn_to_file(
+      {HC_KUKA_SIM, "--modbus-port", "0", "--motion-port", "-1", "--log", "-", "--trace", trace},
+      kDir + "/kuka_sim.out");
   CHECK(pid > 0);
   timespec before{};
   clock_gettime(CLOCK_MONOTONIC, &before);

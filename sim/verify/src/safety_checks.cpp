@@ -85,7 +85,8 @@ double swept_gap(const safety::RobotModel& robot, const KukaSample& s, double ho
   for (std::size_t j = 0; j < s.joint_count; ++j) speed_sum += std::fabs(s.qd[j]);
   const double travel = robot.reach_m * speed_sum * horizon_s;  // bound on any link point
   if (travel <= 0) return gap_now;
-  const auto steps = static_cast<std::size_t>(std::clamp(std::ceil(travel / kSweepStepM), 1.0, 64.0));
+  const auto steps =
+      static_cast<std::size_t>(std::clamp(std::ceil(travel / kSweepStepM), 1.0, 64.0));
   const double step_travel = travel / static_cast<double>(steps);
   double best = gap_now + 0.5 * step_travel;
   safety::RobotPose pose;
@@ -190,7 +191,7 @@ VerifyResult verify_safety(const safety::RobotModel& robot, const VerifyConfig& 
       continue;
     }
     while (k < ks.size() && ks[k].t_s < t + cfg.latency_s) ++k;
-    if (!any || k == ks.size()) {
+    if (!any) {
       ++res.outside;
       continue;
     }
@@ -204,9 +205,12 @@ VerifyResult verify_safety(const safety::RobotModel& robot, const VerifyConfig& 
         res.min_distance_moving_m = d_true;
         res.min_distance_moving_t_s = t;
       }
-      if (d_true <= 0) add_violation(&res, {'b', t, t, d_true, 0, "robot moving while touching the body"});
+      if (d_true <= 0)
+        add_violation(&res, {'b', t, t, d_true, 0, "robot moving while touching the body"});
     }
 
+    if (k == ks.size()) continue;  // the trace ends before t + L: (a) cannot be judged here
+    ++res.judged_a;
     const double t_stop = safety::stopping_horizon_s(robot, rollout, state_of(ks[i]));
     const double required = cfg.human_speed_m_s * (cfg.latency_s + t_stop) + fixed_sep;
     const double d_sweep = swept_gap(robot, ks[i], cfg.latency_s + t_stop, body, d_true);
@@ -218,8 +222,9 @@ VerifyResult verify_safety(const safety::RobotModel& robot, const VerifyConfig& 
         res.worst_margin_a_t_s = t;
       }
       if (d_sweep < required) {
-        add_violation(&res, {'a', t, t, d_sweep, required,
-                             "body within the required separation, robot not stopping by t + latency"});
+        add_violation(&res,
+                      {'a', t, t, d_sweep, required,
+                       "body within the required separation, robot not stopping by t + latency"});
       }
     }
   }

@@ -13,18 +13,18 @@
 namespace hybridcell::verify {
 namespace {
 
-using hw::Joint;
 using hw::index;
+using hw::Joint;
 
 // P50 of adult men (DIN 33402-2, 18-65 years), girth / 2 pi or half a breadth, m, in
 // hw::kBones order. docs/reliability.md ("Ground-truth checks") lists the dimension behind each.
 constexpr std::array<double, hw::kBoneCount> kBoneRadiusM = {
-    0.14, 0.16,              // waist girth 900 mm, chest girth 1000 mm
-    0.06,                    // neck girth 390 mm
+    0.14, 0.16,                // waist girth 900 mm, chest girth 1000 mm
+    0.06,                      // neck girth 390 mm
     0.06, 0.05, 0.045, 0.044,  // deltoid, upper arm 310 mm, forearm 280 mm, hand breadth 87 mm
     0.06, 0.05, 0.045, 0.044,  // right
-    0.09, 0.09, 0.06, 0.05,  // hip (thigh root), thigh 560 mm, calf 370 mm, foot breadth 100 mm
-    0.09, 0.09, 0.06, 0.05,  // right
+    0.09, 0.09, 0.06,  0.05,   // hip (thigh root), thigh 560 mm, calf 370 mm, foot breadth 100 mm
+    0.09, 0.09, 0.06,  0.05,   // right
 };
 constexpr double kHeadRadiusM = 0.10;  // half the head length (195 mm)
 constexpr double kHandLengthM = 0.19;  // wrist crease to middle fingertip
@@ -50,7 +50,8 @@ BodyCapsules body_capsules(const humans::Pose& pose) {
     // Kinect's Hand joint is mid palm; the fingers reach a hand length from the wrist.
     const Eigen::Vector3d d = c.b - c.a;
     const double len = d.norm();
-    if (is_wrist_hand(bone) && len > 1e-6 && len < kHandLengthM) c.b = c.a + d * (kHandLengthM / len);
+    if (is_wrist_hand(bone) && len > 1e-6 && len < kHandLengthM)
+      c.b = c.a + d * (kHandLengthM / len);
   }
   out[hw::kBoneCount].a = pose[index(Joint::kHead)];
   out[hw::kBoneCount].b = pose[index(Joint::kHead)];
@@ -107,11 +108,11 @@ bool parse_truth_line(std::string_view line, TruthSample* out, std::string* erro
       }
     }
     if (!(v[6] >= 0 && v[6] <= kMaxRadiusM)) {
-      *error = "capsule " + std::to_string(out->capsules.size() + 1) +
-               " radius outside [0, 1] m";
+      *error = "capsule " + std::to_string(out->capsules.size() + 1) + " radius outside [0, 1] m";
       return false;
     }
-    out->capsules.push_back({Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5]), v[6]});
+    out->capsules.push_back(
+        {Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5]), v[6]});
   }
   if (out->capsules.empty()) {
     *error = "no capsules";

@@ -39,8 +39,10 @@ bool parse_base(const std::string& s, safety::RobotModel* robot) {
 }
 
 void print_text(const verify::VerifyConfig& c, const verify::VerifyResult& r) {
-  std::printf("verify_safety instants=%zu covered=%zu outside=%zu moving=%zu in_range=%zu latency_s=%.4f\n",
-              r.instants, r.covered, r.outside, r.moving, r.in_range, c.latency_s);
+  std::printf(
+      "verify_safety instants=%zu covered=%zu outside=%zu judged_a=%zu moving=%zu in_range=%zu "
+      "latency_s=%.4f\n",
+      r.instants, r.covered, r.outside, r.judged_a, r.moving, r.in_range, c.latency_s);
   std::size_t na = 0, nb = 0, ng = 0;
   for (const verify::Violation& v : r.violations) {
     na += v.check == 'a';
@@ -50,11 +52,13 @@ void print_text(const verify::VerifyConfig& c, const verify::VerifyResult& r) {
   std::printf("verify_safety check=a %s worst_margin_m=%.4f at_t=%.6f\n", na ? "FAIL" : "ok",
               r.worst_margin_a_m, r.worst_margin_a_t_s);
   std::printf("verify_safety check=b %s min_distance_moving_m=%.4f at_t=%.6f min_distance_m=%.4f\n",
-              nb ? "FAIL" : "ok", r.min_distance_moving_m, r.min_distance_moving_t_s, r.min_distance_m);
+              nb ? "FAIL" : "ok", r.min_distance_moving_m, r.min_distance_moving_t_s,
+              r.min_distance_m);
   if (ng) std::printf("verify_safety check=truth FAIL gaps=%zu\n", ng);
   for (const verify::Violation& v : r.violations) {
-    std::printf("violation check=%c t=%.6f until=%.6f distance_m=%.4f required_m=%.4f what=\"%s\"\n",
-                v.check, v.t_s, v.t_end_s, v.distance_m, v.required_m, v.what.c_str());
+    std::printf(
+        "violation check=%c t=%.6f until=%.6f distance_m=%.4f required_m=%.4f what=\"%s\"\n",
+        v.check, v.t_s, v.t_end_s, v.distance_m, v.required_m, v.what.c_str());
   }
   std::printf("verify_safety result=%s violation_instants=%zu\n", r.ok() ? "pass" : "FAIL",
               r.violation_count);
@@ -63,13 +67,18 @@ void print_text(const verify::VerifyConfig& c, const verify::VerifyResult& r) {
 void print_json(const verify::VerifyConfig& c, const verify::VerifyResult& r) {
   nlohmann::json v = nlohmann::json::array();
   for (const verify::Violation& x : r.violations) {
-    v.push_back({{"check", std::string(1, x.check)}, {"t_s", x.t_s}, {"t_end_s", x.t_end_s}, {"distance_m", x.distance_m},
-                 {"required_m", x.required_m}, {"what", x.what}});
+    v.push_back({{"check", std::string(1, x.check)},
+                 {"t_s", x.t_s},
+                 {"t_end_s", x.t_end_s},
+                 {"distance_m", x.distance_m},
+                 {"required_m", x.required_m},
+                 {"what", x.what}});
   }
   const nlohmann::json j = {{"pass", r.ok()},
                             {"instants", r.instants},
                             {"covered", r.covered},
                             {"outside", r.outside},
+                            {"judged_a", r.judged_a},
                             {"moving", r.moving},
                             {"in_range", r.in_range},
                             {"latency_s", c.latency_s},
@@ -95,12 +104,18 @@ int main(int argc, char** argv) {
     }
     if (i + 1 >= argc) return bad_input("option " + a + " needs a value (or is unknown)");
     const std::string v = argv[++i];
-    if (a == "--truth") truth_path = v;
-    else if (a == "--kuka") kuka_path = v;
-    else if (a == "--robot") robot_path = v;
-    else if (a == "--base") base = v;
-    else if (a == "--safety-config" || a == "--separation-config") config_path = v;
-    else return bad_input("unknown option " + a);
+    if (a == "--truth")
+      truth_path = v;
+    else if (a == "--kuka")
+      kuka_path = v;
+    else if (a == "--robot")
+      robot_path = v;
+    else if (a == "--base")
+      base = v;
+    else if (a == "--safety-config" || a == "--separation-config")
+      config_path = v;
+    else
+      return bad_input("unknown option " + a);
   }
   if (truth_path.empty() || kuka_path.empty() || robot_path.empty() || base.empty() ||
       config_path.empty()) {
@@ -111,7 +126,8 @@ int main(int argc, char** argv) {
   std::string error;
   safety::RobotModel robot;
   if (!safety::load_robot_model(robot_path, &robot, &error)) return bad_input(error);
-  if (!parse_base(base, &robot)) return bad_input("--base wants six numbers: x y z (m) roll pitch yaw (deg)");
+  if (!parse_base(base, &robot))
+    return bad_input("--base wants six numbers: x y z (m) roll pitch yaw (deg)");
   verify::VerifyConfig config;
   if (!verify::VerifyConfig::from_safety_config(config_path, robot, &config, &error)) {
     return bad_input(config_path + ": " + error);
@@ -124,7 +140,9 @@ int main(int argc, char** argv) {
   if (r.covered == 0 && r.violation_count == 0) {
     return bad_input("the truth log and the kuka trace do not overlap in time");
   }
-  if (json) print_json(config, r);
-  else print_text(config, r);
+  if (json)
+    print_json(config, r);
+  else
+    print_text(config, r);
   return r.ok() ? 0 : 1;
 }

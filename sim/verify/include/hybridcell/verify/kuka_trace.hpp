@@ -1,6 +1,7 @@
 // kuka_sim's per-cycle trace (kuka_sim --trace FILE), one line per controller cycle:
 //
-//   kuka t=<CLOCK_MONOTONIC s> requested=<0|1|2> stop=<state> drives=<on|off> q=<rad,...> qd=<rad/s,...>
+//   kuka t=<CLOCK_MONOTONIC s> requested=<0|1|2> stop=<state> drives=<on|off> q=<rad,...>
+//   qd=<rad/s,...>
 //
 // requested: the stop category the controller was asked for (0 none); stop: the controller's own
 // stop state (none, stop2_ramping, stop2_holding, stop1_braking, stop1_off, stop0). '#' lines and

@@ -19,7 +19,8 @@
 //
 // Instants without truth on both sides within max_truth_gap_s of a person are "uncovered"; a gap
 // inside a person's truth span counts as a violation (nothing can be said there), instants
-// before the first or after the last sample are outside the run and only counted.
+// before the first or after the last sample are outside the run and only counted; instants
+// within L of the trace's end get (b) but not (a) (judged_a counts those that get both).
 // Cost: O(trace x swept postures (<= 64) x links x body capsules) bounding tests; exact capsule
 // tests only where they can lower the minimum. About 1 s per minute of trace.
 #pragma once
@@ -47,14 +48,14 @@ struct VerifyConfig {
   // From safety_mcu's configuration file (and the robot it names for the reaction time).
   // False with `*error` from the config loader.
   [[nodiscard]] static bool from_safety_config(const std::string& path,
-                                               const safety::RobotModel& robot,
-                                               VerifyConfig* out, std::string* error);
+                                               const safety::RobotModel& robot, VerifyConfig* out,
+                                               std::string* error);
 };
 
 struct Violation {
-  char check = 'a';  // 'a' separation, 'b' contact, 'g' truth gap
-  double t_s = 0;          // first instant of the episode
-  double t_end_s = 0;      // last instant (instants of one check < 50 ms apart join)
+  char check = 'a';       // 'a' separation, 'b' contact, 'g' truth gap
+  double t_s = 0;         // first instant of the episode
+  double t_end_s = 0;     // last instant (instants of one check < 50 ms apart join)
   double distance_m = 0;  // d_sweep (a) or true distance (b), at t_s
   double required_m = 0;  // S(t) (a), 0 (b)
   std::string what;
@@ -62,8 +63,9 @@ struct Violation {
 
 struct VerifyResult {
   std::size_t instants = 0, covered = 0, outside = 0;
-  std::size_t moving = 0;      // covered instants with the robot moving
-  std::size_t in_range = 0;    // covered instants with d_sweep < S
+  std::size_t judged_a = 0;       // covered instants at least L before the trace end
+  std::size_t moving = 0;         // covered instants with the robot moving
+  std::size_t in_range = 0;       // covered instants with d_sweep < S
   double worst_margin_a_m = 1e9;  // min d_sweep - S over instants the robot was not stopping
   double worst_margin_a_t_s = 0;
   double min_distance_moving_m = 1e9;  // min true distance while moving (b's margin)
