@@ -64,9 +64,15 @@ Verdict ReceiverChecker::check_session(const FrameHeader& h, std::uint64_t now_u
   if (h.source_id != config_.expected_source_id || h.destination_id != config_.own_id) {
     return Verdict::kForged;
   }
+  if (h.sequence == 0) return Verdict::kOld;
+  // Repetition before delay: a replayed frame of the live session is old whatever its age, so
+  // the safety loop can drop it as harmless instead of counting it as a late frame.
+  if (has_connection_ && h.connection_id == connection_id_) {
+    if (h.sequence == last_seq_) return Verdict::kRepeated;
+    if (h.sequence < last_seq_) return Verdict::kOld;
+  }
   if (h.timestamp_us > now_us + config_.max_future_us) return Verdict::kFromFuture;
   if (now_us > h.timestamp_us + config_.max_age_us) return Verdict::kTooOld;
-  if (h.sequence == 0) return Verdict::kOld;
   if (has_connection_ && h.connection_id != connection_id_) {
     // A sender restart picks a new connection id; it is adopted only after the current
     // connection has been silent, so a stray or forged sender cannot take over a live session.
@@ -74,8 +80,6 @@ Verdict ReceiverChecker::check_session(const FrameHeader& h, std::uint64_t now_u
     return silent ? Verdict::kAccept : Verdict::kWrongConnection;
   }
   if (has_connection_) {
-    if (h.sequence == last_seq_) return Verdict::kRepeated;
-    if (h.sequence < last_seq_) return Verdict::kOld;
     // Without this bound one inserted frame with a huge sequence number would make every later
     // genuine frame look old until the session is re-established.
     if (h.sequence - last_seq_ > config_.max_sequence_gap) return Verdict::kSequenceJump;

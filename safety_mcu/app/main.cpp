@@ -11,6 +11,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstring>
@@ -195,6 +196,7 @@ int main(int argc, char** argv) {
       if (g_stop.load()) break;
     }
     const std::uint64_t woke = clock_us(CLOCK_MONOTONIC);
+    const std::uint64_t deadline_us = next;
     stats->lateness.add(woke > next ? woke - next : 0);
     const bool reset = g_reset.exchange(false);
     const safety::CycleResult& r = cycle.run(clock_us(proto_clock), overrun, reset);
@@ -206,6 +208,12 @@ int main(int argc, char** argv) {
     if (overrun) {
       ++stats->overruns;
       while (next < done) next += period;  // skip the missed deadlines, keep the phase
+      // After the work, like the mode lines: the cycle that ran late, for timing analysis.
+      std::printf("safety_mcu: event=overrun late_us=%llu work_us=%llu t_us=%llu\n",
+                  static_cast<unsigned long long>(woke - std::min(woke, deadline_us)),
+                  static_cast<unsigned long long>(done - woke),
+                  static_cast<unsigned long long>(woke));
+      std::fflush(stdout);
     }
     // Logging at the edge, on change only, after the cycle's work.
     if (r.mode != last_mode || r.reasons != last_reasons) {

@@ -117,6 +117,13 @@ TEST(Checker, RejectsAFrameOlderThanMaxAge) {
   CHECK(feed(ch.frame(spheres(1, 5), kT0), kT0 + 50'001) == Verdict::kTooOld);
 }
 
+TEST(Checker, NamesAReplayedFrameOldEvenWhenItIsAlsoTooOld) {
+  auto first = ch.frame(spheres(1, 5), kT0);
+  accept_one();
+  CHECK(feed(first, kT0 + 1'000'000) == Verdict::kOld);
+  CHECK(feed(ch.last, kT0 + 1'000'000) == Verdict::kRepeated);
+}
+
 TEST(Checker, RejectsAFrameFromTheFuture) {
   CHECK(feed(ch.frame(spheres(1, 5), kT0 + 5'001), kT0) == Verdict::kFromFuture);
   CHECK(feed(ch.frame(spheres(1, 5), kT0 + 5'000), kT0) == Verdict::kAccept);

@@ -255,7 +255,10 @@ TEST(SafetyMonitor, ForwardsALocalResetEdgeToTheControllerWhenNothingIsLatched) 
   CHECK_TRUE(r.command.reset_request);  // e.g. the controller dropped its drives on its own
   CHECK(r.mode == SafetyMode::kRun);
   LONGS_EQUAL(0, b->monitor->counters().resets);  // nothing here was latched
-  CHECK_FALSE(b->run_with_human(kFar, 0.004).command.reset_request);  // an edge, not a level
+  // A pulse the controller's own sampling cannot miss, then off although the input stays high.
+  CHECK_TRUE(b->run_with_human(kFar, 0.012).command.reset_request);
+  CHECK_FALSE(b->run_with_human(kFar, 0.012).command.reset_request);
+  CHECK_FALSE(b->run_with_human(kFar, 0.1).command.reset_request);  // an edge, not a level
 }
 
 TEST(SafetyMonitor, ForwardsNoResetWhileAFaultCauseRemains) {

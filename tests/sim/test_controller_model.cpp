@@ -164,6 +164,22 @@ TEST(ControllerModel, FrozenHeartbeatTripsTheWatchdogIntoStop1) {
   CHECK(r.m.stop_state() == StopState::kStop1Off);
 }
 
+TEST(ControllerModel, TheFirstAcknowledgeAfterAWatchdogTripBringsTheDrivesBack) {
+  r.cycles(10, false, false);
+  for (int i = 0; i < 100; ++i) {
+    r.t += 0.004;
+    r.m.on_command(command(r.hb, false, false), r.t);  // frozen heartbeat: watchdog trips
+    r.m.step(r.t);
+  }
+  CHECK(r.m.stop_state() == StopState::kStop1Off);
+  r.cycles(5, false, true);  // heartbeat alive again, stop 1 released
+  r.cycles(1, false, true, 100, true);
+  CHECK_TRUE(r.m.drives_on());
+  CHECK_FALSE(r.m.watchdog_tripped());
+  r.cycles(5, false, true);
+  CHECK(r.m.stop_state() == StopState::kStop2Holding);
+}
+
 TEST(ControllerModel, CorruptCommandBlockMeansStop) {
   r.cycles(10, false, false);
   r.t += 0.004;

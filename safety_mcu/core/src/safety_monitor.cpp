@@ -129,8 +129,16 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
       last_stop_cause_us_ = in.now_us;
       ++counters_.resets;
     }
-    result_.command.reset_request = true;
+    reset_pulse_ = true;
+    reset_pulse_from_us_ = in.now_us;
   }
+  // One pulse per edge, held for reset_pulse_us so the controller's sampling cannot miss it;
+  // a fault cause ends it at once.
+  if (reset_pulse_ &&
+      (faults_now != 0 || in.now_us - reset_pulse_from_us_ >= config_.reset_pulse_us)) {
+    reset_pulse_ = false;
+  }
+  result_.command.reset_request = reset_pulse_;
   result_.fault_flags |= faults_now;
 
   if (stops_now != 0 || result_.fault_flags != 0) last_stop_cause_us_ = in.now_us;

@@ -123,7 +123,6 @@ void ControllerModel::update_stop_state(double now_s) {
       have_command_ && now_s - last_heartbeat_change_s_ > config_.heartbeat_timeout_s;
   if (watchdog_expired && !watchdog_tripped_) watchdog_tripped_ = true;
   const bool stop1 = bad_command_ || !have_command_ ? false : cmd_.safety_stop_1;
-  const bool want1 = stop1 || watchdog_tripped_;
   const bool want2 = !have_command_ || bad_command_ || cmd_.safety_stop_2;
   const bool reset_edge = have_command_ && cmd_.reset_request && !last_reset_;
   last_reset_ = have_command_ && cmd_.reset_request;
@@ -138,6 +137,8 @@ void ControllerModel::update_stop_state(double now_s) {
       return;
     }
   }
+  // After the acknowledge above: a reset that cleared a watchdog trip must not brake again.
+  const bool want1 = stop1 || watchdog_tripped_;
   if (want1) {
     if (stop_ != StopState::kStop1Braking) {
       stop_ = StopState::kStop1Braking;

@@ -54,7 +54,8 @@ struct StopCommand {
   bool safety_stop_1 = true;      // stop category 1: brake, then drives off (FAULT)
   bool safety_stop_2 = true;      // stop category 2: safe operational stop, drives on (STOP)
   std::uint8_t override_pct = 0;  // 0..100, speed override for SLOW; 100 in RUN
-  bool reset_request = false;     // one cycle per local reset edge, only while no fault cause remains
+  bool reset_request = false;     // a reset_pulse_us pulse per local reset edge, only while no
+                                  // fault cause remains
   std::uint16_t heartbeat = 0;    // increments every safety cycle; the controller stops if frozen
 };
 

@@ -32,6 +32,10 @@ struct MonitorConfig {
   std::uint64_t human_watchdog_us = 100'000;   // older human data => STOP
   std::uint64_t reject_window_us = 1'000'000;  // second rejected frame within => FAULT
   std::uint32_t max_consecutive_overruns = 3;  // this many in a row => FAULT
+  // How long a forwarded reset request stays asserted: the controller samples its inputs at its
+  // own cycle (4 ms in kuka_sim, 12 ms on a KR C4 PLC task), so a one-cycle pulse can fall
+  // between two samples and the acknowledge is lost.
+  std::uint64_t reset_pulse_us = 24'000;
   // Link read/write failures in a row that latch FAULT. 1 (default): the first one does, as
   // issue 3 asks. Larger values turn shorter runs of failures into STOP (no fresh state, so no
   // RUN) for links on loaded machines.
@@ -111,6 +115,8 @@ class SafetyMonitor {
   std::uint32_t consecutive_link_errors_ = 0;
   bool link_error_now_ = false;  // this cycle's link failed but is below the FAULT count
   bool last_reset_input_ = false;
+  bool reset_pulse_ = false;
+  std::uint64_t reset_pulse_from_us_ = 0;
   std::uint16_t heartbeat_ = 0;
 };
 
