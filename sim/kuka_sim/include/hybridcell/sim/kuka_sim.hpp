@@ -37,7 +37,8 @@ struct KukaSimConfig {
   std::string log_path;                      // empty: stdout; "-": no log
   // Per-cycle trace for verify_safety (format: sim/verify/include/hybridcell/verify/kuka_trace.hpp):
   // CLOCK_MONOTONIC time, q, qd, requested stop category, stop state, drives. Empty: none.
-  // Written from the cycle thread into a 1 MiB stdio buffer (one fprintf a cycle, ~2 µs).
+  // Written from the cycle thread: one ~170-byte fprintf a cycle into a 1 MiB stdio buffer, so
+  // the cycle makes a write() call about every 6000 cycles; closed (flushed) by stop().
   std::string trace_path;
   double log_period_s = 0.5;  // periodic state line (plus one on every stop-state change)
   int rt_priority = 0;        // > 0: SCHED_FIFO for the bus and cycle threads (a real
