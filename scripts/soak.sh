@@ -44,6 +44,10 @@ for exe in kuka_sim safety_mcu track_humans sim_kinects verify_safety; do
 done
 [[ -n $work ]] || work=$(mktemp -d /tmp/hybridcell-soak.XXXXXX)
 mkdir -p "$work"
+# A reused folder starts clean (kuka_sim appends to its log).
+rm -f "$work"/{kuka_sim.log,kuka_sim.out,kuka_trace.log,safety_mcu.out,safety_mcu.err,host.out} \
+      "$work"/{sim_kinects.out,sim_kinects_calib.out,truth.log,rss.log,operator.log} \
+      "$work"/{motion_status.log,verify.out,lines.out}
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
@@ -106,13 +110,14 @@ done
 
 # RSS of each process every second; the operator's reset of a latched FAULT, as demo_cell.sh.
 t0=$(date +%s.%N)
+since_start() { awk -v a="$(date +%s.%N)" -v b="$t0" 'BEGIN { printf "%.1f", a - b }'; }
+: >"$work/rss.log"
 sample_rss() {
-  local now; now=$(date +%s.%N)
+  local now; now=$(since_start)
   for pair in "kuka_sim:$kuka_pid" "safety_mcu:$mcu_pid" "host:$host_pid" "sim_kinects:$kinects"; do
     local name=${pair%%:*} pid=${pair##*:} kb
     kb=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2>/dev/null || true)
-    [[ -n $kb ]] && printf 'rss t=%.1f proc=%s kb=%s\n' "$(echo "$now - $t0" | bc)" "$name" "$kb" \
-      >>"$work/rss.log"
+    [[ -n $kb ]] && printf 'rss t=%s proc=%s kb=%s\n' "$now" "$name" "$kb" >>"$work/rss.log"
   done
   return 0
 }
@@ -122,7 +127,7 @@ while kill -0 "$kinects" 2>/dev/null; do
   sleep 1
   last=$(grep "event=mode" "$work/safety_mcu.out" | tail -n 1 || true)
   if [[ "$last" == *"mode=FAULT"* && "$last" != *"reasons=0x"*"faults=0x0 "* ]]; then
-    echo "operator reset t=$(echo "$(date +%s.%N) - $t0" | bc)" >>"$work/operator.log"
+    echo "operator reset t=$(since_start)" >>"$work/operator.log"
     kill -USR1 "$mcu_pid" 2>/dev/null || true
   fi
 done

@@ -12,7 +12,7 @@ add_dependencies(test_verify_tool verify_safety kuka_sim)
 
 # The safety chain (scripts/soak.sh) checked against the ground truth: 20 s in the integration
 # label, and the soak proper (60 s) in the soak label.
-foreach(chain IN ITEMS "test_safety_chain_truth;20;integration;120;5" "soak_safety_chain;60;soak;200;1")
+foreach(chain IN ITEMS "test_safety_chain_truth;20;integration;180;5" "soak_safety_chain;60;soak;200;1")
   list(GET chain 0 name)
   list(GET chain 1 seconds)
   list(GET chain 2 label)
@@ -23,4 +23,7 @@ foreach(chain IN ITEMS "test_safety_chain_truth;20;integration;120;5" "soak_safe
     HC_BINARY_DIR="${CMAKE_BINARY_DIR}" HC_CHAIN_SECONDS="${seconds}" HC_CHAIN_NAME="${name}"
     HC_CHAIN_LINK_ERRORS="${link_errors}")
   add_dependencies(${name} kuka_sim safety_mcu track_humans sim_kinects verify_safety)
+  if(label STREQUAL "integration")
+    target_compile_definitions(${name} PRIVATE HC_CHAIN_MISCALIBRATED=1)
+  endif()
 endforeach()

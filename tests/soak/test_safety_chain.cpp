@@ -7,12 +7,27 @@
 // failure names what broke. Logs of a failed run are kept and their folder printed.
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "process_util.hpp"
 
 #include <CppUTest/TestHarness.h>
 
 namespace {
+
+// Runs scripts/soak.sh with `extra` options; returns its exit code and output.
+int run_soak(const std::vector<std::string>& extra, std::string* out) {
+  const std::string out_path = std::string(HC_BINARY_DIR) + "/soak_" HC_CHAIN_NAME ".out";
+  std::vector<std::string> args = {"/bin/bash", HC_SOURCE_DIR "/scripts/soak.sh", "--build",
+                                   HC_BINARY_DIR};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const pid_t pid = hybridcell::test::spawn_to_file(args, out_path);
+  CHECK(pid > 0);
+  const int rc = hybridcell::test::wait_exit(pid);
+  *out = hybridcell::test::slurp(out_path);
+  std::printf("\n%s", out->c_str());
+  return rc;
+}
 
 std::string line_of(const std::string& out, const std::string& prefix) {
   const std::size_t at = out.find(prefix);
@@ -25,15 +40,9 @@ std::string line_of(const std::string& out, const std::string& prefix) {
 TEST_GROUP(SafetyChain){};
 
 TEST(SafetyChain, RobotBrakesBeforeTheTrueBodyComesCloseAndEveryCheckOfTheRunHolds) {
-  const std::string out_path = std::string(HC_BINARY_DIR) + "/soak_" HC_CHAIN_NAME ".out";
-  const pid_t pid = hybridcell::test::spawn_to_file(
-      {"/bin/bash", HC_SOURCE_DIR "/scripts/soak.sh", "--build", HC_BINARY_DIR, "--seconds",
-       HC_CHAIN_SECONDS, "--link-errors", HC_CHAIN_LINK_ERRORS},
-      out_path);
-  CHECK(pid > 0);
-  const int rc = hybridcell::test::wait_exit(pid);
-  const std::string out = hybridcell::test::slurp(out_path);
-  std::printf("\n%s", out.c_str());
+  std::string out;
+  const int rc =
+      run_soak({"--seconds", HC_CHAIN_SECONDS, "--link-errors", HC_CHAIN_LINK_ERRORS}, &out);
   STRCMP_CONTAINS("soak check=unsafe ok", line_of(out, "soak check=unsafe").c_str());
   STRCMP_CONTAINS("soak check=deadlines ok", line_of(out, "soak check=deadlines").c_str());
   STRCMP_CONTAINS("soak check=memory ok", line_of(out, "soak check=memory").c_str());
@@ -46,3 +55,19 @@ TEST(SafetyChain, RobotBrakesBeforeTheTrueBodyComesCloseAndEveryCheckOfTheRunHol
   CHECK(covered * 2 > instants);
   LONGS_EQUAL(0, rc);
 }
+
+#ifdef HC_CHAIN_MISCALIBRATED
+// The check is not blind: with the tracker's calibration 3 m off, safety_mcu lets the robot move
+// next to the real worker, and verify_safety says so with the instants of the violations.
+TEST(SafetyChain, GroundTruthCheckCatchesARobotMovingNearAWorkerTheTrackerMisplaces) {
+  std::string out;
+  const int rc = run_soak({"--seconds", "15", "--link-errors", HC_CHAIN_LINK_ERRORS, "--work",
+                           HC_BINARY_DIR "/soak_miscalibrated", "--host",
+                           "bash " HC_SOURCE_DIR "/tests/soak/miscalibrated_host.sh"},
+                          &out);
+  LONGS_EQUAL(1, rc);
+  STRCMP_CONTAINS("soak check=unsafe FAIL verify_safety exit 1", out.c_str());
+  STRCMP_CONTAINS("verify_safety check=a FAIL", out.c_str());
+  STRCMP_CONTAINS("violation check=a t=", out.c_str());
+}
+#endif
