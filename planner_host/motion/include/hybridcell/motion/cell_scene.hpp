@@ -68,12 +68,18 @@ class CellScene {
                              const Eigen::Vector3d& half_extents_m, std::string* error);
   void clear_boxes();
 
+  [[nodiscard]] bool holding() const;
+  // Largest distance from the tool point to any point of the held part (m); 0 when none.
+  [[nodiscard]] double held_extent_m() const;
+
   // True when the robot at q (or the held part) overlaps any obstacle; fills *why if given.
-  // Non-finite q counts as a collision.
-  [[nodiscard]] bool in_collision(const JointArray& q, ContactReport* why = nullptr);
-  // True when the held part, displaced in the cell frame by `d` from where the gripper at q
-  // holds it, overlaps an assembled part by more than the manifest's contact tolerance (the
-  // planning module's tolerance model: touching faces are allowed). No part held -> false.
+  // Non-finite q counts as a collision. `tolerant_held`: the held part is tested as its inward
+  // copy (2 x the manifest's contact tolerance, the planning module's model), so faces it
+  // touches do not count; used only for the lift off CP2 and the final insertion.
+  [[nodiscard]] bool in_collision(const JointArray& q, ContactReport* why = nullptr,
+                                  bool tolerant_held = false);
+  // True when the held part, where the gripper at q holds it, overlaps an assembled part by
+  // more than the contact tolerance (touching faces are allowed). No part held -> false.
   [[nodiscard]] bool held_part_overlaps_assembly(const JointArray& q);
 
   // Tool frame at q: origin at the tool point, x axis = approach direction (flange -> tool).
@@ -83,6 +89,13 @@ class CellScene {
   // Height of the part's mesh along its own +z axis (m): max z of its vertices.
   [[nodiscard]] bool part_top_z(const std::string& part, double* top_m) const;
   [[nodiscard]] bool part_radius(const std::string& part, double* radius_m) const;
+  // How far `part` must back off from its assembled pose, against the unit insertion direction
+  // `dir`, until no point of it is below (along dir) the top of any part in `assembled` (m;
+  // 0 when it already is). The pre-place posture sits at least this far back, so the free
+  // motion never has to thread the part into the assembly. Unknown names are skipped.
+  [[nodiscard]] double insertion_clearance_m(const std::string& part,
+                                             const std::vector<std::string>& assembled,
+                                             const Eigen::Vector3d& dir) const;
 
   const safety::RobotModel& robot() const;
   const CellLayout& layout() const;

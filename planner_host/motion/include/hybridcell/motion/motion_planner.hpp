@@ -5,7 +5,7 @@
 // A transfer is five motions, one motion job each:
 //   1 move  q_start -> pre-grasp (approach_m above the grasp along the tool axis)   OMPL
 //   2 pick  pre-grasp -> grasp, straight down the tool axis, then close the gripper straight line
-//   3 move  grasp -> lift (approach_m up) -> pre-place (insertion_m before the place) OMPL
+//   3 move  grasp -> lift (approach_m up) -> pre-place (clear above the assembly)      OMPL
 //   4 place pre-place -> place, straight along the insertion direction, then open      straight line
 //   5 move  place -> retreat (approach_m back along the tool axis) -> home            OMPL
 // Straight motions are Cartesian lines solved by IK every check step. Contacts: only the
@@ -58,7 +58,8 @@ struct MotionConfig {
   unsigned seed = 1;                // ompl::RNG::setSeed before every query: reproducible
   double check_step_m = 0.01;       // max tool travel between collision checks
   double approach_m = 0.08;         // pre-grasp distance above the grasp, and the lift
-  double insertion_m = 0.10;        // straight insertion length along the assembly direction
+  double insertion_m = 0.05;        // shortest straight insertion; longer when the assembly
+                                    // stands higher (CellScene::insertion_clearance_m)
   TimingConfig timing;              // speed and acceleration fractions, sample spacing
   // IK: damped least squares from the current q and from `ik_seeds` seeded random postures.
   int ik_seeds = 24;
@@ -115,8 +116,9 @@ class MotionPlanner {
 
   const MotionConfig& config() const { return config_; }
 
+  struct Impl;  // internal (src/planner_impl.hpp)
+
  private:
-  struct Impl;
   const safety::RobotModel& robot_;
   CellScene& scene_;
   MotionConfig config_;

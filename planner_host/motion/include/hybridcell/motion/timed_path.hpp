@@ -39,10 +39,17 @@ struct TimingConfig {
   double sample_s = 0.01;       // sample spacing of the output, s
 };
 
-// Times the polyline `vertices` (>= 1 posture). Returns false when a fraction or the sample
-// spacing is out of range or a posture is non-finite.
+// Times the polyline `vertices` (>= 1 posture), at rest at every vertex. Returns false when a
+// fraction or the sample spacing is out of range or a posture is non-finite.
 [[nodiscard]] bool time_polyline(const safety::RobotModel& robot,
                                  const std::vector<JointArray>& vertices,
                                  const TimingConfig& config, TimedPath* out);
+
+// Times a densely sampled polyline (a Cartesian straight line solved by IK every few mm) as
+// one profile without stops: the speed and acceleration bounds hold on every piece, with the
+// acceleration bound halved to cover the small direction changes between pieces.
+[[nodiscard]] bool time_dense_polyline(const safety::RobotModel& robot,
+                                       const std::vector<JointArray>& vertices,
+                                       const TimingConfig& config, TimedPath* out);
 
 }  // namespace hybridcell::motion
