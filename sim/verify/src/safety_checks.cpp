@@ -111,6 +111,9 @@ safety::RobotState state_of(const KukaSample& s) {
 
 void add_violation(VerifyResult* r, Violation v) {
   ++r->violation_count;
+  r->violations_a += v.check == 'a';
+  r->violations_b += v.check == 'b';
+  r->violations_g += v.check == 'g';
   v.t_end_s = v.t_s;
   // One listed entry per episode: the same check again within 50 ms continues the last one.
   for (auto it = r->violations.rbegin(); it != r->violations.rend(); ++it) {

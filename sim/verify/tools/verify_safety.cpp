@@ -43,18 +43,21 @@ void print_text(const verify::VerifyConfig& c, const verify::VerifyResult& r) {
       "verify_safety instants=%zu covered=%zu outside=%zu judged_a=%zu moving=%zu in_range=%zu "
       "latency_s=%.4f\n",
       r.instants, r.covered, r.outside, r.judged_a, r.moving, r.in_range, c.latency_s);
-  std::size_t na = 0, nb = 0, ng = 0;
-  for (const verify::Violation& v : r.violations) {
-    na += v.check == 'a';
-    nb += v.check == 'b';
-    ng += v.check == 'g';
-  }
-  std::printf("verify_safety check=a %s worst_margin_m=%.4f at_t=%.6f\n", na ? "FAIL" : "ok",
-              r.worst_margin_a_m, r.worst_margin_a_t_s);
-  std::printf("verify_safety check=b %s min_distance_moving_m=%.4f at_t=%.6f min_distance_m=%.4f\n",
-              nb ? "FAIL" : "ok", r.min_distance_moving_m, r.min_distance_moving_t_s,
-              r.min_distance_m);
-  if (ng) std::printf("verify_safety check=truth FAIL gaps=%zu\n", ng);
+  // Margins print as "none" when no instant qualified (robot never moving, or always stopping).
+  const auto margin = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, v < 1e8 ? "%.4f" : "none", v);
+    return std::string(buf);
+  };
+  std::printf("verify_safety check=a %s worst_margin_m=%s at_t=%.6f instants=%zu\n",
+              r.violations_a ? "FAIL" : "ok", margin(r.worst_margin_a_m).c_str(),
+              r.worst_margin_a_t_s, r.violations_a);
+  std::printf(
+      "verify_safety check=b %s min_distance_moving_m=%s at_t=%.6f min_distance_m=%s "
+      "instants=%zu\n",
+      r.violations_b ? "FAIL" : "ok", margin(r.min_distance_moving_m).c_str(),
+      r.min_distance_moving_t_s, margin(r.min_distance_m).c_str(), r.violations_b);
+  if (r.violations_g) std::printf("verify_safety check=truth FAIL instants=%zu\n", r.violations_g);
   for (const verify::Violation& v : r.violations) {
     std::printf(
         "violation check=%c t=%.6f until=%.6f distance_m=%.4f required_m=%.4f what=\"%s\"\n",

@@ -70,8 +70,9 @@ struct VerifyResult {
   double worst_margin_a_t_s = 0;
   double min_distance_moving_m = 1e9;  // min true distance while moving (b's margin)
   double min_distance_moving_t_s = 0;
-  double min_distance_m = 1e9;  // min true distance overall
-  std::size_t violation_count = 0;
+  double min_distance_m = 1e9;                                       // min true distance overall
+  std::size_t violation_count = 0;                                   // instants, all checks
+  std::size_t violations_a = 0, violations_b = 0, violations_g = 0;  // instants per check
   std::vector<Violation> violations;  // the first kMaxListedViolations
   bool ok() const { return violation_count == 0; }
 };
