@@ -55,7 +55,9 @@ class VirtualKinect {
 [[nodiscard]] parts::Similarity rest_on_table(const parts::TriangleMesh& mesh, const Eigen::Matrix3d& base,
                                               double yaw_rad, const Eigen::Vector2d& xy, double table_z);
 
-// Binary PCD v0.7 (x y z float) with VIEWPOINT = sensor origin. Returns "" or an error message.
+// Binary PCD v0.7 (x y z float) with VIEWPOINT = sensor origin, as bytes (the scan channel sends
+// these) or to a file. write_pcd returns "" or an error message.
+[[nodiscard]] std::string pcd_bytes(const parts::Points& points, const Eigen::Vector3d& sensor_origin);
 [[nodiscard]] std::string write_pcd(const std::string& path, const parts::Points& points,
                                     const Eigen::Vector3d& sensor_origin);
 
