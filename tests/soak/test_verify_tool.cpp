@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "hybridcell/verify/kuka_trace.hpp"
 #include "process_util.hpp"
@@ -34,12 +35,22 @@ std::string cell_config() {
   return path;
 }
 
-int run_verify(const std::string& truth, const std::string& kuka, std::string* out) {
+int run_verify(const std::string& truth, const std::string& kuka, std::string* out,
+               bool json = false) {
   const std::string out_path = kDir + "/verify.out";
-  const pid_t pid = spawn_to_file({HC_VERIFY_SAFETY, "--truth", truth, "--kuka", kuka, "--robot",
-                                   HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot", "--base",
-                                   "1.9 0 0 0 0 180", "--safety-config", cell_config()},
-                                  out_path + ".stdout");
+  std::vector<std::string> args = {HC_VERIFY_SAFETY,
+                                   "--truth",
+                                   truth,
+                                   "--kuka",
+                                   kuka,
+                                   "--robot",
+                                   HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot",
+                                   "--base",
+                                   "1.9 0 0 0 0 180",
+                                   "--safety-config",
+                                   cell_config()};
+  if (json) args.push_back("--json");
+  const pid_t pid = spawn_to_file(args, out_path + ".stdout");
   const int rc = wait_exit(pid);
   *out = slurp(out_path + ".stdout");
   return rc;
@@ -95,6 +106,16 @@ TEST(VerifyTool, FailsWithTheViolationsTimeWhenTheRobotSweepsIntoThePerson) {
   LONGS_EQUAL(1, run_verify(kDir + "/near.truth", kDir + "/swing.kuka", &out));
   STRCMP_CONTAINS("violation check=a t=100.", out.c_str());
   STRCMP_CONTAINS("verify_safety check=b FAIL", out.c_str());
+}
+
+TEST(VerifyTool, JsonReportCarriesTheVerdictAndEachViolation) {
+  write(kDir + "/near.truth", truth_text(0.8, 99.9, 102.1));
+  write(kDir + "/swing.kuka", kuka_text(0.3, 100.0, 102.0));
+  std::string out;
+  LONGS_EQUAL(1, run_verify(kDir + "/near.truth", kDir + "/swing.kuka", &out, true));
+  STRCMP_CONTAINS("\"pass\": false", out.c_str());
+  STRCMP_CONTAINS("\"check\": \"a\"", out.c_str());
+  STRCMP_CONTAINS("\"latency_s\": 0.0895", out.c_str());
 }
 
 TEST(VerifyTool, MalformedTraceLineIsBadInputNamingTheLine) {
