@@ -12,7 +12,8 @@
 // --trace FILE: one line per datagram sent downstream and per toggle, stamped with
 // CLOCK_MONOTONIC µs (same clock as safety_mcu's and kuka_sim's logs on one machine):
 //   t_us=T kind=original|reordered|duplicate|replay|foreign|clean corrupted=0|1 truncated=0|1
-//   type=N seq=N len=N        (type and sequence read from the protocol header, 0 if short)
+//   type=N seq=N ts_us=N len=N   (type, sequence and send timestamp from the protocol header,
+//                                 0 if the datagram is shorter than the header)
 //   t_us=T event=impair on|off last_forward_us=T
 #include <arpa/inet.h>
 #include <poll.h>
@@ -101,13 +102,15 @@ long long mono_us() {
 // Protocol header fields for the trace: type at byte 3, sequence (LE u32) at bytes 16..19.
 void trace_delivery(std::FILE* f, const Pending& p) {
   unsigned type = 0, seq = 0;
-  if (p.bytes.size() >= 20) {
+  unsigned long long ts = 0;
+  if (p.bytes.size() >= 28) {
     type = p.bytes[3];
     seq = static_cast<unsigned>(p.bytes[16]) | (static_cast<unsigned>(p.bytes[17]) << 8) |
           (static_cast<unsigned>(p.bytes[18]) << 16) | (static_cast<unsigned>(p.bytes[19]) << 24);
+    for (int i = 7; i >= 0; --i) ts = (ts << 8) | p.bytes[20 + static_cast<std::size_t>(i)];
   }
-  std::fprintf(f, "t_us=%lld kind=%s corrupted=%d truncated=%d type=%u seq=%u len=%zu\n",
-               mono_us(), p.kind, p.corrupted ? 1 : 0, p.truncated ? 1 : 0, type, seq,
+  std::fprintf(f, "t_us=%lld kind=%s corrupted=%d truncated=%d type=%u seq=%u ts_us=%llu len=%zu\n",
+               mono_us(), p.kind, p.corrupted ? 1 : 0, p.truncated ? 1 : 0, type, seq, ts,
                p.bytes.size());
 }
 

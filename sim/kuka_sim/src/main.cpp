@@ -1,7 +1,8 @@
 // kuka_sim: the simulated KR C4 controller as a process. Runs until SIGINT/SIGTERM.
 // Usage: kuka_sim [--robot FILE] [--bind ADDR] [--modbus-port N|-1] [--max-clients N]
 //                 [--can IFACE] [--motion-port N|-1] [--cycle-ms X] [--heartbeat-timeout-ms X]
-//                 [--rt-priority P] [--log FILE|-] [--trace FILE]
+//                 [--rt-priority P] [--log FILE|-] [--trace FILE] [--command-peer ADDR|any]
+//                 [--unit-id N]
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -35,7 +36,8 @@ int usage(const char* why) {
   std::fprintf(stderr,
                "kuka_sim: %s\nusage: kuka_sim [--robot FILE] [--bind ADDR] [--modbus-port N|-1] "
                "[--max-clients N] [--can IFACE] [--motion-port N|-1] [--cycle-ms X] "
-               "[--heartbeat-timeout-ms X] [--rt-priority P] [--log FILE|-] [--trace FILE]\n",
+               "[--heartbeat-timeout-ms X] [--rt-priority P] [--log FILE|-] [--trace FILE] "
+               "[--command-peer ADDR|any] [--unit-id N]\n",
                why);
   return 2;
 }
@@ -69,6 +71,10 @@ int main(int argc, char** argv) {
       ok = parse_ms(v, &config.controller.heartbeat_timeout_s);
     } else if (a == "--rt-priority") {
       ok = parse_int(v, 0, 99, &config.rt_priority);
+    } else if (a == "--unit-id") {
+      ok = parse_int(v, 1, 247, &config.modbus_unit_id);
+    } else if (a == "--command-peer") {
+      config.command_peer = v;
     } else if (a == "--log") {
       config.log_path = v;
     } else if (a == "--trace") {

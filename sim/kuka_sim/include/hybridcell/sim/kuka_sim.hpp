@@ -32,6 +32,10 @@ struct KukaSimConfig {
   std::string modbus_address = "127.0.0.1";
   int modbus_port = 1502;  // -1: no Modbus server
   int max_modbus_clients = 8;
+  // The only address whose Modbus clients may write the command block (safety_mcu's); others
+  // may read the state (diagnostics) and get exception 01 for any write. "any": no restriction.
+  std::string command_peer = "127.0.0.1";
+  int modbus_unit_id = 1;  // requests for any other unit are not answered
   std::string can_interface;                 // empty: no CAN
   int motion_port = hw::kDefaultMotionPort;  // -1: no motion channel
   std::string log_path;                      // empty: stdout; "-": no log
@@ -86,6 +90,8 @@ class KukaSim {
   hw::MotionStatus submit(const hw::MotionJob& job);
   std::uint64_t commands_received() const { return commands_.load(); }
   std::uint64_t bad_commands() const { return bad_commands_.load(); }
+  // Modbus writes refused because the client is not the command peer.
+  std::uint64_t rejected_writes() const { return rejected_writes_.load(); }
 
  private:
   struct ActiveFault {
@@ -156,6 +162,7 @@ class KukaSim {
 
   std::atomic<std::uint64_t> commands_{0};
   std::atomic<std::uint64_t> bad_commands_{0};
+  std::atomic<std::uint64_t> rejected_writes_{0};
 };
 
 }  // namespace hybridcell::sim
