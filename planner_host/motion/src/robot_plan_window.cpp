@@ -14,12 +14,16 @@ bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t n
   if (path.empty() || !std::isfinite(progress_s) || path.joint_count < 1 ||
       path.joint_count > protocol::kMaxJoints || config.max_points < 2 ||
       config.max_points > protocol::kMaxWaypoints || !(config.horizon_s > 0) ||
-      !std::isfinite(config.horizon_s)) {
+      !std::isfinite(config.horizon_s) || !(config.lead_s >= 0) || config.lead_s > 1.0) {
     return false;
   }
   out->joint_count = static_cast<std::uint8_t>(path.joint_count);
-  const double start = std::clamp(progress_s, 0.0, path.duration_s());
-  const double end = std::min(start + config.horizon_s, path.duration_s());
+  const double progress = std::clamp(progress_s, 0.0, path.duration_s());
+  const double end = std::min(progress + config.horizon_s, path.duration_s());
+  // At (or past) the end the robot holds: one waypoint, the final posture.
+  const double start = end - progress < 1e-6 ? progress : std::max(0.0, progress - config.lead_s);
+  const auto lead_us = static_cast<std::uint64_t>(std::llround((progress - start) * 1e6));
+  out->start_time_us = now_us > lead_us ? now_us - lead_us : 0;
   // Past the end (or on a single-sample path) the robot holds the final posture.
   const std::size_t count = end - start < 1e-6 ? 1 : config.max_points;
   JointArray q{};

@@ -126,19 +126,25 @@ bool time_dense_polyline(const safety::RobotModel& robot, const std::vector<Join
   const std::size_t n = robot.joint_count;
   const std::size_t pieces = vertices.size() - 1;
   // Parameter u in [0, pieces]; piece k spans u in [k, k+1] with dq/du = v[k+1] - v[k].
+  // Joint acceleration = u'' d_k + u'^2 (change of d between pieces): half of each joint's
+  // bound goes to each term.
   double v_u = 1e300, a_u = 1e300;
   for (std::size_t k = 0; k < pieces; ++k) {
     for (std::size_t j = 0; j < n; ++j) {
       if (!std::isfinite(vertices[k + 1][j])) return false;
-      const double d = std::abs(vertices[k + 1][j] - vertices[k][j]);
-      if (d < 1e-12) continue;
       const safety::JointModel& jm = robot.joints[j];
-      v_u = std::min(v_u, config.speed_fraction * jm.max_speed_rad_s / d);
-      a_u = std::min(a_u, 0.5 * config.accel_fraction *
-                              std::min(jm.max_accel_rad_s2, jm.max_decel_rad_s2) / d);
+      const double a_j = config.accel_fraction * std::min(jm.max_accel_rad_s2, jm.max_decel_rad_s2);
+      const double d = vertices[k + 1][j] - vertices[k][j];
+      if (k + 1 < pieces) {
+        const double bend = std::abs(vertices[k + 2][j] - vertices[k + 1][j] - d);
+        if (bend > 1e-12) v_u = std::min(v_u, std::sqrt(0.5 * a_j / bend));
+      }
+      if (std::abs(d) < 1e-12) continue;
+      v_u = std::min(v_u, config.speed_fraction * jm.max_speed_rad_s / std::abs(d));
+      a_u = std::min(a_u, 0.5 * a_j / std::abs(d));
     }
   }
-  if (v_u > 1e299) return true;  // no motion at all: the single start sample
+  if (a_u > 1e299) return true;  // no motion at all: the single start sample
   const double U = static_cast<double>(pieces);
   double t_acc = v_u / a_u, v_peak = v_u, t_cruise = 0;
   if (v_u * t_acc >= U) {

@@ -17,12 +17,16 @@
 namespace hybridcell::motion {
 
 struct PlanWindowConfig {
-  double horizon_s = 1.5;          // path time covered (>= safety_mcu's stopping horizon)
+  double horizon_s = 1.5;          // path time covered ahead of the progress (>= safety_mcu's
+                                   // stopping horizon)
+  double lead_s = 0.024;           // path time kept before the progress, so that safety_mcu
+                                   // sampling at `now` sees the planned velocity, not the hold
+                                   // before waypoint 0
   std::size_t max_points = protocol::kMaxWaypoints;  // 2..kMaxWaypoints
 };
 
-// Fills *out with the window of `path` from path time `progress_s` to progress_s + horizon:
-// waypoint 0 (q at progress_s) at `now_us`, the others at their path-time offsets. Past the end
+// Fills *out with the window of `path` from path time progress_s - lead to progress_s + horizon
+// (clamped to the path), timed so that path time progress_s falls on `now_us`. Past the end
 // the window is one waypoint at the final posture (robot holds). False (and *out holds still:
 // waypoint_count 0) for an empty path, a non-finite progress or a bad config.
 bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t now_us,

@@ -46,8 +46,9 @@ struct TimingConfig {
                                  const TimingConfig& config, TimedPath* out);
 
 // Times a densely sampled polyline (a Cartesian straight line solved by IK every few mm) as
-// one profile without stops: the speed and acceleration bounds hold on every piece, with the
-// acceleration bound halved to cover the small direction changes between pieces.
+// one profile without stops: the speed bound holds on every piece, and the acceleration bound
+// is split between the profile's own acceleration and the velocity turns at the piece joints
+// (u'^2 x change of direction), which caps the cruise speed on a bending line.
 [[nodiscard]] bool time_dense_polyline(const safety::RobotModel& robot,
                                        const std::vector<JointArray>& vertices,
                                        const TimingConfig& config, TimedPath* out);
