@@ -1,0 +1,112 @@
+// Fault table, robot side: kuka_sim's fault requests (over its motion channel) while the cell
+// runs. safety_mcu must latch FAULT (fieldbus reason) within the bound its configuration
+// implies, and the robot must brake (stop 1), confirmed from kuka_sim's own log: through
+// safety_mcu's command where the bus still carries it, else through kuka_sim's heartbeat
+// watchdog. Each fault is repeated; the cell is reset with the local reset input in between.
+#include <algorithm>
+#include <string>
+
+#include "cell_rig.hpp"
+#include "hybridcell/protocol/messages.hpp"
+#include "process_util.hpp"
+#include "row_checks.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace hybridcell::test;
+namespace protocol = hybridcell::protocol;
+
+namespace {
+
+constexpr int kRepeats = 3;
+constexpr double kStaleAfterMs = 12.0;        // ModbusLink: heartbeat unchanged this long
+constexpr double kFieldbusTimeoutMs = 1.5;    // fieldbus_timeout_us
+constexpr double kControllerWatchdogMs = 50;  // kuka_sim --heartbeat-timeout-ms default
+
+struct RobotRow {
+  const char* row;
+  const char* kind;
+  std::uint32_t ms;    // fault duration (0: until cleared, or once)
+  double mcu_bound;    // injection -> safety_mcu FAULT
+  double robot_bound;  // injection -> kuka_sim stop 1
+};
+
+// The fault shows at kuka_sim's next controller cycle, safety_mcu sees it at its next read.
+constexpr double kNextReadMs = kControllerCycleMs + kCycleMs;
+
+void robot_row(const RobotRow& r) {
+  CellRig rig({false, {}, true, {}});
+  double mcu_worst = 0, robot_worst = 0;
+  int done = 0, voided = 0;
+  for (int attempt = 0; attempt < kRepeats + 3 && done < kRepeats; ++attempt) {
+    CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
+    sleep_ms(300);
+    if (rig.mode_now() != "RUN") continue;  // a load FAULT meanwhile: start again
+    CHECK_TRUE_TEXT(rig.robot_released(), "safety_mcu in RUN but kuka_sim not released");
+    const std::uint64_t t0 = mono_us();
+    CHECK_TRUE(rig.inject_robot_fault(r.kind, r.ms));
+    const ModeEvent e = rig.wait_mode(t0, [](const ModeEvent& m) { return m.mode != "RUN"; }, 1500);
+    CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN");
+    CHECK_EQUAL(std::string("FAULT"), e.mode);
+    CHECK_TRUE(e.faults & protocol::kReasonFieldbus);
+    RobotEvent stop{};
+    for (int i = 0; i < 100 && stop.t_us == 0; ++i) {
+      for (const RobotEvent& x : rig.robot()) {
+        if (x.t_us >= t0 && (x.stop == "stop1_braking" || x.stop == "stop1_off")) {
+          stop = x;
+          break;
+        }
+      }
+      sleep_ms(5);
+    }
+    CHECK_TRUE_TEXT(stop.t_us != 0, "kuka_sim logged no stop 1");
+    // A fault that never showed itself before the FAULT (a stall of safety_mcu itself) is void.
+    if (overrun_within(rig.overruns(), t0, e.t_us)) {
+      ++voided;
+    } else {
+      mcu_worst = std::max(mcu_worst, static_cast<double>(e.t_us - t0) / 1000.0);
+      robot_worst = std::max(robot_worst, static_cast<double>(stop.t_us - t0) / 1000.0);
+      ++done;
+    }
+    CHECK_TRUE(rig.inject_robot_fault("none", 0));
+    sleep_ms(r.ms > 0 && std::string(r.kind) != "slow" ? r.ms : 50);
+  }
+  CHECK_EQUAL(kRepeats, done);
+  row_line(r.row, "fault injected -> safety_mcu FAULT", mcu_worst, r.mcu_bound, done, voided);
+  row_line(r.row, "fault injected -> kuka_sim stop 1", robot_worst, r.robot_bound, done, voided);
+  CHECK_TRUE(mcu_worst <= r.mcu_bound + scheduling_allowance_ms());
+  CHECK_TRUE(robot_worst <= r.robot_bound + scheduling_allowance_ms());
+}
+
+}  // namespace
+
+TEST_GROUP(RobotFaults){};
+
+TEST(RobotFaults, AWrongStateCrcFaultsAtTheNextReadAndTheCommandBrakesTheRobot) {
+  robot_row({"kuka_sim wrong CRC", "wrong_crc", 300, kNextReadMs, kNextReadMs + kControllerCycleMs});
+}
+
+TEST(RobotFaults, AHeartbeatJumpFaultsAtTheNextReadAndTheCommandBrakesTheRobot) {
+  robot_row({"kuka_sim counter jump", "counter_jump", 0, kNextReadMs,
+             kNextReadMs + kControllerCycleMs});
+}
+
+TEST(RobotFaults, FrozenJointValuesFaultOnceTheStateIsStaleAndTheCommandBrakesTheRobot) {
+  robot_row({"kuka_sim frozen state", "freeze", 300, kStaleAfterMs + kNextReadMs,
+             kStaleAfterMs + kNextReadMs + kControllerCycleMs});
+}
+
+TEST(RobotFaults, SlowAnswersTimeOutAndTheControllerBrakesOnItsOwn) {
+  robot_row({"kuka_sim slow answers (3 ms)", "slow", 3, kCycleMs + kFieldbusTimeoutMs + kCycleMs,
+             kControllerWatchdogMs + kControllerCycleMs});
+}
+
+TEST(RobotFaults, AStalledControllerTimesOutAndItsWatchdogBrakesTheRobot) {
+  robot_row({"kuka_sim stall", "stall", 300, kCycleMs + kFieldbusTimeoutMs + kCycleMs,
+             kControllerWatchdogMs + kControllerCycleMs});
+}
+
+TEST(RobotFaults, ADroppedConnectionFaultsAndTheControllerWatchdogBrakesTheRobot) {
+  robot_row({"kuka_sim disconnect", "disconnect", 300, kCycleMs + kCycleMs,
+             kControllerWatchdogMs + kControllerCycleMs});
+}
