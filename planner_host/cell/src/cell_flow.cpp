@@ -1,6 +1,7 @@
 #include "hybridcell/cell/cell_flow.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "hybridcell/planning/precedence.hpp"
@@ -131,6 +132,14 @@ struct CellFlow::Impl {
     r.part = name(cp2_part);
     r.pick = cp2_pose;
     r.place = info(cp2_part).target;
+    const auto& path = info(cp2_part).insertion_path_m;
+    if (path.size() >= 2) {
+      const auto& a = path[path.size() - 2];
+      const auto& b = path.back();
+      const double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+      const double n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (n > 1e-9) r.insertion_direction = {d[0] / n, d[1] / n, d[2] / n};
+    }
     for (int p : order) r.assembled.push_back(name(p));
     robot_part = cp2_part;
     cp2_requested = true;

@@ -69,6 +69,7 @@ struct RobotRequest {
   std::string part;
   display::Pose pick;
   display::Pose place;
+  std::array<double, 3> insertion_direction{0, 0, -1};  // unit, the part's last approach motion
   std::vector<std::string> assembled;
 };
 

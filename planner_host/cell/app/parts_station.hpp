@@ -1,0 +1,52 @@
+// Control points 1 and 2 for planner_host: a worker thread that scans the control point CellFlow
+// is waiting at (scan channel, scan_client.hpp), segments the scene (planner_host/parts, PCL),
+// and turns it into CellFlow inputs:
+//   CP1 pick:   the bin's clusters at the start of the pick step are the reference; a later scan
+//               with exactly one cluster gone -> kCp1Taken with the identified part (candidates:
+//               the assembly's parts and its look-alikes only).
+//   CP1 return: the scan matches the reference taken before the wrong pick again -> kCp1Restored.
+//   CP2:        the largest cluster in the intake region is registered against the awaited part
+//               and check_placement compares it with the intake pose -> kCp2Placed (sent again
+//               only when the answer changes).
+// Scan errors (server down, bad PCD, no table found) are logged (throttled) and retried next
+// period; they never produce an input, so the cell waits instead of guessing.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hybridcell/cell/cell_config.hpp"
+#include "hybridcell/cell/cell_flow.hpp"
+
+namespace hybridcell::cell {
+
+struct StationTask {
+  Awaiting awaiting = Awaiting::kNothing;
+  std::string cp2_part;         // part CP2 should see
+  display::Pose cp2_required;   // intake pose of that part
+  std::uint64_t generation = 0; // changes whenever CellFlow's wait changes (new reference scan)
+};
+
+class PartsStation {
+ public:
+  // Builds the model clouds of every manifest part; throws std::runtime_error naming the problem.
+  PartsStation(const CellConfig& config, const std::string& temp_dir);
+  ~PartsStation();
+  PartsStation(const PartsStation&) = delete;
+  PartsStation& operator=(const PartsStation&) = delete;
+
+  void start();
+  void set_task(const StationTask& task);
+  [[nodiscard]] std::vector<CellInput> take_inputs();  // t_s filled when the scan was taken
+  [[nodiscard]] std::uint64_t scans() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hybridcell::cell

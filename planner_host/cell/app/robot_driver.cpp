@@ -1,0 +1,280 @@
+#include "robot_driver.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+
+#include "hybridcell/hw/motion_client.hpp"
+#include "hybridcell/motion/cell_layout.hpp"
+#include "hybridcell/motion/cell_scene.hpp"
+#include "hybridcell/motion/motion_planner.hpp"
+#include "hybridcell/motion/robot_plan_window.hpp"
+#include "hybridcell/safety/kinematics.hpp"
+#include "hybridcell/tracking/live_tracker.hpp"
+#include "safety_link.hpp"
+
+namespace hybridcell::cell {
+namespace {
+
+constexpr std::uint32_t kJobsPerTransfer = 5;
+
+Eigen::Isometry3d to_iso(const display::Pose& p) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  const auto& q = p.quaternion_wxyz;
+  t.linear() = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  t.translation() = Eigen::Vector3d(p.position_m[0], p.position_m[1], p.position_m[2]);
+  return t;
+}
+
+}  // namespace
+
+struct RobotDriver::Impl {
+  CellConfig config;
+  SafetyLink* safety;
+  motion::CellLayout layout;
+  safety::RobotModel robot;
+  std::unique_ptr<motion::CellScene> scene;
+  std::unique_ptr<motion::MotionPlanner> planner;
+  hw::MotionClient client;
+
+  std::mutex mutex;
+  std::deque<RobotRequest> queue;
+  std::vector<RobotEvent> events;
+  hw::JointArray q{};  // believed posture
+  std::string status = "idle";
+
+  // The running transfer.
+  bool active = false;
+  std::string part;
+  motion::TransferPlan plan;
+  std::uint32_t first_id = 1, next_id = 1, plan_id = 0;
+  double progress_s = 0;
+  std::atomic<bool> stop{false};
+  std::thread thread;
+
+  void push(InputKind k, const std::string& p, const std::string& detail) {
+    std::lock_guard<std::mutex> lock(mutex);
+    events.push_back({k, p, detail});
+  }
+  void set_status(const std::string& s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    status = s;
+  }
+
+  void fail(const std::string& why) {
+    std::printf("planner_host: level=warn robot=failed part=\"%s\" reason=\"%s\"\n", part.c_str(), why.c_str());
+    std::fflush(stdout);
+    if (client.connected()) {
+      hw::MotionJob abort;
+      abort.id = next_id++;
+      abort.type = hw::JobType::kAbort;
+      (void)client.send(abort);
+    }
+    push(InputKind::kRobotFailed, part, why);
+    active = false;
+    set_status("failed: " + why);
+  }
+
+  void begin(const RobotRequest& r) {
+    part = r.part;
+    motion::TransferRequest tr;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      tr.q_start = q;
+    }
+    tr.part = r.part;
+    tr.part_pose_cp2 = to_iso(r.pick);
+    tr.assembled = r.assembled;
+    tr.insertion_direction = Eigen::Vector3d(r.insertion_direction[0], r.insertion_direction[1], r.insertion_direction[2]);
+    first_id = next_id;
+    next_id += kJobsPerTransfer + 1;
+    motion::MotionConfig with_ids = planner->config();
+    with_ids.first_job_id = first_id;
+    planner = std::make_unique<motion::MotionPlanner>(robot, *scene, with_ids);
+    set_status("planning " + r.part);
+    const motion::MotionResult res = planner->plan_transfer(tr, &plan);
+    if (!res.ok()) {
+      active = true;  // so fail() reports this part
+      fail(std::string("motion planning: ") + motion::to_string(res.error) + ": " + res.reason);
+      return;
+    }
+    std::printf("planner_host: level=info robot=planned part=\"%s\" jobs=%zu duration_s=%.2f planning_s=%.3f\n",
+                r.part.c_str(), plan.jobs.size(), plan.path.duration_s(), plan.planning_time_s);
+    std::fflush(stdout);
+    for (const hw::MotionJob& j : plan.jobs) {
+      if (client.send(j) != hw::MotionStatusCode::kOk) {
+        active = true;
+        fail("cannot send the motion job: " + client.last_error());
+        return;
+      }
+    }
+    active = true;
+    progress_s = 0;
+    ++plan_id;
+    set_status("moving " + r.part);
+  }
+
+  void on_status(const hw::MotionStatus& s) {
+    if (!active || s.job_id < first_id || s.job_id >= first_id + plan.jobs.size()) return;
+    const std::size_t k = s.job_id - first_id;
+    if (s.state == hw::JobState::kRunning) {
+      progress_s = k == 0 ? 0.0 : plan.job_end_s[k - 1];
+    } else if (s.state == hw::JobState::kDone) {
+      progress_s = plan.job_end_s[k];
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (std::size_t j = 0; j < s.joint_count && j < q.size(); ++j) q[j] = s.q[j];
+      }
+      if (plan.jobs[k].type == hw::JobType::kPick) push(InputKind::kRobotPicked, part, "");
+      if (k + 1 == plan.jobs.size()) {
+        push(InputKind::kRobotDone, part, "");
+        active = false;
+        set_status("idle");
+      }
+    } else if (s.state == hw::JobState::kAborted || s.state == hw::JobState::kRejected) {
+      fail(std::string("job ") + std::to_string(s.job_id) + " " + hw::to_string(s.state) + ": " + s.message);
+    }
+  }
+
+  void send_plan(std::uint64_t now_us) {
+    protocol::RobotPlan rp;
+    if (active) {
+      (void)motion::robot_plan_window(plan.path, progress_s, now_us, plan_id, {}, &rp);
+    } else {
+      rp.plan_id = plan_id;
+      rp.start_time_us = now_us;
+      rp.joint_count = static_cast<std::uint8_t>(robot.joint_count);
+      rp.waypoint_count = 0;
+    }
+    if (safety != nullptr) (void)safety->send(rp, now_us);
+  }
+
+  void run() {
+    using clock = std::chrono::steady_clock;
+    auto last = clock::now();
+    auto next_plan = last, next_connect = last;
+    const auto plan_period = std::chrono::duration<double>(config.timings.robot_plan_period_s);
+    while (!stop) {
+      const auto now = clock::now();
+      if (!client.connected() && now >= next_connect) {
+        next_connect = now + std::chrono::seconds(1);
+        if (client.connect(config.endpoints.motion.host, config.endpoints.motion.port, 500) == hw::MotionStatusCode::kOk) {
+          std::printf("planner_host: level=info robot=connected motion=%s\n", config.endpoints.motion.str().c_str());
+          std::fflush(stdout);
+        }
+        if (active && !client.connected()) fail("the controller's motion channel is gone");
+      }
+      connected_flag = client.connected();
+      if (!active && client.connected()) {
+        RobotRequest r;
+        bool have = false;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!queue.empty()) {
+            r = queue.front();
+            queue.pop_front();
+            have = true;
+          }
+        }
+        if (have) begin(r);
+      }
+      if (client.connected()) {
+        hw::MotionStatus st;
+        const auto code = client.receive(20, &st);
+        if (code == hw::MotionStatusCode::kOk) on_status(st);
+        if (code == hw::MotionStatusCode::kDisconnected) {
+          client.close();
+          if (active) fail("the controller closed the motion channel");
+        }
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      const double dt = std::chrono::duration<double>(clock::now() - last).count();
+      last = clock::now();
+      if (active) {
+        double rate = 0;
+        if (safety != nullptr) {
+          if (const auto s = safety->latest()) {
+            if (s->status.mode == protocol::SafetyMode::kRun) rate = 1;
+            if (s->status.mode == protocol::SafetyMode::kSlow) rate = s->status.speed_override_pct / 100.0;
+          }
+        }
+        const double end = plan.job_end_s.empty() ? 0 : plan.job_end_s.back();
+        progress_s = std::min(end, progress_s + rate * dt);
+        hw::JointArray qn{};
+        if (plan.path.sample(progress_s, &qn)) {
+          std::lock_guard<std::mutex> lock(mutex);
+          q = qn;
+        }
+      }
+      if (clock::now() >= next_plan) {
+        next_plan = clock::now() + std::chrono::duration_cast<clock::duration>(plan_period);
+        send_plan(tracking::monotonic_us());
+      }
+    }
+  }
+  std::atomic<bool> connected_flag{false};
+};
+
+RobotDriver::RobotDriver(const CellConfig& config, const planning::Manifest& manifest, SafetyLink* safety)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.config = config;
+  m.safety = safety;
+  std::string error;
+  if (!motion::load_cell_layout(config.file, &m.layout, &error)) throw std::runtime_error("robot: " + error);
+  if (!safety::load_robot_model(config.robot_file, &m.robot, &error)) throw std::runtime_error("robot: " + error);
+  motion::apply_base(m.layout, &m.robot);
+  m.scene = motion::CellScene::create(m.layout, manifest, m.robot, {}, &error);
+  if (!m.scene) throw std::runtime_error("robot: collision scene: " + error);
+  m.planner = std::make_unique<motion::MotionPlanner>(m.robot, *m.scene, motion::MotionConfig{});
+  for (std::size_t j = 0; j < m.layout.home_joint_count; ++j) m.q[j] = m.layout.home_q_rad[j];
+}
+
+RobotDriver::~RobotDriver() {
+  impl_->stop = true;
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+void RobotDriver::start() {
+  impl_->thread = std::thread([this] { impl_->run(); });
+}
+
+void RobotDriver::submit(const RobotRequest& request) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->queue.push_back(request);
+}
+
+std::vector<RobotEvent> RobotDriver::take_events() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::vector<RobotEvent> out;
+  out.swap(impl_->events);
+  return out;
+}
+
+std::vector<std::array<double, 2>> RobotDriver::link_polyline() const {
+  hw::JointArray q{};
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    q = impl_->q;
+  }
+  safety::JointVector jq{};
+  for (std::size_t i = 0; i < jq.size() && i < q.size(); ++i) jq[i] = q[i];
+  safety::RobotPose pose;
+  safety::forward_kinematics(impl_->robot, jq, &pose);
+  std::vector<std::array<double, 2>> out;
+  for (std::size_t i = 0; i < pose.capsule_count; ++i) {
+    if (i == 0) out.push_back({pose.capsules[i].a.x(), pose.capsules[i].a.y()});
+    out.push_back({pose.capsules[i].b.x(), pose.capsules[i].b.y()});
+  }
+  return out;
+}
+
+bool RobotDriver::connected() const { return impl_->connected_flag; }
+
+std::string RobotDriver::status_line() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->status;
+}
+
+}  // namespace hybridcell::cell

@@ -1,0 +1,68 @@
+// The host's live tracking loop as a library (what track_humans --listen runs, and planner_host
+// runs in-process): skeleton frames from the UDP/JSON stream -> HumanTracker -> HumanSpheres,
+// handed to `publish` at every fused frame and at least every `max_publish_period_s` without
+// input (so safety_mcu hears that tracks went lost instead of seeing silence).
+// One thread, started by start() and joined by stop()/the destructor. The publish callback runs on
+// that thread. latest() is thread-safe. Throws std::runtime_error from start() when the listen
+// socket cannot be opened; the loop itself never throws and counts bad frames.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "hybridcell/protocol/messages.hpp"
+#include "hybridcell/tracking/calibration.hpp"
+#include "hybridcell/tracking/tracking_config.hpp"
+
+namespace hybridcell::tracking {
+
+struct LiveTrackerConfig {
+  std::string listen_address = "127.0.0.1";
+  std::uint16_t listen_port = 0;  // 0: any free port (see local_port())
+  double max_publish_period_s = 0.05;
+  TrackerConfig tracker;
+};
+
+struct LiveTrackerCounters {
+  std::uint64_t frames = 0, refused = 0, bad_datagrams = 0, published = 0;
+  std::size_t humans = 0;  // in the last snapshot
+};
+
+class LiveTracker {
+ public:
+  using Publish = std::function<void(const protocol::HumanSpheres& spheres, std::uint64_t now_us)>;
+  LiveTracker(Calibration calibration, LiveTrackerConfig config, Publish publish);
+  ~LiveTracker();
+  LiveTracker(const LiveTracker&) = delete;
+  LiveTracker& operator=(const LiveTracker&) = delete;
+
+  void start();
+  void stop();
+  [[nodiscard]] std::uint16_t local_port() const { return port_; }
+  // The last published spheres (copy, ~2 KiB) and the counters.
+  [[nodiscard]] protocol::HumanSpheres latest() const;
+  [[nodiscard]] LiveTrackerCounters counters() const;
+
+ private:
+  void run();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::uint16_t port_ = 0;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  mutable std::mutex mutex_;
+  protocol::HumanSpheres latest_{};
+  LiveTrackerCounters counters_;
+  Publish publish_;
+  LiveTrackerConfig config_;
+};
+
+// CLOCK_MONOTONIC in microseconds (the common time base of host and safety_mcu).
+[[nodiscard]] std::uint64_t monotonic_us();
+
+}  // namespace hybridcell::tracking

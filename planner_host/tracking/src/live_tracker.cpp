@@ -1,0 +1,101 @@
+#include "hybridcell/tracking/live_tracker.hpp"
+
+#include <ctime>
+#include <stdexcept>
+
+#include "hybridcell/hw/skeleton_udp.hpp"
+#include "hybridcell/tracking/fusion.hpp"
+#include "hybridcell/tracking/sphere_model.hpp"
+
+namespace hybridcell::tracking {
+
+std::uint64_t monotonic_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000ULL + static_cast<std::uint64_t>(ts.tv_nsec / 1000);
+}
+
+struct LiveTracker::Impl {
+  Impl(Calibration c, const FusionConfig& f) : tracker(std::move(c), f) {}
+  HumanTracker tracker;
+  hw::SkeletonUdpReceiver receiver;
+  FusedHumans fused;
+  protocol::HumanSpheres msg;
+};
+
+LiveTracker::LiveTracker(Calibration calibration, LiveTrackerConfig config, Publish publish)
+    : impl_(std::make_unique<Impl>(std::move(calibration), config.tracker.fusion)), publish_(std::move(publish)),
+      config_(std::move(config)) {}
+
+LiveTracker::~LiveTracker() {
+  stop();
+}
+
+void LiveTracker::start() {
+  if (thread_.joinable()) return;
+  if (const auto s = impl_->receiver.open(config_.listen_address, config_.listen_port); s != hw::StreamStatus::kOk) {
+    throw std::runtime_error("tracking: cannot listen for skeleton frames on " + config_.listen_address + ":" +
+                             std::to_string(config_.listen_port) + ": " + hw::to_string(s) + " " +
+                             impl_->receiver.last_error());
+  }
+  port_ = impl_->receiver.local_port();
+  stop_ = false;
+  thread_ = std::thread([this] { run(); });
+}
+
+void LiveTracker::stop() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+protocol::HumanSpheres LiveTracker::latest() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return latest_;
+}
+
+LiveTrackerCounters LiveTracker::counters() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return counters_;
+}
+
+void LiveTracker::run() {
+  Impl& m = *impl_;
+  const auto period_us = static_cast<std::uint64_t>(config_.max_publish_period_s * 1e6);
+  std::uint64_t last_publish_us = 0;
+  const auto publish = [&](std::uint64_t now_us) {
+    m.tracker.snapshot(now_us, &m.fused);
+    make_human_spheres(m.fused, config_.tracker.spheres, &m.msg);
+    if (publish_) publish_(m.msg, now_us);
+    last_publish_us = now_us;
+    std::lock_guard<std::mutex> lock(mutex_);
+    latest_ = m.msg;
+    ++counters_.published;
+    counters_.humans = m.fused.count;
+  };
+  while (!stop_) {
+    hw::SkeletonFrame frame;
+    const std::uint64_t now_us = monotonic_us();
+    const hw::StreamStatus s = m.receiver.poll(&frame);
+    if (s == hw::StreamStatus::kOk) {
+      const FrameStatus st = m.tracker.add_frame(frame, now_us);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++counters_.frames;
+        if (st != FrameStatus::kOk) ++counters_.refused;
+      }
+      publish(now_us);
+    } else {
+      if (s == hw::StreamStatus::kBadFrame) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++counters_.bad_datagrams;
+      }
+      if (now_us - last_publish_us > period_us) {
+        publish(now_us);
+      } else {
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+      }
+    }
+  }
+}
+
+}  // namespace hybridcell::tracking

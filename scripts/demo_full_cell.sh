@@ -1,0 +1,122 @@
+#!/usr/bin/env bash
+# The main job (issue 8): the whole simulated hybrid cell on one machine.
+#   kuka_sim (KR 6 R900 sixx controller) <-Modbus- safety_mcu <-HumanSpheres/RobotPlan- planner_host
+#   planner_host -motion jobs-> kuka_sim;  sim_world (the worker who reads the display, the parts,
+#   the skeleton Kinects, the control points' depth sensors) <-> planner_host
+# runs the jet-engine assembly with the scenarios of issue 8, prints the timeline and a summary,
+# then checks the ground truth (verify_safety) and replays the event log.
+#
+# Usage: scripts/demo_full_cell.sh [--build DIR] [--scenario all|1|2|3|4|none] [--start-after PART]
+#                                  [--headless] [--timeout S] [--hw]
+#   --headless  do not open a browser (the display is served either way; its URL is printed)
+#   --hw        real hardware: only planner_host, with config/cell/jet_engine_hw.json (OpenNI2
+#               depth sensors, the KR C4's motion channel, the real safety_mcu); no simulators.
+# Exit status: 0 assembly complete, ground truth held and the replay matched; 1 otherwise.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=$root/build scenario=all start_after="" headless=0 timeout=600 hw=0
+while (($#)); do
+  case $1 in
+    --build) build=$2; shift ;;
+    --scenario) scenario=$2; shift ;;
+    --start-after) start_after=$2; shift ;;
+    --headless) headless=1 ;;
+    --timeout) timeout=$2; shift ;;
+    --hw) hw=1 ;;
+    *) echo "demo_full_cell: unknown option $1" >&2; exit 2 ;;
+  esac
+  shift
+done
+bin=$build/bin
+if ((hw)); then
+  [[ -x "$bin/planner_host" ]] || { echo "demo_full_cell: $bin/planner_host is missing: build first" >&2; exit 1; }
+  echo "== hybridcell on real hardware: planner_host with config/cell/jet_engine_hw.json (see docs/operation.md)"
+  exec "$bin/planner_host" --config "$root/config/cell/jet_engine_hw.json" --log "cell-$(date +%Y%m%d-%H%M%S).jsonl"
+fi
+for exe in kuka_sim safety_mcu planner_host sim_world verify_safety; do
+  [[ -x "$bin/$exe" ]] || { echo "demo_full_cell: $bin/$exe is missing: build first" >&2; exit 1; }
+done
+work=$(mktemp -d /tmp/hybridcell-cell.XXXXXX)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+}
+trap cleanup EXIT
+
+base=$((20000 + RANDOM % 20000))
+modbus=$base motion=$((base + 1)) mcu=$((base + 2)) host=$((base + 3)) skel=$((base + 4)) scan=$((base + 5))
+display=$((base + 6))
+umask 077
+od -An -tx1 -N32 /dev/urandom | tr -d ' \n' >"$work/key"
+sed -e "s|^robot_file = .*|robot_file = $root/config/robots/kr6r900sixx.robot|" \
+    -e "s|^key_file = .*|key_file = $work/key|" \
+    -e "s|^bind_port = .*|bind_port = $mcu|" -e "s|^host_port = .*|host_port = $host|" \
+    -e "s|^modbus.port = .*|modbus.port = $modbus|" \
+    -e "s|^robot_base.position_m = .*|robot_base.position_m = 1.9 0 0|" \
+    -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|" \
+    "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
+config=$root/config/cell/jet_engine_sim.json
+after=()
+[[ -n "$start_after" ]] && after=(--start-after "$start_after")
+
+echo "== hybridcell: the simulated jet-engine cell, scenario $scenario, work files in $work"
+"$bin/kuka_sim" --robot "$root/config/robots/kr6r900sixx.robot" --modbus-port "$modbus" \
+  --motion-port "$motion" --rt-priority 70 --log "$work/kuka_sim.log" --trace "$work/kuka_trace.log" \
+  >"$work/kuka_sim.out" 2>&1 &
+pids+=($!)
+sleep 0.5
+"$bin/safety_mcu" --config "$work/safety_mcu.conf" >"$work/safety_mcu.out" 2>"$work/safety_mcu.err" &
+mcu_pid=$!
+pids+=($mcu_pid)
+"$bin/planner_host" --config "$config" --key "$work/key" --log "$work/cell.jsonl" --scenario "$scenario" \
+  --endpoint "safety_mcu=127.0.0.1:$mcu" --endpoint "host_bind=127.0.0.1:$host" \
+  --endpoint "motion=127.0.0.1:$motion" --endpoint "scan=127.0.0.1:$scan" \
+  --endpoint "skeleton_listen=127.0.0.1:$skel" --endpoint "display_bind=127.0.0.1:$display" \
+  "${after[@]}" $( ((headless)) && echo --headless) >"$work/planner_host.out" 2>"$work/planner_host.err" &
+host_pid=$!
+pids+=($host_pid)
+for _ in $(seq 1 600); do
+  grep -q "display=" "$work/planner_host.out" 2>/dev/null && break
+  kill -0 "$host_pid" 2>/dev/null || { cat "$work/planner_host.err" >&2; exit 1; }
+  sleep 0.1
+done
+url=$(sed -n 's/^planner_host: display=\([^ ]*\).*/\1/p' "$work/planner_host.out")
+echo "-- operator display: $url"
+if ((!headless)) && command -v xdg-open >/dev/null && [[ -n "${DISPLAY:-}" ]]; then xdg-open "$url" >/dev/null 2>&1 || true; fi
+"$bin/sim_world" --config "$config" --scenario "$scenario" --seed 1 --skeleton-to "127.0.0.1:$skel" \
+  --scan-port "$scan" --display-url "ws://127.0.0.1:$display/ws" --truth "$work/truth.log" \
+  --log "$work/world.log" "${after[@]}" >"$work/sim_world.out" 2>&1 &
+pids+=($!)
+
+# Timeline as it happens; a latched safety FAULT is acknowledged after a second with
+# safety_mcu's local reset input, as the person at the cell would.
+tail -n +1 -f "$work/planner_host.out" --pid "$host_pid" 2>/dev/null | grep --line-buffered "^cell t=" &
+tailer=$!
+deadline=$((SECONDS + timeout))
+while kill -0 "$host_pid" 2>/dev/null && ((SECONDS < deadline)); do
+  sleep 1
+  last=$(grep "event=mode" "$work/safety_mcu.out" | tail -n 1 || true)
+  if [[ "$last" == *"mode=FAULT"* ]]; then
+    echo "operator reset at $(date +%T)" >>"$work/operator.log"
+    kill -USR1 "$mcu_pid" 2>/dev/null || true
+  fi
+done
+kill -TERM "$host_pid" 2>/dev/null || true
+wait "$host_pid" 2>/dev/null && host_rc=0 || host_rc=$?
+kill "$tailer" 2>/dev/null || true
+kill -TERM "${pids[0]}" 2>/dev/null || true  # kuka_sim closes its trace
+sleep 0.5
+
+status=0
+summary=$(sed -n 's/^summary //p' "$work/planner_host.out")
+echo "-- summary: $summary"
+[[ -f "$work/operator.log" ]] && echo "   operator resets of safety_mcu: $(wc -l <"$work/operator.log")"
+((host_rc == 0)) || { echo "   the assembly did not complete (planner_host exit $host_rc)"; status=1; }
+echo "-- ground truth (verify_safety: braking whenever the true body is within the separation, at rest before contact)"
+"$bin/verify_safety" --truth "$work/truth.log" --kuka "$work/kuka_trace.log" \
+  --robot "$root/config/robots/kr6r900sixx.robot" --base "1.9 0 0 0 0 180" \
+  --safety-config "$work/safety_mcu.conf" | sed 's/^/   /' || { echo "   verify_safety found a violation"; status=1; }
+echo "-- replay of the event log"
+"$bin/planner_host" --replay "$work/cell.jsonl" | sed 's/^/   /' || status=1
+exit $status
