@@ -73,13 +73,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     parser.body_limit(kMaxRequestBytes);
     parser.eager(true);
     beast::error_code ec;
+    // Everything that arrived at once, as http::async_read hands it over. After need_more Beast
+    // must get more bytes than before (it asserts so), and there are none: end of stream.
     while (!parser.is_done() && offset < size) {
       const std::size_t used = parser.put(boost::asio::buffer(data + offset, size - offset), ec);
       offset += used;
       if (ec == http::error::need_more) {
         ec = {};
-        if (used == 0) break;  // the rest is an incomplete message
-        continue;
+        break;
       }
       if (ec) return 0;  // the server answers 400/413/431 and closes
     }
