@@ -1,0 +1,50 @@
+// The skeleton sensors of the cell as sim_world runs them live: the virtual Kinects of sim/humans
+// at the extrinsics of the cell's skeleton-sensor file, capturing the performer on the
+// CLOCK_MONOTONIC timeline and delivering each frame after its latency, in the UDP/JSON format
+// sim_kinects sends. Every capture also writes the true body (sim/verify truth line).
+//
+// poll(now) does everything that is due up to now; call it often (>= 200 Hz). Not thread-safe.
+// Allocates only for the truth line and the pending-delivery queue (bounded by sensors x latency).
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "hybridcell/humans/performer.hpp"
+#include "hybridcell/humans/virtual_kinect.hpp"
+#include "hybridcell/hw/skeleton_udp.hpp"
+#include "hybridcell/world/world_config.hpp"
+
+namespace hybridcell::world {
+
+struct SkeletonStreamStats {
+  std::uint64_t captured = 0, sent = 0, send_errors = 0, truth_lines = 0;
+};
+
+// Sensor models for the configured extrinsics: unsynchronised phases from `t0_s`, per-sensor
+// latencies as in sim_kinects' ring, seeds from `seed`.
+std::vector<humans::KinectConfig> kinect_configs(const WorldConfig& config, double t0_s, std::uint64_t seed);
+
+class SkeletonStream {
+ public:
+  // `sender` must be open; `truth` may be null (no truth log). Neither is owned.
+  SkeletonStream(std::vector<humans::KinectConfig> sensors, const humans::Performer* person, hw::SkeletonUdpSender* sender,
+                 std::FILE* truth);
+  void poll(double now_s);
+  [[nodiscard]] const SkeletonStreamStats& stats() const { return stats_; }
+
+ private:
+  std::vector<humans::VirtualKinect> sensors_;
+  const humans::Performer* person_;
+  hw::SkeletonUdpSender* sender_;
+  std::FILE* truth_;
+  std::deque<humans::Delivery> pending_;  // sorted by arrival
+  double last_truth_s_ = -1;
+  std::string line_;
+  SkeletonStreamStats stats_;
+};
+
+}  // namespace hybridcell::world
