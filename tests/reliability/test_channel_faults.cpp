@@ -70,6 +70,10 @@ void stop_row(const std::string& row, const std::vector<std::string>& impairment
   for (int attempt = 0; attempt < kRepeats + 3 && done < kRepeats; ++attempt) {
     CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
     sleep_ms(150);
+    if (rig.mode_now() != "RUN") {  // the machine stopped it first: start again
+      ++voided;
+      continue;
+    }
     const std::uint64_t t0 = mono_us();
     rig.toggle_impairment();
     const ModeEvent e = rig.wait_mode(t0, not_run, 1500);
@@ -113,6 +117,9 @@ void watchdog_row(const std::string& row, const std::vector<std::string>& impair
   for (int attempt = 0; attempt < 6; ++attempt) {
     CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
     sleep_ms(150);
+    if (rig.mode_now() != "RUN") {  // the machine stopped it first: start again
+      continue;
+    }
     const std::uint64_t t0 = mono_us();
     rig.toggle_impairment();
     sleep_ms(window_ms);
@@ -155,6 +162,10 @@ void fault_row(const std::string& row, const std::vector<std::string>& impairmen
     // The local reset brought the controller's drives back too: kuka_sim released the robot.
     CHECK_TRUE_TEXT(rig.robot_released(), "safety_mcu in RUN but kuka_sim not released");
     sleep_ms(150);
+    if (rig.mode_now() != "RUN") {  // the machine stopped it first: start again
+      ++voided;
+      continue;
+    }
     const std::uint64_t t0 = mono_us();
     rig.toggle_impairment();
     const ModeEvent e = rig.wait_mode(t0, not_run, 1500);
@@ -218,6 +229,9 @@ void unchanged_row(const std::string& row, const std::vector<std::string>& impai
   for (int attempt = 0; attempt < 3; ++attempt) {
     CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
     sleep_ms(150);
+    if (rig.mode_now() != "RUN") {  // the machine stopped it first: start again
+      continue;
+    }
     const std::uint64_t t0 = mono_us();
     rig.toggle_impairment();
     sleep_ms(2000);

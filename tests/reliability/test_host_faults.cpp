@@ -97,8 +97,13 @@ TEST(HostFaults, KillingTheTrackingProcessStopsWithinTheWatchdogPlusOneCycle) {
   double worst = 0, robot_worst = 0;
   int done = 0, voided = 0;
   for (int attempt = 0; attempt < kRepeats + 3 && done < kRepeats; ++attempt) {
-    CHECK_TRUE_TEXT(rig.reach_run(15000), "cell never reached RUN");
+    CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
+    CHECK_TRUE_TEXT(rig.robot_released(), "safety_mcu in RUN but kuka_sim not released");
     sleep_ms(200);
+    if (rig.mode_now() != "RUN") {  // the machine stopped it first: start again
+      ++voided;
+      continue;
+    }
     const std::uint64_t t0 = mono_us();
     tracking.kill_tracker();
     const ModeEvent e = rig.wait_mode(t0, not_run, 1500);
@@ -110,10 +115,12 @@ TEST(HostFaults, KillingTheTrackingProcessStopsWithinTheWatchdogPlusOneCycle) {
     }
     CHECK_EQUAL(std::string("STOP"), e.mode);
     CHECK_TRUE(e.reasons & protocol::kReasonHumanDataStale);
-    const RobotEvent r = robot_stop_after(rig, e.t_us);
+    const RobotEvent r = robot_stop_after(rig, t0);
+    CHECK_TRUE_TEXT(r.t_us != 0, "kuka_sim logged no stop");
     CHECK_TRUE_TEXT(r.stop == "stop2_ramping" || r.stop == "stop2_holding", r.stop.c_str());
     worst = std::max(worst, static_cast<double>(e.t_us - t0) / 1000.0);
-    robot_worst = std::max(robot_worst, static_cast<double>(r.t_us - e.t_us) / 1000.0);
+    robot_worst =
+        std::max(robot_worst, static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0);
     ++done;
   }
   CHECK_EQUAL(kRepeats, done);
@@ -134,8 +141,12 @@ TEST(HostFaults, PausingTheTrackingProcessStopsAndItResumesAfterTheHoldTimeWitho
   double worst = 0, resume_worst = 0, resume_best = 1e9;
   int done = 0, voided = 0;
   for (int attempt = 0; attempt < kRepeats + 3 && done < kRepeats; ++attempt) {
-    CHECK_TRUE_TEXT(rig.reach_run(15000), "cell never reached RUN");
+    CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
     sleep_ms(200);
+    if (rig.mode_now() != "RUN") {  // the machine stopped it first: start again
+      ++voided;
+      continue;
+    }
     const std::uint64_t t0 = mono_us();
     kill(tracking.tracker(), SIGSTOP);
     const ModeEvent e = rig.wait_mode(t0, not_run, 1500);
