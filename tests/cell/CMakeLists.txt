@@ -1,7 +1,15 @@
-# The cell's decision core, configuration and replay (no processes; see tests/integration).
+# The cell's decision core, configuration and replay, and the in-process tracking loop planner_host
+# runs (no processes; the scenarios with the real processes are in tests/integration).
 find_package(nlohmann_json REQUIRED)
 hc_add_suite(NAME cell_flow_tests
   SOURCES test_cell_flow.cpp test_cell_config.cpp test_replay.cpp
   LIBS hc_cell nlohmann_json::nlohmann_json
   LABELS unit TIMEOUT 60)
 target_compile_definitions(cell_flow_tests PRIVATE HC_SOURCE_DIR="${hybridcell_SOURCE_DIR}")
+
+# NO_LEAK_CHECK: the tracker thread allocates (std::function, sockets) while the test thread does.
+hc_add_suite(NAME cell_live_tracker_tests
+  SOURCES test_live_tracker.cpp
+  LIBS hc_tracking
+  LABELS unit TIMEOUT 60 NO_LEAK_CHECK)
+target_compile_definitions(cell_live_tracker_tests PRIVATE HC_SOURCE_DIR="${hybridcell_SOURCE_DIR}")

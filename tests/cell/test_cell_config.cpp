@@ -40,7 +40,7 @@ TEST(CellConfig, LoadsTheShippedSimulatedCell) {
   STRCMP_EQUAL("robot_intake", c.cp2.role.c_str());
   LONGS_EQUAL(30300, c.endpoints.scan.port);
   LONGS_EQUAL(6, c.home_q_rad.size());
-  CHECK(c.timings.human_step_confirm_s > 0);  // the simulated worker does not tap the screen
+  CHECK(c.timings.human_step_confirm_s > 0);  // fallback if the simulated worker's tap is lost
 }
 
 TEST(CellConfig, LoadsTheHardwareCellWithTheSameLayout) {
