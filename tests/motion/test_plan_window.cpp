@@ -54,7 +54,7 @@ TEST(PlanWindow, PutsTheRobotsProgressAtNowAndCoversTheHorizon) {
   LONGS_EQUAL(protocol::kMaxWaypoints, plan.waypoint_count);
   CHECK(plan.start_time_us == now_us - 24'000);  // the lead before the progress
   LONGS_EQUAL(0, plan.waypoints[0].t_offset_us);
-  LONGS_EQUAL(1'524'000, plan.waypoints[plan.waypoint_count - 1].t_offset_us);
+  LONGS_EQUAL(824'000, plan.waypoints[plan.waypoint_count - 1].t_offset_us);
   JointArray q{};
   CHECK(p.sample(0.7 - 0.024, &q));
   for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(q[j], plan.waypoints[0].q[j], 1e-6);
@@ -66,10 +66,27 @@ TEST(PlanWindow, PutsTheRobotsProgressAtNowAndCoversTheHorizon) {
   CHECK(plan.start_time_us == now_us);
 }
 
+TEST(PlanWindow, ARobotAdvancingAtHalfRateGetsAWindowRunningAtHalfRate) {
+  protocol::RobotPlan plan;
+  motion::PlanWindowConfig c;
+  c.path_rate = 0.5;
+  CHECK(motion::robot_plan_window(p, 1.0, now_us, 7, c, &plan));
+  CHECK(plan.start_time_us == now_us - 48'000);
+  LONGS_EQUAL(848'000, plan.waypoints[plan.waypoint_count - 1].t_offset_us);
+  safety::JointVector q{}, qd{};
+  CHECK(safety::sample_plan(plan, 6, now_us + 200'000, &q, &qd));
+  JointArray pq{}, pqd{};
+  CHECK(p.sample(1.0 + 0.1, &pq, &pqd));  // 0.2 s at half rate = 0.1 s of path
+  for (std::size_t j = 0; j < 6; ++j) {
+    DOUBLES_EQUAL(pq[j], q[j], 1e-3);
+    DOUBLES_EQUAL(0.5 * pqd[j], qd[j], 0.05);
+  }
+}
+
 TEST(PlanWindow, SafetyMcuSamplesTheSamePostureAndAVelocityWithinItsTolerance) {
   protocol::RobotPlan plan;
   CHECK(motion::robot_plan_window(p, 0.3, now_us, 1, {}, &plan));
-  for (double dt : {0.0, 0.11, 0.5, 1.2}) {
+  for (double dt : {0.0, 0.11, 0.5, 0.75}) {
     safety::JointVector q{}, qd{};
     CHECK(safety::sample_plan(plan, 6, now_us + static_cast<std::uint64_t>(dt * 1e6), &q, &qd));
     JointArray pq{}, pqd{};
@@ -131,7 +148,7 @@ TEST(PlanWindow, ProgressFromAMeasuredPostureFindsItsPathTime) {
     double d = 0;
     const double found = motion::progress_from_q(p, q, t + 0.1, 0.5, 0.5, &d);
     DOUBLES_EQUAL(t, found, 0.05);
-    CHECK(d <= 0.0021);
+    CHECK(d <= 0.0045);  // the noise plus the tie margin that keeps progress monotone
   }
   // At rest at the start the first path time is the answer.
   double d = 0;

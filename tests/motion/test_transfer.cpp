@@ -176,6 +176,15 @@ TEST(Transfer, AWallAcrossTheStraightPathForcesADetourThatAvoidsIt) {
     for (std::size_t j = 1; j < 6; ++j) off = std::max(off, std::abs(q[j] - from[j]));
   }
   CHECK(off > 0.05);
+  // The detour came from OMPL (the straight segment is blocked): a second planner with the
+  // same seed repeats it exactly.
+  motion::MotionPlanner again(c.robot, *c.scene, config);
+  motion::TimedPath p2;
+  CHECK(again.plan_move(from, to, &p2).ok());
+  LONGS_EQUAL(p.t_s.size(), p2.t_s.size());
+  for (std::size_t i = 0; i < p.t_s.size(); ++i) {
+    for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(p.q[i][j], p2.q[i][j], 0.0);
+  }
   c.scene->clear_boxes();
 }
 

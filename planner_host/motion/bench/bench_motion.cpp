@@ -24,8 +24,14 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 struct Stats {
-  std::vector<double> plan_s, duration_s;
+  std::vector<double> plan_s, cpu_s, duration_s;
   int failures = 0;
   std::string first_error;
 };
@@ -115,7 +121,7 @@ int main(int argc, char** argv) {
   report["date"] = date;
   for (motion::PlannerKind kind : {motion::PlannerKind::kRRTConnect, motion::PlannerKind::kBiTRRT}) {
     nlohmann::ordered_json rows = nlohmann::json::array();
-    std::vector<double> all_plan;
+    std::vector<double> all_plan, all_cpu;
     int all_fail = 0;
     for (std::size_t i = 0; i < order.size(); ++i) {
       std::vector<std::string> assembled{base};
@@ -133,34 +139,43 @@ int main(int argc, char** argv) {
         req.assembled = assembled;
         motion::TransferPlan plan;
         const auto t0 = Clock::now();
+        const double c0 = thread_cpu_s();
         const motion::MotionResult res = planner.plan_transfer(req, &plan);
         const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+        const double dc = thread_cpu_s() - c0;
         if (!res.ok()) {
           ++st.failures;
           if (st.first_error.empty()) st.first_error = std::string(to_string(res.error)) + ": " + res.reason;
           continue;
         }
         st.plan_s.push_back(dt);
+        st.cpu_s.push_back(dc);
         st.duration_s.push_back(plan.path.duration_s());
       }
       all_plan.insert(all_plan.end(), st.plan_s.begin(), st.plan_s.end());
+      all_cpu.insert(all_cpu.end(), st.cpu_s.begin(), st.cpu_s.end());
       all_fail += st.failures;
       std::cout << planner_name(kind) << "  " << order[i] << ": plan median "
                 << median(st.plan_s) * 1e3 << " ms, max " << maximum(st.plan_s) * 1e3
-                << " ms, path " << median(st.duration_s) << " s, failures " << st.failures << "/"
+                << " ms (CPU median " << median(st.cpu_s) * 1e3 << " ms), path " << median(st.duration_s) << " s, failures " << st.failures << "/"
                 << repeats << (st.first_error.empty() ? "" : " (" + st.first_error + ")") << "\n";
       rows.push_back({{"part", order[i]},
                       {"plan_median_ms", median(st.plan_s) * 1e3},
                       {"plan_max_ms", maximum(st.plan_s) * 1e3},
+                      {"cpu_median_ms", median(st.cpu_s) * 1e3},
+                      {"cpu_max_ms", maximum(st.cpu_s) * 1e3},
                       {"path_median_s", median(st.duration_s)},
                       {"failures", st.failures},
                       {"first_error", st.first_error}});
     }
     std::cout << planner_name(kind) << "  all: plan median " << median(all_plan) * 1e3
-              << " ms, max " << maximum(all_plan) * 1e3 << " ms, failures " << all_fail << "\n";
+              << " ms, max " << maximum(all_plan) * 1e3 << " ms, CPU median " << median(all_cpu) * 1e3
+              << " ms, max " << maximum(all_cpu) * 1e3 << " ms, failures " << all_fail << "\n";
     report[planner_name(kind)] = {{"parts", rows},
                                   {"plan_median_ms", median(all_plan) * 1e3},
                                   {"plan_max_ms", maximum(all_plan) * 1e3},
+                                  {"cpu_median_ms", median(all_cpu) * 1e3},
+                                  {"cpu_max_ms", maximum(all_cpu) * 1e3},
                                   {"failures", all_fail}};
   }
   if (json_out) std::cout << report.dump() << "\n";

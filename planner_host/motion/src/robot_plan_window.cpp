@@ -14,15 +14,17 @@ bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t n
   if (path.empty() || !std::isfinite(progress_s) || path.joint_count < 1 ||
       path.joint_count > protocol::kMaxJoints || config.max_points < 2 ||
       config.max_points > protocol::kMaxWaypoints || !(config.horizon_s > 0) ||
-      !std::isfinite(config.horizon_s) || !(config.lead_s >= 0) || config.lead_s > 1.0) {
+      !std::isfinite(config.horizon_s) || !(config.lead_s >= 0) || config.lead_s > 1.0 ||
+      !std::isfinite(config.path_rate)) {
     return false;
   }
   out->joint_count = static_cast<std::uint8_t>(path.joint_count);
   const double progress = std::clamp(progress_s, 0.0, path.duration_s());
-  const double end = std::min(progress + config.horizon_s, path.duration_s());
+  const double rate = std::clamp(config.path_rate, 0.1, 1.0);
+  const double end = std::min(progress + config.horizon_s * rate, path.duration_s());
   // At (or past) the end the robot holds: one waypoint, the final posture.
   const double start = end - progress < 1e-6 ? progress : std::max(0.0, progress - config.lead_s);
-  const auto lead_us = static_cast<std::uint64_t>(std::llround((progress - start) * 1e6));
+  const auto lead_us = static_cast<std::uint64_t>(std::llround((progress - start) / rate * 1e6));
   out->start_time_us = now_us > lead_us ? now_us - lead_us : 0;
   // Past the end (or on a single-sample path) the robot holds the final posture.
   const std::size_t count = end - start < 1e-6 ? 1 : config.max_points;
@@ -33,7 +35,7 @@ bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t n
                                               static_cast<double>(count - 1);
     (void)path.sample(t, &q);
     protocol::Waypoint& wp = out->waypoints[w];
-    wp.t_offset_us = static_cast<std::uint32_t>(std::llround((t - start) * 1e6));
+    wp.t_offset_us = static_cast<std::uint32_t>(std::llround((t - start) / rate * 1e6));
     for (std::size_t j = 0; j < path.joint_count; ++j) wp.q[j] = static_cast<float>(q[j]);
   }
   out->waypoint_count = static_cast<std::uint8_t>(count);
@@ -47,31 +49,43 @@ double progress_from_q(const TimedPath& path, const JointArray& q, double hint_s
   if (path.empty()) return hint;
   const double lo = std::max(0.0, hint - std::max(back_s, 0.0));
   const double hi = std::min(path.duration_s(), hint + std::max(ahead_s, 0.0));
-  // Nearest point on each segment in the window (max-norm minimised approximately by the
-  // Euclidean projection, then measured in max-norm).
-  double best_t = hint, best_d = INFINITY;
+  // Nearest point of each segment in the window (Euclidean projection, measured in max-norm).
+  // A pick descends and lifts (a place inserts and retreats) through the same postures, so
+  // several path times fit one posture: take the earliest at or after the hint that is within
+  // kTie of the best there, and go back before the hint only when that is clearly (kBack)
+  // nearer. Both margins sit above the IK tolerance between two passes of one line.
+  constexpr double kTie = 2e-3, kBack = 5e-3;
   const auto first = static_cast<std::size_t>(
       std::max<std::ptrdiff_t>(0, (std::lower_bound(path.t_s.begin(), path.t_s.end(), lo) -
                                    path.t_s.begin()) - 1));
-  for (std::size_t i = first; i + 1 < path.t_s.size() && path.t_s[i] <= hi; ++i) {
-    const JointArray& a = path.q[i];
-    const JointArray& b = path.q[i + 1];
-    double num = 0, den = 0;
-    for (std::size_t j = 0; j < path.joint_count; ++j) {
-      num += (q[j] - a[j]) * (b[j] - a[j]);
-      den += (b[j] - a[j]) * (b[j] - a[j]);
+  const auto visit = [&](auto&& fn) {
+    for (std::size_t i = first; i + 1 < path.t_s.size() && path.t_s[i] <= hi; ++i) {
+      const JointArray& a = path.q[i];
+      const JointArray& b = path.q[i + 1];
+      double num = 0, den = 0;
+      for (std::size_t j = 0; j < path.joint_count; ++j) {
+        num += (q[j] - a[j]) * (b[j] - a[j]);
+        den += (b[j] - a[j]) * (b[j] - a[j]);
+      }
+      const double u = den > 0 ? std::clamp(num / den, 0.0, 1.0) : 0.0;
+      const double t = std::clamp(path.t_s[i] + u * (path.t_s[i + 1] - path.t_s[i]), lo, hi);
+      JointArray p{};
+      (void)path.sample(t, &p);
+      double d = 0;
+      for (std::size_t j = 0; j < path.joint_count; ++j) d = std::max(d, std::abs(p[j] - q[j]));
+      fn(t, d);
     }
-    const double u = den > 0 ? std::clamp(num / den, 0.0, 1.0) : 0.0;
-    const double t = std::clamp(path.t_s[i] + u * (path.t_s[i + 1] - path.t_s[i]), lo, hi);
-    JointArray p{};
-    (void)path.sample(t, &p);
-    double d = 0;
-    for (std::size_t j = 0; j < path.joint_count; ++j) d = std::max(d, std::abs(p[j] - q[j]));
-    if (d < best_d - 1e-12) {
-      best_d = d;
-      best_t = t;
-    }
-  }
+  };
+  double fwd_min = INFINITY, back_min = INFINITY;
+  visit([&](double t, double d) { (t >= hint ? fwd_min : back_min) = std::min(t >= hint ? fwd_min : back_min, d); });
+  double fwd_t = INFINITY, fwd_d = INFINITY, back_t = -INFINITY, back_d = INFINITY;
+  visit([&](double t, double d) {
+    if (t >= hint && d <= fwd_min + kTie && t < fwd_t) fwd_t = t, fwd_d = d;
+    if (t < hint && d <= back_min + kTie && t > back_t) back_t = t, back_d = d;
+  });
+  const bool back = back_d + kBack < fwd_d;
+  const double best_t = back ? back_t : (std::isfinite(fwd_t) ? fwd_t : hint);
+  const double best_d = back ? back_d : fwd_d;
   if (distance_rad != nullptr) *distance_rad = best_d;
   return best_t;
 }

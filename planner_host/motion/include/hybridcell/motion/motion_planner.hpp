@@ -67,7 +67,10 @@ struct MotionConfig {
   double ik_damping = 0.05;
   double ik_tolerance_m = 1e-4;
   double ik_tolerance_rad = 1e-3;
-  double job_sample_s = 0.04;       // waypoint spacing of the motion jobs (<= kMaxWaypoints)
+  double job_sample_s = 0.012;      // waypoint spacing of the motion jobs (coarser when a job
+                                    // would exceed kMaxWaypoints); fine enough that the
+                                    // controller's chord velocities match the path's within
+                                    // safety_mcu's plan velocity tolerance
   std::uint32_t first_job_id = 1;   // ids given to the five jobs, consecutive
 };
 

@@ -17,16 +17,23 @@
 namespace hybridcell::motion {
 
 struct PlanWindowConfig {
-  double horizon_s = 1.5;          // path time covered ahead of the progress (>= safety_mcu's
-                                   // stopping horizon)
+  double horizon_s = 0.8;          // wall time covered ahead of now (>= safety_mcu's stopping
+                                   // horizon, ~0.6 s for this robot at full speed)
   double lead_s = 0.024;           // path time kept before the progress, so that safety_mcu
                                    // sampling at `now` sees the planned velocity, not the hold
                                    // before waypoint 0
+  double path_rate = 1.0;          // path seconds per second at which the robot advances now
+                                   // (the controller's override and start ramp; the host
+                                   // measures it from successive progress values), clamped
+                                   // to [0.1, 1]
   std::size_t max_points = protocol::kMaxWaypoints;  // 2..kMaxWaypoints
 };
 
-// Fills *out with the window of `path` from path time progress_s - lead to progress_s + horizon
-// (clamped to the path), timed so that path time progress_s falls on `now_us`. Past the end
+// Fills *out with the window of `path` from path time progress_s - lead to progress_s +
+// horizon x rate (clamped to the path), timed so that path time progress_s falls on `now_us`
+// and path time runs at path_rate. Waypoints are spaced ~13 ms apart by default, so the
+// chord velocities stay within safety_mcu's velocity tolerance at the robot's accelerations.
+// Past the end
 // the window is one waypoint at the final posture (robot holds). False (and *out holds still:
 // waypoint_count 0) for an empty path, a non-finite progress or a bad config.
 bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t now_us,
