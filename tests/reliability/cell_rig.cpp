@@ -313,11 +313,17 @@ ModeEvent CellRig::wait_mode(std::uint64_t since_us,
 
 bool CellRig::reach_run(int timeout_ms) {
   const std::uint64_t give_up = mono_us() + static_cast<std::uint64_t>(timeout_ms) * 1000u;
-  std::uint64_t last_reset = 0;
+  std::uint64_t last_reset = mono_us();
   while (mono_us() < give_up) {
     const std::string m = mode_now();
-    if (m == "RUN") return true;
-    if (m == "FAULT" && mono_us() - last_reset > 400'000) {
+    const std::vector<RobotEvent> r = robot();
+    const bool released = !r.empty() && r.back().stop == "none";
+    if (m == "RUN" && released) return true;
+    // The operator's reset: for a FAULT the machine latched, and for a controller that dropped
+    // its drives on its own (its heartbeat watchdog, when the loaded machine stalled safety_mcu
+    // for 50 ms) while safety_mcu has nothing latched.
+    const bool robot_dropped = m == "RUN" && !r.empty() && r.back().stop == "stop1_off";
+    if ((m == "FAULT" || robot_dropped) && mono_us() - last_reset > 400'000) {
       local_reset();
       last_reset = mono_us();
     }

@@ -83,8 +83,9 @@ class CellRig {
   void toggle_impairment() const;  // SIGUSR1 to udp_impair
   void local_reset() const;        // SIGUSR1 to safety_mcu: the local reset input
 
-  // Brings the cell to RUN: waits for safety_mcu's RUN line, pressing the local reset when a
-  // FAULT that the loaded machine produced is latched. False after `timeout_ms`.
+  // Brings the cell to RUN with the robot released: waits for safety_mcu's RUN line and
+  // kuka_sim's release, pressing the local reset as an operator would when a FAULT is latched
+  // or the controller dropped its drives on its own. False after `timeout_ms`.
   bool reach_run(int timeout_ms);
   // Waits for a mode line after `since_us` that satisfies `pred`; the event or t_us = 0.
   ModeEvent wait_mode(std::uint64_t since_us, const std::function<bool(const ModeEvent&)>& pred,

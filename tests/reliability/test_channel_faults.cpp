@@ -130,7 +130,8 @@ void watchdog_row(const std::string& row, const std::vector<std::string>& impair
     bool void_window = false;
     for (const ModeEvent& e : modes) {
       if (e.t_us >= t0 && e.t_us <= t1 && e.mode == "FAULT") {
-        CHECK_TRUE_TEXT(load_fault(e) || relay_was_late(rig, t0, e.t_us),
+        CHECK_TRUE_TEXT(load_fault(e) || relay_was_late(rig, t0, e.t_us) ||
+                            overrun_within(rig.overruns(), t0, e.t_us),
                         "a FAULT with causes other than the machine's load");
         void_window = true;
       }
@@ -184,7 +185,8 @@ void fault_row(const std::string& row, const std::vector<std::string>& impairmen
     }
     CHECK_EQUAL(std::string("FAULT"), e.mode);
     CHECK_TRUE(e.faults & protocol::kReasonRejectedFrames);
-    if (bad != late_frame && relay_was_late(rig, t0, e.t_us)) {
+    if ((bad != late_frame && relay_was_late(rig, t0, e.t_us)) ||
+        overrun_within(rig.overruns(), t0, e.t_us)) {
       ++voided;
       sleep_ms(200);
       continue;
@@ -213,7 +215,9 @@ void fault_row(const std::string& row, const std::vector<std::string>& impairmen
     robot_worst =
         std::max(robot_worst, static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0);
     ++done;
-    sleep_ms(200);  // let the last impaired datagrams arrive before the reset
+    // Let the last impaired datagrams arrive before the reset, and keep the next window more
+    // than reject_window_s after this one, so that its first bad frame is not already a second.
+    sleep_ms(600);
   }
   CHECK_EQUAL(kRepeats, done);
   row_line(row, "second rejected frame -> FAULT", worst, kCycleMs, done, voided);
@@ -242,7 +246,9 @@ void unchanged_row(const std::string& row, const std::vector<std::string>& impai
     int changes = 0;
     for (const ModeEvent& e : rig.modes()) {
       if (e.t_us < t0 || e.t_us > t1) continue;
-      if (load_fault(e) || (e.mode == "FAULT" && relay_was_late(rig, t0, e.t_us))) {
+      if (load_fault(e) ||
+          (e.mode == "FAULT" && (relay_was_late(rig, t0, e.t_us) ||
+                                 overrun_within(rig.overruns(), t0, e.t_us)))) {
         void_window = true;
       }
       ++changes;

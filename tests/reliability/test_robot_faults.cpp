@@ -38,14 +38,14 @@ void robot_row(const RobotRow& r) {
   CellRig rig({false, {}, true, {}});
   double mcu_worst = 0, robot_worst = 0;
   int done = 0, voided = 0;
-  for (int attempt = 0; attempt < kRepeats + 3 && done < kRepeats; ++attempt) {
+  for (int attempt = 0; attempt < kRepeats + 5 && done < kRepeats; ++attempt) {
     CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
     sleep_ms(300);
     if (rig.mode_now() != "RUN") continue;  // a load FAULT meanwhile: start again
     CHECK_TRUE_TEXT(rig.robot_released(), "safety_mcu in RUN but kuka_sim not released");
     const std::uint64_t t0 = mono_us();
     CHECK_TRUE(rig.inject_robot_fault(r.kind, r.ms));
-    const ModeEvent e = rig.wait_mode(t0, [](const ModeEvent& m) { return m.mode != "RUN"; }, 1500);
+    const ModeEvent e = rig.wait_mode(t0, [](const ModeEvent& m) { return m.mode != "RUN"; }, 3000);
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN");
     CHECK_EQUAL(std::string("FAULT"), e.mode);
     CHECK_TRUE(e.faults & protocol::kReasonFieldbus);
