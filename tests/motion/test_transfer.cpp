@@ -185,6 +185,15 @@ TEST(Transfer, AWallAcrossTheStraightPathForcesADetourThatAvoidsIt) {
   for (std::size_t i = 0; i < p.t_s.size(); ++i) {
     for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(p.q[i][j], p2.q[i][j], 0.0);
   }
+  // ... and another seed gives another detour (the seed reaches OMPL's sampler).
+  motion::MotionConfig other = config;
+  other.seed = 2;
+  motion::MotionPlanner reseeded(c.robot, *c.scene, other);
+  motion::TimedPath p3;
+  CHECK(reseeded.plan_move(from, to, &p3).ok());
+  bool differs = p3.t_s.size() != p.t_s.size();
+  for (std::size_t i = 0; !differs && i < p.t_s.size(); ++i) differs = p3.q[i][1] != p.q[i][1];
+  CHECK(differs);
   c.scene->clear_boxes();
 }
 
