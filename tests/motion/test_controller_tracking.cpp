@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "hybridcell/motion/robot_plan_window.hpp"
+#include "hybridcell/motion/plan_tracker.hpp"
 #include "hybridcell/safety/rollout.hpp"
 #include "hybridcell/sim/controller_model.hpp"
 #include "motion_fixture.hpp"
@@ -22,14 +22,25 @@ TEST_GROUP(ControllerTracking) {
 // every job and caps it before each job's last point, so the robot lags the path's clock by up to
 // ~0.15 s per job; in space it stays on the path (joint-space deviation from the nearest path
 // point, set by the 40 ms job waypoints against the 10 ms path samples).
-TEST(ControllerTracking, TheRobotFollowsTheTimedPathAndEndsWhereItEnds) {
-  motion::MotionConfig config;
-  motion::MotionPlanner planner(c.robot, *c.scene, config);
-  motion::TransferPlan plan;
-  const motion::MotionResult r =
-      planner.plan_transfer(c.request("MAIN FAN", {"FRONT SHROUD SAFETY"}), &plan);
-  CHECK_TEXT(r.ok(), r.reason.c_str());
+namespace {
 
+struct RunResult {
+  std::size_t done = 0;
+  double t = 0, worst = 0, plan_share = 0;
+  int moving_cycles = 0;
+  bool gripper_closed_seen = false, tracker_done = false;
+  JointArray end{};
+  double lowest_lambda_in_stop = 1.0;
+};
+
+// Runs the transfer's jobs through the controller model at 4 ms cycles, with safety_mcu's
+// STOP 2 requested during [stop_from_s, stop_to_s). The host's side: PlanTracker cuts a
+// RobotPlan window at the measured progress and rate every 50 ms (well inside safety_mcu's
+// plan_max_age_s); safety_mcu's side: the real roll-out, which uses the plan only while it
+// matches the measured state.
+RunResult run_jobs(test::MotionCell& c, const motion::TransferPlan& plan, double stop_from_s,
+              double stop_to_s) {
+  RunResult out;
   sim::ControllerModel ctl(c.robot, sim::ControllerConfig{});
   ctl.set_joints(c.layout.home_q_rad);
   for (const hw::MotionJob& job : plan.jobs) {
@@ -38,40 +49,32 @@ TEST(ControllerTracking, TheRobotFollowsTheTimedPathAndEndsWhereItEnds) {
   }
   safety::StopCommand cmd;  // RUN: both stops released, full override
   cmd.safety_stop_1 = false;
-  cmd.safety_stop_2 = false;
   cmd.override_pct = 100;
-  double t = 0, progress = 0, worst = 0;
-  bool gripper_closed_seen = false;
-  // The host's side: a RobotPlan window cut at the measured progress every 50 ms (well inside safety_mcu's
-  // plan_max_age_s); safety_mcu's side: the real roll-out, which uses the plan only while it
-  // matches the measured state.
   safety::PlanInput plan_in;
-  int moving_cycles = 0, plan_cycles = 0;
-  std::vector<double> recent;  // progress of the last 5 cycles, for the rate
-  std::size_t done = 0;
-  const double limit = plan.path.duration_s() + 5 * 0.3 + 1.0;
-  while (done < plan.jobs.size() && t < limit) {
-    t += 0.004;
+  motion::PlanTracker tracker;
+  tracker.reset(&plan.path);
+  int plan_cycles = 0;
+  const double limit = plan.path.duration_s() + 5 * 0.3 + (stop_to_s - stop_from_s) + 2.0;
+  while (out.done < plan.jobs.size() && out.t < limit) {
+    out.t += 0.004;
     ++cmd.heartbeat;
-    ctl.on_command(cmd, t);
-    ctl.step(t);
+    cmd.safety_stop_2 = out.t >= stop_from_s && out.t < stop_to_s;
+    ctl.on_command(cmd, out.t);
+    ctl.step(out.t);
+    if (out.t > stop_from_s + 0.5 && cmd.safety_stop_2) {
+      out.lowest_lambda_in_stop = std::min(out.lowest_lambda_in_stop, ctl.lambda());
+    }
     for (const hw::MotionStatus& ev : ctl.take_events()) {
-      if (ev.state == hw::JobState::kDone) ++done;
+      if (ev.state == hw::JobState::kDone) ++out.done;
       CHECK_TEXT(ev.state != hw::JobState::kAborted && ev.state != hw::JobState::kRejected,
                  ev.message.c_str());
     }
     const safety::RobotState state = ctl.report().robot;
-    const JointArray q = state.q;
-    double d = 0;
-    progress = motion::progress_from_q(plan.path, q, progress, 0.05, 0.5, &d);
-    worst = std::max(worst, d);
-    const auto now_us = static_cast<std::uint64_t>(t * 1e6);
-    recent.push_back(progress);
-    if (recent.size() > 6) recent.erase(recent.begin());
+    const auto now_us = static_cast<std::uint64_t>(out.t * 1e6);
+    tracker.update(state.q, now_us);
+    out.worst = std::max(out.worst, tracker.distance_rad());
     if (!plan_in.present || now_us - plan_in.received_us >= 50'000) {
-      motion::PlanWindowConfig wc;  // rate measured over the last 20 ms: ramps and overrides
-      if (recent.size() == 6) wc.path_rate = (recent.back() - recent.front()) / 0.02;
-      plan_in.present = motion::robot_plan_window(plan.path, progress, now_us, 1, wc, &plan_in.plan);
+      plan_in.present = tracker.window(now_us, 1, &plan_in.plan);
       plan_in.received_us = now_us;
     }
     double speed = 0;
@@ -79,31 +82,59 @@ TEST(ControllerTracking, TheRobotFollowsTheTimedPathAndEndsWhereItEnds) {
     if (speed > 0.05) {
       safety::Rollout ro;
       safety::compute_rollout(c.robot, safety::RolloutConfig{}, state, plan_in, now_us, &ro);
-      ++moving_cycles;
+      ++out.moving_cycles;
       if (ro.source == safety::RolloutSource::kPlan) ++plan_cycles;
     }
-    if (ctl.job_status().gripper_closed) gripper_closed_seen = true;
+    if (ctl.job_status().gripper_closed) out.gripper_closed_seen = true;
   }
-  LONGS_EQUAL(plan.jobs.size(), done);
-  CHECK(t <= plan.path.duration_s() + 5 * 0.3);
-  CHECK(t >= plan.path.duration_s());
-  CHECK_TEXT(worst < 5e-3, std::to_string(worst).c_str());
+  out.plan_share = static_cast<double>(plan_cycles) / std::max(out.moving_cycles, 1);
+  out.tracker_done = tracker.done();
+  out.end = ctl.report().robot.q;
+  CHECK_FALSE(ctl.job_status().gripper_closed);  // open after the place
+  return out;
+}
+
+motion::TransferPlan main_fan(test::MotionCell& c) {
+  motion::MotionPlanner planner(c.robot, *c.scene, motion::MotionConfig{});
+  motion::TransferPlan plan;
+  const motion::MotionResult r =
+      planner.plan_transfer(c.request("MAIN FAN", {"FRONT SHROUD SAFETY"}), &plan);
+  CHECK_TEXT(r.ok(), r.reason.c_str());
+  return plan;
+}
+
+}  // namespace
+
+TEST(ControllerTracking, TheRobotFollowsTheTimedPathAndEndsWhereItEnds) {
+  const motion::TransferPlan plan = main_fan(c);
+  const RunResult r = run_jobs(c, plan, 1e9, 1e9);
+  std::printf("\n  tracking: worst %.4f rad off the path, %.2f s for a %.2f s path, plan used in %.0f %% "
+              "of %d moving cycles\n", r.worst, r.t, plan.path.duration_s(), 100 * r.plan_share, r.moving_cycles);
+  LONGS_EQUAL(plan.jobs.size(), r.done);
+  CHECK(r.tracker_done);
+  CHECK(r.t <= plan.path.duration_s() + 5 * 0.3);
+  CHECK(r.t >= plan.path.duration_s());
+  CHECK_TEXT(r.worst < 5e-3, std::to_string(r.worst).c_str());
   // Most of the motion is covered by the plan (the rest falls back to the worst case: safe;
   // it is where a job starts from rest and the measured rate still lags the controller).
-  const double plan_share = static_cast<double>(plan_cycles) / std::max(moving_cycles, 1);
-  std::printf("\n  tracking: worst %.4f rad off the path, %.2f s for a %.2f s path, plan used in %.0f %% "
-              "of %d moving cycles\n", worst, t, plan.path.duration_s(), 100 * plan_share, moving_cycles);
-  CHECK_TEXT(moving_cycles > 100 && plan_share > 0.9, std::to_string(plan_share).c_str());
-  CHECK(gripper_closed_seen);                  // closed after the pick ...
-  CHECK_FALSE(ctl.job_status().gripper_closed);  // ... and open after the place
-  const JointArray end = ctl.report().robot.q;
-  for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(plan.path.q.back()[j], end[j], 1e-6);
+  CHECK_TEXT(r.moving_cycles > 100 && r.plan_share > 0.9, std::to_string(r.plan_share).c_str());
+  CHECK(r.gripper_closed_seen);
+  for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(plan.path.q.back()[j], r.end[j], 1e-6);
+}
+
+TEST(ControllerTracking, AStopMidTransferBrakesOnThePathAndTheTransferResumes) {
+  const motion::TransferPlan plan = main_fan(c);
+  const RunResult r = run_jobs(c, plan, 2.0, 3.0);  // during the transfer move (job 3)
+  LONGS_EQUAL(plan.jobs.size(), r.done);
+  DOUBLES_EQUAL(0.0, r.lowest_lambda_in_stop, 1e-12);  // at rest while the stop holds
+  CHECK(r.t >= plan.path.duration_s() + 1.0);          // the stop cost at least its length
+  CHECK_TEXT(r.worst < 5e-3, std::to_string(r.worst).c_str());  // braked along the path
+  CHECK(r.tracker_done);
+  for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(plan.path.q.back()[j], r.end[j], 1e-6);
 }
 
 TEST(ControllerTracking, EachJobEndsAtItsPhasePosture) {
-  motion::MotionPlanner planner(c.robot, *c.scene, {});
-  motion::TransferPlan plan;
-  CHECK(planner.plan_transfer(c.request("MAIN FAN", {"FRONT SHROUD SAFETY"}), &plan).ok());
+  const motion::TransferPlan plan = main_fan(c);
   for (std::size_t k = 0; k < plan.jobs.size(); ++k) {
     JointArray q{};
     CHECK(plan.path.sample(plan.job_end_s[k], &q));

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "hybridcell/motion/plan_tracker.hpp"
 #include "hybridcell/motion/robot_plan_window.hpp"
 #include "hybridcell/protocol/frame.hpp"
 #include "hybridcell/safety/rollout.hpp"
@@ -153,4 +154,31 @@ TEST(PlanWindow, ProgressFromAMeasuredPostureFindsItsPathTime) {
   // At rest at the start the first path time is the answer.
   double d = 0;
   DOUBLES_EQUAL(0.0, motion::progress_from_q(p, p.q.front(), 0.0, 1.0, 1.0, &d), 1e-9);
+}
+
+TEST(PlanWindow, ATrackerWithoutAPathSendsHold) {
+  motion::PlanTracker tracker;
+  protocol::RobotPlan plan;
+  CHECK_FALSE(tracker.window(now_us, 5, &plan));
+  LONGS_EQUAL(0, plan.waypoint_count);
+  LONGS_EQUAL(5, plan.plan_id);
+}
+
+TEST(PlanWindow, ATrackerMeasuresTheRateAndExtrapolatesToNow) {
+  motion::PlanTracker tracker;
+  tracker.reset(&p);
+  JointArray q{};
+  for (int k = 0; k <= 10; ++k) {  // the robot advances at half the path's pace
+    CHECK(p.sample(0.5 + 0.5 * 0.01 * k, &q));
+    tracker.update(q, now_us + static_cast<std::uint64_t>(k) * 10'000);
+  }
+  DOUBLES_EQUAL(0.55, tracker.progress_s(), 0.01);
+  DOUBLES_EQUAL(0.5, tracker.rate(), 0.1);
+  protocol::RobotPlan plan;
+  const std::uint64_t later = now_us + 100'000 + 40'000;  // 40 ms after the last sample
+  CHECK(tracker.window(later, 6, &plan));
+  safety::JointVector sq{}, sqd{};
+  CHECK(safety::sample_plan(plan, 6, later, &sq, &sqd));
+  CHECK(p.sample(0.55 + 0.5 * 0.04, &q));
+  for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(q[j], sq[j], 5e-3);
 }

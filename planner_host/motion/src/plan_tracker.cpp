@@ -1,0 +1,61 @@
+#include "hybridcell/motion/plan_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hybridcell::motion {
+
+void PlanTracker::reset(const TimedPath* path) {
+  path_ = path;
+  progress_ = 0;
+  rate_ = 1.0;
+  distance_ = 0;
+  count_ = head_ = 0;
+}
+
+void PlanTracker::update(const JointArray& q, std::uint64_t now_us) {
+  if (path_ == nullptr || path_->empty()) return;
+  progress_ = progress_from_q(*path_, q, progress_, 0.05, 0.5, &distance_);
+  // At rest on the final posture: the tie rule would keep progress a few ms short of the end.
+  double to_end = 0;
+  for (std::size_t j = 0; j < path_->joint_count; ++j) {
+    to_end = std::max(to_end, std::abs(q[j] - path_->q.back()[j]));
+  }
+  if (to_end < 1e-4 && progress_ > path_->duration_s() - 0.2) progress_ = path_->duration_s();
+  // Newest sample at least 20 ms older than this one gives the rate.
+  for (std::size_t k = 0; k < count_; ++k) {
+    const Sample& s = history_[(head_ + history_.size() - 1 - k) % history_.size()];
+    if (now_us > s.t_us && now_us - s.t_us >= 20'000) {
+      const double r = (progress_ - s.progress) / (static_cast<double>(now_us - s.t_us) * 1e-6);
+      rate_ = std::clamp(std::isfinite(r) ? r : 1.0, 0.1, 1.0);
+      break;
+    }
+  }
+  history_[head_] = {now_us, progress_};
+  head_ = (head_ + 1) % history_.size();
+  count_ = std::min(count_ + 1, history_.size());
+}
+
+bool PlanTracker::done() const {
+  return path_ != nullptr && progress_ >= path_->duration_s() - 1e-9;
+}
+
+bool PlanTracker::window(std::uint64_t now_us, std::uint32_t plan_id,
+                         protocol::RobotPlan* out) const {
+  if (path_ == nullptr || path_->empty()) {
+    *out = protocol::RobotPlan{};
+    out->plan_id = plan_id;
+    out->start_time_us = now_us;
+    return false;
+  }
+  double ahead = 0;
+  if (count_ > 0) {
+    const Sample& last = history_[(head_ + history_.size() - 1) % history_.size()];
+    if (now_us > last.t_us) ahead = std::min(0.1, static_cast<double>(now_us - last.t_us) * 1e-6);
+  }
+  PlanWindowConfig c = config_;
+  c.path_rate = rate_;
+  return robot_plan_window(*path_, progress_ + ahead * rate_, now_us, plan_id, c, out);
+}
+
+}  // namespace hybridcell::motion
