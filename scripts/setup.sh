@@ -25,6 +25,8 @@ SAFETY_PACKAGES=(
   python3-serial-asyncio  # likewise
   clang               # libFuzzer targets
   libclang-rt-14-dev  # clang's sanitizer and fuzzer runtimes
+  clang-tidy          # static analysis of protocol, safety_mcu, hw_adapters (ctest static_analysis)
+  cppcheck            # likewise
   busybox-static      # init of the vcan test VM
   cpio                # packs the VM's initramfs
   qemu-system-x86     # boots the vcan test VM (this kernel has no AF_CAN)

@@ -52,7 +52,7 @@ void apply_enums(std::uint16_t mode, std::uint16_t program, std::uint16_t stop,
 }
 
 std::uint16_t block_crc(const std::uint16_t* words, std::size_t count) {
-  std::array<std::uint8_t, 2 * modbus_map::kStateCount> bytes{};
+  std::array<std::uint8_t, std::size_t{2} * modbus_map::kStateCount> bytes{};
   for (std::size_t i = 0; i < count; ++i) {
     bytes[2 * i] = static_cast<std::uint8_t>(words[i] >> 8);
     bytes[2 * i + 1] = static_cast<std::uint8_t>(words[i] & 0xFF);

@@ -83,7 +83,8 @@ class Reader {
     ++pos_;
     return true;
   }
-  bool element(Element* e, int depth, std::string* error) {
+  // Recursive for the one level of children the grammar has; deeper nesting is refused below.
+  bool element(Element* e, int depth, std::string* error) {  // NOLINT(misc-no-recursion)
     if (!eat('<')) return fail(error, "expected '<'");
     if (!name(&e->name)) return fail(error, "expected an element name after '<'");
     for (;;) {

@@ -57,14 +57,14 @@ __attribute__((target("sse4.2"))) std::uint32_t crc_sse42(std::uint32_t c,
   return c;
 }
 
-const bool kHaveSse42 = __builtin_cpu_supports("sse4.2");
+const bool have_sse42 = __builtin_cpu_supports("sse4.2");
 #endif
 
 }  // namespace
 
 std::uint32_t crc32c(std::span<const std::uint8_t> data) {
 #if defined(__x86_64__)
-  if (kHaveSse42) return crc_sse42(0xFFFFFFFFu, data) ^ 0xFFFFFFFFu;
+  if (have_sse42) return crc_sse42(0xFFFFFFFFu, data) ^ 0xFFFFFFFFu;
 #endif
   return crc_table(0xFFFFFFFFu, data) ^ 0xFFFFFFFFu;
 }

@@ -23,8 +23,8 @@ std::uint64_t LatencyHistogram::quantile(double q) const {
 }
 
 std::string LoopStats::json() const {
-  char buf[512];
-  std::snprintf(
+  char buf[512];  // nine 20-digit numbers and the keys need < 400
+  const int n = std::snprintf(
       buf, sizeof buf,
       "{\"cycles\": %llu, \"overruns\": %llu, \"lateness_median_us\": %llu, "
       "\"lateness_p99_us\": %llu, \"lateness_p9999_us\": %llu, \"lateness_max_us\": %llu, "
@@ -37,6 +37,7 @@ std::string LoopStats::json() const {
       static_cast<unsigned long long>(work.quantile(0.5)),
       static_cast<unsigned long long>(work.quantile(0.99)),
       static_cast<unsigned long long>(work.max()));
+  if (n < 0 || static_cast<std::size_t>(n) >= sizeof buf) return "{\"error\": \"stats truncated\"}";
   return buf;
 }
 

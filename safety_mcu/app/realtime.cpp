@@ -11,11 +11,13 @@ namespace hybridcell::safety::app {
 namespace {
 
 // Touches this much stack now so the cyclic path never takes a page fault on it.
-constexpr std::size_t kStackPrefaultBytes = 256 * 1024;
+constexpr std::size_t kStackPrefaultBytes = std::size_t{256} * 1024;
 
 void prefault_stack() {
   volatile unsigned char buf[kStackPrefaultBytes];
   for (std::size_t i = 0; i < kStackPrefaultBytes; i += 4096) buf[i] = 0;
+  // buf[0] was written by the loop; cppcheck 2.10 does not see it (false positive).
+  // cppcheck-suppress uninitvar
   (void)buf[0];
 }
 

@@ -27,9 +27,13 @@
 #include "hybridcell/safety/safety_monitor.hpp"
 #include "realtime.hpp"
 
+// glibc's own allocator entry points (reserved names by definition): the counting overrides
+// below forward to them.
+// NOLINTBEGIN(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp,readability-identifier-naming)
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);
 extern "C" void* __libc_realloc(void*, std::size_t);
+// NOLINTEND(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp,readability-identifier-naming)
 namespace {
 std::atomic<bool> g_armed{false};
 std::atomic<long> g_allocs{0};
@@ -95,9 +99,11 @@ long long steal_jiffies() {
   std::FILE* f = std::fopen("/proc/stat", "r");
   if (f == nullptr) return -1;
   long long v[8] = {};
+  // The kernel writes this line; a malformed one gives n != 8 and -1 below.
+  // NOLINTNEXTLINE(cert-err34-c)
   const int n = std::fscanf(f, "cpu %lld %lld %lld %lld %lld %lld %lld %lld", &v[0], &v[1], &v[2],
                             &v[3], &v[4], &v[5], &v[6], &v[7]);
-  std::fclose(f);
+  (void)std::fclose(f);  // read-only: nothing to lose
   return n == 8 ? v[7] : -1;
 }
 
@@ -153,6 +159,7 @@ int main(int argc, char** argv) {
   std::mt19937 rng(99);
   constexpr int kScenes = 64;
   std::vector<protocol::HumanSpheres> scenes;
+  scenes.reserve(kScenes);
   for (int i = 0; i < kScenes; ++i) scenes.push_back(scene(rng, 0));
 
   std::vector<std::uint32_t> ns(static_cast<std::size_t>(cycles));

@@ -15,6 +15,8 @@ constexpr std::array<const char*, kJointCount> kNames = {
 
 const char* joint_name(Joint j) {
   const std::size_t i = index(j);
+  // cppcheck 2.10 takes the array's const char* element for an integer here (false positive).
+  // cppcheck-suppress CastIntegerToAddressAtReturn
   return i < kNames.size() ? kNames[i] : "invalid";
 }
 

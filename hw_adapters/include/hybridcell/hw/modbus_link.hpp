@@ -25,7 +25,9 @@
 #include "hybridcell/hw/fieldbus_map.hpp"
 #include "hybridcell/hw/robot_link.hpp"
 
-struct _modbus;  // libmodbus' context type, kept out of this header
+// libmodbus' context type, kept out of this header; the reserved name is libmodbus' own.
+// NOLINTNEXTLINE(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp)
+struct _modbus;
 
 namespace hybridcell::hw {
 
