@@ -143,8 +143,13 @@ TEST(Worker, FetchesTheNamedPartAndBringsItToControlPoint2InThePublishedPose) {
   cell.publish(fix);
   CHECK_TRUE(cell.run_until([&] { return !cell.events.empty() && cell.events.back() == "corrected:MAIN FAN"; }));
   const PartState moved = *cell.parts.find("MAIN FAN");
-  const Eigen::Vector3d toward = Eigen::Vector3d::UnitX();  // the robot stands at +x of control point 2
-  CHECK((cell.parts.centre_of(moved) - centre - 0.03 * toward).norm() < 1e-6);
+  // "Toward the robot": horizontal, from control point 2 to the robot's base (as the cell says it).
+  Eigen::Vector3d toward = test::shipped_config().robot_base_m - test::shipped_config().cp2.surface_m;
+  toward.z() = 0;
+  toward.normalize();
+  const Eigen::Vector3d delta = cell.parts.centre_of(moved) - centre;
+  CHECK_TRUE_TEXT((delta - 0.03 * toward).norm() < 1e-6,
+                  ("moved by " + std::to_string(delta.x()) + " " + std::to_string(delta.y()) + " " + std::to_string(delta.z())).c_str());
   const Eigen::Matrix3d quarter = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   CHECK((moved.pose.rotation - quarter * wanted.rotation).norm() < 1e-6);
 }

@@ -155,6 +155,27 @@ int main(int argc, char** argv) {
     if (!found) fail("--start-after: no product part named \"" + opt.start_after + "\" in " + config.manifest_path);
   }
 
+  {
+    // The bin holds every part side by side; say so when that is wider than the CP1 region the
+    // cell scans (its segmentation ignores parts outside the region).
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
+    int outside = 0;
+    for (const world::PartState& p : parts->snapshot()) {
+      if (p.where != world::Where::kBin) continue;
+      const parts::Box b = parts::bounding_box(parts::transformed(p.mesh->vertices, p.pose));
+      lo = lo.cwiseMin(b.min);
+      hi = hi.cwiseMax(b.max);
+      const Eigen::Vector3d c = b.center();
+      if ((c.head<2>().array() < config.cp1.region_min_m.head<2>().array()).any() ||
+          (c.head<2>().array() > config.cp1.region_max_m.head<2>().array()).any()) {
+        ++outside;
+      }
+    }
+    char text[256];
+    std::snprintf(text, sizeof text, "event=bin_layout x_m=%.3f..%.3f y_m=%.3f..%.3f parts_outside_cp1_region=%d", lo.x(), hi.x(),
+                  lo.y(), hi.y(), outside);
+    log.line(text);
+  }
   const double t0 = monotonic_s();
   world::ReactiveWorker body(world::MindConfig{}.standby_m, 0.0, t0);
   world::MindConfig mind_config;
