@@ -6,9 +6,10 @@
 
 #include <cstddef>
 
-// AddressSanitizer owns malloc itself; under it the counter is off (kCountingAllocations false)
-// and the allocation assertions are skipped.
-#if defined(__SANITIZE_ADDRESS__)
+// AddressSanitizer and ThreadSanitizer own malloc themselves (an interposer would also run
+// before TSan's runtime is up); under them the counter is off (kCountingAllocations false) and
+// the allocation assertions are skipped.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define HC_TEST_COUNT_ALLOCATIONS 0
 #else
 #define HC_TEST_COUNT_ALLOCATIONS 1

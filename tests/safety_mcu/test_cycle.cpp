@@ -26,8 +26,10 @@ namespace {
 std::atomic<bool> g_armed{false};
 std::atomic<long> g_c_allocs{0};
 }  // namespace
-#if defined(__SANITIZE_ADDRESS__)
-// From ASan's allocator interface (sanitizer/allocator_interface.h, not shipped with g++ 12).
+// Under ASan or TSan the sanitizer owns malloc (an interposer compiled with TSan would even run
+// before TSan's runtime is up), so allocations are counted through its hooks instead.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+// From the sanitizers' allocator interface (sanitizer/allocator_interface.h, not shipped with g++ 12).
 extern "C" int __sanitizer_install_malloc_and_free_hooks(
     void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
 namespace {
