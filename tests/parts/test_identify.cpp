@@ -74,6 +74,27 @@ TEST(Identify, TheScaleFlagFiresOnAWronglySizedPart) {
   CHECK(flagged);
 }
 
+// A flat ring (24 tangential slabs) seen obliquely from one side: its outline barely pins the
+// scale, which used to slide to s ~ 0.92 and flag the right part as a different one.
+TEST(Identify, AOneSidedFlatRingIsNotScaleFlaggedAsADifferentPart) {
+  TriangleMesh ring;
+  for (int i = 0; i < 24; ++i) {
+    Similarity p;
+    p.rotation = Eigen::AngleAxisd(2 * M_PI * i / 24, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    p.translation = p.rotation * Eigen::Vector3d(0.055, 0, 0.006);
+    append_mesh(ring, make_box({0.012, 0.0155, 0.012}), p);
+  }
+  const std::vector<PartModel> models = {make_part_model("RING", ring, 6000, Symmetry{}), assembly().models[0],
+                                         assembly().models[3]};
+  for (std::uint64_t k = 0; k < 4; ++k) {
+    const Similarity pose = rest_on_table(ring, Eigen::Matrix3d::Identity(), 0.3 * static_cast<double>(k), {0, 0}, 0);
+    const auto scan = scene.scan({{&ring, pose}}, 0.8, 0.4 + 1.5 * static_cast<double>(k), 30 + k);
+    const Identification id = identify_cluster(test::points_with_label(scan, 1), scan.sensor_origin, models, cfg);
+    STRCMP_EQUAL("RING", id.part.c_str());
+    CHECK_FALSE(id.ranking.front().scale_flag);
+  }
+}
+
 TEST(Identify, AnEmptyClusterIsUnknownWithAReason) {
   const Identification id = identify_cluster(Points{}, Eigen::Vector3d::Zero(), assembly().models, cfg);
   CHECK_FALSE(id.known);

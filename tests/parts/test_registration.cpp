@@ -127,3 +127,20 @@ TEST(Symmetry, ParsesTheManifestNotation) {
   CHECK_FALSE(parse_symmetry("spiral", s));
   CHECK_FALSE(parse_symmetry("continuous:0,0,0", s));
 }
+
+TEST(KdTree, AHintedSearchGivesTheSameAnswerAsAPlainOne) {
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Points pts;
+  for (int i = 0; i < 3000; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
+  const KdTree tree(pts);
+  for (int q = 0; q < 300; ++q) {
+    const Eigen::Vector3d p(u(rng), u(rng), u(rng));
+    const Neighbour plain = tree.nearest(p);
+    // Near hints (last iteration's match), far hints and an out-of-range hint.
+    for (const std::uint32_t hint : {plain.index, static_cast<std::uint32_t>(q * 7), 999999U}) {
+      const Neighbour hinted = tree.nearest(p, hint);
+      DOUBLES_EQUAL(plain.squared_distance, hinted.squared_distance, 0.0);
+    }
+  }
+}

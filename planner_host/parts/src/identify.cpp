@@ -73,6 +73,16 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
     polish.estimate_scale = false;
     const WeopaResult rr = fit_weopa(cluster, w, m.cloud.tree, rigid, polish);
     s.mse_m2 = rr.mse_m2;
+    s.scaled_mse_m2 = r.mse_m2;
+    // The flag needs a scale the view pins down. A flat face seen from one side lets s slide into
+    // a poorer basin (we saw s = 0.92 on the right REAR BEARING, its error above the CAD-size
+    // fit's): such a scale is no evidence, so it is re-estimated from the CAD-size optimum, where
+    // it moves only as far as the data pull it.
+    if (std::abs(s.scale - 1.0) > config.scale_tolerance && r.mse_m2 >= rr.mse_m2) {
+      const WeopaResult again = fit_weopa(cluster, w, m.cloud.tree, rr.transform, config.weopa.fit);
+      s.scale = 1.0 / again.transform.scale;
+      s.scaled_mse_m2 = again.mse_m2;
+    }
     s.misfit_m2 = std::max(0.0, rr.mse_m2 - expected);
     s.pose = rr.transform.inverse();
     s.scale_flag = std::abs(s.scale - 1.0) > config.scale_tolerance;

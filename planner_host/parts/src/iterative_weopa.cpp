@@ -1,6 +1,7 @@
 // Algorithm 2 of the paper: restarts of algorithm 1 until no new minimum for a configured count.
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <limits>
 #include <random>
 
 #include "hybridcell/parts/weopa.hpp"
@@ -22,6 +23,16 @@ Similarity aligned(const Eigen::Matrix3d& r, const Eigen::Vector3d& from, const 
   s.rotation = r;
   s.translation = to - r * from;
   return s;
+}
+
+// Evenly strided subset of about n points: deterministic and spread over the cluster.
+void subset(const Points& scan, const std::vector<double>& weights, std::size_t n, Points& out,
+            std::vector<double>& out_w) {
+  const std::size_t stride = std::max<std::size_t>(1, scan.size() / std::max<std::size_t>(1, n));
+  for (std::size_t i = 0; i < scan.size(); i += stride) {
+    out.push_back(scan[i]);
+    if (!weights.empty()) out_w.push_back(weights[i]);
+  }
 }
 
 bool distinct(const Similarity& a, const Similarity& b, double radius) {
@@ -49,14 +60,10 @@ WeopaResult iterative_weopa(const Points& scan, const std::vector<double>& weigh
   WeopaResult best;
   if (scan.empty() || model.tree.empty()) return best;
   std::mt19937_64 rng(config.seed);
-  // Coarse subset: evenly strided, so it is deterministic and spread over the cluster.
-  Points coarse;
-  std::vector<double> coarse_w;
-  const std::size_t stride = std::max<std::size_t>(1, scan.size() / std::max<std::size_t>(1, config.coarse_points));
-  for (std::size_t i = 0; i < scan.size(); i += stride) {
-    coarse.push_back(scan[i]);
-    if (!weights.empty()) coarse_w.push_back(weights[i]);
-  }
+  Points coarse, medium;
+  std::vector<double> coarse_w, medium_w;
+  subset(scan, weights, config.coarse_points, coarse, coarse_w);
+  subset(scan, weights, config.refine_points, medium, medium_w);
   WeopaConfig coarse_cfg = config.fit;
   coarse_cfg.max_iterations = config.coarse_iterations;
   const Eigen::Vector3d c = centroid(scan);
@@ -101,10 +108,17 @@ WeopaResult iterative_weopa(const Points& scan, const std::vector<double>& weigh
     for (const auto& ch : chosen) fresh = fresh && distinct(ch, m.t, model.radius);
     if (fresh) chosen.push_back(m.t);
   }
+  // Coarse to fine: the candidates compete on a medium subset, only the winner is fitted on
+  // every point (the full fit dominated the cost when all candidates got it).
+  WeopaConfig medium_cfg = config.fit;
+  medium_cfg.max_iterations = config.refine_iterations;
+  Similarity winner;
+  double winner_error = std::numeric_limits<double>::infinity();
   for (const auto& s0 : chosen) {
-    WeopaResult fit = fit_weopa(scan, weights, model.tree, s0, config.fit);
-    if (!best.valid || fit.mse_m2 < best.mse_m2) best = fit;
+    const WeopaResult fit = fit_weopa(medium, medium_w, model.tree, s0, medium_cfg);
+    if (fit.mse_m2 < winner_error) { winner_error = fit.mse_m2; winner = fit.transform; }
   }
+  best = fit_weopa(scan, weights, model.tree, winner, config.fit);
   best.starts = starts;
   best.minima = new_minima;
   return best;

@@ -26,7 +26,8 @@ Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
 
 struct Correspondences {
   Points p, y;                  // transformed scan point, matched model point
-  std::vector<double> w, d2;
+  std::vector<double> w, d2, scratch;
+  std::vector<std::uint32_t> index;  // model point matched last time: the next search's first bound
   double error = 0;             // weighted mean of d2 over inliers
   double rms_unweighted = 0;
   double inlier_d2 = 0;         // trimming threshold
@@ -35,16 +36,20 @@ struct Correspondences {
 void match(const Points& scan, const std::vector<double>& weights, const KdTree& model,
            const Similarity& t, double trim, Correspondences& c) {
   const std::size_t n = scan.size();
-  c.p.resize(n); c.y.resize(n); c.w.resize(n); c.d2.resize(n);
+  const bool hinted = c.index.size() == n;
+  c.p.resize(n); c.y.resize(n); c.w.resize(n); c.d2.resize(n); c.index.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     c.p[i] = t.apply(scan[i]);
-    const Neighbour nb = model.nearest(c.p[i]);
+    // Between steps the scan moves little: last step's match bounds the search (same answer, fewer nodes).
+    const Neighbour nb = hinted ? model.nearest(c.p[i], c.index[i]) : model.nearest(c.p[i]);
+    c.index[i] = nb.index;
     c.y[i] = model.points()[nb.index];
     c.d2[i] = nb.squared_distance;
     c.w[i] = weights.empty() ? 1.0 : weights[i];
   }
   // Trimmed least squares: the quantile of the squared distances bounds the inliers.
-  std::vector<double> sorted = c.d2;
+  std::vector<double>& sorted = c.scratch;
+  sorted.assign(c.d2.begin(), c.d2.end());
   const auto keep = static_cast<std::size_t>(std::ceil((1.0 - trim) * static_cast<double>(n)));
   const std::size_t k = std::clamp<std::size_t>(keep, 1, n) - 1;
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());

@@ -2,18 +2,24 @@
 // (REAR BEARING, FIRST/SECOND/THIRD COMPRESSOR, EXHAUST TURBINE), virtual Kinect scans at 0.8, 1.2
 // and 1.6 m from random poses (fixed seed), through the full segmentation pipeline.
 //   bench_registration [--manifest data/jet_engine/manifest.json] [--trials N] [--fused-trials N]
-//                      [--seed N] [--data-dir DIR] [--json] [--verbose]
+//                      [--seed N] [--baseline-every K] [--ranges a,b,..] [--no-sweep]
+//                      [--data-dir DIR] [--json] [--verbose]
+// --baseline-every K runs PCL ICP/GICP on every K-th scan only (same scans, same starts, same
+// scoring; PCL ICP costs ~10x WEOPA), K = 0 skips them. Their sample sizes are printed and in
+// the JSON (icp_n_080, ...).
 // Prints confusion matrices, pose success (rotation < 5 deg modulo symmetry, translation < 1 cm)
 // and time per identification (one cluster against all candidates, one thread); with --json the
 // last line is one JSON object. --data-dir writes the Fig. 6 / Fig. 7 tables for gnuplot.
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "bench_scenes.hpp"
@@ -30,12 +36,16 @@ using Clock = std::chrono::steady_clock;
 const std::vector<std::string> kLookAlikes = {"REAR BEARING", "FIRST COMPRESSOR", "SECOND COMPRESSOR",
                                               "THIRD COMPRESSOR", "EXHAUST TURBINE"};
 
+double g_last_cpu_ms = 0;  // CPU time of the last timed() call, ms
+
 struct Tally {
   int n = 0, correct = 0, pose_ok = 0;
-  std::vector<double> ms;
+  int sub_correct = 0, sub_pose = 0;  // WEOPA on the scans the baselines also ran on
+  std::vector<double> ms, cpu_ms;
   std::map<std::string, std::map<std::string, int>> confusion;
   void add(const std::string& truth, const Identification& id, bool pose, double t) {
     ++n;
+    cpu_ms.push_back(g_last_cpu_ms);
     correct += id.part == truth ? 1 : 0;
     pose_ok += (id.part == truth && pose) ? 1 : 0;
     ms.push_back(t);
@@ -67,10 +77,20 @@ void print_confusion(const char* title, const Tally& t) {
   }
 }
 
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+// Wall-clock ms into `ms`; the thread's CPU ms into g_last_cpu_ms (on a shared machine the CPU
+// time is what one core spends, the wall clock adds the time other processes held the core).
 template <typename F>
 Identification timed(F&& f, double& ms) {
   const auto t0 = Clock::now();
+  const double c0 = thread_cpu_ms();
   Identification id = f();
+  g_last_cpu_ms = thread_cpu_ms() - c0;
   ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return id;
 }
@@ -87,9 +107,10 @@ TsdfConfig fusion_volume(const Eigen::Vector3d& centre) {
 
 int main(int argc, char** argv) {
   std::string manifest = "data/jet_engine/manifest.json", data_dir;
-  int trials = 8, fused_trials = 6;
+  int trials = 8, fused_trials = 6, baseline_every = 1;
   std::uint64_t seed = 2018;
-  bool json = false, verbose = false;
+  bool json = false, verbose = false, sweep = true;
+  std::vector<double> ranges = {0.8, 1.2, 1.6};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
@@ -98,11 +119,23 @@ int main(int argc, char** argv) {
     else if (a == "--fused-trials") fused_trials = std::atoi(next().c_str());
     else if (a == "--seed") seed = std::strtoull(next().c_str(), nullptr, 10);
     else if (a == "--data-dir") data_dir = next();
+    else if (a == "--baseline-every") baseline_every = std::atoi(next().c_str());
+    else if (a == "--no-sweep") sweep = false;
+    else if (a == "--ranges") {
+      ranges.clear();
+      std::stringstream list(next());
+      for (std::string item; std::getline(list, item, ',');) ranges.push_back(std::atof(item.c_str()));
+    }
     else if (a == "--json") json = true;
     else if (a == "--verbose") verbose = true;
     else { std::cerr << "bench_registration: unknown argument " << a << "\n"; return 2; }
   }
-  if (trials < 1 || fused_trials < 0) { std::cerr << "bench_registration: --trials must be >= 1\n"; return 2; }
+  if (trials < 1 || fused_trials < 0 || baseline_every < 0) {
+    std::cerr << "bench_registration: --trials must be >= 1, --fused-trials and --baseline-every >= 0\n";
+    return 2;
+  }
+  for (const double r : ranges)
+    if (!(r >= 0.5 && r <= 3.5)) { std::cerr << "bench_registration: --ranges values must lie in 0.5..3.5 m\n"; return 2; }
   const PartSet set = load_manifest(manifest);
   if (!set.ok()) { std::cerr << "bench_registration: " << set.error << "\n"; return 2; }
   const ModelBuild built = build_models(set, kLookAlikes, 6000);
@@ -113,6 +146,11 @@ int main(int argc, char** argv) {
     for (const auto& s : set.parts)
       if (s.name == n) specs.push_back(&s);
 
+  if (verbose)
+    for (const auto& m : models)
+      std::printf("  %-18s symmetry %s order %d flip %d axis (%.2f %.2f %.2f)\n", m.name.c_str(),
+                  m.symmetry.kind == SymmetryKind::kNone ? "none" : m.symmetry.kind == SymmetryKind::kCyclic ? "cyclic" : "continuous",
+                  m.symmetry.order, m.symmetry.flip ? 1 : 0, m.symmetry.axis.x(), m.symmetry.axis.y(), m.symmetry.axis.z());
   const IdentifyConfig id_cfg;
   BaselineConfig icp_cfg, gicp_cfg;
   gicp_cfg.method = BaselineMethod::kGicp;
@@ -122,8 +160,9 @@ int main(int argc, char** argv) {
   nlohmann::json out;
   std::map<std::string, std::map<std::string, std::vector<double>>> fig6;  // truth -> model -> MSE
   int missed_segments = 0;
-  for (const double range : {0.8, 1.2, 1.6}) {
+  for (const double range : ranges) {
     Tally w, ic, gi;
+    int scan_index = 0;
     for (int t = 0; t < trials; ++t)
       for (std::size_t p = 0; p < specs.size(); ++p) {
         bench::SceneSpec spec;
@@ -142,10 +181,30 @@ int main(int argc, char** argv) {
         if (verbose && a.part != specs[p]->name) {
           std::printf("  miss: %s at %.1f m (%zu points): %s [%s]\n", specs[p]->name.c_str(), range, c.size(), a.part.c_str(), a.reason.c_str());
           for (const auto& r : a.ranking)
-            std::printf("     %-18s mse %.3f cm2 misfit %.3f scale %.3f%s\n", r.name.c_str(), r.mse_m2 * 1e4, r.misfit_m2 * 1e4, r.scale, r.scale_flag ? " FLAG" : "");
+            std::printf("     %-18s mse %.3f cm2 (scaled %.3f) misfit %.3f scale %.3f%s\n", r.name.c_str(), r.mse_m2 * 1e4,
+                        r.scaled_mse_m2 * 1e4, r.misfit_m2 * 1e4, r.scale, r.scale_flag ? " FLAG" : "");
+        }
+        if (verbose && a.part == specs[p]->name && !pose_good(a, scene.truth, models[p].symmetry)) {
+          const Similarity& est = a.ranking.front().pose;
+          std::printf("  pose off: %s at %.1f m (%zu points): rotation %.1f deg, translation %.1f mm, scale %.3f\n",
+                      specs[p]->name.c_str(), range, c.size(),
+                      rotation_error_rad(est.rotation, scene.truth.rotation, models[p].symmetry) * 180 / M_PI,
+                      translation_error_m(est, scene.truth, models[p].symmetry) * 1e3, a.ranking.front().scale);
+          // Diagnostic: is the true pose a better minimum (search failure) or not (ambiguous view)?
+          double var = 0;
+          const std::vector<double> wt = noise_weights(c, scan.sensor_origin, id_cfg.noise, &var);
+          WeopaConfig rigid = id_cfg.weopa.fit;
+          rigid.estimate_scale = false;
+          const WeopaResult at_truth = fit_weopa(c, wt, models[p].cloud.tree, scene.truth.inverse(), rigid);
+          const WeopaResult at_est = fit_weopa(c, wt, models[p].cloud.tree, est.inverse(), rigid);
+          std::printf("     polished from truth mse %.4f cm2, from estimate %.4f cm2\n", at_truth.mse_m2 * 1e4, at_est.mse_m2 * 1e4);
         }
         if (range < 1.0)
           for (const auto& r : a.ranking) fig6[specs[p]->name][r.name].push_back(r.mse_m2 * 1e4);
+        const bool baseline = baseline_every > 0 && scan_index++ % baseline_every == 0;
+        if (!baseline) continue;
+        w.sub_correct += a.part == specs[p]->name ? 1 : 0;
+        w.sub_pose += (a.part == specs[p]->name && pose_good(a, scene.truth, models[p].symmetry)) ? 1 : 0;
         const Identification b = timed([&] { return icp.identify(c, scan.sensor_origin, id_cfg.noise); }, ms);
         ic.add(specs[p]->name, b, pose_good(b, scene.truth, models[p].symmetry), ms);
         const Identification g = timed([&] { return gicp.identify(c, scan.sensor_origin, id_cfg.noise); }, ms);
@@ -153,9 +212,14 @@ int main(int argc, char** argv) {
       }
     char key[8];
     std::snprintf(key, sizeof key, "%03d", static_cast<int>(std::lround(range * 100)));
-    std::printf("== range %.1f m: %d scans\n", range, w.n);
-    std::printf("  WEOPA id %.3f pose %.3f median %.1f ms | ICP id %.3f pose %.3f median %.1f ms | GICP id %.3f pose %.3f median %.1f ms\n",
-                w.acc(), w.pose(), median(w.ms), ic.acc(), ic.pose(), median(ic.ms), gi.acc(), gi.pose(), median(gi.ms));
+    std::printf("== range %.1f m: %d scans (ICP/GICP on %d of them)\n", range, w.n, ic.n);
+    std::printf("  WEOPA id %.3f pose %.3f median %.1f ms (cpu %.1f) | ICP id %.3f pose %.3f median %.1f ms (cpu %.1f) | "
+                "GICP id %.3f pose %.3f median %.1f ms (cpu %.1f)\n",
+                w.acc(), w.pose(), median(w.ms), median(w.cpu_ms), ic.acc(), ic.pose(), median(ic.ms), median(ic.cpu_ms),
+                gi.acc(), gi.pose(), median(gi.ms), median(gi.cpu_ms));
+    // Same scans only: the baselines ran on every K-th, so compare WEOPA on that subset too.
+    std::printf("  on the ICP/GICP subset (%d scans): WEOPA id %d pose %d | ICP id %d pose %d | GICP id %d pose %d\n", ic.n,
+                w.sub_correct, w.sub_pose, ic.correct, ic.pose_ok, gi.correct, gi.pose_ok);
     print_confusion("  WEOPA confusion", w);
     print_confusion("  ICP confusion", ic);
     print_confusion("  GICP confusion", gi);
@@ -163,19 +227,29 @@ int main(int argc, char** argv) {
     out[std::string("icp_id_acc_") + key] = ic.acc();
     out[std::string("gicp_id_acc_") + key] = gi.acc();
     out[std::string("weopa_pose_ok_") + key] = w.pose();
+    out[std::string("n_") + key] = w.n;
+    out[std::string("icp_n_") + key] = ic.n;
+    out[std::string("weopa_id_acc_subset_") + key] = ic.n ? static_cast<double>(w.sub_correct) / ic.n : 0.0;
+    out[std::string("weopa_pose_ok_subset_") + key] = ic.n ? static_cast<double>(w.sub_pose) / ic.n : 0.0;
     out[std::string("icp_pose_ok_") + key] = ic.pose();
     out[std::string("gicp_pose_ok_") + key] = gi.pose();
     for (auto* pair : {&w, &ic, &gi}) {
       const char* name = pair == &w ? "weopa" : pair == &ic ? "icp" : "gicp";
       auto& all = out["_ms"][name];
       for (double m : pair->ms) all.push_back(m);
+      auto& cpu = out["_cpu"][name];
+      for (double m : pair->cpu_ms) cpu.push_back(m);
     }
   }
   for (const char* name : {"weopa", "icp", "gicp"}) {
-    std::vector<double> v = out["_ms"][name].get<std::vector<double>>();
+    const auto& list = out["_ms"][name];
+    const std::vector<double> v = list.is_array() ? list.get<std::vector<double>>() : std::vector<double>{};
     out[std::string(name) + "_median_ms"] = median(v);
+    const auto& cpu = out["_cpu"][name];
+    out[std::string(name) + "_median_cpu_ms"] = median(cpu.is_array() ? cpu.get<std::vector<double>>() : std::vector<double>{});
   }
   out.erase("_ms");
+  out.erase("_cpu");
   out["missed_segmentations"] = missed_segments;
 
   // Scan refinement at 1.6 m: the same scenes identified from 1, 5 and 20 fused frames.
@@ -211,6 +285,7 @@ int main(int argc, char** argv) {
   // Fig. 7: MSE of the correct model and time per identification against cluster density.
   std::vector<std::array<double, 3>> fig7;
   for (const std::size_t density : {25, 50, 100, 200, 400, 800, 1600}) {
+    if (!sweep) break;
     IdentifyConfig cfg = id_cfg;
     cfg.max_cluster_points = density;
     std::vector<double> mse, ms_all;
@@ -236,7 +311,7 @@ int main(int argc, char** argv) {
     std::printf("== density %4zu points: MSE of the right model %.4f cm2, median %.1f ms\n", density, m, median(ms_all));
   }
 
-  if (!data_dir.empty()) {
+  if (!data_dir.empty() && sweep) {
     std::ofstream f7(data_dir + "/parts_fig7.dat");
     f7 << "# cluster points, mean MSE of the correct model (cm^2), median time per identification (ms), 0.8 m\n";
     for (const auto& row : fig7) f7 << row[0] << " " << row[1] << " " << row[2] << "\n";

@@ -42,7 +42,9 @@ struct CandidateScore {
   double mse_m2 = 0;        // weighted trimmed MSE at CAD size (rigid polish of the WEOPA fit), m^2
   double misfit_m2 = 0;     // mse_m2 minus expected sensor variance, >= 0 (compared with threshold)
   double scale = 1;         // model -> scan; far from 1 means "different part"
-  bool scale_flag = false;
+  double scaled_mse_m2 = 0; // weighted trimmed MSE of the similarity fit behind `scale`, m^2
+  bool scale_flag = false;  // |scale - 1| > tolerance; a scaled fit worse than the CAD-size fit
+                            // re-estimates the scale from the CAD-size optimum first
   Similarity pose;          // part frame -> scan frame (rigid, scale 1)
   int starts = 0;
 };

@@ -1,6 +1,7 @@
 // Static 3-D k-d tree for nearest-neighbour correspondences (registration inner loop).
-// Owns a copy of the points. Build O(n log n); nearest() O(log n) expected, no allocation.
-// Thread-safe for concurrent queries after construction.
+// Owns a copy of the points, stored in leaf order so a leaf scan reads contiguous memory.
+// Build O(n log n); nearest() O(log n) expected, no allocation, no recursion (explicit stack
+// bounded by the tree depth, <= 64). Thread-safe for concurrent queries after construction.
 #pragma once
 
 #include <cstdint>
@@ -21,20 +22,25 @@ class KdTree {
   KdTree() = default;
 
   [[nodiscard]] Neighbour nearest(const Eigen::Vector3d& query) const;
+  // Same answer as nearest(query), faster when `hint` (an index into points()) is already close
+  // to the answer, e.g. last iteration's correspondence: its distance is the first search bound.
+  // An out-of-range hint is ignored.
+  [[nodiscard]] Neighbour nearest(const Eigen::Vector3d& query, std::uint32_t hint) const;
   [[nodiscard]] const Points& points() const { return points_; }
   [[nodiscard]] bool empty() const { return points_.empty(); }
 
  private:
   struct Node {
     double split = 0;
-    std::uint32_t begin = 0, end = 0;   // leaf range in order_ (leaf when left == 0)
+    std::uint32_t begin = 0, end = 0;   // leaf range in leaf_points_ (leaf when left == 0)
     std::uint32_t left = 0, right = 0;  // child node indices
     int axis = 0;
   };
-  std::uint32_t build(std::uint32_t begin, std::uint32_t end, int depth);
-  void search(std::uint32_t node, const Eigen::Vector3d& q, Neighbour& best) const;
+  std::uint32_t build(std::uint32_t begin, std::uint32_t end);
+  void search(const Eigen::Vector3d& q, Neighbour& best) const;
 
-  Points points_;
+  Points points_;                     // caller's order (indices refer to it)
+  Points leaf_points_;                // points_[order_[i]], contiguous per leaf
   std::vector<std::uint32_t> order_;
   std::vector<Node> nodes_;
 };

@@ -31,7 +31,10 @@ struct IterativeWeopaConfig {
   double new_minimum_relative = 0.02;    // a start is a new minimum when it beats the best by 2 %
   std::size_t coarse_points = 64;        // restarts run on this many scan points ...
   int coarse_iterations = 8;             // ... for this many steps; the best are then refined
-  int refine_best = 3;                   // distinct coarse minima refined on the full cluster
+  int refine_best = 3;                   // distinct coarse minima refined ...
+  std::size_t refine_points = 1u << 20;  // ... on this many scan points (default: all) ...
+  int refine_iterations = 30;            // ... for this many steps; the best one then on all points
+                                         // (fewer points here picked worse basins on the tests' bracket)
   double random_translation = 0.3;       // random t0 spread, fraction of the model radius
   double random_scale_spread = 0.08;     // s0 uniform in 1 +- this
   std::uint64_t seed = 7;
