@@ -25,7 +25,8 @@ struct MotionCell {
 
   MotionCell() {
     std::string err;
-    if (!motion::load_cell_layout(HC_SOURCE_DIR "/config/cell/jet_engine_sim.json", &layout, &err)) {
+    if (!motion::load_cell_layout(HC_SOURCE_DIR "/config/cell/jet_engine_sim.json", &layout,
+                                  &err)) {
       FAIL(err.c_str());
     }
     layout.base_position_m.z() = kPedestalZ;

@@ -14,9 +14,7 @@
 using namespace hybridcell;
 using motion::JointArray;
 
-TEST_GROUP(ControllerTracking) {
-  test::MotionCell c;
-};
+TEST_GROUP(ControllerTracking) { test::MotionCell c; };
 
 // Tolerances: the controller ramps its path speed up over accel_time_s (0.25 s) at the start of
 // every job and caps it before each job's last point, so the robot lags the path's clock by up to
@@ -39,7 +37,7 @@ struct RunResult {
 // plan_max_age_s); safety_mcu's side: the real roll-out, which uses the plan only while it
 // matches the measured state.
 RunResult run_jobs(test::MotionCell& c, const motion::TransferPlan& plan, double stop_from_s,
-              double stop_to_s) {
+                   double stop_to_s) {
   RunResult out;
   sim::ControllerModel ctl(c.robot, sim::ControllerConfig{});
   ctl.set_joints(c.layout.home_q_rad);
@@ -108,8 +106,10 @@ motion::TransferPlan main_fan(test::MotionCell& c) {
 TEST(ControllerTracking, TheRobotFollowsTheTimedPathAndEndsWhereItEnds) {
   const motion::TransferPlan plan = main_fan(c);
   const RunResult r = run_jobs(c, plan, 1e9, 1e9);
-  std::printf("\n  tracking: worst %.4f rad off the path, %.2f s for a %.2f s path, plan used in %.0f %% "
-              "of %d moving cycles\n", r.worst, r.t, plan.path.duration_s(), 100 * r.plan_share, r.moving_cycles);
+  std::printf(
+      "\n  tracking: worst %.4f rad off the path, %.2f s for a %.2f s path, plan used in %.0f %% "
+      "of %d moving cycles\n",
+      r.worst, r.t, plan.path.duration_s(), 100 * r.plan_share, r.moving_cycles);
   LONGS_EQUAL(plan.jobs.size(), r.done);
   CHECK(r.tracker_done);
   CHECK(r.t <= plan.path.duration_s() + 5 * 0.3);
@@ -126,8 +126,8 @@ TEST(ControllerTracking, AStopMidTransferBrakesOnThePathAndTheTransferResumes) {
   const motion::TransferPlan plan = main_fan(c);
   const RunResult r = run_jobs(c, plan, 2.0, 3.0);  // during the transfer move (job 3)
   LONGS_EQUAL(plan.jobs.size(), r.done);
-  DOUBLES_EQUAL(0.0, r.lowest_lambda_in_stop, 1e-12);  // at rest while the stop holds
-  CHECK(r.t >= plan.path.duration_s() + 1.0);          // the stop cost at least its length
+  DOUBLES_EQUAL(0.0, r.lowest_lambda_in_stop, 1e-12);           // at rest while the stop holds
+  CHECK(r.t >= plan.path.duration_s() + 1.0);                   // the stop cost at least its length
   CHECK_TEXT(r.worst < 5e-3, std::to_string(r.worst).c_str());  // braked along the path
   CHECK(r.tracker_done);
   for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(plan.path.q.back()[j], r.end[j], 1e-6);
@@ -145,7 +145,8 @@ TEST(ControllerTracking, EachJobEndsAtItsPhasePosture) {
     hw::MotionStatus st;
     hw::FaultRequest fr;
     std::string err;
-    CHECK(hw::parse_message(hw::encode_job(plan.jobs[k]), &back, &st, &fr, &err) == hw::MessageKind::kJob);
+    CHECK(hw::parse_message(hw::encode_job(plan.jobs[k]), &back, &st, &fr, &err) ==
+          hw::MessageKind::kJob);
     LONGS_EQUAL(plan.jobs[k].points.size(), back.points.size());
   }
 }

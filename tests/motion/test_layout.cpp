@@ -72,7 +72,8 @@ TEST(CellLayout, NamesTheKeyOfAMalformedValue) {
   CHECK(at != std::string::npos);
   text.replace(at, key.size(), "\"base_position_m\": [\"high\", ");
   const std::string err = load_error(text);
-  CHECK_TEXT(err.find("robot.base_position_m: expected 3 numbers") != std::string::npos, err.c_str());
+  CHECK_TEXT(err.find("robot.base_position_m: expected 3 numbers") != std::string::npos,
+             err.c_str());
 }
 
 TEST(CellLayout, NamesAMissingControlPoint2) {

@@ -93,8 +93,8 @@ TEST(PlanWindow, SafetyMcuSamplesTheSamePostureAndAVelocityWithinItsTolerance) {
     JointArray pq{}, pqd{};
     CHECK(p.sample(0.3 + dt, &pq, &pqd));
     for (std::size_t j = 0; j < 6; ++j) {
-      DOUBLES_EQUAL(pq[j], q[j], 2e-3);    // chords of a 24 ms window spacing
-      DOUBLES_EQUAL(pqd[j], qd[j], 0.2);   // safety_mcu's plan_velocity_tolerance_rad_s
+      DOUBLES_EQUAL(pq[j], q[j], 2e-3);   // chords of a 24 ms window spacing
+      DOUBLES_EQUAL(pqd[j], qd[j], 0.2);  // safety_mcu's plan_velocity_tolerance_rad_s
     }
   }
 }
@@ -119,7 +119,8 @@ TEST(PlanWindow, EncodesAndDecodesThroughTheProtocol) {
   CHECK(plan.start_time_us == back.start_time_us);
   for (std::size_t w = 0; w < plan.waypoint_count; ++w) {
     LONGS_EQUAL(plan.waypoints[w].t_offset_us, back.waypoints[w].t_offset_us);
-    for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(plan.waypoints[w].q[j], back.waypoints[w].q[j], 0.0);
+    for (std::size_t j = 0; j < 6; ++j)
+      DOUBLES_EQUAL(plan.waypoints[w].q[j], back.waypoints[w].q[j], 0.0);
   }
 }
 

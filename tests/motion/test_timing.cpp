@@ -27,7 +27,8 @@ std::vector<JointArray> random_polyline(const safety::RobotModel& m, int count, 
   for (int i = 0; i < count; ++i) {
     JointArray q{};
     for (std::size_t j = 0; j < m.joint_count; ++j) {
-      std::uniform_real_distribution<double> d(0.5 * m.joints[j].min_rad, 0.5 * m.joints[j].max_rad);
+      std::uniform_real_distribution<double> d(0.5 * m.joints[j].min_rad,
+                                               0.5 * m.joints[j].max_rad);
       q[j] = d(rng);
     }
     v.push_back(q);
@@ -45,8 +46,8 @@ void check_limits(const safety::RobotModel& m, const motion::TimedPath& p,
     for (std::size_t j = 0; j < m.joint_count; ++j) {
       const double v = std::abs(p.q[i][j] - p.q[i - 1][j]) / dt;
       const double a = std::abs(p.qd[i][j] - p.qd[i - 1][j]) / dt;
-      const double a_max =
-          accel_scale * c.accel_fraction * std::min(m.joints[j].max_accel_rad_s2, m.joints[j].max_decel_rad_s2);
+      const double a_max = accel_scale * c.accel_fraction *
+                           std::min(m.joints[j].max_accel_rad_s2, m.joints[j].max_decel_rad_s2);
       CHECK(v <= c.speed_fraction * m.joints[j].max_speed_rad_s * (1 + 1e-6));
       CHECK(std::abs(p.qd[i][j]) <= c.speed_fraction * m.joints[j].max_speed_rad_s * (1 + 1e-6));
       CHECK(a <= a_max * (1 + 1e-6));
@@ -68,7 +69,8 @@ TEST(Timing, TrapezoidsStayWithinSpeedAndAccelerationLimitsAndStopAtEveryVertex)
   std::size_t vertex = 0;
   for (std::size_t i = 0; i < p.t_s.size() && vertex < v.size(); ++i) {
     bool same = true;
-    for (std::size_t j = 0; j < m.joint_count; ++j) same = same && std::abs(p.q[i][j] - v[vertex][j]) < 1e-12;
+    for (std::size_t j = 0; j < m.joint_count; ++j)
+      same = same && std::abs(p.q[i][j] - v[vertex][j]) < 1e-12;
     if (!same) continue;
     for (std::size_t j = 0; j < m.joint_count; ++j) DOUBLES_EQUAL(0.0, p.qd[i][j], 1e-12);
     ++vertex;
@@ -78,15 +80,16 @@ TEST(Timing, TrapezoidsStayWithinSpeedAndAccelerationLimitsAndStopAtEveryVertex)
 
 TEST(Timing, TheSlowestJointSetsTheDurationAndAllJointsArriveTogether) {
   JointArray a{}, b{};
-  b[0] = 1.0;   // A1: 360 deg/s
-  b[5] = 0.5;   // A6: 615 deg/s, would be done much earlier alone
+  b[0] = 1.0;  // A1: 360 deg/s
+  b[5] = 0.5;  // A6: 615 deg/s, would be done much earlier alone
   motion::TimingConfig c;
   c.speed_fraction = 1.0;
   motion::TimedPath p;
   CHECK(motion::time_polyline(m, {a, b}, c, &p));
   const double amax = std::min(m.joints[0].max_accel_rad_s2, m.joints[0].max_decel_rad_s2);
   const double vmax = m.joints[0].max_speed_rad_s;
-  const double expected = vmax * vmax / amax >= 1.0 ? 2 * std::sqrt(1.0 / amax) : 1.0 / vmax + vmax / amax;
+  const double expected =
+      vmax * vmax / amax >= 1.0 ? 2 * std::sqrt(1.0 / amax) : 1.0 / vmax + vmax / amax;
   DOUBLES_EQUAL(expected, p.duration_s(), 1e-9);
   for (std::size_t i = 0; i < p.t_s.size(); ++i) DOUBLES_EQUAL(p.q[i][0] * 0.5, p.q[i][5], 1e-12);
 }

@@ -17,7 +17,8 @@ namespace {
 // Tool travel between two postures, bounded by the chain's levers (m).
 double tool_travel_bound(const safety::RobotModel& m, const JointArray& a, const JointArray& b) {
   double s = 0;
-  for (std::size_t j = 0; j < m.joint_count; ++j) s += std::abs(b[j] - a[j]) * (m.lever_m[j][m.joint_count] + 0.3);
+  for (std::size_t j = 0; j < m.joint_count; ++j)
+    s += std::abs(b[j] - a[j]) * (m.lever_m[j][m.joint_count] + 0.3);
   return s;
 }
 
@@ -30,7 +31,8 @@ bool dense_free(test::MotionCell& c, const motion::TimedPath& p, double t0, doub
     if (p.t_s[i] <= t0 || p.t_s[i] > t1 + 1e-9) continue;
     const auto n = static_cast<int>(std::ceil(tool_travel_bound(c.robot, prev, p.q[i]) / 0.005));
     for (int k = 1; k <= std::max(n, 1); ++k) {
-      for (std::size_t j = 0; j < 6; ++j) q[j] = prev[j] + (p.q[i][j] - prev[j]) * k / std::max(n, 1);
+      for (std::size_t j = 0; j < 6; ++j)
+        q[j] = prev[j] + (p.q[i][j] - prev[j]) * k / std::max(n, 1);
       motion::ContactReport r;
       if (c.scene->in_collision(q, &r, tolerant)) {
         *why = r.robot_part + " hits " + r.obstacle + " at t = " + std::to_string(p.t_s[i]);
@@ -74,19 +76,22 @@ TEST(Transfer, APlacementIsCollisionFreeUnderADenseRecheckInEveryPhase) {
   // Jobs 3-4: the part in the gripper; contact within the tolerance only (lift, insertion).
   CHECK(c.scene->set_part_at_cp2("", Eigen::Isometry3d::Identity(), &err));
   CHECK(c.scene->attach(req.part, (req.part_pose_cp2.inverse() * plan.grasp_tool).inverse(), &err));
-  CHECK_TEXT(dense_free(c, plan.path, plan.job_end_s[1], plan.job_end_s[3], true, &why), why.c_str());
+  CHECK_TEXT(dense_free(c, plan.path, plan.job_end_s[1], plan.job_end_s[3], true, &why),
+             why.c_str());
   // Job 5: the part is assembled, the gripper retreats and goes home.
   CHECK(c.scene->attach("", Eigen::Isometry3d::Identity(), &err));
   std::vector<std::string> after = before;
   after.push_back(req.part);
   CHECK(c.scene->set_assembled(after, &err));
-  CHECK_TEXT(dense_free(c, plan.path, plan.job_end_s[3], plan.job_end_s[4], false, &why), why.c_str());
+  CHECK_TEXT(dense_free(c, plan.path, plan.job_end_s[3], plan.job_end_s[4], false, &why),
+             why.c_str());
 }
 
 TEST(Transfer, ReachesTheGraspAndThePlaceWithinToleranceAndEndsAtHome) {
   motion::MotionPlanner planner(c.robot, *c.scene, config);
   motion::TransferPlan plan;
-  const motion::MotionResult r = planner.plan_transfer(c.request("MAIN FAN", {"FRONT SHROUD SAFETY"}), &plan);
+  const motion::MotionResult r =
+      planner.plan_transfer(c.request("MAIN FAN", {"FRONT SHROUD SAFETY"}), &plan);
   CHECK_TEXT(r.ok(), r.reason.c_str());
   JointArray q{};
   CHECK(plan.path.sample(plan.job_end_s[1], &q));  // end of the pick job
@@ -101,7 +106,8 @@ TEST(Transfer, ReachesTheGraspAndThePlaceWithinToleranceAndEndsAtHome) {
   const Eigen::Isometry3d part_at_place =
       plan.place_tool * (c.at_cp2("MAIN FAN").inverse() * plan.grasp_tool).inverse();
   CHECK(pose_error_m(part_at_place, assembled) < 1e-9);
-  for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(c.layout.home_q_rad[j], plan.path.q.back()[j], 1e-9);
+  for (std::size_t j = 0; j < 6; ++j)
+    DOUBLES_EQUAL(c.layout.home_q_rad[j], plan.path.q.back()[j], 1e-9);
   // The tool points down at the grasp.
   DOUBLES_EQUAL(-1.0, plan.grasp_tool.linear().col(0).z(), 1e-9);
 }
@@ -121,8 +127,10 @@ TEST(Transfer, StaysWithinJointLimitsSpeedsAndAccelerations) {
       if (i == 0) continue;
       const double dt = p.t_s[i] - p.t_s[i - 1];
       CHECK(dt > 0);
-      CHECK(std::abs(p.q[i][j] - p.q[i - 1][j]) / dt <= config.timing.speed_fraction * jm.max_speed_rad_s * (1 + 1e-6));
-      CHECK(std::abs(p.qd[i][j] - p.qd[i - 1][j]) / dt <= std::min(jm.max_accel_rad_s2, jm.max_decel_rad_s2) * (1 + 1e-6));
+      CHECK(std::abs(p.q[i][j] - p.q[i - 1][j]) / dt <=
+            config.timing.speed_fraction * jm.max_speed_rad_s * (1 + 1e-6));
+      CHECK(std::abs(p.qd[i][j] - p.qd[i - 1][j]) / dt <=
+            std::min(jm.max_accel_rad_s2, jm.max_decel_rad_s2) * (1 + 1e-6));
     }
   }
   for (const hw::MotionJob& job : plan.jobs) {
@@ -145,7 +153,8 @@ TEST(Transfer, IsDeterministicForASeed) {
   for (std::size_t i = 0; i < a.path.t_s.size(); ++i) {
     for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(a.path.q[i][j], b.path.q[i][j], 0.0);
   }
-  for (std::size_t k = 0; k < a.jobs.size(); ++k) CHECK(hw::encode_job(a.jobs[k]) == hw::encode_job(b.jobs[k]));
+  for (std::size_t k = 0; k < a.jobs.size(); ++k)
+    CHECK(hw::encode_job(a.jobs[k]) == hw::encode_job(b.jobs[k]));
 }
 
 TEST(Transfer, AWallAcrossTheStraightPathForcesADetourThatAvoidsIt) {

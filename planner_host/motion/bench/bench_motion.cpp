@@ -41,13 +41,18 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
 }
-double maximum(const std::vector<double>& v) { return v.empty() ? 0 : *std::max_element(v.begin(), v.end()); }
+double maximum(const std::vector<double>& v) {
+  return v.empty() ? 0 : *std::max_element(v.begin(), v.end());
+}
 
 const char* planner_name(motion::PlannerKind k) {
   switch (k) {
-    case motion::PlannerKind::kRRTConnect: return "RRTConnect";
-    case motion::PlannerKind::kBiTRRT: return "BiTRRT";
-    case motion::PlannerKind::kPRMstar: return "PRMstar";
+    case motion::PlannerKind::kRRTConnect:
+      return "RRTConnect";
+    case motion::PlannerKind::kBiTRRT:
+      return "BiTRRT";
+    case motion::PlannerKind::kPRMstar:
+      return "PRMstar";
   }
   return "?";
 }
@@ -70,10 +75,14 @@ int main(int argc, char** argv) {
   double base_z = NAN;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--json") json_out = true;
-    else if (a == "--cell" && i + 1 < argc) cell = argv[++i];
-    else if (a == "--repeats" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--base-z" && i + 1 < argc) base_z = std::atof(argv[++i]);
+    if (a == "--json")
+      json_out = true;
+    else if (a == "--cell" && i + 1 < argc)
+      cell = argv[++i];
+    else if (a == "--repeats" && i + 1 < argc)
+      repeats = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--base-z" && i + 1 < argc)
+      base_z = std::atof(argv[++i]);
     else {
       std::cerr << "usage: bench_motion [--json] [--cell PATH] [--repeats N] [--base-z M]\n";
       return 2;
@@ -119,7 +128,8 @@ int main(int argc, char** argv) {
   char date[32];
   std::strftime(date, sizeof(date), "%Y-%m-%d", std::gmtime(&now));
   report["date"] = date;
-  for (motion::PlannerKind kind : {motion::PlannerKind::kRRTConnect, motion::PlannerKind::kBiTRRT}) {
+  for (motion::PlannerKind kind :
+       {motion::PlannerKind::kRRTConnect, motion::PlannerKind::kBiTRRT}) {
     nlohmann::ordered_json rows = nlohmann::json::array();
     std::vector<double> all_plan, all_cpu;
     int all_fail = 0;
@@ -135,7 +145,8 @@ int main(int argc, char** argv) {
         motion::TransferRequest req;
         req.q_start = layout.home_q_rad;
         req.part = order[i];
-        req.part_pose_cp2 = resting_at(layout.cp2_place_m, manifest.parts[static_cast<std::size_t>(manifest.find(order[i]))]);
+        req.part_pose_cp2 = resting_at(
+            layout.cp2_place_m, manifest.parts[static_cast<std::size_t>(manifest.find(order[i]))]);
         req.assembled = assembled;
         motion::TransferPlan plan;
         const auto t0 = Clock::now();
@@ -145,7 +156,8 @@ int main(int argc, char** argv) {
         const double dc = thread_cpu_s() - c0;
         if (!res.ok()) {
           ++st.failures;
-          if (st.first_error.empty()) st.first_error = std::string(to_string(res.error)) + ": " + res.reason;
+          if (st.first_error.empty())
+            st.first_error = std::string(to_string(res.error)) + ": " + res.reason;
           continue;
         }
         st.plan_s.push_back(dt);
@@ -157,8 +169,9 @@ int main(int argc, char** argv) {
       all_fail += st.failures;
       std::cout << planner_name(kind) << "  " << order[i] << ": plan median "
                 << median(st.plan_s) * 1e3 << " ms, max " << maximum(st.plan_s) * 1e3
-                << " ms (CPU median " << median(st.cpu_s) * 1e3 << " ms), path " << median(st.duration_s) << " s, failures " << st.failures << "/"
-                << repeats << (st.first_error.empty() ? "" : " (" + st.first_error + ")") << "\n";
+                << " ms (CPU median " << median(st.cpu_s) * 1e3 << " ms), path "
+                << median(st.duration_s) << " s, failures " << st.failures << "/" << repeats
+                << (st.first_error.empty() ? "" : " (" + st.first_error + ")") << "\n";
       rows.push_back({{"part", order[i]},
                       {"plan_median_ms", median(st.plan_s) * 1e3},
                       {"plan_max_ms", maximum(st.plan_s) * 1e3},
@@ -169,8 +182,9 @@ int main(int argc, char** argv) {
                       {"first_error", st.first_error}});
     }
     std::cout << planner_name(kind) << "  all: plan median " << median(all_plan) * 1e3
-              << " ms, max " << maximum(all_plan) * 1e3 << " ms, CPU median " << median(all_cpu) * 1e3
-              << " ms, max " << maximum(all_cpu) * 1e3 << " ms, failures " << all_fail << "\n";
+              << " ms, max " << maximum(all_plan) * 1e3 << " ms, CPU median "
+              << median(all_cpu) * 1e3 << " ms, max " << maximum(all_cpu) * 1e3 << " ms, failures "
+              << all_fail << "\n";
     report[planner_name(kind)] = {{"parts", rows},
                                   {"plan_median_ms", median(all_plan) * 1e3},
                                   {"plan_max_ms", maximum(all_plan) * 1e3},

@@ -75,7 +75,8 @@ bool load_cell_layout(const std::string& path, CellLayout* out, std::string* err
   }
   CellLayout l;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  bool ok = r.text(root, "manifest", &l.manifest_path) && r.text(root, "robot.file", &l.robot_path) &&
+  bool ok = r.text(root, "manifest", &l.manifest_path) &&
+            r.text(root, "robot.file", &l.robot_path) &&
             r.vec3(root, "robot.base_position_m", &l.base_position_m) &&
             r.vec3(root, "robot.base_rpy_deg", &l.base_rpy_deg) &&
             r.vec3(root, "table.center_m", &l.table_center_m) &&
@@ -99,11 +100,10 @@ bool load_cell_layout(const std::string& path, CellLayout* out, std::string* err
   }
   if (ok) {
     const json* jq = r.find(root, "robot.home_q_rad");
-    if (jq == nullptr || !jq->is_array() || jq->empty() ||
-        jq->size() > safety::kMaxRobotJoints) {
+    if (jq == nullptr || !jq->is_array() || jq->empty() || jq->size() > safety::kMaxRobotJoints) {
       r.error.clear();
-      ok = r.fail("robot.home_q_rad", "expected 1.." + std::to_string(safety::kMaxRobotJoints) +
-                                          " numbers");
+      ok = r.fail("robot.home_q_rad",
+                  "expected 1.." + std::to_string(safety::kMaxRobotJoints) + " numbers");
     } else {
       l.home_joint_count = jq->size();
       ok = r.numbers(root, "robot.home_q_rad", l.home_joint_count, l.home_q_rad.data());
@@ -118,8 +118,9 @@ bool load_cell_layout(const std::string& path, CellLayout* out, std::string* err
         if (!cp.is_object() || !cp.contains("name") || cp["name"] != "cp2") continue;
         found = true;
         ok = r.numbers(cp, "place_m", 3, l.cp2_place_m.data());
-        if (!ok) r.error = path + ": control_points[" + std::to_string(i) + "].place_m: " +
-                           "expected 3 numbers";
+        if (!ok)
+          r.error =
+              path + ": control_points[" + std::to_string(i) + "].place_m: " + "expected 3 numbers";
       }
     }
     if (ok && !found) ok = r.fail("control_points", "no entry named \"cp2\" with place_m");

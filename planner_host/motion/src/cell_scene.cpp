@@ -1,13 +1,13 @@
 #include "hybridcell/motion/cell_scene.hpp"
 
-#include <cmath>
-#include <fcl/narrowphase/collision.h>
-#include <fcl/narrowphase/collision_object.h>
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <cmath>
 
 #include "hybridcell/planning/collision.hpp"
 #include "hybridcell/safety/kinematics.hpp"
@@ -44,7 +44,8 @@ fcl::Transform3d segment_pose(const Eigen::Vector3d& a, const Eigen::Vector3d& b
   tf.translation() = 0.5 * (a + b);
   const Eigen::Vector3d d = b - a;
   if (d.norm() > 1e-12) {
-    tf.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
+    tf.linear() =
+        Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
   }
   return tf;
 }
@@ -63,9 +64,9 @@ struct CellScene::Impl {
   safety::RobotModel robot;
   SceneConfig config;
   double contact_tolerance_m = 0;
-  std::vector<std::string> names;       // manifest part names
-  std::vector<GeomPtr> part_geom;       // full meshes
-  std::vector<GeomPtr> part_shrunk;     // inward copies for tolerant contact checks
+  std::vector<std::string> names;    // manifest part names
+  std::vector<GeomPtr> part_geom;    // full meshes
+  std::vector<GeomPtr> part_shrunk;  // inward copies for tolerant contact checks
   std::vector<double> top_z, radius;
   std::vector<std::vector<Eigen::Vector3d>> vertices;  // part frame, for the held part's extent
   double held_extent = 0;
@@ -137,12 +138,14 @@ std::unique_ptr<CellScene> CellScene::create(const CellLayout& layout,
   }
   const Eigen::Vector3d tool_dir = robot.tool_offset.normalized();
   if (!(robot.tool_offset.norm() > config.finger_length_m) || std::abs(tool_dir.x() - 1.0) > 1e-9) {
-    *error = "robot tool offset must lie along the last joint's x axis and be longer than the "
-             "finger length";
+    *error =
+        "robot tool offset must lie along the last joint's x axis and be longer than the "
+        "finger length";
     return nullptr;
   }
   if (!(config.gripper_radius_m > 0) || !(config.finger_length_m >= 0) ||
-      !(config.link_padding_m >= 0) || !std::isfinite(config.gripper_radius_m + config.finger_length_m + config.link_padding_m)) {
+      !(config.link_padding_m >= 0) ||
+      !std::isfinite(config.gripper_radius_m + config.finger_length_m + config.link_padding_m)) {
     *error = "scene config: gripper_radius_m must be > 0, finger_length_m and link_padding_m >= 0";
     return nullptr;
   }
@@ -159,7 +162,8 @@ std::unique_ptr<CellScene> CellScene::create(const CellLayout& layout,
     }
     s.names.push_back(p.name);
     s.part_geom.push_back(make_bvh(p.mesh));
-    s.part_shrunk.push_back(make_bvh(planning::shrink_mesh(p.mesh, 2.0 * manifest.contact_tolerance_m)));
+    s.part_shrunk.push_back(
+        make_bvh(planning::shrink_mesh(p.mesh, 2.0 * manifest.contact_tolerance_m)));
     double top = -1e300, r = 0;
     for (const Eigen::Vector3d& v : p.mesh.vertices) {
       top = std::max(top, v.z());
@@ -175,7 +179,8 @@ std::unique_ptr<CellScene> CellScene::create(const CellLayout& layout,
   table.translation() = layout.table_center_m;
   s.add(std::make_shared<fcl::Boxd>(2.0 * half), table, "table", Kind::kTable);
   Eigen::Isometry3d floor = Eigen::Isometry3d::Identity();
-  floor.translation() = Eigen::Vector3d(layout.base_position_m.x(), layout.base_position_m.y(), -0.5);
+  floor.translation() =
+      Eigen::Vector3d(layout.base_position_m.x(), layout.base_position_m.y(), -0.5);
   s.add(std::make_shared<fcl::Boxd>(20.0, 20.0, 1.0), floor, "floor", Kind::kFloor);
   for (std::size_t k = 0; k <= n; ++k) {
     GeomPtr g;
@@ -220,7 +225,8 @@ bool CellScene::set_part_at_cp2(const std::string& part, const Eigen::Isometry3d
     *error = i < 0 ? "unknown part '" + part + "' at control point 2" : "CP2 pose is not finite";
     return false;
   }
-  impl_->add(impl_->part_geom[static_cast<std::size_t>(i)], pose, "part at CP2 " + part, Kind::kCp2);
+  impl_->add(impl_->part_geom[static_cast<std::size_t>(i)], pose, "part at CP2 " + part,
+             Kind::kCp2);
   return true;
 }
 
@@ -284,7 +290,8 @@ bool CellScene::in_collision(const JointArray& q, ContactReport* why, bool toler
     }
     if (s.held >= 0) {
       Object& h = tolerant_held ? *s.held_shrunk : *s.held_full;
-      if (overlap(h, *o.obj)) return report("held part " + s.names[static_cast<std::size_t>(s.held)], o.name);
+      if (overlap(h, *o.obj))
+        return report("held part " + s.names[static_cast<std::size_t>(s.held)], o.name);
     }
   }
   if (s.held >= 0) {

@@ -30,11 +30,13 @@ bool ik_from_seed(const safety::RobotModel& robot, const Eigen::Isometry3d& targ
     }
     for (std::size_t j = 0; j < n; ++j) {
       const Eigen::Vector3d& a = pose.joint_axis[j];
-      J.block<3, 1>(0, static_cast<Eigen::Index>(j)) = a.cross(pose.tool_point - pose.joint_origin[j]);
+      J.block<3, 1>(0, static_cast<Eigen::Index>(j)) =
+          a.cross(pose.tool_point - pose.joint_origin[j]);
       J.block<3, 1>(3, static_cast<Eigen::Index>(j)) = a;
     }
     const Eigen::Matrix<double, 6, 6> A =
-        J * J.transpose() + params.damping * params.damping * Eigen::Matrix<double, 6, 6>::Identity();
+        J * J.transpose() +
+        params.damping * params.damping * Eigen::Matrix<double, 6, 6>::Identity();
     Eigen::VectorXd dq = J.transpose() * A.ldlt().solve(e);
     const double norm = dq.cwiseAbs().maxCoeff();
     if (norm > 0.3) dq *= 0.3 / norm;  // keep steps inside the linearisation's validity
@@ -46,7 +48,8 @@ bool ik_from_seed(const safety::RobotModel& robot, const Eigen::Isometry3d& targ
   return false;
 }
 
-void unwrap_towards(const safety::RobotModel& robot, const hw::JointArray& near, hw::JointArray* q) {
+void unwrap_towards(const safety::RobotModel& robot, const hw::JointArray& near,
+                    hw::JointArray* q) {
   for (std::size_t j = 0; j < robot.joint_count; ++j) {
     const safety::JointModel& jm = robot.joints[j];
     double best = (*q)[j];

@@ -11,15 +11,24 @@ namespace hybridcell::motion {
 
 const char* to_string(MotionError e) {
   switch (e) {
-    case MotionError::kNone: return "none";
-    case MotionError::kBadInput: return "bad input";
-    case MotionError::kStartOutsideLimits: return "start outside the joint limits";
-    case MotionError::kStartInCollision: return "start in collision";
-    case MotionError::kUnreachable: return "pose unreachable";
-    case MotionError::kGoalInCollision: return "goal in collision";
-    case MotionError::kStraightBlocked: return "straight motion blocked";
-    case MotionError::kNoPath: return "no path found";
-    case MotionError::kPathCheckFailed: return "path failed the dense check";
+    case MotionError::kNone:
+      return "none";
+    case MotionError::kBadInput:
+      return "bad input";
+    case MotionError::kStartOutsideLimits:
+      return "start outside the joint limits";
+    case MotionError::kStartInCollision:
+      return "start in collision";
+    case MotionError::kUnreachable:
+      return "pose unreachable";
+    case MotionError::kGoalInCollision:
+      return "goal in collision";
+    case MotionError::kStraightBlocked:
+      return "straight motion blocked";
+    case MotionError::kNoPath:
+      return "no path found";
+    case MotionError::kPathCheckFailed:
+      return "path failed the dense check";
   }
   return "?";
 }
@@ -117,7 +126,8 @@ MotionResult MotionPlanner::solve_ik(const Eigen::Isometry3d& tool, const JointA
     JointArray seed = near;
     if (s > 0) {
       for (std::size_t j = 0; j < robot_.joint_count; ++j) {
-        std::uniform_real_distribution<double> d(robot_.joints[j].min_rad, robot_.joints[j].max_rad);
+        std::uniform_real_distribution<double> d(robot_.joints[j].min_rad,
+                                                 robot_.joints[j].max_rad);
         seed[j] = d(impl_->rng);
       }
     }
@@ -136,24 +146,32 @@ MotionResult MotionPlanner::solve_ik(const Eigen::Isometry3d& tool, const JointA
   const Eigen::Vector3d p = tool.translation();
   const std::string where = "(" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ", " +
                             std::to_string(p.z()) + ")";
-  if (!any) return {MotionError::kUnreachable, "no IK solution within the joint limits for the tool at " + where};
-  return {MotionError::kGoalInCollision, "every IK solution for the tool at " + where + " collides (" + describe(hit) + ")"};
+  if (!any)
+    return {MotionError::kUnreachable,
+            "no IK solution within the joint limits for the tool at " + where};
+  return {MotionError::kGoalInCollision,
+          "every IK solution for the tool at " + where + " collides (" + describe(hit) + ")"};
 }
 
 MotionResult MotionPlanner::plan_move(const JointArray& from, const JointArray& to,
                                       TimedPath* out) {
   *out = TimedPath{};
   if (!detail::within_limits(robot_, from)) {
-    return {MotionError::kStartOutsideLimits, "start posture outside the joint limits (or not finite)"};
+    return {MotionError::kStartOutsideLimits,
+            "start posture outside the joint limits (or not finite)"};
   }
-  if (!detail::within_limits(robot_, to)) return {MotionError::kBadInput, "goal posture outside the joint limits"};
+  if (!detail::within_limits(robot_, to))
+    return {MotionError::kBadInput, "goal posture outside the joint limits"};
   ContactReport hit;
-  if (scene_.in_collision(from, &hit)) return {MotionError::kStartInCollision, "start posture: " + describe(hit)};
-  if (scene_.in_collision(to, &hit)) return {MotionError::kGoalInCollision, "goal posture: " + describe(hit)};
+  if (scene_.in_collision(from, &hit))
+    return {MotionError::kStartInCollision, "start posture: " + describe(hit)};
+  if (scene_.in_collision(to, &hit))
+    return {MotionError::kGoalInCollision, "goal posture: " + describe(hit)};
   std::vector<JointArray> path;
   const MotionResult r = detail::connect(robot_, scene_, config_, *impl_, from, to, &path);
   if (!r.ok()) return r;
-  if (!time_polyline(robot_, path, config_.timing, out)) return {MotionError::kBadInput, "timing config out of range"};
+  if (!time_polyline(robot_, path, config_.timing, out))
+    return {MotionError::kBadInput, "timing config out of range"};
   return {};
 }
 
@@ -175,13 +193,15 @@ hw::MotionJob MotionPlanner::make_job(const TimedPath& path, double t0_s, double
   (void)path.sample(t0_s, &prev);
   double t_prev = t0_s;
   for (std::size_t k = 1; k <= count; ++k) {
-    const double t = k == count ? t1_s : t0_s + span * static_cast<double>(k) / static_cast<double>(count);
+    const double t =
+        k == count ? t1_s : t0_s + span * static_cast<double>(k) / static_cast<double>(count);
     (void)path.sample(t, &q);
     // kuka_sim gives a segment max_j |dq_j| / (speed * v_max_j): choose the speed that makes
     // that the path's own segment duration. The channel carries 4 decimals.
     double speed = 0;
     for (std::size_t j = 0; j < robot_.joint_count; ++j) {
-      speed = std::max(speed, std::abs(q[j] - prev[j]) / (robot_.joints[j].max_speed_rad_s * (t - t_prev)));
+      speed = std::max(
+          speed, std::abs(q[j] - prev[j]) / (robot_.joints[j].max_speed_rad_s * (t - t_prev)));
     }
     if (!std::isfinite(speed)) speed = 0;
     if (speed < 1e-4 && k < count) continue;  // no motion yet: fold into the next point

@@ -72,8 +72,12 @@ bool plan_joint_path(const safety::RobotModel& robot,
   ss.setStartAndGoalStates(start, goal);
   const auto si = ss.getSpaceInformation();
   switch (query.kind) {
-    case PlannerKind::kRRTConnect: ss.setPlanner(std::make_shared<og::RRTConnect>(si)); break;
-    case PlannerKind::kBiTRRT: ss.setPlanner(std::make_shared<og::BiTRRT>(si)); break;
+    case PlannerKind::kRRTConnect:
+      ss.setPlanner(std::make_shared<og::RRTConnect>(si));
+      break;
+    case PlannerKind::kBiTRRT:
+      ss.setPlanner(std::make_shared<og::BiTRRT>(si));
+      break;
     case PlannerKind::kPRMstar: {
       // Any solution will do: stop at the first one instead of optimising for the whole budget.
       auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);

@@ -55,9 +55,8 @@ double progress_from_q(const TimedPath& path, const JointArray& q, double hint_s
   // kTie of the best there, and go back before the hint only when that is clearly (kBack)
   // nearer. Both margins sit above the IK tolerance between two passes of one line.
   constexpr double kTie = 2e-3, kBack = 5e-3;
-  const auto first = static_cast<std::size_t>(
-      std::max<std::ptrdiff_t>(0, (std::lower_bound(path.t_s.begin(), path.t_s.end(), lo) -
-                                   path.t_s.begin()) - 1));
+  const auto first = static_cast<std::size_t>(std::max<std::ptrdiff_t>(
+      0, (std::lower_bound(path.t_s.begin(), path.t_s.end(), lo) - path.t_s.begin()) - 1));
   const auto visit = [&](auto&& fn) {
     for (std::size_t i = first; i + 1 < path.t_s.size() && path.t_s[i] <= hi; ++i) {
       const JointArray& a = path.q[i];
@@ -77,7 +76,9 @@ double progress_from_q(const TimedPath& path, const JointArray& q, double hint_s
     }
   };
   double fwd_min = INFINITY, back_min = INFINITY;
-  visit([&](double t, double d) { (t >= hint ? fwd_min : back_min) = std::min(t >= hint ? fwd_min : back_min, d); });
+  visit([&](double t, double d) {
+    (t >= hint ? fwd_min : back_min) = std::min(t >= hint ? fwd_min : back_min, d);
+  });
   double fwd_t = INFINITY, fwd_d = INFINITY, back_t = -INFINITY, back_d = INFINITY;
   visit([&](double t, double d) {
     if (t >= hint && d <= fwd_min + kTie && t < fwd_t) fwd_t = t, fwd_d = d;

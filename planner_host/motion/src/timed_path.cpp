@@ -32,7 +32,8 @@ void TimedPath::append(const TimedPath& other) {
   const double t0 = t_s.back();
   std::size_t first = 0;
   double gap = 0;
-  for (std::size_t j = 0; j < joint_count; ++j) gap = std::max(gap, std::abs(other.q[0][j] - q.back()[j]));
+  for (std::size_t j = 0; j < joint_count; ++j)
+    gap = std::max(gap, std::abs(other.q[0][j] - q.back()[j]));
   if (gap < 1e-9) first = 1;
   for (std::size_t i = first; i < other.t_s.size(); ++i) {
     // A repeated posture still needs a strictly later time stamp.
@@ -71,7 +72,8 @@ bool time_polyline(const safety::RobotModel& robot, const std::vector<JointArray
       if (d < 1e-12) continue;
       const safety::JointModel& jm = robot.joints[j];
       v_s = std::min(v_s, config.speed_fraction * jm.max_speed_rad_s / d);
-      a_s = std::min(a_s, config.accel_fraction * std::min(jm.max_accel_rad_s2, jm.max_decel_rad_s2) / d);
+      a_s = std::min(
+          a_s, config.accel_fraction * std::min(jm.max_accel_rad_s2, jm.max_decel_rad_s2) / d);
     }
     if (dmax < 1e-12) continue;
     // Path parameter s in [0, 1]: accelerate at a_s to v_peak, cruise, brake at a_s.

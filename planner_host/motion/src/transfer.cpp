@@ -71,7 +71,8 @@ class TransferAttempt {
 MotionResult TransferAttempt::straight(const JointArray& q_from, const Eigen::Vector3d& delta,
                                        bool tolerant, std::vector<JointArray>* line) {
   const Eigen::Isometry3d start = scene_.tool_pose(q_from);
-  const auto steps = static_cast<int>(std::max(1.0, std::ceil(delta.norm() / config_.check_step_m)));
+  const auto steps =
+      static_cast<int>(std::max(1.0, std::ceil(delta.norm() / config_.check_step_m)));
   const detail::IkParams params{config_.ik_max_iterations, config_.ik_damping,
                                 config_.ik_tolerance_m, config_.ik_tolerance_rad};
   *line = {q_from};
@@ -82,10 +83,13 @@ MotionResult TransferAttempt::straight(const JointArray& q_from, const Eigen::Ve
     JointArray q{};
     if (!detail::ik_from_seed(robot_, target, line->back(), params, &q) ||
         detail::joint_distance(robot_, q, line->back()) > 0.2) {
-      return {MotionError::kStraightBlocked, "the straight tool motion leaves the reachable or "
-                                             "continuous workspace at step " + std::to_string(k)};
+      return {MotionError::kStraightBlocked,
+              "the straight tool motion leaves the reachable or "
+              "continuous workspace at step " +
+                  std::to_string(k)};
     }
-    if (!impl_.segment_free(robot_, scene_, line->back(), q, tolerant, config_.check_step_m, &hit)) {
+    if (!impl_.segment_free(robot_, scene_, line->back(), q, tolerant, config_.check_step_m,
+                            &hit)) {
       return {MotionError::kStraightBlocked, "straight tool motion: " + describe(hit)};
     }
     line->push_back(q);
@@ -125,8 +129,8 @@ Stage TransferAttempt::run(const TransferRequest& req, const Eigen::Vector3d& di
   // 4 place: the pre-place clears the assembly's top along `dir` (insertion_clearance_m) by a
   // centimetre, and is at least insertion_m back; a straight insertion along `dir` follows.
   // When that posture is out of reach, one half-length further back is tried.
-  const double clear =
-      std::max(config_.insertion_m, scene_.insertion_clearance_m(req.part, req.assembled, dir) + 0.01);
+  const double clear = std::max(config_.insertion_m,
+                                scene_.insertion_clearance_m(req.part, req.assembled, dir) + 0.01);
   MotionResult place_fail{MotionError::kUnreachable, "no pre-place posture"};
   JointArray q_pre_place{};
   bool have_pre_place = false;
@@ -161,7 +165,8 @@ Stage TransferAttempt::run(const TransferRequest& req, const Eigen::Vector3d& di
   r = straight(m4.back(), -config_.approach_m * down_place, false, &retreat);
   if (!r.ok()) return fail(6, {r.error, "retreat: " + r.reason});
   if (req.return_home) {
-    r = detail::connect(robot_, scene_, config_, impl_, retreat.back(), scene_.layout().home_q_rad, &m5);
+    r = detail::connect(robot_, scene_, config_, impl_, retreat.back(), scene_.layout().home_q_rad,
+                        &m5);
     if (!r.ok()) return fail(7, {r.error, "return home: " + r.reason});
   }
 
@@ -210,7 +215,8 @@ MotionResult MotionPlanner::plan_transfer(const TransferRequest& req, TransferPl
     return {MotionError::kBadInput, "CP2 pose or insertion direction not finite (or zero)"};
   }
   if (!detail::within_limits(robot_, req.q_start)) {
-    return {MotionError::kStartOutsideLimits, "start posture outside the joint limits (or not finite)"};
+    return {MotionError::kStartOutsideLimits,
+            "start posture outside the joint limits (or not finite)"};
   }
   const auto reset_scene = [&]() {
     return scene_.attach("", Eigen::Isometry3d::Identity(), &err) &&

@@ -20,9 +20,9 @@ struct CellLayout {
   hw::JointArray home_q_rad{};
   std::size_t home_joint_count = 0;
   Eigen::Vector3d table_center_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d table_size_m = Eigen::Vector3d::Zero();  // full extents
+  Eigen::Vector3d table_size_m = Eigen::Vector3d::Zero();          // full extents
   Eigen::Isometry3d fixture_pose = Eigen::Isometry3d::Identity();  // product frame in the cell
-  Eigen::Vector3d cp2_place_m = Eigen::Vector3d::Zero();  // where the human puts parts
+  Eigen::Vector3d cp2_place_m = Eigen::Vector3d::Zero();           // where the human puts parts
 };
 
 // Reads the cell config. Returns false and sets *error (naming the file and the key path, e.g.

@@ -26,9 +26,9 @@ class PlanTracker {
   void update(const JointArray& q, std::uint64_t now_us);
 
   double progress_s() const { return progress_; }
-  double rate() const { return rate_; }                  // path s per s, [0.1, 1] once known
-  double distance_rad() const { return distance_; }      // measured q to the path, max-norm
-  bool done() const;                                     // progress at the path's end
+  double rate() const { return rate_; }              // path s per s, [0.1, 1] once known
+  double distance_rad() const { return distance_; }  // measured q to the path, max-norm
+  bool done() const;                                 // progress at the path's end
 
   // The window for now_us: progress extrapolated from the last update at the measured rate
   // (at most 0.1 s ahead). Without a path: a hold (waypoint_count 0) and false.

@@ -17,15 +17,15 @@
 namespace hybridcell::motion {
 
 struct PlanWindowConfig {
-  double horizon_s = 0.8;          // wall time covered ahead of now (>= safety_mcu's stopping
-                                   // horizon, ~0.6 s for this robot at full speed)
-  double lead_s = 0.024;           // path time kept before the progress, so that safety_mcu
-                                   // sampling at `now` sees the planned velocity, not the hold
-                                   // before waypoint 0
-  double path_rate = 1.0;          // path seconds per second at which the robot advances now
-                                   // (the controller's override and start ramp; the host
-                                   // measures it from successive progress values), clamped
-                                   // to [0.1, 1]
+  double horizon_s = 0.8;  // wall time covered ahead of now (>= safety_mcu's stopping
+                           // horizon, ~0.6 s for this robot at full speed)
+  double lead_s = 0.024;   // path time kept before the progress, so that safety_mcu
+                           // sampling at `now` sees the planned velocity, not the hold
+                           // before waypoint 0
+  double path_rate = 1.0;  // path seconds per second at which the robot advances now
+                           // (the controller's override and start ramp; the host
+                           // measures it from successive progress values), clamped
+                           // to [0.1, 1]
   std::size_t max_points = protocol::kMaxWaypoints;  // 2..kMaxWaypoints
 };
 

@@ -19,9 +19,9 @@ using hw::JointArray;
 
 struct TimedPath {
   std::size_t joint_count = 0;
-  std::vector<double> t_s;      // strictly increasing, t_s.front() == 0
-  std::vector<JointArray> q;    // rad, one per t_s
-  std::vector<JointArray> qd;   // rad/s, one per t_s (profile velocity at the sample)
+  std::vector<double> t_s;     // strictly increasing, t_s.front() == 0
+  std::vector<JointArray> q;   // rad, one per t_s
+  std::vector<JointArray> qd;  // rad/s, one per t_s (profile velocity at the sample)
 
   [[nodiscard]] bool empty() const { return t_s.empty(); }
   [[nodiscard]] double duration_s() const { return t_s.empty() ? 0.0 : t_s.back(); }
