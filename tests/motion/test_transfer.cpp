@@ -257,3 +257,29 @@ TEST(Transfer, AnIkSolutionIsNearestToTheCurrentPosture) {
   CHECK(planner.solve_ik(target, home, true, &q).ok());
   for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(home[j], q[j], 1e-2);
 }
+
+TEST(Transfer, AtThePlaceTouchingIsAllowedButSinkingIntoTheAssemblyIsNot) {
+  motion::MotionPlanner planner(c.robot, *c.scene, config);
+  motion::TransferPlan plan;
+  const motion::TransferRequest req = c.request("MAIN FAN", {"FRONT SHROUD SAFETY"});
+  CHECK(planner.plan_transfer(req, &plan).ok());
+  std::string err;
+  CHECK(c.scene->set_assembled(req.assembled, &err));
+  CHECK(c.scene->set_part_at_cp2("", Eigen::Isometry3d::Identity(), &err));
+  CHECK(c.scene->attach(req.part, (req.part_pose_cp2.inverse() * plan.grasp_tool).inverse(), &err));
+  JointArray q_place{};
+  CHECK(plan.path.sample(plan.job_end_s[3], &q_place));
+  CHECK_FALSE(c.scene->held_part_overlaps_assembly(q_place));
+  CHECK_FALSE(c.scene->in_collision(q_place, nullptr, true));
+  // 3 mm further along the insertion: the fan would be inside the shroud's seat.
+  Eigen::Isometry3d deeper = plan.place_tool;
+  deeper.translation().z() -= 0.003;
+  JointArray q_deeper{};
+  CHECK(planner.solve_ik(deeper, q_place, false, &q_deeper).ok());
+  CHECK(c.scene->held_part_overlaps_assembly(q_deeper));
+  motion::ContactReport hit;
+  CHECK(c.scene->in_collision(q_deeper, &hit, true));
+  STRCMP_CONTAINS("held part MAIN FAN", hit.robot_part.c_str());
+  STRCMP_CONTAINS("FRONT SHROUD SAFETY", hit.obstacle.c_str());
+  CHECK(c.scene->attach("", Eigen::Isometry3d::Identity(), &err));
+}
