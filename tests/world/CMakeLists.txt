@@ -18,3 +18,9 @@ if(TARGET hc_display)
     LIBS hc_world hc_display LABELS integration NO_LEAK_CHECK TIMEOUT 180)
   target_compile_definitions(world_worker_tests PRIVATE ${world_defs} HC_DISPLAY_WEB_ROOT="${HC_DISPLAY_WEB_ROOT}")
 endif()
+
+hc_add_suite(NAME world_process_tests
+  SOURCES test_sim_world.cpp
+  LIBS hc_verify hc_hw_host LABELS integration NO_LEAK_CHECK TIMEOUT 120)
+target_compile_definitions(world_process_tests PRIVATE ${world_defs} HC_SIM_WORLD="$<TARGET_FILE:sim_world>")
+add_dependencies(world_process_tests sim_world)

@@ -83,26 +83,42 @@ PartsWorld::PartsWorld(const WorldConfig& config, std::uint64_t seed, EventSink 
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   // Stable sides: a tall part (a shaft) lies on its side, a flat one on either face.
-  struct Slot {
-    Eigen::Matrix3d rotation;
-    double radius;
-  };
-  std::vector<Slot> slots;
-  for (const parts::PartSpec& p : set_.parts) {
+  for (std::size_t i = 0; i < set_.parts.size(); ++i) {
+    const parts::PartSpec& p = set_.parts[i];
     const parts::Box b = parts::bounding_box(p.mesh.vertices);
     const double height = b.size().z(), width = std::max(b.size().x(), b.size().y());
     Eigen::Matrix3d base = Eigen::Matrix3d::Identity();
     if (height > 1.5 * width) base = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
     else if (uni(rng) < 0.5) base = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
     const Eigen::Matrix3d r = yaw(2 * M_PI * uni(rng)) * base;
-    slots.push_back({r, xy_radius(p.mesh, r)});
+    slots_.push_back({r, xy_radius(p.mesh, r)});
+    PartState s;
+    s.name = p.name;
+    s.mesh = &p.mesh;
+    parts_.push_back(s);
   }
-  // Rows along x (across the bin sensor's image), filled in manifest order, centred on the bin top.
-  const double row_w = std::max(kMinBinRowM, config.cp1.region_max_m.x() - config.cp1.region_min_m.x());
+  lay_out_bin();
+}
+
+void PartsWorld::lay_out_bin() {
+  // Rows along x (across the bin sensor's image) in manifest order, centred on the CP1 region:
+  // as wide as the region when the parts fit, wider (a square of their slots) when they do not.
+  std::vector<std::size_t> in_bin;
+  double area = 0, widest = 0;
+  for (std::size_t i = 0; i < parts_.size(); ++i) {
+    if (parts_[i].where != Where::kBin) continue;
+    in_bin.push_back(i);
+    const double d = 2 * slots_[i].radius + kBinGapM;
+    area += d * d;
+    widest = std::max(widest, d);
+  }
+  const Eigen::Vector3d& lo = config_.cp1.region_min_m;
+  const Eigen::Vector3d& hi = config_.cp1.region_max_m;
+  const double row_w = std::max({hi.x() - lo.x(), widest, 1.1 * std::sqrt(area)});
   std::vector<Eigen::Vector2d> centres;
   double x = 0, y = 0, row_depth = 0;
-  for (const Slot& s : slots) {
-    const double d = 2 * s.radius + kBinGapM;
+  for (const std::size_t i : in_bin) {
+    const double d = 2 * slots_[i].radius + kBinGapM;
     if (x > 0 && x + d > row_w) {
       y += row_depth;
       x = 0;
@@ -113,14 +129,11 @@ PartsWorld::PartsWorld(const WorldConfig& config, std::uint64_t seed, EventSink 
     row_depth = std::max(row_depth, d);
   }
   const double depth = y + row_depth;
-  const Eigen::Vector2d origin(config.cp1.surface_m.x() - row_w / 2, config.cp1.surface_m.y() - depth / 2);
-  for (std::size_t i = 0; i < set_.parts.size(); ++i) {
-    PartState s;
-    s.name = set_.parts[i].name;
-    s.mesh = &set_.parts[i].mesh;
-    s.pose = resting_pose(*s.mesh, slots[i].rotation, origin + centres[i], config.cp1.surface_m.z());
+  const Eigen::Vector2d origin(0.5 * (lo.x() + hi.x()) - row_w / 2, 0.5 * (lo.y() + hi.y()) - depth / 2);
+  for (std::size_t k = 0; k < in_bin.size(); ++k) {
+    PartState& s = parts_[in_bin[k]];
+    s.pose = resting_pose(*s.mesh, slots_[in_bin[k]].rotation, origin + centres[k], config_.cp1.surface_m.z());
     s.bin_pose = s.pose;
-    parts_.push_back(s);
   }
 }
 
@@ -157,6 +170,7 @@ bool PartsWorld::preassemble(const std::string& name, std::string* error) {
   p->where = Where::kFixture;
   p->pose = fixture_pose(*p);
   emit("preassembled", *p, "");
+  lay_out_bin();  // the rest close up in the bin
   return true;
 }
 

@@ -1,6 +1,6 @@
 // The physical parts of the simulated cell: where each part of the manifest (look-alikes
 // included) lies and in which pose. Parts start in the bin (control point 1), laid out in rows
-// on the bin top with seeded yaws and stable sides; the worker takes them into the hand, puts
+// on the bin top, centred on the CP1 region, with seeded yaws and stable sides; the worker takes them into the hand, puts
 // them at control point 2 or on the fixture, corrects their pose, returns them; the robot takes
 // them from control point 2 into the assembly.
 //
@@ -75,6 +75,13 @@ class PartsWorld {
  private:
   PartState* get(const std::string& name);
   parts::Similarity fixture_pose(const PartState& p) const;
+  void lay_out_bin();  // caller holds the mutex or is the constructor
+
+  struct Slot {
+    Eigen::Matrix3d rotation;  // the stable side and yaw the part lies in, in the bin
+    double radius;             // its footprint's radius, m
+  };
+  std::vector<Slot> slots_;    // per part
   void emit(const std::string& kind, const PartState& p, const std::string& detail) const;
 
   WorldConfig config_;
