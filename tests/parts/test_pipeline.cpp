@@ -147,4 +147,16 @@ TEST(IdentifyPartCli, PrintsThePartOfEachClusterAsJson) {
   CHECK_EQUAL(2, status);
   run_command(std::string(HC_BIN_DIR "/identify_part") + " --scan /tmp/hc_parts_scene.pcd", status);
   CHECK_EQUAL(2, status);
+  // --range sizes the segmentation for the camera distance; outside the Kinect's 0.4-4 m it is refused.
+  const std::string ranged = run_command(std::string(HC_BIN_DIR "/identify_part") +
+                                             " --mesh /tmp/hc_parts_disc.stl --mesh /tmp/hc_parts_bracket.stl --range 0.8"
+                                             " --scan /tmp/hc_parts_scene.pcd",
+                                         status);
+  CHECK_EQUAL_TEXT(0, status, ranged.c_str());
+  const nlohmann::json jr = nlohmann::json::parse(ranged, nullptr, false);
+  CHECK_TEXT(!jr.is_discarded() && jr["clusters"].size() == 1U, ranged.c_str());
+  STRCMP_EQUAL("hc_parts_bracket", jr["clusters"][0]["part"].get<std::string>().c_str());
+  run_command(std::string(HC_BIN_DIR "/identify_part") + " --mesh /tmp/hc_parts_disc.stl --range 9 --scan /tmp/hc_parts_scene.pcd",
+              status);
+  CHECK_EQUAL(2, status);
 }

@@ -4,7 +4,7 @@
 //   bench_registration [--manifest data/jet_engine/manifest.json] [--trials N] [--fused-trials N]
 //                      [--seed N] [--baseline-every K] [--ranges a,b,..] [--no-sweep]
 //                      [--data-dir DIR] [--json] [--verbose]
-// --baseline-every K runs PCL ICP/GICP on every K-th scan only (same scans, same starts, same
+// --baseline-every K runs PCL ICP/GICP on every K-th trial only (same scans, same starts, same
 // scoring; PCL ICP costs ~10x WEOPA), K = 0 skips them. Their sample sizes are printed and in
 // the JSON (icp_n_080, ...).
 // Prints confusion matrices, pose success (rotation < 5 deg modulo symmetry, translation < 1 cm)
@@ -162,7 +162,6 @@ int main(int argc, char** argv) {
   int missed_segments = 0;
   for (const double range : ranges) {
     Tally w, ic, gi;
-    int scan_index = 0;
     for (int t = 0; t < trials; ++t)
       for (std::size_t p = 0; p < specs.size(); ++p) {
         bench::SceneSpec spec;
@@ -201,7 +200,8 @@ int main(int argc, char** argv) {
         }
         if (range < 1.0)
           for (const auto& r : a.ranking) fig6[specs[p]->name][r.name].push_back(r.mse_m2 * 1e4);
-        const bool baseline = baseline_every > 0 && scan_index++ % baseline_every == 0;
+        // Whole trials (all five parts), so the subset is not one part's scans.
+        const bool baseline = baseline_every > 0 && t % baseline_every == 0;
         if (!baseline) continue;
         w.sub_correct += a.part == specs[p]->name ? 1 : 0;
         w.sub_pose += (a.part == specs[p]->name && pose_good(a, scene.truth, models[p].symmetry)) ? 1 : 0;

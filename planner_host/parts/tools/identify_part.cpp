@@ -2,7 +2,9 @@
 //   identify_part --manifest data/jet_engine/manifest.json --scan scene.pcd
 //   identify_part --mesh a.stl --mesh b.stl [--unit-scale 0.001] --scan scene.ply
 // Options: --parts "NAME,NAME" (restrict candidates), --samples N (model points, default 6000),
-// --threshold-cm2 X (default 0.09), --voxel-m X, --seed N. Prints one JSON object per run on stdout
+// --threshold-cm2 X (default 0.09), --range M (camera to parts, m: sizes the segmentation's
+// plane band, voxel and cluster gap for that range; default: sized for ~1 m), --voxel-m X,
+// --seed N. Prints one JSON object per run on stdout
 // with one entry per cluster; errors go to stderr with exit status 2.
 #include <cstdio>
 #include <cstdlib>
@@ -43,7 +45,7 @@ nlohmann::json pose_json(const Similarity& p) {
 int main(int argc, char** argv) {
   std::string manifest, scan_path, parts_arg;
   std::vector<std::string> meshes;
-  double unit_scale = 1.0, threshold_cm2 = 0.09, samples = 6000, voxel = -1, seed = 7;
+  double unit_scale = 1.0, threshold_cm2 = 0.09, samples = 6000, voxel = -1, seed = 7, range = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](std::string& out) {
@@ -63,6 +65,7 @@ int main(int argc, char** argv) {
     else if (a == "--unit-scale") ok = number(unit_scale) && unit_scale > 0;
     else if (a == "--threshold-cm2") ok = number(threshold_cm2) && threshold_cm2 > 0;
     else if (a == "--samples") ok = number(samples) && samples >= 100 && samples <= 1e6;
+    else if (a == "--range") ok = number(range) && range >= 0.4 && range <= 4.0;  // the Kinect's range
     else if (a == "--voxel-m") ok = number(voxel) && voxel >= 0 && voxel < 0.1;
     else if (a == "--seed") ok = number(seed) && seed >= 0;
     else if (a == "--help" || a == "-h") {
@@ -85,7 +88,7 @@ int main(int argc, char** argv) {
 
   const ScanFile scan = load_scan(scan_path);
   if (!scan.ok()) return fail(scan.error);
-  SegmentationConfig seg_cfg;
+  SegmentationConfig seg_cfg = range > 0 ? segmentation_for_range(range) : SegmentationConfig{};
   if (voxel >= 0) seg_cfg.voxel_leaf_m = voxel;
   const Segmentation seg = segment_scene(scan.points, scan.sensor_origin, seg_cfg);
   if (!seg.ok()) return fail(scan_path + ": " + seg.error);
