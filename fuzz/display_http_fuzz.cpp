@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <set>
 #include <string>
 #include <string_view>
@@ -39,8 +40,9 @@ void write_file(const std::string& path, std::string_view text) {
 
 const FileTable& table() {
   static const FileTable t = [] {
-    char d[] = "/tmp/hc_http_fuzz_XXXXXX";
+    static char d[] = "/tmp/hc_http_fuzz_XXXXXX";
     if (mkdtemp(d) == nullptr) std::abort();
+    std::atexit([] { std::filesystem::remove_all(d); });
     const std::string dir(d);
     write_file(dir + "/index.html", "<!doctype html><title>cell</title>");
     write_file(dir + "/app.js", "console.log(1);");

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "hybridcell/planning/manifest.hpp"
@@ -27,8 +28,9 @@ void write_file(const std::string& path, const void* data, std::size_t size) {
 
 const std::string& scratch_dir() {
   static const std::string dir = [] {
-    char d[] = "/tmp/hc_manifest_fuzz_XXXXXX";
+    static char d[] = "/tmp/hc_manifest_fuzz_XXXXXX";
     if (mkdtemp(d) == nullptr) std::abort();
+    std::atexit([] { std::filesystem::remove_all(d); });
     const std::string meshes = std::string(d) + "/meshes";
     if (mkdir(meshes.c_str(), 0700) != 0) std::abort();
     const std::string tet =

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "hybridcell/parts/mesh.hpp"
@@ -18,8 +19,9 @@ namespace {
 
 const std::string& scratch_path() {
   static const std::string path = [] {
-    char dir[] = "/tmp/hc_mesh_fuzz_XXXXXX";
+    static char dir[] = "/tmp/hc_mesh_fuzz_XXXXXX";
     if (mkdtemp(dir) == nullptr) std::abort();
+    std::atexit([] { std::filesystem::remove_all(dir); });
     return std::string(dir) + "/input.stl";
   }();
   return path;
