@@ -13,7 +13,7 @@
 namespace hybridcell::cell {
 namespace {
 
-constexpr std::size_t kModelSamples = 2000;
+constexpr std::size_t kModelSamples = 6000;  // identify_part's default (docs/parts.md)
 
 parts::Similarity to_similarity(const display::Pose& p) {
   parts::Similarity s;
@@ -60,6 +60,12 @@ struct PartsStation::Impl {
     }
   }
 
+  // The bin's parts may lie beyond the nominal region (sim_world widens the layout when they do
+  // not fit): CP1 looks at everything its sensor sees on the bin surface nearby.
+  static Eigen::Vector3d margin(const ControlPointConfig& cp) {
+    return cp.role == "bin" ? Eigen::Vector3d(0.5, 0.5, 0.05) : Eigen::Vector3d(0.05, 0.05, 0.05);
+  }
+
   // Scan + segmentation of one control point; false (logged) on any error.
   bool clusters(const ControlPointConfig& cp, std::vector<parts::Points>* out, Eigen::Vector3d* origin) {
     const ScanResult r = request_scan(config.endpoints.scan.host, config.endpoints.scan.port, cp.name,
@@ -74,8 +80,9 @@ struct PartsStation::Impl {
     const parts::ScanFile& f = r.frames.front();
     parts::SegmentationConfig sc = parts::segmentation_for_range((cp.sensor.position_m - cp.anchor_m).norm());
     sc.use_roi = true;
-    sc.roi_min = cp.region_min_m - Eigen::Vector3d(0.05, 0.05, 0.05);
-    sc.roi_max = cp.region_max_m;
+    sc.roi_min = cp.region_min_m - margin(cp);
+    sc.roi_max = cp.region_max_m + margin(cp);
+    sc.min_cluster_points = 200;  // noise fragments differ from scan to scan; parts give > 500 points
     const parts::Segmentation seg = parts::segment_scene(f.points, f.sensor_origin, sc);
     if (!seg.ok()) {
       log_error(cp.name + ": " + seg.error);
@@ -96,8 +103,8 @@ struct PartsStation::Impl {
     Eigen::Vector3d origin;
     if (!clusters(config.cp1, &now, &origin)) return;
     parts::Cp1Config c1;
-    c1.bin.min = config.cp1.region_min_m;
-    c1.bin.max = config.cp1.region_max_m;
+    c1.bin.min = config.cp1.region_min_m - margin(config.cp1);
+    c1.bin.max = config.cp1.region_max_m + margin(config.cp1);
     if (t.generation != done_generation) {
       done_generation = t.generation;
       if (t.awaiting == Awaiting::kCp1Pick) {
@@ -120,7 +127,9 @@ struct PartsStation::Impl {
       return;
     }
     const parts::Cp1Event e = parts::detect_taken_part(reference, now, origin, models, id_config, c1);
-    if (e.kind == parts::Cp1Kind::kNothingTaken) return;
+    // Several clusters gone at once is an arm over the bin (occlusion) or a split cluster, not a
+    // decision: scan again until exactly one part is missing.
+    if (e.kind != parts::Cp1Kind::kPartTaken) return;
     CellInput in;
     in.kind = InputKind::kCp1Taken;
     in.t_s = now_s();
@@ -200,7 +209,6 @@ PartsStation::PartsStation(const CellConfig& config, const std::string& temp_dir
   parts::ModelBuild mb = parts::build_models(set, {}, kModelSamples);
   if (!mb.error.empty()) throw std::runtime_error("parts: " + mb.error);
   impl_->models = std::move(mb.models);
-  impl_->id_config.max_cluster_points = 200;  // docs/parts.md Fig. 7: flat MSE beyond ~200 points
 }
 
 PartsStation::~PartsStation() {
