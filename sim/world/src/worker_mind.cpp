@@ -98,7 +98,17 @@ void WorkerMind::tick(double now_s, const std::optional<DisplayView>& view) {
   if (!view) return;
   track_robot(now_s, *view);
   sync_assembled(*view);
-  if (busy(now_s)) return;
+  // What a person reacts to: the instruction, the corrections and the alerts (not the live
+  // safety and top-view numbers, which change every state).
+  std::string key = view->text + "|" + view->part_name + "|" + view->pose_correction + "|" + view->confirm_id;
+  for (const std::string& l : view->pose_corrections) key += "|" + l;
+  for (const ViewAlert& a : view->alerts) key += "|" + a.id;
+  if (key != seen_key_) {
+    seen_key_ = key;
+    seen_since_s_ = now_s;
+  }
+  // A person reads the screen before acting on what changed.
+  if (busy(now_s) || now_s - seen_since_s_ < config_.reaction_s) return;
   decide(now_s, *view);
 }
 
@@ -245,6 +255,14 @@ bool WorkerMind::decide(double now_s, const DisplayView& view) {
   }
 }
 
+Eigen::Vector2d WorkerMind::behind_bin(const Eigen::Vector3d& target) const {
+  // The worker works the bin from its far side, as seen from the CP1 sensor, so the body does not
+  // stand between the sensor and the parts.
+  Eigen::Vector2d away = (target - world_.cp1.sensor.position_m).head<2>();
+  away = away.norm() > 1e-6 ? away.normalized() : Eigen::Vector2d(0, 1);
+  return target.head<2>() + config_.bin_far_side_m * away;
+}
+
 void WorkerMind::fetch(double now_s, const std::string& part) {
   const Eigen::Vector3d at = hand_target(part);
   // After the pick the worker steps back out of the bin sensor's view and waits for the screen.
@@ -254,8 +272,8 @@ void WorkerMind::fetch(double now_s, const std::string& part) {
                        std::string error;
                        if (!parts_->take(part, &error)) log_("take_failed part=\"" + part + "\" reason=\"" + error + "\"");
                      }, "take"});
-  schedule(now_s, {walk_to(at.head<2>()), hand(ActionKind::kPick, at, kPickS), walk_to(wait)}, {1}, std::move(effects),
-           "fetch part=\"" + part + "\"");
+  schedule(now_s, {walk_to(behind_bin(at)), walk_to(at.head<2>()), hand(ActionKind::kPick, at, kPickS), walk_to(wait)}, {2},
+           std::move(effects), "fetch part=\"" + part + "\"");
 }
 
 void WorkerMind::deliver(double now_s, const std::string& part, const DisplayView& view, bool to_fixture) {
@@ -314,6 +332,7 @@ void WorkerMind::give_back(double now_s, const std::string& part) {
                          if (!parts_->take(part, &error)) log_("take_failed part=\"" + part + "\" reason=\"" + error + "\"");
                        }, "take"});
   }
+  actions.push_back(walk_to(behind_bin(slot)));
   actions.push_back(walk_to(slot.head<2>()));
   actions.push_back(hand(ActionKind::kPlace, slot, kPlaceS));
   index.push_back(static_cast<int>(actions.size()) - 1);

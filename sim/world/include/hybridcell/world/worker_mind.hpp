@@ -12,6 +12,7 @@
 // middle of the hand action that causes them. Not thread-safe (one caller, the world loop).
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <optional>
@@ -37,6 +38,8 @@ struct ScenarioSet {
 struct MindConfig {
   Eigen::Vector2d standby_m{0.2, -0.6};   // where the worker waits, out of the robot's reach
   double finish_hold_s = 3.0;              // a finishing step takes this long at the fixture
+  double reaction_s = 1.0;                 // a changed screen is acted on after this long
+  double bin_far_side_m = 0.7;             // the worker comes round to this far behind a bin part
   double correction_retry_s = 10.0;        // the same correction text is applied again after this
   double robot_moving_hold_s = 0.6;        // top-view change -> the robot counts as moving this long
   double grasp_radius_m = 0.06;            // robot tool this close (top view) to a CP2 part: grasping it
@@ -79,6 +82,7 @@ class WorkerMind {
   [[nodiscard]] std::string part_named_in(const std::string& text) const;
   [[nodiscard]] Eigen::Vector3d hand_target(const std::string& part) const;
   [[nodiscard]] humans::Action walk_to(const Eigen::Vector2d& p) const;
+  [[nodiscard]] Eigen::Vector2d behind_bin(const Eigen::Vector3d& target) const;
 
   WorldConfig world_;
   MindConfig config_;
@@ -94,6 +98,8 @@ class WorkerMind {
   std::string last_correction_;
   double last_correction_s_ = -1e9;
   std::vector<double> last_links_;
+  std::string seen_key_;
+  double seen_since_s_ = 0;
   double robot_moving_until_ = -1e9;
   bool scenario3_done_ = false;
   std::set<std::string> warned_;
