@@ -263,6 +263,11 @@ Eigen::Vector2d WorkerMind::behind_bin(const Eigen::Vector3d& target) const {
   return target.head<2>() + config_.bin_far_side_m * away;
 }
 
+Eigen::Vector2d WorkerMind::bin_detour(const Eigen::Vector3d& target) const {
+  // Round the bin's +x end, outside the CP1 sensor's view, on the way to and from its far side.
+  return {world_.cp1.region_max_m.x() + config_.bin_detour_m, behind_bin(target).y()};
+}
+
 void WorkerMind::fetch(double now_s, const std::string& part) {
   const Eigen::Vector3d at = hand_target(part);
   // After the pick the worker steps back out of the bin sensor's view and waits for the screen.
@@ -272,8 +277,10 @@ void WorkerMind::fetch(double now_s, const std::string& part) {
                        std::string error;
                        if (!parts_->take(part, &error)) log_("take_failed part=\"" + part + "\" reason=\"" + error + "\"");
                      }, "take"});
-  schedule(now_s, {walk_to(behind_bin(at)), walk_to(at.head<2>()), hand(ActionKind::kPick, at, kPickS), walk_to(wait)}, {2},
-           std::move(effects), "fetch part=\"" + part + "\"");
+  schedule(now_s,
+           {walk_to(bin_detour(at)), walk_to(behind_bin(at)), walk_to(at.head<2>()), hand(ActionKind::kPick, at, kPickS),
+            walk_to(behind_bin(at)), walk_to(bin_detour(at)), walk_to(wait)},
+           {3}, std::move(effects), "fetch part=\"" + part + "\"");
 }
 
 void WorkerMind::deliver(double now_s, const std::string& part, const DisplayView& view, bool to_fixture) {
@@ -332,10 +339,13 @@ void WorkerMind::give_back(double now_s, const std::string& part) {
                          if (!parts_->take(part, &error)) log_("take_failed part=\"" + part + "\" reason=\"" + error + "\"");
                        }, "take"});
   }
+  actions.push_back(walk_to(bin_detour(slot)));
   actions.push_back(walk_to(behind_bin(slot)));
   actions.push_back(walk_to(slot.head<2>()));
   actions.push_back(hand(ActionKind::kPlace, slot, kPlaceS));
   index.push_back(static_cast<int>(actions.size()) - 1);
+  actions.push_back(walk_to(behind_bin(slot)));
+  actions.push_back(walk_to(bin_detour(slot)));
   effects.push_back({0, [this, part] {
                        std::string error;
                        if (!parts_->return_to_bin(part, &error)) log_("return_failed part=\"" + part + "\" reason=\"" + error + "\"");

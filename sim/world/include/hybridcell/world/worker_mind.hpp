@@ -40,6 +40,7 @@ struct MindConfig {
   double finish_hold_s = 3.0;              // a finishing step takes this long at the fixture
   double reaction_s = 1.0;                 // a changed screen is acted on after this long
   double bin_far_side_m = 0.7;             // the worker comes round to this far behind a bin part
+  double bin_detour_m = 0.6;               // ... past the +x end of the CP1 region by this much
   double correction_retry_s = 10.0;        // the same correction text is applied again after this
   double robot_moving_hold_s = 0.6;        // top-view change -> the robot counts as moving this long
   double grasp_radius_m = 0.06;            // robot tool this close (top view) to a CP2 part: grasping it
@@ -83,6 +84,7 @@ class WorkerMind {
   [[nodiscard]] Eigen::Vector3d hand_target(const std::string& part) const;
   [[nodiscard]] humans::Action walk_to(const Eigen::Vector2d& p) const;
   [[nodiscard]] Eigen::Vector2d behind_bin(const Eigen::Vector3d& target) const;
+  [[nodiscard]] Eigen::Vector2d bin_detour(const Eigen::Vector3d& target) const;
 
   WorldConfig world_;
   MindConfig config_;
