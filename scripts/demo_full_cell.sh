@@ -53,7 +53,7 @@ sed -e "s|^robot_file = .*|robot_file = $root/config/robots/kr6r900sixx.robot|" 
     -e "s|^key_file = .*|key_file = $work/key|" \
     -e "s|^bind_port = .*|bind_port = $mcu|" -e "s|^host_port = .*|host_port = $host|" \
     -e "s|^modbus.port = .*|modbus.port = $modbus|" \
-    -e "s|^robot_base.position_m = .*|robot_base.position_m = 1.9 0 0|" \
+    -e "s|^robot_base.position_m = .*|robot_base.position_m = 1.9 0 0.8|" \
     -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|" \
     "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
 config=$root/config/cell/jet_engine_sim.json
@@ -115,7 +115,7 @@ echo "-- summary: $summary"
 ((host_rc == 0)) || { echo "   the assembly did not complete (planner_host exit $host_rc)"; status=1; }
 echo "-- ground truth (verify_safety: braking whenever the true body is within the separation, at rest before contact)"
 "$bin/verify_safety" --truth "$work/truth.log" --kuka "$work/kuka_trace.log" \
-  --robot "$root/config/robots/kr6r900sixx.robot" --base "1.9 0 0 0 0 180" \
+  --robot "$root/config/robots/kr6r900sixx.robot" --base "1.9 0 0.8 0 0 180" \
   --safety-config "$work/safety_mcu.conf" | sed 's/^/   /' || { echo "   verify_safety found a violation"; status=1; }
 echo "-- replay of the event log"
 "$bin/planner_host" --replay "$work/cell.jsonl" | sed 's/^/   /' || status=1

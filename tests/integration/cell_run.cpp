@@ -33,7 +33,7 @@ std::string safety_conf(const std::string& dir, int mcu, int host, int modbus) {
     else if (starts("bind_port =")) l = "bind_port = " + std::to_string(mcu);
     else if (starts("host_port =")) l = "host_port = " + std::to_string(host);
     else if (starts("modbus.port =")) l = "modbus.port = " + std::to_string(modbus);
-    else if (starts("robot_base.position_m =")) l = "robot_base.position_m = 1.9 0 0";
+    else if (starts("robot_base.position_m =")) l = "robot_base.position_m = 1.9 0 0.8";  // on a 0.8 m pedestal (docs/motion.md)
     else if (starts("robot_base.rpy_deg =")) l = "robot_base.rpy_deg = 0 0 180";
     out << l << "\n";
   }
@@ -160,7 +160,7 @@ CellRunResult run_cell(const std::string& scenario, const std::string& start_aft
   r.world_out = slurp(d + "/sim_world.out");
   r.event_log = slurp(d + "/cell.jsonl");
   const pid_t v = spawn_to_file({kBin + "/verify_safety", "--truth", d + "/truth.log", "--kuka", d + "/kuka_trace.log",
-                                 "--robot", kSrc + "/config/robots/kr6r900sixx.robot", "--base", "1.9 0 0 0 0 180",
+                                 "--robot", kSrc + "/config/robots/kr6r900sixx.robot", "--base", "1.9 0 0.8 0 0 180",
                                  "--safety-config", conf},
                                 d + "/verify.out");
   r.verify_exit = wait_exit(v);
