@@ -4,5 +4,6 @@ target_link_libraries(hc_jet_engine PUBLIC hc_planning_model)
 hc_target_options(hc_jet_engine)
 
 add_executable(gen_jet_engine gen_jet_engine.cpp)
-target_link_libraries(gen_jet_engine PRIVATE hc_jet_engine)
+find_package(nlohmann_json REQUIRED)
+target_link_libraries(gen_jet_engine PRIVATE hc_jet_engine nlohmann_json::nlohmann_json)
 hc_target_options(gen_jet_engine)

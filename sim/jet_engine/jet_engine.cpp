@@ -114,4 +114,24 @@ planning::Manifest make_jet_engine() {
   return m;
 }
 
+std::map<std::string, std::string> jet_engine_symmetries() {
+  // Kept next to make_jet_engine so a change of blade count or hub height is seen here too;
+  // tests/parts checks every entry against the generated meshes.
+  const auto cyclic = [](int n, bool flip) { return "cyclic:" + std::to_string(n) + ":0,0,1" + (flip ? ":flip" : ""); };
+  return {
+      {"FRONT SHROUD SAFETY", "continuous:0,0,1"},  // plate with a rim on one side: no flip
+      {"MAIN FAN", cyclic(8, true)},                // hub 0..40 mm, blades centred at 20 mm
+      {"SHROUD", cyclic(4, true)},                  // 4 flat spokes at the rings' mid-height
+      {"FRONT SHAFT", "continuous:0,0,1"},          // collar off the shaft's middle: no flip
+      {"FIRST COMPRESSOR", cyclic(12, true)},
+      {"SECOND COMPRESSOR", cyclic(14, true)},
+      {"REAR SHAFT", "continuous:0,0,1"},           // flange at one end
+      {"SHELL", "continuous:0,0,1"},                // closed at one end
+      {"REAR BEARING", cyclic(8, true)},            // 8 flat spokes between two rings
+      {"EXHAUST TURBINE", cyclic(16, true)},
+      {"COVER", "continuous:0,0,1"},                // cap with a skirt on one side
+      {"THIRD COMPRESSOR", cyclic(13, true)},
+  };
+}
+
 }  // namespace hybridcell::sim

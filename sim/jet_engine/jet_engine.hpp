@@ -9,11 +9,22 @@
 //     COMPRESSOR is a bin look-alike that is not in the product.
 #pragma once
 
+#include <map>
+#include <string>
+
 #include "hybridcell/planning/manifest.hpp"
 
 namespace hybridcell::sim {
 
 // The manifest with meshes filled in (mesh_file = "meshes/<snake_case>.stl").
 [[nodiscard]] planning::Manifest make_jet_engine();
+
+// The true rotational symmetry of each part, as built above, in the part-tracking format
+// "cyclic:N:ax,ay,az[:flip]" / "continuous:ax,ay,az[:flip]" (see parts/symmetry.hpp); part name ->
+// text. Detecting it from the mesh confuses look-alikes (16 vs 17 blades), so the generator,
+// which knows the geometry, states it. Bladed parts: N = blade count, flip when the blades sit at
+// the hub's mid-height (a half turn about a radial axis through a blade maps the part onto
+// itself). Blade-less parts are round (the 48-segment tube is a tessellation of a circle).
+[[nodiscard]] std::map<std::string, std::string> jet_engine_symmetries();
 
 }  // namespace hybridcell::sim

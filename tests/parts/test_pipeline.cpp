@@ -1,4 +1,5 @@
 // The PCL edge and the command-line tool, end to end over files.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -6,6 +7,8 @@
 #include <sstream>
 
 #include "hybridcell/parts/baselines.hpp"
+#include "hybridcell/parts/kdtree.hpp"
+#include "hybridcell/parts/mesh.hpp"
 #include "hybridcell/parts/part_set.hpp"
 #include "hybridcell/parts/scan_io.hpp"
 #include "hybridcell/parts/segmentation.hpp"
@@ -105,7 +108,69 @@ TEST(Files, TheJetEngineManifestLoadsWithTheBladeSymmetries) {
     if (p.name == "FIRST COMPRESSOR") {
       CHECK(p.symmetry.kind == SymmetryKind::kCyclic);
       CHECK_EQUAL(12, p.symmetry.order);
+      CHECK(p.symmetry.flip);
     }
+}
+
+namespace {
+
+// RMS distance (m) from the probe, moved by r about c, to the nearest surface sample.
+double rms_moved(const Points& surface, const Points& probe, const Eigen::Matrix3d& r, const Eigen::Vector3d& c) {
+  const KdTree tree(surface);
+  double sum = 0;
+  for (const auto& p : probe) sum += tree.nearest(r * (p - c) + c).squared_distance;
+  return std::sqrt(sum / static_cast<double>(probe.size()));
+}
+
+}  // namespace
+
+TEST(Files, EveryStatedJetEngineSymmetryMapsThePartOntoItself) {
+  const PartSet set = load_manifest(HC_SOURCE_DIR "/data/jet_engine/manifest.json");
+  CHECK_TEXT(set.ok(), set.error.c_str());
+  CHECK_EQUAL(12U, set.parts.size());
+  for (const auto& p : set.parts) {
+    const Symmetry& s = p.symmetry;
+    CHECK_TEXT(s.kind != SymmetryKind::kNone, p.name.c_str());
+    const Points surface = sample_surface(p.mesh, 20000, 21), probe = sample_surface(p.mesh, 400, 22);
+    const double floor = rms_moved(surface, probe, Eigen::Matrix3d::Identity(), s.center);
+    // Continuous: the tessellated tube holds a 7.5 degree step (48 segments); cyclic: one order step.
+    const double step = s.kind == SymmetryKind::kCyclic ? 2 * M_PI / s.order : 2 * M_PI / 48;
+    const double turned = rms_moved(surface, probe, Eigen::Matrix3d(Eigen::AngleAxisd(step, s.axis)), s.center);
+    CHECK_TEXT(turned < 1.5 * floor, (p.name + " is not symmetric under its stated turn").c_str());
+    if (s.flip) {
+      const double flipped = rms_moved(surface, probe, Eigen::Matrix3d(Eigen::AngleAxisd(M_PI, s.flip_axis)), s.center);
+      CHECK_TEXT(flipped < 1.5 * floor, (p.name + " is not symmetric under its flip").c_str());
+    } else {
+      const Eigen::Matrix3d half_turn(Eigen::AngleAxisd(M_PI, s.axis.unitOrthogonal()));
+      CHECK_TEXT(rms_moved(surface, probe, half_turn, s.center) > 3 * floor, (p.name + " has an unstated flip").c_str());
+    }
+  }
+}
+
+TEST(Files, TheManifestSymmetryOverridesTheDetectedOne) {
+  // Detection finds the 16-blade turbine 17-fold (known gap); the generator's manifest says 16.
+  const std::string mesh = HC_SOURCE_DIR "/data/jet_engine/meshes/exhaust_turbine.stl";
+  const PartSet detected = load_mesh_list({mesh}, 1.0);
+  CHECK_TEXT(detected.ok(), detected.error.c_str());
+  std::ofstream("/tmp/hc_parts_given_sym.json")
+      << R"({"units": "m", "parts": [{"name": "T", "mesh": ")" << mesh << R"(", "symmetry": "cyclic:16:0,0,1:flip"}]})";
+  const PartSet given = load_manifest("/tmp/hc_parts_given_sym.json");
+  CHECK_TEXT(given.ok(), given.error.c_str());
+  const Symmetry& s = given.parts[0].symmetry;
+  CHECK(s.kind == SymmetryKind::kCyclic);
+  CHECK_EQUAL(16, s.order);
+  CHECK(s.flip);
+  CHECK(detected.parts[0].symmetry.order != 16);  // else this test shows nothing
+  DOUBLES_EQUAL(0.01, s.center.z(), 1e-4);           // the hub's mid-plane, on the axis
+  DOUBLES_EQUAL(0.0, s.center.head<2>().norm(), 1e-4);
+  // The control points judge with it: one blade pitch (22.5 deg) off is no rotation error.
+  const Eigen::Matrix3d truth = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d one_pitch(Eigen::AngleAxisd(2 * M_PI / 16, Eigen::Vector3d::UnitZ()));
+  DOUBLES_EQUAL(0.0, rotation_error_rad(one_pitch, truth, s), 1e-9);
+  CHECK(rotation_error_rad(one_pitch, truth, detected.parts[0].symmetry) > 1.0 * M_PI / 180);
+  const ModelBuild b = build_models(given, {}, 2000);
+  CHECK_EQUAL(16, b.models.at(0).symmetry.order);
+  DOUBLES_EQUAL(0.01, b.models.at(0).symmetry.center.z(), 1e-4);
 }
 
 TEST_GROUP(IdentifyPartCli){};

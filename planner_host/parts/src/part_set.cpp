@@ -1,14 +1,57 @@
 #include "hybridcell/parts/part_set.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
+
+#include "hybridcell/parts/kdtree.hpp"
+#include "hybridcell/parts/mesh.hpp"
 
 namespace hybridcell::parts {
 namespace {
 
+// Area-weighted centroid of the surface: on the axis of any cyclic symmetry (order >= 2) and on
+// the flip plane, exactly, unlike the bounding-box centre of an odd blade count (~2 mm off).
+Eigen::Vector3d surface_centroid(const TriangleMesh& mesh) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double area = 0;
+  for (const auto& f : mesh.faces) {
+    const Eigen::Vector3d &a = mesh.vertices[f[0]], &b = mesh.vertices[f[1]], &c = mesh.vertices[f[2]];
+    const double w = 0.5 * (b - a).cross(c - a).norm();
+    sum += w * (a + b + c) / 3.0;
+    area += w;
+  }
+  return area > 0 ? Eigen::Vector3d(sum / area) : Eigen::Vector3d::Zero();
+}
+
+// A manifest states kind, order, axis and whether a flip exists; the axis position and the flip
+// direction come from the mesh: the flip axis is the best of 180 directions (1 degree apart)
+// normal to the axis through the centroid.
+void place_given_symmetry(PartSpec& spec) {
+  Symmetry& s = spec.symmetry;
+  s.center = surface_centroid(spec.mesh);
+  if (!s.flip) return;
+  const Points surface = sample_surface(spec.mesh, 20000, 11);
+  const Points probe = sample_surface(spec.mesh, 300, 12);
+  const KdTree tree(surface);
+  const Eigen::Vector3d n0 = s.axis.unitOrthogonal();
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 180; ++i) {
+    const Eigen::Vector3d n = Eigen::AngleAxisd(M_PI * i / 180.0, s.axis) * n0;
+    const Eigen::Matrix3d r(Eigen::AngleAxisd(M_PI, n));
+    double sum = 0;
+    for (const auto& p : probe) sum += tree.nearest(r * (p - s.center) + s.center).squared_distance;
+    if (sum < best) { best = sum; s.flip_axis = n; }
+  }
+}
+
 void finish(PartSpec& spec, bool symmetry_given) {
-  if (symmetry_given) return;
+  if (symmetry_given) {
+    place_given_symmetry(spec);
+    return;
+  }
   spec.symmetry = detect_symmetry(sample_surface(spec.mesh, 20000, 11), sample_surface(spec.mesh, 500, 12));
 }
 

@@ -13,7 +13,8 @@ struct PartSpec {
   std::string name;
   std::string mesh_path;
   TriangleMesh mesh;       // part frame, m
-  Symmetry symmetry;       // manifest "symmetry" string if given, else detected from the mesh
+  Symmetry symmetry;       // manifest "symmetry" string if given (centre and flip axis fitted to the
+                           // mesh: area centroid, best of 180 flip directions), else detected
   bool in_product = true;  // false: shipped with the set but not part of this assembly
 };
 
