@@ -83,7 +83,7 @@ TEST(CellFlow, StartsWithThePickOfTheBase) {
   CHECK(Driver::has(ds, "instruct", "FRONT SHROUD SAFETY"));
   const auto v = d.flow.view();
   STRCMP_EQUAL("Pick up FRONT SHROUD SAFETY", v.instruction.text.c_str());
-  STRCMP_EQUAL("pick", v.instruction.kind.c_str());
+  STRCMP_EQUAL("pick", v.action.kind.c_str());
   LONGS_EQUAL(1, v.instruction.step);
   LONGS_EQUAL(23, v.instruction.step_count);  // 11 picks, 11 places, 1 finishing step
   CHECK(d.flow.awaiting() == Awaiting::kCp1Pick);
@@ -94,8 +94,8 @@ TEST(CellFlow, PutsTheBaseOnTheFixtureAsTheHumansOwnStep) {
   d.feed(InputKind::kStart);
   d.feed(InputKind::kCp1Taken, "FRONT SHROUD SAFETY");
   auto v = d.flow.view();
-  STRCMP_EQUAL("place_fixture", v.instruction.kind.c_str());
-  CHECK(v.instruction.place.has_value());
+  STRCMP_EQUAL("place_fixture", v.action.kind.c_str());
+  CHECK(v.action.place.has_value());
   CHECK(!d.flow.pending_confirm_id().empty());
   CHECK(d.flow.awaiting() == Awaiting::kNothing);  // no scan at the fixture: the human confirms
   const auto ds = d.confirm();
@@ -108,7 +108,7 @@ TEST(CellFlow, SendsThePartToTheRobotWhenControlPoint2SeesTheRightPose) {
   Driver d;
   d.start_and_base();
   d.feed(InputKind::kCp1Taken, "MAIN FAN");
-  STRCMP_EQUAL("place_intake", d.flow.view().instruction.kind.c_str());
+  STRCMP_EQUAL("place_intake", d.flow.view().action.kind.c_str());
   CHECK(d.flow.awaiting() == Awaiting::kCp2Placement);
   STRCMP_EQUAL("MAIN FAN", d.flow.awaited_cp2_part().c_str());
   const auto ds = d.cp2("MAIN FAN", true);
@@ -127,10 +127,10 @@ TEST(CellFlow, LetsTheHumanFetchTheNextPartWhileTheRobotAssembles) {
   STRCMP_EQUAL("Pick up SHROUD", d.flow.view().instruction.text.c_str());
   d.feed(InputKind::kCp1Taken, "SHROUD");
   // The intake still holds MAIN FAN: the human waits, CP2 is not scanned.
-  STRCMP_EQUAL("wait", d.flow.view().instruction.kind.c_str());
+  STRCMP_EQUAL("wait", d.flow.view().action.kind.c_str());
   CHECK(d.flow.awaiting() == Awaiting::kNothing);
   d.feed(InputKind::kRobotPicked, "MAIN FAN");
-  STRCMP_EQUAL("place_intake", d.flow.view().instruction.kind.c_str());
+  STRCMP_EQUAL("place_intake", d.flow.view().action.kind.c_str());
   d.cp2("SHROUD", true);
   LONGS_EQUAL(1, d.requests.size());  // the robot still assembles MAIN FAN
   d.feed(InputKind::kRobotDone, "MAIN FAN");
@@ -151,7 +151,7 @@ TEST(CellFlow, RaisesAnAlarmWhenThePartCannotGoNext) {
   const auto ds = d.feed(InputKind::kCp1Taken, "SECOND COMPRESSOR");
   CHECK(Driver::has(ds, "alarm", "SECOND COMPRESSOR"));
   const auto v = d.flow.view();
-  STRCMP_EQUAL("return", v.instruction.kind.c_str());
+  STRCMP_EQUAL("return", v.action.kind.c_str());
   STRCMP_CONTAINS("Return SECOND COMPRESSOR to the bin", v.instruction.text.c_str());
   STRCMP_CONTAINS("pick up EXHAUST TURBINE", alarm_text(v).c_str());
   CHECK(d.flow.awaiting() == Awaiting::kCp1Return);
@@ -199,7 +199,7 @@ TEST(CellFlow, MakesTheRobotWaitForAWrongPoseUntilTheHumanCorrectsIt) {
   CHECK(Driver::has(ds, "wait_pose", "FRONT SHAFT"));
   LONGS_EQUAL(before, d.requests.size());
   const auto v = d.flow.view();
-  STRCMP_EQUAL("correct", v.instruction.kind.c_str());
+  STRCMP_EQUAL("correct", v.action.kind.c_str());
   STRCMP_EQUAL("rotate 90 degrees about the vertical axis; move 3 cm toward the robot", v.pose_correction.c_str());
   LONGS_EQUAL(2, v.pose_corrections.size());
   CHECK(v.part.has_value() && v.part->observed.has_value());
@@ -223,9 +223,9 @@ TEST(CellFlow, TheRobotWaitsForTheHumansFinishingSteps) {
   d.feed(InputKind::kRobotPicked, "REAR BEARING");
   d.feed(InputKind::kRobotDone, "REAR BEARING");
   auto v = d.flow.view();
-  STRCMP_EQUAL("finish", v.instruction.kind.c_str());
+  STRCMP_EQUAL("finish", v.action.kind.c_str());
   STRCMP_EQUAL("Secure REAR BEARING on the REAR SHAFT by hand", v.instruction.text.c_str());
-  CHECK(!v.instruction.confirm_id.empty());
+  CHECK(!v.action.confirm_id.empty());
   d.confirm();
   STRCMP_EQUAL("Pick up EXHAUST TURBINE", d.flow.view().instruction.text.c_str());
 }
@@ -250,7 +250,7 @@ TEST(CellFlow, RunsTheWholeAssemblyToCompletion) {
   }
   CHECK(d.flow.complete());
   CHECK(Driver::has(d.all, "complete"));
-  STRCMP_EQUAL("done", d.flow.view().instruction.kind.c_str());
+  STRCMP_EQUAL("done", d.flow.view().action.kind.c_str());
   LONGS_EQUAL(11, d.flow.assembled().size());
   LONGS_EQUAL(10, d.requests.size());
 }

@@ -397,56 +397,56 @@ display::DisplayState CellFlow::Impl::view() const {
   auto& ins = v.instruction;
   ins.step_count = count;
   ins.step = human == Human::kDone ? count : step;
-  ins.confirm_id = confirm_id();
+  v.action.confirm_id = confirm_id();
   switch (human) {
     case Human::kIdle:
       ins.step = 0;
       break;
     case Human::kPick:
       shown = e;
-      ins.kind = "pick";
+      v.action.kind = "pick";
       ins.text = "Pick up " + name(e);
       ins.look_alike_hint = join(info(e).pick_warnings, "; ");
       break;
     case Human::kReturn:
       shown = hand;
-      ins.kind = "return";
+      v.action.kind = "return";
       ins.text = "Return " + (hand >= 0 ? name(hand) : std::string("the part")) + " to the bin";
       break;
     case Human::kPlaceFixture:
       shown = hand;
-      ins.kind = "place_fixture";
+      v.action.kind = "place_fixture";
       ins.text = "Place " + name(hand) + " on the fixture of the ASSEMBLY TABLE";
-      ins.place = info(hand).target;
+      v.action.place = info(hand).target;
       break;
     case Human::kPlaceCp2:
       shown = hand;
       if (cp2_part >= 0) {
-        ins.kind = "wait";
+        v.action.kind = "wait";
         ins.text = "Wait until the robot has taken " + name(cp2_part) + ", then place " + name(hand) + " on ASSEMBLY TABLE";
       } else if (!corrections.empty()) {
-        ins.kind = "correct";
+        v.action.kind = "correct";
         ins.text = "Correct the pose of " + name(hand) + ": " + corrections.front();
-        ins.place = info(hand).intake;
+        v.action.place = info(hand).intake;
       } else {
-        ins.kind = "place_intake";
+        v.action.kind = "place_intake";
         ins.text = "Place " + name(hand) + " on ASSEMBLY TABLE";
-        ins.place = info(hand).intake;
+        v.action.place = info(hand).intake;
       }
       break;
     case Human::kAwaitRobot:
       shown = hand;
-      ins.kind = "wait";
+      v.action.kind = "wait";
       ins.text = "Wait while the robot assembles " + name(hand);
       break;
     case Human::kFinish:
       shown = finish_part;
-      ins.kind = "finish";
+      v.action.kind = "finish";
       ins.text = info(finish_part).finishing[finish_index];
       break;
     case Human::kDone:
       shown = -1;
-      ins.kind = complete() ? "done" : "wait";
+      v.action.kind = complete() ? "done" : "wait";
       ins.text = complete() ? "Assembly complete" : "Wait while the robot assembles the last part";
       break;
   }
@@ -503,7 +503,7 @@ std::vector<Decision> CellFlow::step(const CellInput& in, std::vector<RobotReque
     case InputKind::kTick: m.on_tick(in.t_s, out, requests); break;
   }
   const display::DisplayState v = m.view();
-  const std::string key = v.instruction.kind + "|" + v.instruction.text;
+  const std::string key = v.action.kind + "|" + v.instruction.text;
   if (key != m.last_instruction) {
     m.last_instruction = key;
     m.emit(out, in.t_s, "instruct", m.plan.index_of(v.instruction.part_name), v.instruction.text);

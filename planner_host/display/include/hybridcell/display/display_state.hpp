@@ -34,13 +34,18 @@ struct InstructionView {
   std::string part_name;
   std::string look_alike_hint;  // e.g. "Not SECOND COMPRESSOR: look for 14 blades"; may be empty
   std::string speech;           // spoken once when it changes; empty = speak `text`
-  // What the human is asked to do, for the page's badge and for the simulated worker:
+};
+
+// What the human is asked to do in the current step (written into the JSON's "instruction"
+// object), for the page's badge and for the simulated worker. Kept apart from InstructionView so
+// brace-initialised instructions stay valid.
+struct StepAction {
   // "pick", "place_intake" (control point 2, at `place`), "place_fixture" (at `place`),
   // "return" (the part in hand to the bin), "correct" (the part at control point 2),
   // "finish" (a finishing step by hand), "wait", "done"; empty = not set.
   std::string kind;
-  std::optional<Pose> place;    // where the part goes (part frame -> cell frame)
-  std::string confirm_id;       // set when the step is confirmed on the display (tap "Done")
+  std::optional<Pose> place;  // where the part goes (part frame -> cell frame)
+  std::string confirm_id;     // set when the step is confirmed on the display (tap "Done")
 };
 
 // The part of the current step in the 3D view: drawn at target + exploded offset, then animated
@@ -93,6 +98,7 @@ struct TopView {
 struct DisplayState {
   std::uint64_t sequence = 0;  // set by the publisher; the page ignores older states
   InstructionView instruction;
+  StepAction action;
   std::optional<PartView> part;
   std::vector<PlacedPart> assembled;
   std::vector<Alert> alerts;
