@@ -50,6 +50,32 @@ TEST(Identify, NamesEachPartOfTheAssemblyFromAVirtualScanAt80cm) {
   }
 }
 
+TEST(Identify, PruningCandidatesKeepsTheAnswerTheWinnersFitAndTheMargin) {
+  IdentifyConfig full = cfg;
+  full.prune_factor = 0;  // every candidate refined
+  int pruned = 0;
+  for (std::size_t i = 0; i < assembly().meshes.size(); ++i) {
+    const TriangleMesh& m = assembly().meshes[i];
+    const auto scan = scene.scan({{&m, rest_on_table(m, Eigen::Matrix3d::Identity(), 1.1 + static_cast<double>(i), {0, 0}, 0)}},
+                                 0.8, 0.6, 40 + i);
+    const Points cluster = test::points_with_label(scan, 1);
+    const Identification a = identify_cluster(cluster, scan.sensor_origin, assembly().models, cfg);
+    const Identification b = identify_cluster(cluster, scan.sensor_origin, assembly().models, full);
+    STRCMP_EQUAL(b.part.c_str(), a.part.c_str());
+    STRCMP_EQUAL(assembly().names[i].c_str(), a.part.c_str());
+    DOUBLES_EQUAL(b.ranking.front().mse_m2, a.ranking.front().mse_m2, 1e-15);  // same fit, bit for bit
+    CHECK(a.margin >= cfg.min_margin);
+    for (const auto& c : a.ranking) {
+      pruned += c.pruned ? 1 : 0;
+      // A pruned candidate's true MSE is above the bound it reports (the pruning rule).
+      if (c.pruned)
+        for (const auto& d : b.ranking)
+          if (d.name == c.name) CHECK(d.mse_m2 >= c.mse_m2 || d.scale_flag);
+    }
+  }
+  CHECK(pruned > 0);  // else this test shows nothing
+}
+
 TEST(Identify, APartNotInTheAssemblyIsUnknown) {
   const TriangleMesh block = make_cylinder(0.025, 0.12, 24);  // a shaft: no disc or bracket is this tall
   const Identification id = identify(block, rest_on_table(block, Eigen::Matrix3d::Identity(), 0.4, {0, 0}, 0), 7);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace hybridcell::parts {
 namespace {
@@ -57,16 +58,45 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
   // cos^2 of the incidence ~0.5 over a visible surface) and trimming drops the largest 10 %
   // (~0.7 of a chi-square(1) mean): about 0.35 of the depth variance is sensor noise, not misfit.
   const double expected = kExpectedNoiseFraction * mean_var;
-  for (const auto& m : models) {
-    const WeopaResult r = iterative_weopa(cluster, w, m.cloud, config.weopa);
+  // Coarse search for every candidate first, then refinement in order of coarse error, so the
+  // likely winner is refined first and sets the bound that prunes the others.
+  std::vector<CoarseSearch> coarse(models.size());
+  std::vector<std::size_t> order(models.size());
+  for (std::size_t k = 0; k < models.size(); ++k) {
+    coarse[k] = coarse_search(cluster, w, models[k].cloud, config.weopa);
+    order[k] = k;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return coarse[x].best_error_m2 < coarse[y].best_error_m2;
+  });
+  const Eigen::Vector3d c = centroid(cluster);
+  double best_mse = std::numeric_limits<double>::infinity();  // best unflagged CAD-size MSE so far
+  for (const std::size_t k : order) {
+    const PartModel& m = models[k];
     CandidateScore s;
     s.name = m.name;
+    s.starts = coarse[k].starts;
+    s.coarse_mse_m2 = coarse[k].best_error_m2;
+    if (config.prune_factor > 0 && std::isfinite(best_mse) &&
+        s.coarse_mse_m2 > config.prune_factor * (1.0 + config.min_margin) * best_mse) {
+      s.pruned = true;
+      s.mse_m2 = s.coarse_mse_m2 / config.prune_factor;
+      s.scaled_mse_m2 = s.mse_m2;
+      s.misfit_m2 = std::max(0.0, s.mse_m2 - expected);
+      if (!coarse[k].minima.empty()) {
+        s.scale = 1.0 / coarse[k].minima.front().scale;
+        s.pose = coarse[k].minima.front().inverse();
+      }
+      s.scale_flag = false;  // unknown, and irrelevant: it ranks behind the winner either way
+      id.ranking.push_back(s);
+      continue;
+    }
+    const WeopaResult r = refine_search(cluster, w, m.cloud, coarse[k], config.weopa);
     s.scale = 1.0 / r.transform.scale;
     // The scale is the paper's "different part" flag, not a licence to fit: the candidate is
     // scored at its CAD size (scale fixed to 1 about the cluster centroid, rigid polish), so a
     // look-alike of another size cannot buy a lower MSE by shrinking.
     Similarity rigid = r.transform;
-    const Eigen::Vector3d c = centroid(cluster);
     rigid.scale = 1.0;
     rigid.translation = r.transform.apply(c) - rigid.rotation * c;
     WeopaConfig polish = config.weopa.fit;
@@ -86,7 +116,7 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
     s.misfit_m2 = std::max(0.0, rr.mse_m2 - expected);
     s.pose = rr.transform.inverse();
     s.scale_flag = std::abs(s.scale - 1.0) > config.scale_tolerance;
-    s.starts = r.starts;
+    if (!s.scale_flag) best_mse = std::min(best_mse, s.mse_m2);
     id.ranking.push_back(s);
   }
   // The paper's scale flag: a candidate that only fits after rescaling is a different part, so

@@ -55,15 +55,14 @@ std::vector<Similarity> principled_starts(const Points& scan, const ModelCloud& 
   return starts;
 }
 
-WeopaResult iterative_weopa(const Points& scan, const std::vector<double>& weights, const ModelCloud& model,
-                            const IterativeWeopaConfig& config) {
-  WeopaResult best;
-  if (scan.empty() || model.tree.empty()) return best;
+CoarseSearch coarse_search(const Points& scan, const std::vector<double>& weights, const ModelCloud& model,
+                           const IterativeWeopaConfig& config) {
+  CoarseSearch out;
+  if (scan.empty() || model.tree.empty()) return out;
   std::mt19937_64 rng(config.seed);
-  Points coarse, medium;
-  std::vector<double> coarse_w, medium_w;
+  Points coarse;
+  std::vector<double> coarse_w;
   subset(scan, weights, config.coarse_points, coarse, coarse_w);
-  subset(scan, weights, config.refine_points, medium, medium_w);
   WeopaConfig coarse_cfg = config.fit;
   coarse_cfg.max_iterations = config.coarse_iterations;
   const Eigen::Vector3d c = centroid(scan);
@@ -100,28 +99,45 @@ WeopaResult iterative_weopa(const Points& scan, const std::vector<double>& weigh
     }
     minima.push_back({fit.mse_m2, fit.transform});
   }
-  std::sort(minima.begin(), minima.end(), [](const Minimum& a, const Minimum& b) { return a.error < b.error; });
-  std::vector<Similarity> chosen;
+  std::sort(minima.begin(), minima.end(), [](const Minimum& x, const Minimum& y) { return x.error < y.error; });
   for (const auto& m : minima) {
-    if (static_cast<int>(chosen.size()) >= config.refine_best) break;
+    if (static_cast<int>(out.minima.size()) >= config.refine_best) break;
     bool fresh = true;
-    for (const auto& ch : chosen) fresh = fresh && distinct(ch, m.t, model.radius);
-    if (fresh) chosen.push_back(m.t);
+    for (const auto& ch : out.minima) fresh = fresh && distinct(ch, m.t, model.radius);
+    if (fresh) out.minima.push_back(m.t);
   }
+  if (!minima.empty()) out.best_error_m2 = minima.front().error;
+  out.starts = starts;
+  out.new_minima = new_minima;
+  return out;
+}
+
+WeopaResult refine_search(const Points& scan, const std::vector<double>& weights, const ModelCloud& model,
+                          const CoarseSearch& coarse, const IterativeWeopaConfig& config) {
+  WeopaResult best;
+  if (scan.empty() || model.tree.empty() || coarse.minima.empty()) return best;
+  Points medium;
+  std::vector<double> medium_w;
+  subset(scan, weights, config.refine_points, medium, medium_w);
   // Coarse to fine: the candidates compete on a medium subset, only the winner is fitted on
   // every point (the full fit dominated the cost when all candidates got it).
   WeopaConfig medium_cfg = config.fit;
   medium_cfg.max_iterations = config.refine_iterations;
   Similarity winner;
   double winner_error = std::numeric_limits<double>::infinity();
-  for (const auto& s0 : chosen) {
+  for (const auto& s0 : coarse.minima) {
     const WeopaResult fit = fit_weopa(medium, medium_w, model.tree, s0, medium_cfg);
     if (fit.mse_m2 < winner_error) { winner_error = fit.mse_m2; winner = fit.transform; }
   }
   best = fit_weopa(scan, weights, model.tree, winner, config.fit);
-  best.starts = starts;
-  best.minima = new_minima;
+  best.starts = coarse.starts;
+  best.minima = coarse.new_minima;
   return best;
+}
+
+WeopaResult iterative_weopa(const Points& scan, const std::vector<double>& weights, const ModelCloud& model,
+                            const IterativeWeopaConfig& config) {
+  return refine_search(scan, weights, model, coarse_search(scan, weights, model, config), config);
 }
 
 }  // namespace hybridcell::parts

@@ -2,7 +2,7 @@
 // (REAR BEARING, FIRST/SECOND/THIRD COMPRESSOR, EXHAUST TURBINE), virtual Kinect scans at 0.8, 1.2
 // and 1.6 m from random poses (fixed seed), through the full segmentation pipeline.
 //   bench_registration [--manifest data/jet_engine/manifest.json] [--trials N] [--fused-trials N]
-//                      [--seed N] [--baseline-every K] [--ranges a,b,..] [--no-sweep]
+//                      [--seed N] [--baseline-every K] [--ranges a,b,..] [--no-sweep] [--prune F]
 //                      [--data-dir DIR] [--json] [--verbose]
 // --baseline-every K runs PCL ICP/GICP on every K-th trial only (same scans, same starts, same
 // scoring; PCL ICP costs ~10x WEOPA), K = 0 skips them. Their sample sizes are printed and in
@@ -37,6 +37,11 @@ const std::vector<std::string> kLookAlikes = {"REAR BEARING", "FIRST COMPRESSOR"
                                               "THIRD COMPRESSOR", "EXHAUST TURBINE"};
 
 double g_last_cpu_ms = 0;  // CPU time of the last timed() call, ms
+// Evidence for IdentifyConfig::prune_factor: the largest coarse / CAD-size MSE ratio of the right
+// part among its refined fits (pruning is safe while this stays below the factor), and how many
+// candidates were pruned.
+double g_max_coarse_over_final = 0;
+int g_candidates = 0, g_pruned = 0;
 
 struct Tally {
   int n = 0, correct = 0, pose_ok = 0;
@@ -50,6 +55,12 @@ struct Tally {
     pose_ok += (id.part == truth && pose) ? 1 : 0;
     ms.push_back(t);
     ++confusion[truth][id.part];
+    for (const auto& c : id.ranking) {
+      ++g_candidates;
+      g_pruned += c.pruned ? 1 : 0;
+      if (c.name == truth && !c.pruned && c.mse_m2 > 0)
+        g_max_coarse_over_final = std::max(g_max_coarse_over_final, c.coarse_mse_m2 / c.mse_m2);
+    }
   }
   [[nodiscard]] double acc() const { return n ? static_cast<double>(correct) / n : 0; }
   [[nodiscard]] double pose() const { return n ? static_cast<double>(pose_ok) / n : 0; }
@@ -110,6 +121,7 @@ int main(int argc, char** argv) {
   int trials = 8, fused_trials = 6, baseline_every = 1;
   std::uint64_t seed = 2018;
   bool json = false, verbose = false, sweep = true;
+  double prune = -1;  // --prune F: IdentifyConfig::prune_factor (0: off); default: the library default
   std::vector<double> ranges = {0.8, 1.2, 1.6};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -121,6 +133,7 @@ int main(int argc, char** argv) {
     else if (a == "--data-dir") data_dir = next();
     else if (a == "--baseline-every") baseline_every = std::atoi(next().c_str());
     else if (a == "--no-sweep") sweep = false;
+    else if (a == "--prune") prune = std::strtod(next().c_str(), nullptr);
     else if (a == "--ranges") {
       ranges.clear();
       std::stringstream list(next());
@@ -151,7 +164,8 @@ int main(int argc, char** argv) {
       std::printf("  %-18s symmetry %s order %d flip %d axis (%.2f %.2f %.2f)\n", m.name.c_str(),
                   m.symmetry.kind == SymmetryKind::kNone ? "none" : m.symmetry.kind == SymmetryKind::kCyclic ? "cyclic" : "continuous",
                   m.symmetry.order, m.symmetry.flip ? 1 : 0, m.symmetry.axis.x(), m.symmetry.axis.y(), m.symmetry.axis.z());
-  const IdentifyConfig id_cfg;
+  IdentifyConfig id_cfg;
+  if (prune >= 0) id_cfg.prune_factor = prune;
   BaselineConfig icp_cfg, gicp_cfg;
   gicp_cfg.method = BaselineMethod::kGicp;
   const BaselineIdentifier icp(models, icp_cfg), gicp(models, gicp_cfg);
@@ -251,6 +265,9 @@ int main(int argc, char** argv) {
   out.erase("_ms");
   out.erase("_cpu");
   out["missed_segmentations"] = missed_segments;
+  out["prune_factor"] = id_cfg.prune_factor;
+  out["right_part_max_coarse_over_final"] = g_max_coarse_over_final;
+  out["pruned_fraction"] = g_candidates ? static_cast<double>(g_pruned) / g_candidates : 0.0;
 
   // Scan refinement at 1.6 m: the same scenes identified from 1, 5 and 20 fused frames.
   for (const int frames : {1, 5, 20}) {

@@ -34,6 +34,12 @@ struct IdentifyConfig {
   double min_margin = 0.10;          // runner-up MSE must exceed the best by this fraction
   double scale_tolerance = 0.06;     // |model->scan scale - 1| above this flags a different part
   std::size_t max_cluster_points = 400;  // clusters are strided down to this many points (cost bound)
+  // Pruning: candidates are refined in order of their coarse error; one whose coarse error
+  // exceeds prune_factor * (1 + min_margin) * the best CAD-size MSE so far is not refined. Rule:
+  // refinement lowers a candidate's error by less than prune_factor (measured: see
+  // docs/parts.md), so a pruned candidate would end above (1 + min_margin) * best and could
+  // neither win nor spoil the margin. 0 disables pruning (every candidate refined).
+  double prune_factor = 4.0;
   KinectNoiseModel noise;
 };
 
@@ -47,6 +53,9 @@ struct CandidateScore {
                             // re-estimates the scale from the CAD-size optimum first
   Similarity pose;          // part frame -> scan frame (rigid, scale 1)
   int starts = 0;
+  double coarse_mse_m2 = 0; // best error of the restarts (subset, few steps), m^2
+  bool pruned = false;      // not refined (see IdentifyConfig::prune_factor): mse_m2 and misfit_m2
+                            // then hold the bound coarse_mse_m2 / prune_factor, pose is the coarse one
 };
 
 struct Identification {

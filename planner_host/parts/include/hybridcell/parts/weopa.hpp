@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "hybridcell/parts/cloud.hpp"
@@ -68,6 +69,21 @@ struct ModelCloud {
 // Algorithm 2. Deterministic for a given config.seed.
 [[nodiscard]] WeopaResult iterative_weopa(const Points& scan, const std::vector<double>& weights,
                                           const ModelCloud& model, const IterativeWeopaConfig& config);
+
+// Algorithm 2 in two halves, so that identification can compare candidates between them:
+// coarse_search runs the restarts (subset, few steps) and keeps the refine_best distinct minima;
+// refine_search fits them on more points and returns the best fit on all points.
+// iterative_weopa(...) == refine_search(..., coarse_search(...)).
+struct CoarseSearch {
+  std::vector<Similarity> minima;  // distinct, best coarse error first
+  double best_error_m2 = std::numeric_limits<double>::infinity();  // coarse MSE of minima[0]
+  int starts = 0, new_minima = 0;
+};
+[[nodiscard]] CoarseSearch coarse_search(const Points& scan, const std::vector<double>& weights,
+                                         const ModelCloud& model, const IterativeWeopaConfig& config);
+[[nodiscard]] WeopaResult refine_search(const Points& scan, const std::vector<double>& weights,
+                                        const ModelCloud& model, const CoarseSearch& coarse,
+                                        const IterativeWeopaConfig& config);
 
 // Principled starts: centroid alignment with identity rotation and the 4 proper principal-axis
 // alignments. Used by Iterative-WEOPA and, for a fair comparison, by the PCL ICP/GICP baselines.
