@@ -36,10 +36,10 @@ struct IdentifyConfig {
   std::size_t max_cluster_points = 400;  // clusters are strided down to this many points (cost bound)
   // Pruning: candidates are refined in order of their coarse error; one whose coarse error
   // exceeds prune_factor * (1 + min_margin) * the best CAD-size MSE so far is not refined. Rule:
-  // refinement lowers a candidate's error by less than prune_factor (measured: see
-  // docs/parts.md), so a pruned candidate would end above (1 + min_margin) * best and could
-  // neither win nor spoil the margin. 0 disables pruning (every candidate refined).
-  double prune_factor = 4.0;
+  // refinement lowers the right part's error by a factor of at most 4.02 (measured, 180 scans,
+  // docs/parts.md), so any candidate within the margin of the best is always refined and a
+  // pruned one could neither win nor spoil the margin. 0 disables pruning (every candidate refined).
+  double prune_factor = 5.0;
   KinectNoiseModel noise;
 };
 
