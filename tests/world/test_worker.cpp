@@ -100,7 +100,7 @@ display::DisplayState instruction(const std::string& kind, const std::string& te
   display::DisplayState s;
   s.instruction.step = 3;
   s.instruction.step_count = 22;
-  s.instruction.kind = kind;
+  s.action.kind = kind;
   s.instruction.text = text;
   s.instruction.part_name = part;
   return s;
@@ -123,7 +123,7 @@ TEST(Worker, FetchesTheNamedPartAndBringsItToControlPoint2InThePublishedPose) {
   wanted.rotation = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   wanted.translation.y() += 0.02;
   display::DisplayState place = instruction("place_intake", "Place MAIN FAN on ASSEMBLY TABLE", "MAIN FAN");
-  place.instruction.place = to_display(wanted);
+  place.action.place = to_display(wanted);
   cell.publish(place);
   CHECK_TRUE(cell.run_until([&] { return cell.where("MAIN FAN") == Where::kCp2; }));
   const PartState at = *cell.parts.find("MAIN FAN");
@@ -168,7 +168,7 @@ TEST(Worker, ReturnsThePartAnAlarmNamesToTheBin) {
 TEST(Worker, DoesAFinishingStepAtTheFixtureAndConfirmsItOnTheScreen) {
   Cell cell;
   display::DisplayState s = instruction("finish", "Secure REAR BEARING on the REAR SHAFT by hand", "REAR BEARING");
-  s.instruction.confirm_id = "finish-REAR-BEARING-0";
+  s.action.confirm_id = "finish-REAR-BEARING-0";
   cell.publish(s);
   CHECK_TRUE(cell.run_until([&] {
     std::lock_guard<std::mutex> lock(cell.mutex);
