@@ -1,9 +1,9 @@
+find_package(nlohmann_json REQUIRED)
 add_library(hc_jet_engine STATIC jet_engine.cpp)
 target_include_directories(hc_jet_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hc_jet_engine PUBLIC hc_planning_model)
+target_link_libraries(hc_jet_engine PUBLIC hc_planning_model PRIVATE nlohmann_json::nlohmann_json)
 hc_target_options(hc_jet_engine)
 
 add_executable(gen_jet_engine gen_jet_engine.cpp)
-find_package(nlohmann_json REQUIRED)
-target_link_libraries(gen_jet_engine PRIVATE hc_jet_engine nlohmann_json::nlohmann_json)
+target_link_libraries(gen_jet_engine PRIVATE hc_jet_engine)
 hc_target_options(gen_jet_engine)

@@ -1,7 +1,11 @@
 #include "jet_engine.hpp"
 
 #include <cctype>
+#include <fstream>
 #include <numbers>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
 
 namespace hybridcell::sim {
 
@@ -132,6 +136,24 @@ std::map<std::string, std::string> jet_engine_symmetries() {
       {"COVER", "continuous:0,0,1"},                // cap with a skirt on one side
       {"THIRD COMPRESSOR", cyclic(13, true)},
   };
+}
+
+void save_jet_engine_manifest(const planning::Manifest& m, const std::string& path) {
+  planning::save_manifest(m, path);
+  nlohmann::ordered_json j;
+  {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("cannot read back " + path);
+    j = nlohmann::ordered_json::parse(in);
+  }
+  const auto symmetries = jet_engine_symmetries();
+  for (auto& jp : j["parts"]) {
+    const auto it = symmetries.find(jp["name"].get<std::string>());
+    if (it != symmetries.end()) jp["symmetry"] = it->second;
+  }
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) throw std::runtime_error("cannot write " + path);
 }
 
 }  // namespace hybridcell::sim

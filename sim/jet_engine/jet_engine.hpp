@@ -27,4 +27,9 @@ namespace hybridcell::sim {
 // itself). Blade-less parts are round (the 48-segment tube is a tessellation of a circle).
 [[nodiscard]] std::map<std::string, std::string> jet_engine_symmetries();
 
+// Writes `m` to `path` as planning's save_manifest does, plus each part's "symmetry" key from
+// jet_engine_symmetries() (planning ignores the key; part tracking reads it). Throws
+// std::runtime_error naming the file when it cannot be read back or written.
+void save_jet_engine_manifest(const planning::Manifest& m, const std::string& path);
+
 }  // namespace hybridcell::sim

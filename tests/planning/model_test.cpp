@@ -76,7 +76,7 @@ TEST(Manifest, CommittedJetEngineFilesMatchTheGenerator) {
     CHECK_TEXT(slurp(d / p.mesh_file) == slurp(fs::path(HC_JET_ENGINE_DIR) / p.mesh_file),
                ("regenerate data/jet_engine: " + p.mesh_file + " differs").c_str());
   }
-  save_manifest(m, (d / "manifest.json").string());
+  hybridcell::sim::save_jet_engine_manifest(m, (d / "manifest.json").string());
   CHECK_TEXT(slurp(d / "manifest.json") == slurp(kManifest),
              "regenerate data/jet_engine/manifest.json");
   fs::remove_all(d);
