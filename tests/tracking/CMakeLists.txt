@@ -6,7 +6,7 @@ hc_add_suite(NAME tracking_humans_tests SOURCES test_bvh.cpp test_virtual_kinect
              LIBS hc_humans LABELS unit NO_LEAK_CHECK)
 hc_add_suite(NAME tracking_filter_tests SOURCES test_joint_filter.cpp test_calibration.cpp
              LIBS hc_tracking LABELS unit)
-hc_add_suite(NAME tracking_fusion_tests SOURCES test_fusion.cpp test_spheres.cpp
+hc_add_suite(NAME tracking_fusion_tests SOURCES test_fusion.cpp test_frozen_sensor.cpp test_spheres.cpp
              LIBS hc_tracking_eval LABELS unit NO_LEAK_CHECK)
 target_compile_definitions(tracking_filter_tests PRIVATE
   HC_TRACKING_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../planner_host/tracking/config")

@@ -83,6 +83,20 @@ TEST(TrackerConfig, RefusesTyposWrongTypesAndValuesOutOfRange) {
                error_of([] { parse_tracker_config("{\"fuson\":{}}", "t"); }).c_str());
 }
 
+TEST(TrackerConfig, ReadsTheFrozenSensorRuleAndRefusesValuesOutOfRange) {
+  const TrackerConfig c = parse_tracker_config(
+      "{\"fusion\":{\"frozen_after_frames\":5,\"frozen_tolerance_m\":0,\"frozen_hold_s\":2}}", "t");
+  LONGS_EQUAL(5, c.fusion.frozen_after_frames);
+  DOUBLES_EQUAL(0.0, c.fusion.frozen_tolerance_m, 1e-12);
+  DOUBLES_EQUAL(2.0, c.fusion.frozen_hold_s, 1e-12);
+  STRCMP_EQUAL("t: fusion.frozen_after_frames: 0.000000 outside [1.000000, 300.000000]",
+               error_of([] { parse_tracker_config("{\"fusion\":{\"frozen_after_frames\":0}}", "t"); }).c_str());
+  // A tolerance as large as a body tracker's jitter would take a person standing still for a
+  // stuck sensor.
+  STRCMP_EQUAL("t: fusion.frozen_tolerance_m: 0.020000 outside [0.000000, 0.010000]",
+               error_of([] { parse_tracker_config("{\"fusion\":{\"frozen_tolerance_m\":0.02}}", "t"); }).c_str());
+}
+
 TEST(TrackerConfig, ShippedDefaultFileLoads) {
   const TrackerConfig c = load_tracker_config(HC_TRACKING_CONFIG_DIR "/tracking.json");
   CHECK(c.fusion.lost_after_s > 0);

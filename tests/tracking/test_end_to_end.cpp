@@ -183,3 +183,36 @@ TEST(TrackHumansProcess, RefusesABadCalibrationWithAClearMessage) {
   std::remove(cal.c_str());
   std::remove(err.c_str());
 }
+
+// sim_kinects --freeze: every sensor repeats its last frame for 1 s; track_humans refuses the
+// repeats and reports the person implausible (docs/tracking.md "Frozen sensors").
+TEST(TrackHumansProcess, ReportsThePersonImplausibleWhileTheKinectsAreFrozen) {
+  const std::string rec = temp("frozen.jsonl"), cal = temp("frozen_cal.json"), out = temp("frozen_out.txt");
+  CHECK_EQUAL(0, run_command(kBin + "/sim_kinects --scenario boxer --sensors 4 --seconds 4 --freeze all:1.5:2.5 --record " +
+                             rec + " --calibration-out " + cal + " > /dev/null"));
+  CHECK_EQUAL(0, run_command(kBin + "/track_humans --calibration " + cal + " --replay " + rec + " --print > " + out));
+  const std::string text = read_file(out);
+  CHECK_TEXT(text.find("refused=\"sensor frozen (repeats its bodies)\"") != std::string::npos, text.c_str());
+  const std::string summary = text.substr(text.rfind('{'));
+  CHECK_TEXT(summary.find("\"implausible\":0") == std::string::npos, summary.c_str());
+  CHECK_TEXT(summary.find("\"refused\":0") == std::string::npos, summary.c_str());
+  // Before the freeze, nobody is implausible.
+  const std::size_t first_implausible = text.find("state=3");
+  CHECK(first_implausible != std::string::npos);
+  const std::size_t line = text.rfind("spheres t_us=", first_implausible);
+  const unsigned long long t_us = std::strtoull(text.c_str() + line + 13, nullptr, 10);
+  CHECK_TEXT(t_us > 1'500'000 && t_us < 1'800'000, std::to_string(t_us).c_str());
+  for (const auto& p : {rec, cal, out}) std::remove(p.c_str());
+}
+
+TEST(TrackHumansProcess, SimKinectsNamesAnUnknownSensorInAFreeze) {
+  const std::string err = temp("freeze_err.txt");
+  CHECK_EQUAL(2, run_command(kBin + "/sim_kinects --sensors 2 --freeze 3:1:2 --record /dev/null 2> " + err));
+  const std::string text = read_file(err);
+  CHECK_TEXT(text.find("no sensor \"3\" in \"3\"") != std::string::npos, text.c_str());
+  CHECK_EQUAL(2, run_command(kBin + "/sim_kinects --freeze all:2:1 --record /dev/null 2> " + err));
+  CHECK(read_file(err).find("0 <= FROM < UNTIL") != std::string::npos);
+  CHECK_EQUAL(2, run_command(kBin + "/sim_kinects --freeze-on-signal all --record /dev/null 2> " + err));
+  CHECK(read_file(err).find("--freeze-on-signal needs --send") != std::string::npos);
+  std::remove(err.c_str());
+}

@@ -38,6 +38,7 @@ const char* to_string(FrameStatus s) {
     case FrameStatus::kInvalidFrame: return "invalid frame";
     case FrameStatus::kTooOld: return "frame too old";
     case FrameStatus::kFromFuture: return "frame from the future";
+    case FrameStatus::kFrozen: return "sensor frozen (repeats its bodies)";
   }
   return "invalid";
 }
@@ -115,9 +116,7 @@ FrameStatus HumanTracker::add_frame(const hw::SkeletonFrame& frame, std::uint64_
     if (slot != kMaxSensors) ++sensor_stats_[slot].refused;
     return status;
   }
-  ++sensor_stats_[slot].frames;
-  newest_capture_s_ = std::max(newest_capture_s_, t);
-  expire(now);
+  const bool is_frozen = frozen(frame, slot);
 
   const Eigen::Isometry3d& pose = calibration_.sensors[slot].cell_from_sensor;
   std::array<Measured, hw::kMaxBodiesPerFrame> bodies{};
@@ -137,6 +136,17 @@ FrameStatus HumanTracker::add_frame(const hw::SkeletonFrame& frame, std::uint64_
     }
     if (m.used >= config_.min_joints) ++body_count;
   }
+  if (is_frozen) {
+    // Nothing of a stuck sensor reaches the filters; the people it claims to see are suspect.
+    mark_frozen(bodies, body_count, t, slot);
+    ++refused_;
+    ++sensor_stats_[slot].refused;
+    ++sensor_stats_[slot].frozen;
+    return FrameStatus::kFrozen;
+  }
+  ++sensor_stats_[slot].frames;
+  newest_capture_s_ = std::max(newest_capture_s_, t);
+  expire(now);
 
   // Greedy assignment on (body, track) costs, cheapest first; at most 6 x 8 pairs.
   struct Pair {
@@ -183,6 +193,52 @@ FrameStatus HumanTracker::add_frame(const hw::SkeletonFrame& frame, std::uint64_
     if (!body_done[b] && nearest[b] > config_.spawn_exclusion_m) spawn(bodies[b], t, slot);
   }
   return FrameStatus::kOk;
+}
+
+bool HumanTracker::frozen(const hw::SkeletonFrame& frame, std::size_t slot) {
+  Repeats& r = repeats_[slot];
+  const auto same_body = [&](const hw::Body& a, const hw::Body& b) {
+    if (a.body_id != b.body_id) return false;
+    for (std::size_t j = 0; j < hw::kJointCount; ++j) {
+      if (a.joints[j].state != b.joints[j].state) return false;
+      if (a.joints[j].state == hw::JointState::kNotTracked) continue;
+      for (std::size_t k = 0; k < 3; ++k) {
+        if (std::abs(a.joints[j].position_m[k] - b.joints[j].position_m[k]) > config_.frozen_tolerance_m) {
+          return false;
+        }
+      }
+    }
+    return true;
+  };
+  bool repeated = frame.body_count > 0 && frame.body_count == r.body_count;
+  for (std::size_t b = 0; repeated && b < frame.body_count; ++b) {
+    bool found = false;
+    for (std::size_t m = 0; !found && m < r.body_count; ++m) found = same_body(frame.bodies[b], r.bodies[m]);
+    repeated = found;
+  }
+  if (repeated) {
+    // Compared with the first frame of the run, so a slow creep within the tolerance still ends it.
+    r.count = std::min(r.count + 1, config_.frozen_after_frames);
+  } else {
+    r.count = 0;
+    r.body_count = frame.body_count;
+    std::copy_n(frame.bodies.begin(), frame.body_count, r.bodies.begin());
+  }
+  sensor_stats_[slot].frozen_now = r.count >= config_.frozen_after_frames;
+  return sensor_stats_[slot].frozen_now;
+}
+
+void HumanTracker::mark_frozen(const std::array<Measured, hw::kMaxBodiesPerFrame>& bodies,
+                               std::size_t body_count, double t_s, std::size_t slot) {
+  for (Track& tr : tracks_) {
+    if (!tr.used) continue;
+    bool claimed = false;
+    for (std::size_t b = 0; b < body_count && !claimed; ++b) {
+      claimed = (tr.has_body_of_sensor[slot] && tr.body_of_sensor[slot] == bodies[b].body_id) ||
+                median_distance(tr, bodies[b], t_s) <= config_.associate_max_m;
+    }
+    if (claimed) tr.last_frozen_s = std::max(tr.last_frozen_s, t_s);
+  }
 }
 
 void HumanTracker::apply(Track& tr, const Measured& body, double t_s, std::size_t slot) {
@@ -288,6 +344,8 @@ void HumanTracker::view(const Track& tr, double state_s, double now_s, TrackView
   if (silent > config_.lost_after_s) {
     out->state = protocol::TrackingState::kLost;
   } else if (tr.last_jump_s > tr.last_accepted_s && silent > config_.implausible_after_s) {
+    out->state = protocol::TrackingState::kImplausible;
+  } else if (tr.last_frozen_s >= 0 && now_s - tr.last_frozen_s <= config_.frozen_hold_s) {
     out->state = protocol::TrackingState::kImplausible;
   } else {
     out->state = all_visible ? protocol::TrackingState::kTracked : protocol::TrackingState::kOccluded;

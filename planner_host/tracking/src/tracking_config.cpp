@@ -58,6 +58,7 @@ TrackerConfig parse_tracker_config(const std::string& text, const std::string& s
   FusionConfig& f = c.fusion;
   double confirm_hits = f.confirm_hits;
   double min_joints = f.min_joints;
+  double frozen_after_frames = f.frozen_after_frames;
   read_section(j, "filter",
                {{"accel_psd", {&f.filter.accel_psd, 1e-3, 1e3}},
                 {"initial_sigma_v", {&f.filter.initial_sigma_v, 0, 20}},
@@ -88,10 +89,14 @@ TrackerConfig parse_tracker_config(const std::string& text, const std::string& s
                 {"implausible_after_s", {&f.implausible_after_s, 0, 10}},
                 {"forget_after_s", {&f.forget_after_s, 0.01, 3600}},
                 {"max_frame_age_s", {&f.max_frame_age_s, 0.01, 60}},
-                {"max_frame_future_s", {&f.max_frame_future_s, 0, 10}}},
+                {"max_frame_future_s", {&f.max_frame_future_s, 0, 10}},
+                {"frozen_after_frames", {&frozen_after_frames, 1, 300}},
+                {"frozen_tolerance_m", {&f.frozen_tolerance_m, 0, 0.01}},
+                {"frozen_hold_s", {&f.frozen_hold_s, 0, 60}}},
                source);
   f.confirm_hits = static_cast<int>(confirm_hits);
   f.min_joints = static_cast<int>(min_joints);
+  f.frozen_after_frames = static_cast<int>(frozen_after_frames);
   SphereModelConfig& s = c.spheres;
   read_section(j, "spheres",
                {{"head_radius_m", {&s.head_radius_m, 0, 1}},

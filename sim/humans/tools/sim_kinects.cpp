@@ -4,14 +4,23 @@
 //
 //   sim_kinects [--scenario worker|clips|boxer] [--sensors N] [--seconds S] [--seed N]
 //               (--send ADDR:PORT | --record FILE) [--calibration-out FILE] [--truth FILE]
+//               [--freeze SENSORS:FROM:UNTIL]... [--freeze-on-signal SENSORS]
 //
 // --truth writes the people's true bodies (sim/verify truth_log.hpp) at 60 Hz: CLOCK_MONOTONIC
 // times with --send (written as the stream goes, so the file ends where the stream did),
 // simulation seconds with --record.
 //
+// Sensor freeze (docs/tracking.md "Frozen sensors"): the sensors repeat their last frame's bodies
+// with fresh sequence numbers and capture times, as a hung driver or bridge does. SENSORS is
+// `all` or a comma list of sensor ids (1..N). --freeze schedules a window in simulation seconds
+// (the virtual Kinect's FaultKind::kFrozen; may be repeated); --freeze-on-signal (with --send)
+// toggles a freeze on each SIGUSR1 and logs `sim_kinects: event=freeze on|off sensors=...
+// t_us=T`, T on CLOCK_MONOTONIC: frames captured from T on repeat the last one captured before.
+//
 // Scenarios: worker = the scripted assembly worker; clips = CMU 01_01 walking past Boxing_Toes;
 // boxer = Boxing_Toes alone. Sensors stand on a 3 m ring at 2.2 m aimed at the cell centre.
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -19,6 +28,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -58,6 +68,74 @@ void write_calibration(const humans::Scene& scene, const std::string& path, std:
   out << nlohmann::json{{"sensors", sensors}}.dump(2) << "\n";
   if (!out) fail("cannot write calibration " + path);
 }
+
+volatile std::sig_atomic_t g_freeze_toggles = 0;
+void on_sigusr1(int) { g_freeze_toggles = g_freeze_toggles + 1; }
+
+// "all" or "1,3": which of the scene's sensor ids a freeze applies to.
+std::vector<std::uint16_t> parse_sensors(const std::string& spec, const humans::Scene& scene) {
+  std::vector<std::uint16_t> ids;
+  if (spec == "all") {
+    for (std::size_t i = 0; i < scene.sensor_count(); ++i) {
+      ids.push_back(scene.sensor(i).config().sensor_id);
+    }
+    return ids;
+  }
+  std::size_t pos = 0;
+  while (pos <= spec.size()) {
+    const std::size_t comma = std::min(spec.find(',', pos), spec.size());
+    const std::string item = spec.substr(pos, comma - pos);
+    char* end = nullptr;
+    const long id = std::strtol(item.c_str(), &end, 10);
+    bool known = false;
+    for (std::size_t i = 0; i < scene.sensor_count(); ++i) {
+      known = known || scene.sensor(i).config().sensor_id == id;
+    }
+    if (item.empty() || *end != '\0' || !known) fail("no sensor \"" + item + "\" in \"" + spec + "\" (all, or ids 1..N)");
+    ids.push_back(static_cast<std::uint16_t>(id));
+    pos = comma + 1;
+  }
+  return ids;
+}
+
+// Live freeze for --freeze-on-signal: per sensor, the last frame captured before the freeze.
+class LiveFreeze {
+ public:
+  explicit LiveFreeze(std::vector<std::uint16_t> sensors) : sensors_(std::move(sensors)) {}
+  void set(bool on, std::uint64_t t_us) {
+    on_ = on;
+    since_us_ = t_us;
+  }
+  // Replaces the bodies of a frame captured while frozen by the sensor's last live frame.
+  void apply(hw::SkeletonFrame* f) {
+    bool listed = false;
+    for (const std::uint16_t id : sensors_) listed = listed || id == f->sensor_id;
+    if (!listed || f->sensor_id >= last_.size()) return;
+    Last& last = last_[f->sensor_id];
+    if (on_ && f->capture_time_us >= since_us_ && last.valid) {
+      f->body_count = last.frame.body_count;
+      f->bodies = last.frame.bodies;
+      return;
+    }
+    last.frame = *f;
+    last.valid = true;
+  }
+  std::string names() const {
+    std::string s;
+    for (const std::uint16_t id : sensors_) s += (s.empty() ? "" : ",") + std::to_string(id);
+    return s;
+  }
+
+ private:
+  struct Last {
+    bool valid = false;
+    hw::SkeletonFrame frame;
+  };
+  std::vector<std::uint16_t> sensors_;
+  std::array<Last, 17> last_{};  // by sensor id, 1..16
+  bool on_ = false;
+  std::uint64_t since_us_ = 0;
+};
 
 constexpr double kTruthPeriodS = 1.0 / 60.0;
 
@@ -102,7 +180,8 @@ class TruthWriter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenario = "worker", send, record, calibration_out, truth;
+  std::string scenario = "worker", send, record, calibration_out, truth, freeze_on_signal;
+  std::vector<std::string> freezes;
   int sensors = 4;
   double seconds = 20;
   std::uint64_t seed = 42;
@@ -118,11 +197,14 @@ int main(int argc, char** argv) {
     else if (a == "--record") record = v;
     else if (a == "--calibration-out") calibration_out = v;
     else if (a == "--truth") truth = v;
+    else if (a == "--freeze") freezes.push_back(v);
+    else if (a == "--freeze-on-signal") freeze_on_signal = v;
     else fail("unknown option " + a);
   }
   if (sensors < 1 || sensors > 16) fail("--sensors must be 1..16");
   if (!(seconds > 0 && seconds <= 3600)) fail("--seconds must be in (0, 3600]");
   if (send.empty() == record.empty()) fail("give exactly one of --send and --record");
+  if (!freeze_on_signal.empty() && send.empty()) fail("--freeze-on-signal needs --send");
 
   humans::Scene scene;
   for (const auto& c : humans::ring_of_sensors(sensors, {0, 0}, 3.0, 2.2, {0, 0, 1.0}, seed)) {
@@ -152,6 +234,30 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     fail(e.what());
   }
+  for (const std::string& f : freezes) {
+    const auto c1 = f.find(':');
+    const auto c2 = f.find(':', c1 == std::string::npos ? c1 : c1 + 1);
+    if (c1 == std::string::npos || c2 == std::string::npos) fail("--freeze wants SENSORS:FROM:UNTIL, got " + f);
+    char* end1 = nullptr;
+    char* end2 = nullptr;
+    const std::string from_text = f.substr(c1 + 1, c2 - c1 - 1), until_text = f.substr(c2 + 1);
+    const double from_s = std::strtod(from_text.c_str(), &end1), until_s = std::strtod(until_text.c_str(), &end2);
+    if (from_text.empty() || until_text.empty() || *end1 != '\0' || *end2 != '\0' || !(from_s >= 0) ||
+        !(until_s > from_s)) {
+      fail("--freeze " + f + ": FROM and UNTIL are seconds with 0 <= FROM < UNTIL");
+    }
+    const std::vector<std::uint16_t> ids = parse_sensors(f.substr(0, c1), scene);
+    for (std::size_t i = 0; i < scene.sensor_count(); ++i) {
+      for (const std::uint16_t id : ids) {
+        if (scene.sensor(i).config().sensor_id == id) {
+          scene.sensor(i).add_fault({humans::FaultKind::kFrozen, from_s, until_s, 0});
+        }
+      }
+    }
+  }
+  LiveFreeze live_freeze(freeze_on_signal.empty() ? std::vector<std::uint16_t>{}
+                                                  : parse_sensors(freeze_on_signal, scene));
+  if (!freeze_on_signal.empty()) std::signal(SIGUSR1, on_sigusr1);
   if (!calibration_out.empty()) write_calibration(scene, calibration_out, seed);
   const std::vector<humans::Delivery> deliveries = scene.run(seconds);
 
@@ -177,11 +283,29 @@ int main(int argc, char** argv) {
   const std::uint64_t t0 = monotonic_us();
   TruthWriter truth_out(scene, truth, static_cast<double>(t0) * 1e-6);
   std::size_t sent = 0;
+  int toggles_seen = 0;
+  bool frozen = false;
+  const auto poll_freeze = [&] {
+    if (freeze_on_signal.empty() || g_freeze_toggles == toggles_seen) return;
+    toggles_seen = g_freeze_toggles;
+    if (frozen == (toggles_seen % 2 == 1)) return;  // toggled twice between two polls
+    frozen = !frozen;
+    const std::uint64_t now = monotonic_us();
+    live_freeze.set(frozen, now);
+    std::printf("sim_kinects: event=freeze %s sensors=%s t_us=%llu\n", frozen ? "on" : "off",
+                live_freeze.names().c_str(), static_cast<unsigned long long>(now));
+    std::fflush(stdout);
+  };
   for (humans::Delivery d : deliveries) {
     const std::uint64_t due = t0 + static_cast<std::uint64_t>(d.arrival_s * 1e6);
-    while (monotonic_us() < due) std::this_thread::sleep_for(std::chrono::microseconds(300));
+    while (monotonic_us() < due) {
+      poll_freeze();
+      std::this_thread::sleep_for(std::chrono::microseconds(300));
+    }
+    poll_freeze();
     truth_out.write_until(d.arrival_s);
     d.frame.capture_time_us += t0;
+    live_freeze.apply(&d.frame);
     sent += tx.send(d.frame) == hw::StreamStatus::kOk ? 1 : 0;
   }
   truth_out.write_until(seconds);

@@ -8,6 +8,15 @@
 // state and range and a chi-square gate against outliers. Unmatched bodies start tentative
 // tracks that become confirmed after a few hits.
 //
+// Frozen sensors: a real body always shows sensor noise (Kinect joints move by millimetres
+// from frame to frame even for a person standing still), so a sensor whose bodies repeat, every
+// coordinate within `frozen_tolerance_m` of an earlier frame, for `frozen_after_frames` frames in
+// a row is stuck (a hung driver or bridge replaying its last frame with fresh capture times).
+// Its frames are then refused (kFrozen) and every track it claims (its body ids, or within
+// associate_max_m of its bodies) is reported kImplausible until `frozen_hold_s` after its last
+// frozen frame, so the safety loop stops. A stuck sensor that sees nobody cannot be told from an
+// empty view by skeletons alone.
+//
 // Time is an argument (µs, common time base). Not thread-safe. add_frame() costs
 // O(bodies x tracks x joints), allocates nothing after construction (tracks are a fixed pool)
 // and never throws; bad frames are refused with a FrameStatus and counted.
@@ -59,6 +68,11 @@ struct FusionConfig {
   double forget_after_s = 10.0;     // lost tracks stay reported (kLost) this long, then go
   double max_frame_age_s = 1.0;     // frames captured longer ago than this are refused
   double max_frame_future_s = 0.05; // frames captured after `now` by more are refused
+  // Frozen-sensor rule (see the top of this file). Default: 3 repeats = 100 ms at 30 Hz;
+  // 0.1 mm is far below any body tracker's frame-to-frame jitter (Kinect v1: millimetres).
+  int frozen_after_frames = 3;       // repeated frames in a row before a sensor counts as frozen
+  double frozen_tolerance_m = 1e-4;  // per coordinate, sensor frame
+  double frozen_hold_s = 1.0;        // claimed tracks stay implausible this long after the last
 };
 
 enum class FrameStatus : std::uint8_t {
@@ -67,6 +81,7 @@ enum class FrameStatus : std::uint8_t {
   kInvalidFrame,   // hw::check_frame failed
   kTooOld,         // capture time older than max_frame_age_s
   kFromFuture,     // capture time later than now + max_frame_future_s
+  kFrozen,         // the sensor repeats its bodies (frozen-sensor rule); its tracks implausible
 };
 const char* to_string(FrameStatus s);
 
@@ -89,6 +104,8 @@ struct FusedHumans {
 struct SensorStats {
   std::uint16_t sensor_id = 0;
   std::uint64_t frames = 0, refused = 0, joints_accepted = 0, joints_rejected = 0, jumps = 0;
+  std::uint64_t frozen = 0;  // frames refused as frozen (also counted in `refused`)
+  bool frozen_now = false;   // the newest frame of this sensor repeated its bodies
 };
 
 class HumanTracker {
@@ -115,6 +132,7 @@ class HumanTracker {
     double born_s = 0;
     double last_accepted_s = 0;
     double last_jump_s = -1;  // capture time of the newest rejected jump
+    double last_frozen_s = -1;  // capture time of the newest frozen frame claiming this track
     std::array<JointFilter, hw::kJointCount> joints{};
     std::array<double, hw::kJointCount> last_tracked_s{};
     // Each joint's offset from HipCenter when last measured: a joint no sensor sees any more
@@ -129,12 +147,23 @@ class HumanTracker {
   void apply(Track& track, const Measured& body, double t_s, std::size_t slot);
   void spawn(const Measured& body, double t_s, std::size_t slot);
   void expire(double now_s);
+  // Frozen-sensor rule: true when `frame` repeats this sensor's remembered bodies often enough.
+  bool frozen(const hw::SkeletonFrame& frame, std::size_t slot);
+  void mark_frozen(const std::array<Measured, hw::kMaxBodiesPerFrame>& bodies,
+                   std::size_t body_count, double t_s, std::size_t slot);
   void view(const Track& track, double state_s, double now_s, TrackView* out) const;
 
   Calibration calibration_;
   FusionConfig config_;
   std::array<JointFilterConfig, hw::kJointCount> filter_{};  // per joint, from config_
   std::array<SensorStats, kMaxSensors> sensor_stats_{};
+  // Per sensor slot: the bodies a run of repeated frames started with, and the run's length.
+  struct Repeats {
+    std::array<hw::Body, hw::kMaxBodiesPerFrame> bodies{};
+    std::size_t body_count = 0;
+    int count = 0;
+  };
+  std::array<Repeats, kMaxSensors> repeats_{};
   std::array<Track, kMaxTracks> tracks_{};
   std::uint64_t refused_ = 0;
   std::uint16_t next_id_ = 1;

@@ -35,6 +35,7 @@ class Scene {
   void add_sensor(const KinectConfig& config) { sensors_.emplace_back(config); }
   void add_person(std::shared_ptr<const Performer> person) { people_.push_back(std::move(person)); }
   VirtualKinect& sensor(std::size_t i) { return sensors_[i]; }
+  const VirtualKinect& sensor(std::size_t i) const { return sensors_[i]; }
   std::size_t sensor_count() const { return sensors_.size(); }
 
   std::vector<Pose> truth(double t_s) const;
