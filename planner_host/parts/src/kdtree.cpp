@@ -7,7 +7,10 @@
 
 namespace hybridcell::parts {
 namespace {
-constexpr std::uint32_t kLeafSize = 8;
+// Leaves of 12-24 points: on a 6000-point part model, 24 answered queries 1 cm off the surface
+// 1.45x faster than 8 (fewer nodes to descend and fewer far sides pushed; a leaf scan is cheap,
+// contiguous memory). Measured 2026-12-13, see docs/parts.md.
+constexpr std::uint32_t kLeafSize = 24;
 // Every split halves the range, so the depth is <= log2(2^32 / kLeafSize) < 32; the stack holds
 // at most one pending sibling per level.
 constexpr int kMaxStack = 64;

@@ -3,6 +3,7 @@
 // and 1.6 m from random poses (fixed seed), through the full segmentation pipeline.
 //   bench_registration [--manifest data/jet_engine/manifest.json] [--trials N] [--fused-trials N]
 //                      [--seed N] [--baseline-every K] [--ranges a,b,..] [--no-sweep] [--prune F]
+//                      [--coarse-points N] [--coarse-iterations N] [--restarts N]
 //                      [--data-dir DIR] [--json] [--verbose]
 // --baseline-every K runs PCL ICP/GICP on every K-th trial only (same scans, same starts, same
 // scoring; PCL ICP costs ~10x WEOPA), K = 0 skips them. Their sample sizes are printed and in
@@ -122,6 +123,8 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 2018;
   bool json = false, verbose = false, sweep = true;
   double prune = -1;  // --prune F: IdentifyConfig::prune_factor (0: off); default: the library default
+  // Overrides of the restart search (IterativeWeopaConfig), for measuring its cost/accuracy trade.
+  int coarse_points = -1, coarse_iterations = -1, restarts = -1;
   std::vector<double> ranges = {0.8, 1.2, 1.6};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -134,6 +137,9 @@ int main(int argc, char** argv) {
     else if (a == "--baseline-every") baseline_every = std::atoi(next().c_str());
     else if (a == "--no-sweep") sweep = false;
     else if (a == "--prune") prune = std::strtod(next().c_str(), nullptr);
+    else if (a == "--coarse-points") coarse_points = std::atoi(next().c_str());
+    else if (a == "--coarse-iterations") coarse_iterations = std::atoi(next().c_str());
+    else if (a == "--restarts") restarts = std::atoi(next().c_str());
     else if (a == "--ranges") {
       ranges.clear();
       std::stringstream list(next());
@@ -166,6 +172,9 @@ int main(int argc, char** argv) {
                   m.symmetry.order, m.symmetry.flip ? 1 : 0, m.symmetry.axis.x(), m.symmetry.axis.y(), m.symmetry.axis.z());
   IdentifyConfig id_cfg;
   if (prune >= 0) id_cfg.prune_factor = prune;
+  if (coarse_points > 0) id_cfg.weopa.coarse_points = static_cast<std::size_t>(coarse_points);
+  if (coarse_iterations > 0) id_cfg.weopa.coarse_iterations = coarse_iterations;
+  if (restarts > 0) id_cfg.weopa.max_restarts_without_new_minimum = restarts;
   BaselineConfig icp_cfg, gicp_cfg;
   gicp_cfg.method = BaselineMethod::kGicp;
   const BaselineIdentifier icp(models, icp_cfg), gicp(models, gicp_cfg);
@@ -266,6 +275,9 @@ int main(int argc, char** argv) {
   out.erase("_cpu");
   out["missed_segmentations"] = missed_segments;
   out["prune_factor"] = id_cfg.prune_factor;
+  out["coarse_points"] = id_cfg.weopa.coarse_points;
+  out["coarse_iterations"] = id_cfg.weopa.coarse_iterations;
+  out["restarts_without_new_minimum"] = id_cfg.weopa.max_restarts_without_new_minimum;
   out["right_part_max_coarse_over_final"] = g_max_coarse_over_final;
   out["pruned_fraction"] = g_candidates ? static_cast<double>(g_pruned) / g_candidates : 0.0;
 
