@@ -9,6 +9,7 @@ add_library(hc_tracking
   src/fusion.cpp
   src/sphere_model.cpp
   src/tracking_config.cpp
+  src/sphere_tracker.cpp
   src/live_tracker.cpp)
 add_library(hybridcell::tracking ALIAS hc_tracking)
 target_include_directories(hc_tracking PUBLIC

@@ -4,8 +4,7 @@
 #include <stdexcept>
 
 #include "hybridcell/hw/skeleton_udp.hpp"
-#include "hybridcell/tracking/fusion.hpp"
-#include "hybridcell/tracking/sphere_model.hpp"
+#include "hybridcell/tracking/sphere_tracker.hpp"
 
 namespace hybridcell::tracking {
 
@@ -16,16 +15,15 @@ std::uint64_t monotonic_us() {
 }
 
 struct LiveTracker::Impl {
-  Impl(Calibration c, const FusionConfig& f) : tracker(std::move(c), f) {}
-  HumanTracker tracker;
+  Impl(Calibration c, const TrackerConfig& t) : tracker(std::move(c), t) {}
+  SphereTracker tracker;
   hw::SkeletonUdpReceiver receiver;
-  FusedHumans fused;
-  protocol::HumanSpheres msg;
 };
 
-LiveTracker::LiveTracker(Calibration calibration, LiveTrackerConfig config, Publish publish)
-    : impl_(std::make_unique<Impl>(std::move(calibration), config.tracker.fusion)), publish_(std::move(publish)),
-      config_(std::move(config)) {}
+LiveTracker::LiveTracker(Calibration calibration, LiveTrackerConfig config, Publish publish,
+                         LiveTrackerHooks hooks)
+    : impl_(std::make_unique<Impl>(std::move(calibration), config.tracker)), publish_(std::move(publish)),
+      hooks_(std::move(hooks)), config_(std::move(config)) {}
 
 LiveTracker::~LiveTracker() {
   stop();
@@ -63,14 +61,13 @@ void LiveTracker::run() {
   const auto period_us = static_cast<std::uint64_t>(config_.max_publish_period_s * 1e6);
   std::uint64_t last_publish_us = 0;
   const auto publish = [&](std::uint64_t now_us) {
-    m.tracker.snapshot(now_us, &m.fused);
-    make_human_spheres(m.fused, config_.tracker.spheres, &m.msg);
-    if (publish_) publish_(m.msg, now_us);
+    const protocol::HumanSpheres& msg = m.tracker.spheres(now_us);
+    if (publish_) publish_(msg, now_us);
     last_publish_us = now_us;
     std::lock_guard<std::mutex> lock(mutex_);
-    latest_ = m.msg;
+    latest_ = msg;
     ++counters_.published;
-    counters_.humans = m.fused.count;
+    counters_.humans = m.tracker.humans();
   };
   while (!stop_) {
     hw::SkeletonFrame frame;
@@ -83,11 +80,15 @@ void LiveTracker::run() {
         ++counters_.frames;
         if (st != FrameStatus::kOk) ++counters_.refused;
       }
+      if (hooks_.on_frame) hooks_.on_frame(frame, st, now_us);
       publish(now_us);
     } else {
       if (s == hw::StreamStatus::kBadFrame) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        ++counters_.bad_datagrams;
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          ++counters_.bad_datagrams;
+        }
+        if (hooks_.on_bad_datagram) hooks_.on_bad_datagram(m.receiver.last_error(), m.receiver.bad_frames());
       }
       if (now_us - last_publish_us > period_us) {
         publish(now_us);

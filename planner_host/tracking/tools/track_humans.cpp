@@ -1,6 +1,8 @@
 // track_humans: the host's human tracker as a process. Reads skeleton frames from the live
 // UDP/JSON stream or from a recording, fuses them and publishes HumanSpheres to safety_mcu over
-// the protocol's UDP black channel at every fused frame (and at least every 50 ms).
+// the protocol's UDP black channel at every fused frame (and at least every 50 ms). The live
+// path is tracking::LiveTracker, the loop planner_host runs in-process; a replay feeds the same
+// SphereTracker from the recording.
 //
 //   track_humans --calibration sensors.json [--config tracking.json]
 //                (--listen ADDR:PORT | --replay FILE [--realtime])
@@ -11,11 +13,12 @@
 // analysis); with --realtime it is paced and shifted to the current clock, as if live.
 // Bad configuration: a message naming the problem and exit code 2. The last stdout line is a
 // JSON summary.
+#include <array>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <ctime>
 #include <random>
 #include <string>
 #include <thread>
@@ -24,11 +27,11 @@
 #include <nlohmann/json.hpp>
 
 #include "hybridcell/hw/skeleton_recording.hpp"
-#include "hybridcell/hw/skeleton_udp.hpp"
 #include "hybridcell/protocol/frame.hpp"
 #include "hybridcell/protocol/key_file.hpp"
 #include "hybridcell/protocol/udp.hpp"
-#include "hybridcell/tracking/sphere_model.hpp"
+#include "hybridcell/tracking/live_tracker.hpp"
+#include "hybridcell/tracking/sphere_tracker.hpp"
 #include "hybridcell/tracking/tracking_config.hpp"
 
 namespace {
@@ -38,12 +41,7 @@ using namespace hybridcell;
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-std::uint64_t monotonic_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000ULL +
-         static_cast<std::uint64_t>(ts.tv_nsec / 1000);
-}
+using tracking::monotonic_us;
 
 struct Options {
   std::string calibration, config, listen, replay, publish, bind, key, record;
@@ -151,6 +149,136 @@ class Publisher {
   std::uint64_t sent_ = 0, failures_ = 0;
 };
 
+// What both paths do with the spheres: send, count the states, print with --print.
+class Output {
+ public:
+  Output(const Options& opt, Publisher* publisher) : print_(opt.print), publisher_(publisher) {}
+  void publish(const protocol::HumanSpheres& msg, std::uint64_t t_us) {
+    publisher_->send(msg, t_us);
+    ++published_;
+    for (std::size_t h = 0; h < msg.human_count; ++h) ++state_counts_[static_cast<std::size_t>(msg.humans[h].state)];
+    if (!print_) return;
+    std::printf("spheres t_us=%llu capture_us=%llu humans=%u", static_cast<unsigned long long>(t_us),
+                static_cast<unsigned long long>(msg.capture_time_us), msg.human_count);
+    for (std::size_t h = 0; h < msg.human_count; ++h) {
+      std::printf(" [id=%u state=%u spheres=%u]", msg.humans[h].id, static_cast<unsigned>(msg.humans[h].state),
+                  msg.humans[h].sphere_count);
+    }
+    std::printf("\n");
+  }
+  std::uint64_t published() const { return published_; }
+  std::uint64_t state_count(protocol::TrackingState s) const { return state_counts_[static_cast<std::size_t>(s)]; }
+
+ private:
+  bool print_;
+  Publisher* publisher_;
+  std::uint64_t published_ = 0;
+  std::array<std::uint64_t, protocol::kTrackingStateCount> state_counts_{};
+};
+
+// A refused frame: a warning for the first and every 100th.
+void log_refused(const hw::SkeletonFrame& frame, tracking::FrameStatus st, std::uint64_t count) {
+  if (count % 100 == 1) {
+    std::printf("track_humans: level=warn sensor=%u refused=\"%s\" count=%llu\n", frame.sensor_id,
+                tracking::to_string(st), static_cast<unsigned long long>(count));
+  }
+}
+
+struct RunCounts {
+  std::uint64_t frames = 0, refused = 0, bad_lines = 0, bad_datagrams = 0;
+  std::size_t humans = 0;
+};
+
+RunCounts run_live(const Options& opt, tracking::Calibration calibration, const tracking::TrackerConfig& config,
+                   Output* output, hw::SkeletonRecorder* recorder) {
+  tracking::LiveTrackerConfig live;
+  if (!split_address(opt.listen, &live.listen_address, &live.listen_port)) usage_error("--listen wants ADDR:PORT");
+  live.max_publish_period_s = 0.05;  // keeps the safety loop informed (and lets tracks go lost) without input
+  live.tracker = config;
+  const std::size_t sensor_count = calibration.sensors.size();
+  std::uint64_t refused = 0;  // on the tracker's thread
+  tracking::LiveTrackerHooks hooks;
+  hooks.on_frame = [&](const hw::SkeletonFrame& frame, tracking::FrameStatus st, std::uint64_t now_us) {
+    if (!opt.record.empty()) (void)recorder->write(now_us, frame);
+    if (st != tracking::FrameStatus::kOk) log_refused(frame, st, ++refused);
+  };
+  hooks.on_bad_datagram = [](const std::string& error, std::uint64_t count) {
+    if (count % 100 == 1) {
+      std::printf("track_humans: level=warn bad_frame=\"%s\" count=%llu\n", error.c_str(),
+                  static_cast<unsigned long long>(count));
+    }
+  };
+  tracking::LiveTracker tracker(
+      std::move(calibration), live, [&](const protocol::HumanSpheres& msg, std::uint64_t t_us) { output->publish(msg, t_us); },
+      std::move(hooks));
+  try {
+    tracker.start();
+  } catch (const std::exception& e) {
+    usage_error(e.what());
+  }
+  std::printf("track_humans: level=info listening=%s:%u sensors=%zu\n", live.listen_address.c_str(),
+              tracker.local_port(), sensor_count);
+  std::fflush(stdout);
+  const std::uint64_t start_us = monotonic_us();
+  std::uint64_t last_log_us = start_us;
+  while (g_stop == 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const std::uint64_t now_us = monotonic_us();
+    if (now_us - last_log_us > 1'000'000) {
+      last_log_us = now_us;
+      const tracking::LiveTrackerCounters c = tracker.counters();
+      std::printf("track_humans: level=info frames=%llu refused=%llu humans=%zu published=%llu\n",
+                  static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.refused), c.humans,
+                  static_cast<unsigned long long>(c.published));
+      std::fflush(stdout);
+    }
+    if (opt.duration_s > 0 && now_us - start_us > static_cast<std::uint64_t>(opt.duration_s * 1e6)) break;
+  }
+  tracker.stop();
+  const tracking::LiveTrackerCounters c = tracker.counters();
+  return {c.frames, c.refused, 0, c.bad_datagrams, c.humans};
+}
+
+RunCounts run_replay(const Options& opt, tracking::Calibration calibration, const tracking::TrackerConfig& config,
+                     Output* output, hw::SkeletonRecorder* recorder) {
+  hw::SkeletonReplayer replayer;
+  std::string error;
+  if (!replayer.open(opt.replay, &error)) usage_error(error);
+  tracking::SphereTracker tracker(std::move(calibration), config);
+  RunCounts n;
+  std::int64_t shift_us = 0;  // --realtime: recording time -> current clock
+  bool shift_set = false;
+  while (g_stop == 0) {
+    hw::SkeletonFrame frame;
+    std::uint64_t arrival = 0;
+    const hw::ReplayStatus s = replayer.next(&arrival, &frame);
+    if (s == hw::ReplayStatus::kEnd) break;
+    if (s == hw::ReplayStatus::kBadLine) {
+      ++n.bad_lines;
+      std::printf("track_humans: level=warn %s\n", replayer.last_error().c_str());
+      continue;
+    }
+    std::uint64_t now_us = arrival;
+    if (opt.realtime) {
+      if (!shift_set) {
+        shift_us = static_cast<std::int64_t>(monotonic_us()) - static_cast<std::int64_t>(arrival);
+        shift_set = true;
+      }
+      const auto due = static_cast<std::uint64_t>(static_cast<std::int64_t>(arrival) + shift_us);
+      while (monotonic_us() < due && g_stop == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
+      frame.capture_time_us = static_cast<std::uint64_t>(static_cast<std::int64_t>(frame.capture_time_us) + shift_us);
+      now_us = monotonic_us();
+    }
+    ++n.frames;
+    if (!opt.record.empty()) (void)recorder->write(now_us, frame);
+    const tracking::FrameStatus st = tracker.add_frame(frame, now_us);
+    if (st != tracking::FrameStatus::kOk) log_refused(frame, st, ++n.refused);
+    output->publish(tracker.spheres(now_us), now_us);
+    n.humans = tracker.humans();
+  }
+  return n;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -160,131 +288,33 @@ int main(int argc, char** argv) {
   try {
     if (!opt.config.empty()) config = tracking::load_tracker_config(opt.config);
     calibration = tracking::load_calibration(opt.calibration);
+    if (calibration.sensors.size() > tracking::kMaxSensors) {
+      throw tracking::CalibrationError("calibration lists " + std::to_string(calibration.sensors.size()) +
+                                       " sensors, the tracker supports " + std::to_string(tracking::kMaxSensors));
+    }
   } catch (const std::exception& e) {
     usage_error(e.what());
   }
-  const std::size_t sensor_count = calibration.sensors.size();
-  tracking::HumanTracker tracker(std::move(calibration), config.fusion);
   Publisher publisher;
   publisher.open(opt);
   hw::SkeletonRecorder recorder;
   std::string error;
   if (!opt.record.empty() && !recorder.open(opt.record, &error)) usage_error(error);
-  hw::SkeletonUdpReceiver receiver;
-  hw::SkeletonReplayer replayer;
-  if (!opt.listen.empty()) {
-    std::string host;
-    std::uint16_t port = 0;
-    if (!split_address(opt.listen, &host, &port)) usage_error("--listen wants ADDR:PORT");
-    if (const auto s = receiver.open(host, port); s != hw::StreamStatus::kOk) {
-      usage_error("cannot listen on " + opt.listen + ": " + hw::to_string(s) + " " + receiver.last_error());
-    }
-    std::printf("track_humans: level=info listening=%s:%u sensors=%zu\n", host.c_str(),
-                receiver.local_port(), sensor_count);
-  } else if (!replayer.open(opt.replay, &error)) {
-    usage_error(error);
-  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  std::fflush(stdout);
-
-  const bool live = !opt.listen.empty();
-  const std::uint64_t start_us = monotonic_us();
-  std::int64_t shift_us = 0;  // replay --realtime: recording time -> current clock
-  bool shift_set = false;
-  std::uint64_t frames = 0, refused = 0, bad_lines = 0, published = 0, last_publish_us = 0;
-  std::uint64_t last_log_us = 0, now_us = start_us;
-  std::array<std::uint64_t, protocol::kTrackingStateCount> state_counts{};
-  tracking::FusedHumans fused;
-  protocol::HumanSpheres msg;
-
-  const auto publish = [&](std::uint64_t t_us) {
-    tracker.snapshot(t_us, &fused);
-    tracking::make_human_spheres(fused, config.spheres, &msg);
-    publisher.send(msg, t_us);
-    ++published;
-    last_publish_us = t_us;
-    for (std::size_t h = 0; h < msg.human_count; ++h) ++state_counts[static_cast<std::size_t>(msg.humans[h].state)];
-    if (opt.print) {
-      std::printf("spheres t_us=%llu capture_us=%llu humans=%u", static_cast<unsigned long long>(t_us),
-                  static_cast<unsigned long long>(msg.capture_time_us), msg.human_count);
-      for (std::size_t h = 0; h < msg.human_count; ++h) {
-        std::printf(" [id=%u state=%u spheres=%u]", msg.humans[h].id, static_cast<unsigned>(msg.humans[h].state),
-                    msg.humans[h].sphere_count);
-      }
-      std::printf("\n");
-    }
-  };
-
-  while (g_stop == 0) {
-    hw::SkeletonFrame frame;
-    bool got = false;
-    if (live) {
-      now_us = monotonic_us();
-      const hw::StreamStatus s = receiver.poll(&frame);
-      if (s == hw::StreamStatus::kOk) {
-        got = true;
-      } else if (s == hw::StreamStatus::kBadFrame) {
-        if (receiver.bad_frames() % 100 == 1) {
-          std::printf("track_humans: level=warn bad_frame=\"%s\" count=%llu\n", receiver.last_error().c_str(),
-                      static_cast<unsigned long long>(receiver.bad_frames()));
-        }
-      } else {
-        std::this_thread::sleep_for(std::chrono::microseconds(500));
-      }
-    } else {
-      std::uint64_t arrival = 0;
-      const hw::ReplayStatus s = replayer.next(&arrival, &frame);
-      if (s == hw::ReplayStatus::kEnd) break;
-      if (s == hw::ReplayStatus::kBadLine) {
-        ++bad_lines;
-        std::printf("track_humans: level=warn %s\n", replayer.last_error().c_str());
-        continue;
-      }
-      if (opt.realtime) {
-        if (!shift_set) {
-          shift_us = static_cast<std::int64_t>(monotonic_us()) - static_cast<std::int64_t>(arrival);
-          shift_set = true;
-        }
-        const auto due = static_cast<std::uint64_t>(static_cast<std::int64_t>(arrival) + shift_us);
-        while (monotonic_us() < due && g_stop == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
-        frame.capture_time_us = static_cast<std::uint64_t>(static_cast<std::int64_t>(frame.capture_time_us) + shift_us);
-        now_us = monotonic_us();
-      } else {
-        now_us = arrival;
-      }
-      got = true;
-    }
-    if (got) {
-      ++frames;
-      if (!opt.record.empty()) (void)recorder.write(now_us, frame);
-      const tracking::FrameStatus st = tracker.add_frame(frame, now_us);
-      if (st != tracking::FrameStatus::kOk) {
-        if (++refused % 100 == 1) {
-          std::printf("track_humans: level=warn sensor=%u refused=\"%s\" count=%llu\n", frame.sensor_id,
-                      tracking::to_string(st), static_cast<unsigned long long>(refused));
-        }
-      }
-      publish(now_us);
-    } else if (live && now_us - last_publish_us > 50'000) {
-      publish(now_us);  // keeps the safety loop informed (and lets tracks go lost) without input
-    }
-    if (live && now_us - last_log_us > 1'000'000) {
-      last_log_us = now_us;
-      std::printf("track_humans: level=info frames=%llu refused=%llu humans=%zu published=%llu\n",
-                  static_cast<unsigned long long>(frames), static_cast<unsigned long long>(refused), fused.count,
-                  static_cast<unsigned long long>(published));
-      std::fflush(stdout);
-    }
-    if (opt.duration_s > 0 && live && now_us - start_us > static_cast<std::uint64_t>(opt.duration_s * 1e6)) break;
-  }
-  nlohmann::json summary = {{"frames", frames},         {"refused", refused},
-                            {"bad_lines", bad_lines},   {"bad_datagrams", receiver.bad_frames()},
-                            {"published", published},   {"sent", publisher.sent()},
+  Output output(opt, &publisher);
+  const RunCounts n = opt.listen.empty() ? run_replay(opt, std::move(calibration), config, &output, &recorder)
+                                         : run_live(opt, std::move(calibration), config, &output, &recorder);
+  using protocol::TrackingState;
+  nlohmann::json summary = {{"frames", n.frames},         {"refused", n.refused},
+                            {"bad_lines", n.bad_lines},   {"bad_datagrams", n.bad_datagrams},
+                            {"published", output.published()}, {"sent", publisher.sent()},
                             {"send_failures", publisher.failures()},
-                            {"tracked", state_counts[0]}, {"occluded", state_counts[1]},
-                            {"lost", state_counts[2]},  {"implausible", state_counts[3]},
-                            {"humans_at_end", fused.count}};
+                            {"tracked", output.state_count(TrackingState::kTracked)},
+                            {"occluded", output.state_count(TrackingState::kOccluded)},
+                            {"lost", output.state_count(TrackingState::kLost)},
+                            {"implausible", output.state_count(TrackingState::kImplausible)},
+                            {"humans_at_end", n.humans}};
   std::printf("%s\n", summary.dump().c_str());
   return 0;
 }

@@ -1,10 +1,11 @@
 // The host's live tracking loop as a library (what track_humans --listen runs, and planner_host
-// runs in-process): skeleton frames from the UDP/JSON stream -> HumanTracker -> HumanSpheres,
+// runs in-process): skeleton frames from the UDP/JSON stream -> SphereTracker -> HumanSpheres,
 // handed to `publish` at every fused frame and at least every `max_publish_period_s` without
 // input (so safety_mcu hears that tracks went lost instead of seeing silence).
-// One thread, started by start() and joined by stop()/the destructor. The publish callback runs on
-// that thread. latest() is thread-safe. Throws std::runtime_error from start() when the listen
-// socket cannot be opened; the loop itself never throws and counts bad frames.
+// One thread, started by start() and joined by stop()/the destructor. The publish callback and
+// the hooks run on that thread. latest() and counters() are thread-safe. Throws
+// std::runtime_error from start() when the listen socket cannot be opened; the loop itself never
+// throws and counts bad frames.
 #pragma once
 
 #include <atomic>
@@ -15,6 +16,7 @@
 #include <string>
 #include <thread>
 
+#include "hybridcell/hw/skeleton.hpp"
 #include "hybridcell/protocol/messages.hpp"
 #include "hybridcell/tracking/calibration.hpp"
 #include "hybridcell/tracking/tracking_config.hpp"
@@ -33,10 +35,19 @@ struct LiveTrackerCounters {
   std::size_t humans = 0;  // in the last snapshot
 };
 
+// Optional observers for a tool that logs or records (track_humans); empty ones cost nothing.
+struct LiveTrackerHooks {
+  // Every decoded frame with the tracker's verdict, before the spheres are published.
+  std::function<void(const hw::SkeletonFrame& frame, FrameStatus status, std::uint64_t now_us)> on_frame;
+  // Every datagram that was not a valid skeleton frame: the receiver's message and its count.
+  std::function<void(const std::string& error, std::uint64_t count)> on_bad_datagram;
+};
+
 class LiveTracker {
  public:
   using Publish = std::function<void(const protocol::HumanSpheres& spheres, std::uint64_t now_us)>;
-  LiveTracker(Calibration calibration, LiveTrackerConfig config, Publish publish);
+  LiveTracker(Calibration calibration, LiveTrackerConfig config, Publish publish,
+              LiveTrackerHooks hooks = {});
   ~LiveTracker();
   LiveTracker(const LiveTracker&) = delete;
   LiveTracker& operator=(const LiveTracker&) = delete;
@@ -59,6 +70,7 @@ class LiveTracker {
   protocol::HumanSpheres latest_{};
   LiveTrackerCounters counters_;
   Publish publish_;
+  LiveTrackerHooks hooks_;
   LiveTrackerConfig config_;
 };
 
