@@ -298,6 +298,15 @@ bool CellRig::robot_released() const {
   return false;
 }
 
+RobotEvent CellRig::robot_stop_after(std::uint64_t since_us) const {
+  for (int i = 0; i < 60; ++i) {
+    const RobotEvent r = first_robot_stop(robot(), since_us);
+    if (r.t_us != 0) return r;
+    sleep_ms(5);
+  }
+  return RobotEvent{};
+}
+
 ModeEvent CellRig::wait_mode(std::uint64_t since_us,
                              const std::function<bool(const ModeEvent&)>& pred,
                              int timeout_ms) const {

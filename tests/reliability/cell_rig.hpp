@@ -93,6 +93,9 @@ class CellRig {
   std::string mode_now() const;  // last logged mode ("" before the first)
   // kuka_sim's last logged stop state is "none" (released), waiting up to 300 ms for it.
   bool robot_released() const;
+  // kuka_sim's first stop-state change away from "none" at or after `since_us`, waiting up to
+  // 300 ms for it; t_us = 0 if none came.
+  RobotEvent robot_stop_after(std::uint64_t since_us) const;
 
   std::vector<ModeEvent> modes() const;
   // Cycles that safety_mcu itself logged as overruns (woke or finished after the next deadline):

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "hybridcell/protocol/messages.hpp"
+#include "process_util.hpp"
 
 namespace hybridcell::test {
 
@@ -69,6 +70,47 @@ bool load_fault(const ModeEvent& e) {
   return e.mode == "FAULT" &&
          (e.faults & (protocol::kReasonFieldbus | protocol::kReasonOverrun)) != 0 &&
          (e.faults & protocol::kReasonRejectedFrames) == 0;
+}
+
+bool settle_in_run(CellRig& rig, int settle_ms, bool require_released, std::string* error) {
+  error->clear();
+  if (!rig.reach_run(20000)) {
+    *error = "cell never reached RUN";
+    return false;
+  }
+  // The local reset brought the controller's drives back too: kuka_sim released the robot.
+  if (require_released && !rig.robot_released()) {
+    *error = "safety_mcu in RUN but kuka_sim not released";
+    return false;
+  }
+  sleep_ms(settle_ms);
+  return rig.mode_now() == "RUN";
+}
+
+RowResult run_row(CellRig& rig, const RowPlan& plan) {
+  RowResult r;
+  for (int attempt = 0; attempt < plan.repeats + plan.extra_attempts && r.done < plan.repeats; ++attempt) {
+    if (!settle_in_run(rig, plan.settle_ms, plan.require_released, &r.error)) {
+      if (!r.error.empty()) return r;
+      if (plan.void_if_not_run) ++r.voided;
+      continue;
+    }
+    Attempt a;
+    a.t0_us = mono_us();
+    plan.inject();
+    a.left_run = rig.wait_mode(a.t0_us, [](const ModeEvent& e) { return e.mode != "RUN"; }, plan.wait_ms);
+    if (plan.clear) plan.clear();
+    const Sample s = plan.judge(a);
+    if (s.void_sample) {
+      ++r.voided;
+    } else {
+      r.worst_ms = std::max(r.worst_ms, s.ms);
+      r.robot_worst_ms = std::max(r.robot_worst_ms, s.robot_ms);
+      ++r.done;
+    }
+    if (s.pause_ms > 0) sleep_ms(s.pause_ms);
+  }
+  return r;
 }
 
 std::string row_line(const std::string& row, const std::string& what, double worst_ms,

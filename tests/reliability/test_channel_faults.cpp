@@ -2,7 +2,9 @@
 // between the host and the safety_mcu process, with kuka_sim as the robot. Fault windows are
 // opened and closed in one running cell (SIGUSR1 to udp_impair); reactions are read from the
 // processes' logs (CLOCK_MONOTONIC). Impairment seeds are fixed per row.
+#include <algorithm>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cell_rig.hpp"
@@ -17,12 +19,8 @@ namespace protocol = hybridcell::protocol;
 
 namespace {
 
-constexpr int kRepeats = 3;
-
 constexpr std::uint32_t kWatchdogOnly =
     protocol::kReasonHumanDataStale | protocol::kReasonHoldTime;
-
-bool not_run(const ModeEvent& e) { return e.mode != "RUN"; }
 
 // A genuine frame the relay itself delivered too late (descheduled on the loaded machine)
 // between `from_us` and `to_us`: a FAULT on rejected frames there is the machine's, not the row's.
@@ -40,16 +38,6 @@ bool late_frame(const Delivery& d) { return late(d); }
 bool corrupted(const Delivery& d) { return d.corrupted; }
 bool truncated(const Delivery& d) { return d.truncated; }
 
-// Waits (bounded) for kuka_sim's first stop-state change at or after `since_us`.
-RobotEvent robot_stop_after(const CellRig& rig, std::uint64_t since_us) {
-  for (int i = 0; i < 60; ++i) {
-    const RobotEvent r = first_robot_stop(rig.robot(), since_us);
-    if (r.t_us != 0) return r;
-    sleep_ms(5);
-  }
-  return RobotEvent{};
-}
-
 std::uint64_t window_on(const CellRig& rig, std::uint64_t since_us, std::uint64_t* last_forward) {
   for (const Toggle& t : rig.toggles()) {
     if (t.on && t.t_us >= since_us) {
@@ -60,52 +48,61 @@ std::uint64_t window_on(const CellRig& rig, std::uint64_t since_us, std::uint64_
   return 0;
 }
 
+// A fault window of udp_impair, opened at the injection and closed 30 ms after safety_mcu
+// left RUN.
+RowPlan window_plan(const CellRig& rig) {
+  RowPlan plan;
+  plan.inject = [&rig] { rig.toggle_impairment(); };
+  plan.clear = [&rig] {
+    sleep_ms(30);
+    rig.toggle_impairment();
+  };
+  return plan;
+}
+
+// A udp_impair window of `window_ms` in a cell settled in RUN: its start and end, or {0, 0}
+// when the machine stopped the cell first (try again).
+std::pair<std::uint64_t, std::uint64_t> fixed_window(CellRig& rig, int window_ms) {
+  std::string error;
+  if (!settle_in_run(rig, 150, false, &error)) {
+    CHECK_TRUE_TEXT(error.empty(), error.c_str());
+    return {0, 0};
+  }
+  const std::uint64_t t0 = mono_us();
+  rig.toggle_impairment();
+  sleep_ms(window_ms);
+  rig.toggle_impairment();
+  return {t0, mono_us()};
+}
+
 // Rows whose reaction is STOP through the watchdog: `reps` windows, each held until safety_mcu
 // leaves RUN; the bound counts from the last frame that got through.
 void stop_row(const std::string& row, const std::vector<std::string>& impairment) {
   CellRig rig({true, impairment, true, {}});
   const double bound = kWatchdogMs + kCycleMs;
-  double worst = 0, robot_worst = 0;
-  int done = 0, voided = 0;
-  for (int attempt = 0; attempt < kRepeats + 3 && done < kRepeats; ++attempt) {
-    CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
-    sleep_ms(150);
-    if (rig.mode_now() != "RUN") {  // the machine stopped it first: start again
-      ++voided;
-      continue;
-    }
-    const std::uint64_t t0 = mono_us();
-    rig.toggle_impairment();
-    const ModeEvent e = rig.wait_mode(t0, not_run, 1500);
-    sleep_ms(30);
-    rig.toggle_impairment();
+  RowPlan plan = window_plan(rig);
+  plan.judge = [&](const Attempt& a) {
+    const ModeEvent& e = a.left_run;
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN during the fault window");
-    if (load_fault(e)) {
-      ++voided;
-      continue;
-    }
+    if (load_fault(e)) return Sample{true};
     CHECK_EQUAL(std::string("STOP"), e.mode);
     CHECK_TRUE(e.reasons & protocol::kReasonHumanDataStale);
     std::uint64_t last_forward = 0;
-    CHECK_TRUE(window_on(rig, t0, &last_forward) != 0);
-    if (overrun_within(rig.overruns(), last_forward, e.t_us)) {
-      ++voided;
-      continue;
-    }
-    const double ms = static_cast<double>(e.t_us - last_forward) / 1000.0;
-    const RobotEvent r = robot_stop_after(rig, t0);
+    CHECK_TRUE(window_on(rig, a.t0_us, &last_forward) != 0);
+    if (overrun_within(rig.overruns(), last_forward, e.t_us)) return Sample{true};
+    const RobotEvent r = rig.robot_stop_after(a.t0_us);
     CHECK_TRUE_TEXT(r.t_us != 0, "kuka_sim logged no stop");
     CHECK_TRUE_TEXT(r.stop == "stop2_ramping" || r.stop == "stop2_holding", r.stop.c_str());
-    worst = std::max(worst, ms);
-    robot_worst =
-        std::max(robot_worst, static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0);
-    ++done;
-  }
-  CHECK_EQUAL(kRepeats, done);
-  row_line(row, "last frame through -> STOP (stale)", worst, bound, done, voided);
-  row_line(row, "STOP -> kuka_sim stop 2", robot_worst, kControllerCycleMs, done, voided);
-  CHECK_TRUE(worst <= bound + scheduling_allowance_ms());
-  CHECK_TRUE(robot_worst <= kControllerCycleMs + scheduling_allowance_ms());
+    return Sample{false, static_cast<double>(e.t_us - last_forward) / 1000.0,
+                  static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0};
+  };
+  const RowResult res = run_row(rig, plan);
+  CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
+  CHECK_EQUAL(plan.repeats, res.done);
+  row_line(row, "last frame through -> STOP (stale)", res.worst_ms, bound, res.done, res.voided);
+  row_line(row, "STOP -> kuka_sim stop 2", res.robot_worst_ms, kControllerCycleMs, res.done, res.voided);
+  CHECK_TRUE(res.worst_ms <= bound + scheduling_allowance_ms());
+  CHECK_TRUE(res.robot_worst_ms <= kControllerCycleMs + scheduling_allowance_ms());
 }
 
 // Rows that must leave RUN only through the watchdog (loss at a rate, reordering, jitter
@@ -115,16 +112,8 @@ void watchdog_row(const std::string& row, const std::vector<std::string>& impair
   CellRig rig({true, impairment, true, {}});
   const double bound = kWatchdogMs + kCycleMs;
   for (int attempt = 0; attempt < 6; ++attempt) {
-    CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
-    sleep_ms(150);
-    if (rig.mode_now() != "RUN") {  // the machine stopped it first: start again
-      continue;
-    }
-    const std::uint64_t t0 = mono_us();
-    rig.toggle_impairment();
-    sleep_ms(window_ms);
-    rig.toggle_impairment();
-    const std::uint64_t t1 = mono_us();
+    const auto [t0, t1] = fixed_window(rig, window_ms);
+    if (t0 == 0) continue;
     sleep_ms(150);
     const std::vector<ModeEvent> modes = rig.modes();
     bool void_window = false;
@@ -156,91 +145,58 @@ void watchdog_row(const std::string& row, const std::vector<std::string>& impair
 void fault_row(const std::string& row, const std::vector<std::string>& impairment,
                bool (*bad)(const Delivery&)) {
   CellRig rig({true, impairment, true, {}});
-  double worst = 0, onset_worst = 0, robot_worst = 0;
-  int done = 0, voided = 0;
-  for (int attempt = 0; attempt < kRepeats + 3 && done < kRepeats; ++attempt) {
-    CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
-    // The local reset brought the controller's drives back too: kuka_sim released the robot.
-    CHECK_TRUE_TEXT(rig.robot_released(), "safety_mcu in RUN but kuka_sim not released");
-    sleep_ms(150);
-    if (rig.mode_now() != "RUN") {  // the machine stopped it first: start again
-      ++voided;
-      continue;
-    }
-    const std::uint64_t t0 = mono_us();
-    rig.toggle_impairment();
-    const ModeEvent e = rig.wait_mode(t0, not_run, 1500);
-    sleep_ms(30);
-    rig.toggle_impairment();
+  double onset_worst = 0;
+  RowPlan plan = window_plan(rig);
+  plan.require_released = true;
+  plan.judge = [&](const Attempt& a) {
+    const ModeEvent& e = a.left_run;
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN during the fault window");
-    if (load_fault(e)) {
-      ++voided;
-      sleep_ms(200);
-      continue;
-    }
-    if (e.mode == "STOP" && (e.reasons & ~kWatchdogOnly) == 0) {  // the host stalled first
-      ++voided;
-      sleep_ms(200);
-      continue;
-    }
+    const Sample voided{true, 0, 0, 200};
+    if (load_fault(e)) return voided;
+    if (e.mode == "STOP" && (e.reasons & ~kWatchdogOnly) == 0) return voided;  // the host stalled first
     CHECK_EQUAL(std::string("FAULT"), e.mode);
     CHECK_TRUE(e.faults & protocol::kReasonRejectedFrames);
-    if ((bad != late_frame && relay_was_late(rig, t0, e.t_us)) ||
-        overrun_within(rig.overruns(), t0, e.t_us)) {
-      ++voided;
-      sleep_ms(200);
-      continue;
+    if ((bad != late_frame && relay_was_late(rig, a.t0_us, e.t_us)) ||
+        overrun_within(rig.overruns(), a.t0_us, e.t_us)) {
+      return voided;
     }
     std::uint64_t first_bad = 0, trigger = 0;
     int bad_count = 0;
     for (const Delivery& d : rig.deliveries()) {
-      if (d.t_us < t0 || d.t_us > e.t_us || !bad(d)) continue;
+      if (d.t_us < a.t0_us || d.t_us > e.t_us || !bad(d)) continue;
       if (first_bad == 0) first_bad = d.t_us;
       trigger = d.t_us;
       ++bad_count;
     }
     CHECK_TRUE(bad_count >= 2);
-    if (overrun_within(rig.overruns(), trigger, e.t_us)) {
-      ++voided;
-      sleep_ms(200);
-      continue;
-    }
+    if (overrun_within(rig.overruns(), trigger, e.t_us)) return voided;
     // From the injection on: kuka_sim's own watchdog may have braked first if the machine
     // stalled safety_mcu; the robot stopping earlier than the command is no failure.
-    const RobotEvent r = robot_stop_after(rig, t0);
+    const RobotEvent r = rig.robot_stop_after(a.t0_us);
     CHECK_TRUE_TEXT(r.t_us != 0, "kuka_sim logged no stop");
     CHECK_TRUE_TEXT(r.stop == "stop1_braking" || r.stop == "stop1_off", r.stop.c_str());
-    worst = std::max(worst, static_cast<double>(e.t_us - trigger) / 1000.0);
     onset_worst = std::max(onset_worst, static_cast<double>(e.t_us - first_bad) / 1000.0);
-    robot_worst =
-        std::max(robot_worst, static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0);
-    ++done;
     // Let the last impaired datagrams arrive before the reset, and keep the next window more
     // than reject_window_s after this one, so that its first bad frame is not already a second.
-    sleep_ms(600);
-  }
-  CHECK_EQUAL(kRepeats, done);
-  row_line(row, "second rejected frame -> FAULT", worst, kCycleMs, done, voided);
-  row_line(row, "first rejected frame -> FAULT (info)", onset_worst, 1000.0, done, voided);
-  row_line(row, "FAULT -> kuka_sim stop 1", robot_worst, kControllerCycleMs, done, voided);
-  CHECK_TRUE(worst <= kCycleMs + scheduling_allowance_ms());
-  CHECK_TRUE(robot_worst <= kControllerCycleMs + scheduling_allowance_ms());
+    return Sample{false, static_cast<double>(e.t_us - trigger) / 1000.0,
+                  static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0, 600};
+  };
+  const RowResult res = run_row(rig, plan);
+  CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
+  CHECK_EQUAL(plan.repeats, res.done);
+  row_line(row, "second rejected frame -> FAULT", res.worst_ms, kCycleMs, res.done, res.voided);
+  row_line(row, "first rejected frame -> FAULT (info)", onset_worst, 1000.0, res.done, res.voided);
+  row_line(row, "FAULT -> kuka_sim stop 1", res.robot_worst_ms, kControllerCycleMs, res.done, res.voided);
+  CHECK_TRUE(res.worst_ms <= kCycleMs + scheduling_allowance_ms());
+  CHECK_TRUE(res.robot_worst_ms <= kControllerCycleMs + scheduling_allowance_ms());
 }
 
 // Rows whose frames are dropped without consequence: RUN holds through the whole window.
 void unchanged_row(const std::string& row, const std::vector<std::string>& impairment) {
   CellRig rig({true, impairment, true, {}});
   for (int attempt = 0; attempt < 3; ++attempt) {
-    CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
-    sleep_ms(150);
-    if (rig.mode_now() != "RUN") {  // the machine stopped it first: start again
-      continue;
-    }
-    const std::uint64_t t0 = mono_us();
-    rig.toggle_impairment();
-    sleep_ms(2000);
-    rig.toggle_impairment();
-    const std::uint64_t t1 = mono_us();
+    const auto [t0, t1] = fixed_window(rig, 2000);
+    if (t0 == 0) continue;
     sleep_ms(600);  // two report lines
     bool void_window = false;
     int changes = 0;

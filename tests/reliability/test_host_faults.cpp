@@ -1,12 +1,16 @@
 // Fault table, host side: the real tracking chain (sim_kinects: four virtual Kinects watching
 // the scripted worker -> track_humans -> authenticated HumanSpheres -> safety_mcu -> kuka_sim).
-// The tracking process is killed (SIGKILL) or paused (SIGSTOP, later SIGCONT). The robot base is
-// put 8 m away so the worker never stops it: every STOP here is the watchdog's.
+// The tracking process is killed (SIGKILL) or paused (SIGSTOP, later SIGCONT), or the Kinects
+// freeze (sim_kinects --freeze-on-signal, SIGUSR1). The robot base is put 8 m away so the worker
+// never stops it: every STOP here is the fault's.
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "cell_rig.hpp"
@@ -21,7 +25,11 @@ namespace protocol = hybridcell::protocol;
 
 namespace {
 
-constexpr int kRepeats = 3;
+// The frozen-sensor rule of the shipped tracking.json (planner_host/tracking/config) and the
+// virtual Kinects' timing (sim/humans: 30 Hz, latency 50 ms + 10 ms per sensor index, +-10 ms).
+constexpr double kFrozenAfterFrames = 3;
+constexpr double kKinectPeriodMs = 1000.0 / 30;
+constexpr double kKinectLatencyMaxMs = 50 + 10 * 3 + 10;
 
 RigOptions far_robot() {
   return {false, {}, false, {{"robot_base.position_m", "8 8 0"}}};
@@ -39,7 +47,7 @@ class Tracking {
     start_tracker();
     kinects_ = spawn_to_file({HC_BIN_DIR "/sim_kinects", "--scenario", "worker", "--sensors", "4",
                               "--seconds", "120", "--send",
-                              "127.0.0.1:" + std::to_string(skel_port_)},
+                              "127.0.0.1:" + std::to_string(skel_port_), "--freeze-on-signal", "all"},
                              rig.dir() + "/sim_kinects.out");
   }
   ~Tracking() {
@@ -68,23 +76,30 @@ class Tracking {
     tracker_ = -1;
   }
   pid_t tracker() const { return tracker_; }
+  void toggle_freeze() const { kill(kinects_, SIGUSR1); }
+  // CLOCK_MONOTONIC µs of sim_kinects' first `event=freeze on` line at or after `since_us`
+  // (waiting up to 200 ms for it); 0 if none.
+  std::uint64_t freeze_on_after(std::uint64_t since_us) const {
+    for (int i = 0; i < 40; ++i) {
+      std::ifstream in(rig_.dir() + "/sim_kinects.out");
+      std::string line;
+      while (std::getline(in, line)) {
+        const auto at = line.find("event=freeze on ");
+        const auto t = line.find(" t_us=");
+        if (at == std::string::npos || t == std::string::npos) continue;
+        const std::uint64_t t_us = std::strtoull(line.c_str() + t + 6, nullptr, 10);
+        if (t_us >= since_us) return t_us;
+      }
+      sleep_ms(5);
+    }
+    return 0;
+  }
 
  private:
   const CellRig& rig_;
   int skel_port_ = 0, starts_ = 0;
   pid_t tracker_ = -1, kinects_ = -1;
 };
-
-bool not_run(const ModeEvent& e) { return e.mode != "RUN"; }
-
-RobotEvent robot_stop_after(const CellRig& rig, std::uint64_t since_us) {
-  for (int i = 0; i < 60; ++i) {
-    const RobotEvent r = first_robot_stop(rig.robot(), since_us);
-    if (r.t_us != 0) return r;
-    sleep_ms(5);
-  }
-  return RobotEvent{};
-}
 
 }  // namespace
 
@@ -94,41 +109,31 @@ TEST(HostFaults, KillingTheTrackingProcessStopsWithinTheWatchdogPlusOneCycle) {
   CellRig rig(far_robot());
   Tracking tracking(rig);
   const double bound = kWatchdogMs + kCycleMs;
-  double worst = 0, robot_worst = 0;
-  int done = 0, voided = 0;
-  for (int attempt = 0; attempt < kRepeats + 3 && done < kRepeats; ++attempt) {
-    CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
-    CHECK_TRUE_TEXT(rig.robot_released(), "safety_mcu in RUN but kuka_sim not released");
-    sleep_ms(200);
-    if (rig.mode_now() != "RUN") {  // the machine stopped it first: start again
-      ++voided;
-      continue;
-    }
-    const std::uint64_t t0 = mono_us();
-    tracking.kill_tracker();
-    const ModeEvent e = rig.wait_mode(t0, not_run, 1500);
+  RowPlan plan;
+  plan.require_released = true;
+  plan.settle_ms = 200;
+  plan.inject = [&] { tracking.kill_tracker(); };
+  plan.clear = [&] { tracking.start_tracker(); };  // a restart: new session, adopted after 0.5 s of silence
+  plan.judge = [&](const Attempt& a) {
+    const ModeEvent& e = a.left_run;
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN");
-    tracking.start_tracker();  // a restart: new session, adopted after 0.5 s of silence
-    if (load_fault(e) || overrun_within(rig.overruns(), t0, e.t_us)) {
-      ++voided;
-      continue;
-    }
+    if (load_fault(e) || overrun_within(rig.overruns(), a.t0_us, e.t_us)) return Sample{true};
     CHECK_EQUAL(std::string("STOP"), e.mode);
     CHECK_TRUE(e.reasons & protocol::kReasonHumanDataStale);
-    const RobotEvent r = robot_stop_after(rig, t0);
+    const RobotEvent r = rig.robot_stop_after(a.t0_us);
     CHECK_TRUE_TEXT(r.t_us != 0, "kuka_sim logged no stop");
     CHECK_TRUE_TEXT(r.stop == "stop2_ramping" || r.stop == "stop2_holding", r.stop.c_str());
-    worst = std::max(worst, static_cast<double>(e.t_us - t0) / 1000.0);
-    robot_worst =
-        std::max(robot_worst, static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0);
-    ++done;
-  }
-  CHECK_EQUAL(kRepeats, done);
-  row_line("tracking killed (SIGKILL)", "kill -> STOP (stale)", worst, bound, done, voided);
-  row_line("tracking killed (SIGKILL)", "STOP -> kuka_sim stop 2", robot_worst, kControllerCycleMs,
-           done, voided);
-  CHECK_TRUE(worst <= bound + scheduling_allowance_ms());
-  CHECK_TRUE(robot_worst <= kControllerCycleMs + scheduling_allowance_ms());
+    return Sample{false, static_cast<double>(e.t_us - a.t0_us) / 1000.0,
+                  static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0};
+  };
+  const RowResult res = run_row(rig, plan);
+  CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
+  CHECK_EQUAL(plan.repeats, res.done);
+  row_line("tracking killed (SIGKILL)", "kill -> STOP (stale)", res.worst_ms, bound, res.done, res.voided);
+  row_line("tracking killed (SIGKILL)", "STOP -> kuka_sim stop 2", res.robot_worst_ms, kControllerCycleMs,
+           res.done, res.voided);
+  CHECK_TRUE(res.worst_ms <= bound + scheduling_allowance_ms());
+  CHECK_TRUE(res.robot_worst_ms <= kControllerCycleMs + scheduling_allowance_ms());
 }
 
 // SIGSTOP freezes the host mid-stream; after SIGCONT it sends again with fresh timestamps (what
@@ -138,43 +143,77 @@ TEST(HostFaults, PausingTheTrackingProcessStopsAndItResumesAfterTheHoldTimeWitho
   CellRig rig(far_robot());
   Tracking tracking(rig);
   const double bound = kWatchdogMs + kCycleMs;
-  double worst = 0, resume_worst = 0, resume_best = 1e9;
-  int done = 0, voided = 0;
-  for (int attempt = 0; attempt < kRepeats + 3 && done < kRepeats; ++attempt) {
-    CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
-    sleep_ms(200);
-    if (rig.mode_now() != "RUN") {  // the machine stopped it first: start again
-      ++voided;
-      continue;
-    }
-    const std::uint64_t t0 = mono_us();
-    kill(tracking.tracker(), SIGSTOP);
-    const ModeEvent e = rig.wait_mode(t0, not_run, 1500);
+  double resume_worst = 0, resume_best = 1e9;
+  RowPlan plan;
+  plan.settle_ms = 200;
+  plan.inject = [&] { kill(tracking.tracker(), SIGSTOP); };
+  plan.judge = [&](const Attempt& a) {
+    const ModeEvent& e = a.left_run;
     sleep_ms(1000);
     const std::uint64_t t1 = mono_us();
     kill(tracking.tracker(), SIGCONT);
     const ModeEvent back =
-        rig.wait_mode(t1, [](const ModeEvent& m) { return m.mode == "RUN" || m.mode == "FAULT"; },
-                      4000);
+        rig.wait_mode(t1, [](const ModeEvent& m) { return m.mode == "RUN" || m.mode == "FAULT"; }, 4000);
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN");
-    if (load_fault(e) || load_fault(back) || overrun_within(rig.overruns(), t0, e.t_us)) {
-      ++voided;
-      continue;
+    if (load_fault(e) || load_fault(back) || overrun_within(rig.overruns(), a.t0_us, e.t_us)) {
+      return Sample{true};
     }
     CHECK_EQUAL(std::string("STOP"), e.mode);
     CHECK_TRUE(e.reasons & protocol::kReasonHumanDataStale);
     CHECK_TRUE_TEXT(back.t_us != 0, "no RUN within 4 s of SIGCONT");
     CHECK_EQUAL_TEXT(std::string("RUN"), back.mode, "the pause latched a FAULT");
-    worst = std::max(worst, static_cast<double>(e.t_us - t0) / 1000.0);
     const double resume = static_cast<double>(back.t_us - t1) / 1000.0;
     resume_worst = std::max(resume_worst, resume);
     resume_best = std::min(resume_best, resume);
-    ++done;
-  }
-  CHECK_EQUAL(kRepeats, done);
-  row_line("tracking paused (SIGSTOP)", "pause -> STOP (stale)", worst, bound, done, voided);
-  row_line("tracking paused (SIGSTOP)", "SIGCONT -> RUN, no reset (>= hold 500)", resume_worst,
-           0, done, voided);
-  CHECK_TRUE(worst <= bound + scheduling_allowance_ms());
+    return Sample{false, static_cast<double>(e.t_us - a.t0_us) / 1000.0};
+  };
+  const RowResult res = run_row(rig, plan);
+  CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
+  CHECK_EQUAL(plan.repeats, res.done);
+  row_line("tracking paused (SIGSTOP)", "pause -> STOP (stale)", res.worst_ms, bound, res.done, res.voided);
+  row_line("tracking paused (SIGSTOP)", "SIGCONT -> RUN, no reset (>= hold 500)", resume_worst, 0, res.done,
+           res.voided);
+  CHECK_TRUE(res.worst_ms <= bound + scheduling_allowance_ms());
   CHECK_TRUE(resume_best >= 500.0);  // never back before the hold time on fresh data
+}
+
+// All four Kinects repeat their last frame with fresh capture times (a hung driver or bridge):
+// track_humans' frozen-sensor rule refuses the repeats and reports the worker implausible, and
+// safety_mcu stops on it (tracking lost) before the data could go stale. Bound: the rule's
+// third repeat is captured within 3 + 1 frame periods of the freeze (the + 1 for a dropped
+// frame), arrives a Kinect latency later, and safety_mcu decides in its next cycle.
+TEST(HostFaults, FrozenKinectsMakeTheWorkerImplausibleAndStopWithinTheRepeatBound) {
+  CellRig rig(far_robot());
+  Tracking tracking(rig);
+  const double bound = (kFrozenAfterFrames + 1) * kKinectPeriodMs + kKinectLatencyMaxMs + kCycleMs;
+  RowPlan plan;
+  plan.require_released = true;
+  plan.settle_ms = 200;
+  plan.inject = [&] { tracking.toggle_freeze(); };
+  plan.clear = [&] {
+    sleep_ms(100);
+    tracking.toggle_freeze();  // live again; the worker stays implausible for frozen_hold_s
+  };
+  plan.judge = [&](const Attempt& a) {
+    const ModeEvent& e = a.left_run;
+    CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN");
+    const std::uint64_t frozen = tracking.freeze_on_after(a.t0_us);
+    CHECK_TRUE_TEXT(frozen != 0, "sim_kinects logged no freeze");
+    if (load_fault(e) || overrun_within(rig.overruns(), frozen, e.t_us)) return Sample{true, 0, 0, 1500};
+    CHECK_EQUAL(std::string("STOP"), e.mode);
+    CHECK_TRUE_TEXT(e.reasons & protocol::kReasonTrackingLost, "STOP, but not for an implausible track");
+    const RobotEvent r = rig.robot_stop_after(a.t0_us);
+    CHECK_TRUE_TEXT(r.t_us != 0, "kuka_sim logged no stop");
+    CHECK_TRUE_TEXT(r.stop == "stop2_ramping" || r.stop == "stop2_holding", r.stop.c_str());
+    return Sample{false, static_cast<double>(e.t_us - std::min(e.t_us, frozen)) / 1000.0,
+                  static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0, 1500};
+  };
+  const RowResult res = run_row(rig, plan);
+  CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
+  CHECK_EQUAL(plan.repeats, res.done);
+  row_line("Kinects frozen", "freeze -> STOP (implausible)", res.worst_ms, bound, res.done, res.voided);
+  row_line("Kinects frozen", "STOP -> kuka_sim stop 2", res.robot_worst_ms, kControllerCycleMs, res.done,
+           res.voided);
+  CHECK_TRUE(res.worst_ms <= bound + scheduling_allowance_ms());
+  CHECK_TRUE(res.robot_worst_ms <= kControllerCycleMs + scheduling_allowance_ms());
 }

@@ -18,7 +18,6 @@ namespace protocol = hybridcell::protocol;
 
 namespace {
 
-constexpr int kRepeats = 3;
 constexpr double kStaleAfterMs = 12.0;        // ModbusLink: heartbeat unchanged this long
 constexpr double kFieldbusTimeoutMs = 1.5;    // fieldbus_timeout_us
 constexpr double kControllerWatchdogMs = 50;  // kuka_sim --heartbeat-timeout-ms default
@@ -36,23 +35,24 @@ constexpr double kNextReadMs = kControllerCycleMs + kCycleMs;
 
 void robot_row(const RobotRow& r) {
   CellRig rig({false, {}, true, {}});
-  double mcu_worst = 0, robot_worst = 0;
-  int done = 0, voided = 0;
-  for (int attempt = 0; attempt < kRepeats + 5 && done < kRepeats; ++attempt) {
-    CHECK_TRUE_TEXT(rig.reach_run(20000), "cell never reached RUN");
-    sleep_ms(300);
-    if (rig.mode_now() != "RUN") continue;  // a load FAULT meanwhile: start again
-    CHECK_TRUE_TEXT(rig.robot_released(), "safety_mcu in RUN but kuka_sim not released");
-    const std::uint64_t t0 = mono_us();
-    CHECK_TRUE(rig.inject_robot_fault(r.kind, r.ms));
-    const ModeEvent e = rig.wait_mode(t0, [](const ModeEvent& m) { return m.mode != "RUN"; }, 3000);
+  RowPlan plan;
+  plan.extra_attempts = 5;
+  plan.settle_ms = 300;
+  plan.require_released = true;
+  plan.void_if_not_run = false;  // a load FAULT meanwhile: start again
+  plan.wait_ms = 3000;
+  plan.inject = [&] { CHECK_TRUE(rig.inject_robot_fault(r.kind, r.ms)); };
+  // The fault stays on while the robot's reaction is awaited (a stall must last for kuka_sim's
+  // own watchdog to brake): the judge clears it.
+  plan.judge = [&](const Attempt& a) {
+    const ModeEvent& e = a.left_run;
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN");
     CHECK_EQUAL(std::string("FAULT"), e.mode);
     CHECK_TRUE(e.faults & protocol::kReasonFieldbus);
     RobotEvent stop{};
     for (int i = 0; i < 100 && stop.t_us == 0; ++i) {
       for (const RobotEvent& x : rig.robot()) {
-        if (x.t_us >= t0 && (x.stop == "stop1_braking" || x.stop == "stop1_off")) {
+        if (x.t_us >= a.t0_us && (x.stop == "stop1_braking" || x.stop == "stop1_off")) {
           stop = x;
           break;
         }
@@ -61,21 +61,19 @@ void robot_row(const RobotRow& r) {
     }
     CHECK_TRUE_TEXT(stop.t_us != 0, "kuka_sim logged no stop 1");
     // A fault that never showed itself before the FAULT (a stall of safety_mcu itself) is void.
-    if (overrun_within(rig.overruns(), t0, e.t_us)) {
-      ++voided;
-    } else {
-      mcu_worst = std::max(mcu_worst, static_cast<double>(e.t_us - t0) / 1000.0);
-      robot_worst = std::max(robot_worst, static_cast<double>(stop.t_us - t0) / 1000.0);
-      ++done;
-    }
+    const bool stalled = overrun_within(rig.overruns(), a.t0_us, e.t_us);
     CHECK_TRUE(rig.inject_robot_fault("none", 0));
-    sleep_ms(r.ms > 0 && std::string(r.kind) != "slow" ? r.ms : 50);
-  }
-  CHECK_EQUAL(kRepeats, done);
-  row_line(r.row, "fault injected -> safety_mcu FAULT", mcu_worst, r.mcu_bound, done, voided);
-  row_line(r.row, "fault injected -> kuka_sim stop 1", robot_worst, r.robot_bound, done, voided);
-  CHECK_TRUE(mcu_worst <= r.mcu_bound + scheduling_allowance_ms());
-  CHECK_TRUE(robot_worst <= r.robot_bound + scheduling_allowance_ms());
+    return Sample{stalled, static_cast<double>(e.t_us - a.t0_us) / 1000.0,
+                  static_cast<double>(stop.t_us - a.t0_us) / 1000.0,
+                  r.ms > 0 && std::string(r.kind) != "slow" ? static_cast<int>(r.ms) : 50};
+  };
+  const RowResult res = run_row(rig, plan);
+  CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
+  CHECK_EQUAL(plan.repeats, res.done);
+  row_line(r.row, "fault injected -> safety_mcu FAULT", res.worst_ms, r.mcu_bound, res.done, res.voided);
+  row_line(r.row, "fault injected -> kuka_sim stop 1", res.robot_worst_ms, r.robot_bound, res.done, res.voided);
+  CHECK_TRUE(res.worst_ms <= r.mcu_bound + scheduling_allowance_ms());
+  CHECK_TRUE(res.robot_worst_ms <= r.robot_bound + scheduling_allowance_ms());
 }
 
 }  // namespace
