@@ -13,3 +13,11 @@ hc_add_suite(NAME cell_live_tracker_tests
   LIBS hc_tracking
   LABELS unit TIMEOUT 60 NO_LEAK_CHECK)
 target_compile_definitions(cell_live_tracker_tests PRIVATE HC_SOURCE_DIR="${hybridcell_SOURCE_DIR}")
+
+# The control points' decisions on rendered scans of the simulated cell (sim/world) and on
+# synthetic clusters. NO_LEAK_CHECK: PCL and assimp keep static allocations.
+hc_add_suite(NAME cell_control_point_tests
+  SOURCES test_control_points.cpp
+  LIBS hc_cell_points hc_world hc_parts_pcl
+  LABELS unit TIMEOUT 120 NO_LEAK_CHECK)
+target_compile_definitions(cell_control_point_tests PRIVATE HC_SOURCE_DIR="${hybridcell_SOURCE_DIR}")

@@ -29,6 +29,19 @@ void on_signal(int) { g_stop = true; }
 
 double now_s() { return static_cast<double>(tracking::monotonic_us()) * 1e-6; }
 
+// Whether no tracked sphere comes within `clearance` of the control point's region (box).
+bool region_clear(const protocol::HumanSpheres& hs, const ControlPointConfig& cp) {
+  for (std::size_t h = 0; h < hs.human_count; ++h) {
+    for (std::size_t k = 0; k < hs.humans[h].sphere_count; ++k) {
+      const auto& s = hs.humans[h].spheres[k];
+      const Eigen::Vector3d c(s.x, s.y, s.z);
+      const Eigen::Vector3d out = (cp.region_min_m - c).cwiseMax(c - cp.region_max_m).cwiseMax(0.0);
+      if (out.norm() < static_cast<double>(s.radius) + cp.decision.human_clearance_m) return false;
+    }
+  }
+  return true;
+}
+
 display::Polyline2 rect(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   return {{lo.x(), lo.y()}, {hi.x(), lo.y()}, {hi.x(), hi.y()}, {lo.x(), hi.y()}, {lo.x(), lo.y()}};
 }
@@ -242,6 +255,8 @@ int run_host(const CellConfig& config, const HostOptions& o) {
     task.awaiting = w;
     task.cp2_part = last_cp2;
     task.generation = generation;
+    task.cp1_clear = region_clear(hs, config.cp1);
+    task.cp2_clear = region_clear(hs, config.cp2);
     if (const int p = plan.index_of(last_cp2); p >= 0) task.cp2_required = plan.parts[static_cast<std::size_t>(p)].intake;
     station->set_task(task);
 

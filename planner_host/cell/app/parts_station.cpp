@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "hybridcell/cell/control_point_watch.hpp"
 #include "hybridcell/parts/control_points.hpp"
 #include "hybridcell/parts/part_set.hpp"
 #include "hybridcell/parts/segmentation.hpp"
@@ -48,16 +49,25 @@ struct PartsStation::Impl {
   std::thread thread;
 
   std::uint64_t done_generation = ~0ULL;
-  std::vector<parts::Points> reference;     // bin clusters at the start of the pick
-  std::vector<parts::Points> before_wrong;  // bin clusters before a wrong pick (return check)
-  std::string last_cp2;                     // last CP2 answer sent (dedupe)
+  std::unique_ptr<Cp1Watch> cp1_watch;
+  std::unique_ptr<Cp2Watch> cp2_watch;
+  bool cp2_ready = false;  // the awaited part has a model
   int errors = 0;
+  std::string last_verdict;
 
   void log_error(const std::string& what) {
     if (errors++ % 20 == 0) {
       std::printf("planner_host: level=warn scan=\"%s\" count=%d\n", what.c_str(), errors);
       std::fflush(stdout);
     }
+  }
+  // One line per change of a watch's verdict: why the cell has not decided yet.
+  void log_verdict(const std::string& cp, ScanVerdict v) {
+    const std::string line = cp + " " + to_string(v);
+    if (line == last_verdict) return;
+    last_verdict = line;
+    std::printf("planner_host: level=info scan_verdict=%s\n", line.c_str());
+    std::fflush(stdout);
   }
 
   // The bin's parts may lie beyond the nominal region (sim_world widens the layout when they do
@@ -97,98 +107,70 @@ struct PartsStation::Impl {
     std::lock_guard<std::mutex> lock(mutex);
     inputs.push_back(std::move(in));
   }
+  StationTask current() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return task;
+  }
 
   void cp1(const StationTask& t) {
+    if (t.generation != done_generation) {
+      done_generation = t.generation;
+      if (t.awaiting == Awaiting::kCp1Pick) cp1_watch->start_pick();
+      if (t.awaiting == Awaiting::kCp1Return) cp1_watch->start_return();
+    }
     std::vector<parts::Points> now;
     Eigen::Vector3d origin;
     if (!clusters(config.cp1, &now, &origin)) return;
-    parts::Cp1Config c1;
-    c1.bin.min = config.cp1.region_min_m - margin(config.cp1);
-    c1.bin.max = config.cp1.region_max_m + margin(config.cp1);
-    if (t.generation != done_generation) {
-      done_generation = t.generation;
-      if (t.awaiting == Awaiting::kCp1Pick) {
-        reference = now;
-        return;
-      }
-    }
-    if (t.awaiting == Awaiting::kCp1Return) {
-      if (now.size() >= before_wrong.size()) {
-        const parts::Cp1Event e = parts::detect_taken_part(before_wrong, now, origin, {}, id_config, c1);
-        if (e.kind == parts::Cp1Kind::kNothingTaken) {
-          CellInput in;
-          in.kind = InputKind::kCp1Restored;
-          in.t_s = now_s();
-          in.detail = e.message;
-          reference = now;
-          push(in);
-        }
-      }
-      return;
-    }
-    const parts::Cp1Event e = parts::detect_taken_part(reference, now, origin, models, id_config, c1);
-    // Several clusters gone at once is an arm over the bin (occlusion) or a split cluster, not a
-    // decision: scan again until exactly one part is missing.
-    if (e.kind != parts::Cp1Kind::kPartTaken) return;
+    const StationTask after = current();
+    if (after.generation != t.generation) return;  // the wait changed during the scan
+    const auto e = cp1_watch->scan(now, origin, t.cp1_clear && after.cp1_clear);
+    log_verdict("cp1", cp1_watch->last_verdict());
+    if (!e) return;
     CellInput in;
-    in.kind = InputKind::kCp1Taken;
+    in.kind = e->kind == Cp1Watch::Event::Kind::kTaken ? InputKind::kCp1Taken : InputKind::kCp1Restored;
     in.t_s = now_s();
-    in.part = e.kind == parts::Cp1Kind::kPartTaken && e.identification.known ? e.identification.part : "unknown";
-    in.detail = e.message;
-    before_wrong = reference;
-    reference = now;
+    in.part = e->part;
+    in.detail = e->message;
     push(in);
   }
 
   void cp2(const StationTask& t) {
     if (t.generation != done_generation) {
       done_generation = t.generation;
-      last_cp2.clear();
+      const parts::PartModel* model = nullptr;
+      for (const auto& m : models) {
+        if (m.name == t.cp2_part) model = &m;
+      }
+      cp2_ready = model != nullptr;
+      if (cp2_ready) cp2_watch->start(*model, to_similarity(t.cp2_required));
     }
+    if (!cp2_ready) return;
     std::vector<parts::Points> now;
     Eigen::Vector3d origin;
     if (!clusters(config.cp2, &now, &origin) || now.empty()) return;
-    std::vector<parts::PartModel> candidates;
-    parts::Symmetry symmetry;
-    for (const auto& m : models) {
-      if (m.name == t.cp2_part) {
-        candidates.push_back(m);
-        symmetry = m.symmetry;
-      }
+    const StationTask after = current();
+    if (after.generation != t.generation) return;
+    const auto d = cp2_watch->scan(now.front(), origin, t.cp2_clear && after.cp2_clear, id_config);
+    log_verdict("cp2", cp2_watch->last_verdict());
+    if (cp2_watch->last_verdict() == ScanVerdict::kUnrecognised) {
+      log_error("cp2: " + t.cp2_part + " not recognised: " + cp2_watch->last_reason());
     }
-    if (candidates.empty()) return;
-    const parts::Identification id = parts::identify_cluster(now.front(), origin, candidates, id_config);
-    parts::Cp2Config c2;
-    const Eigen::Vector3d toward = config.robot_base_m - config.cp2.anchor_m;
-    c2.toward_robot = Eigen::Vector3d(toward.x(), toward.y(), 0).normalized();
-    const parts::Cp2Decision d = parts::check_placement(id, t.cp2_part, to_similarity(t.cp2_required), symmetry, c2);
+    if (!d) return;
     CellInput in;
     in.kind = InputKind::kCp2Placed;
     in.t_s = now_s();
     in.part = t.cp2_part;
-    in.pose_ok = d.action == parts::Cp2Action::kPickAndPlace;
-    in.corrections = d.corrections;
-    in.measured = to_pose(d.measured_pose);
-    in.detail = d.message;
-    if (!id.known) {
-      log_error("cp2: " + t.cp2_part + " not recognised: " + id.reason);
-      return;
-    }
-    std::string key = in.pose_ok ? "ok" : "wait";
-    for (const auto& c : in.corrections) key += "|" + c;
-    if (key == last_cp2) return;
-    last_cp2 = key;
+    in.pose_ok = d->pose_ok;
+    in.corrections = d->corrections;
+    in.measured = to_pose(d->measured);
+    in.detail = d->message;
     push(in);
   }
 
   void run() {
     while (!stop) {
       const auto begin = std::chrono::steady_clock::now();
-      StationTask t;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        t = task;
-      }
+      const StationTask t = current();
       if (t.awaiting == Awaiting::kCp1Pick || t.awaiting == Awaiting::kCp1Return) cp1(t);
       if (t.awaiting == Awaiting::kCp2Placement) cp2(t);
       const auto period = std::chrono::duration<double>(config.timings.scan_period_s);
@@ -209,6 +191,11 @@ PartsStation::PartsStation(const CellConfig& config, const std::string& temp_dir
   parts::ModelBuild mb = parts::build_models(set, {}, kModelSamples);
   if (!mb.error.empty()) throw std::runtime_error("parts: " + mb.error);
   impl_->models = std::move(mb.models);
+  parts::Region bin;
+  bin.min = config.cp1.region_min_m - Impl::margin(config.cp1);
+  bin.max = config.cp1.region_max_m + Impl::margin(config.cp1);
+  impl_->cp1_watch = std::make_unique<Cp1Watch>(config.cp1.decision, bin, impl_->models, impl_->id_config);
+  impl_->cp2_watch = std::make_unique<Cp2Watch>(config.cp2.decision, config.robot_base_m - config.cp2.anchor_m);
 }
 
 PartsStation::~PartsStation() {

@@ -1,13 +1,14 @@
 // Control points 1 and 2 for planner_host: a worker thread that scans the control point CellFlow
-// is waiting at (scan channel, scan_client.hpp), segments the scene (planner_host/parts, PCL),
-// and turns it into CellFlow inputs:
-//   CP1 pick:   the bin's clusters at the start of the pick step are the reference; a later scan
-//               with exactly one cluster gone -> kCp1Taken with the identified part (candidates:
-//               the assembly's parts and its look-alikes only).
-//   CP1 return: the scan matches the reference taken before the wrong pick again -> kCp1Restored.
-//   CP2:        the largest cluster in the intake region is registered against the awaited part
-//               and check_placement compares it with the intake pose -> kCp2Placed (sent again
-//               only when the answer changes).
+// is waiting at (scan channel, scan_client.hpp), segments the scene (planner_host/parts, PCL)
+// and feeds the clusters to the watches of control_point_watch.hpp, which decide only on
+// agreeing clean scans; their decisions become CellFlow inputs:
+//   CP1 pick:   exactly one bin cluster gone from the reference, in agree_scans clean scans
+//               -> kCp1Taken with the identified part (or "unknown").
+//   CP1 return: the bin as before the wrong pick, in agree_scans clean scans -> kCp1Restored.
+//   CP2:        the largest cluster in the intake region, registered against the awaited part,
+//               with agreeing poses -> kCp2Placed (sent again only when the answer changes).
+// "Clean" includes the tracker's view: the task says whether a human was near each region;
+// a scan counts only when the region was clear when it was requested and when it came back.
 // Scan errors (server down, bad PCD, no table found) are logged (throttled) and retried next
 // period; they never produce an input, so the cell waits instead of guessing.
 #pragma once
@@ -29,6 +30,8 @@ struct StationTask {
   std::string cp2_part;         // part CP2 should see
   display::Pose cp2_required;   // intake pose of that part
   std::uint64_t generation = 0; // changes whenever CellFlow's wait changes (new reference scan)
+  bool cp1_clear = true;        // no tracked human within cp1's decision.human_clearance_m
+  bool cp2_clear = true;        // the same for cp2
 };
 
 class PartsStation {

@@ -109,6 +109,23 @@ ControlPointConfig control_point(const Reader& r, const json& cp, const std::str
     r.fail(sp + ".source", "must be \"scan_server\" or \"openni2\", got \"" + c.sensor.source + "\"");
   }
   if (c.sensor.source == "openni2") c.sensor.device = r.string_or(s, sp, "device", "");
+  if (cp.contains("decision")) {
+    const json& d = cp["decision"];
+    const std::string dp = path + ".decision";
+    if (!d.is_object()) r.fail(dp, "must be an object");
+    ControlPointDecisionConfig& m = c.decision;
+    m.agree_scans = static_cast<int>(r.number_or(d, dp, "agree_scans", m.agree_scans, 1, 5));
+    m.human_clearance_m = r.number_or(d, dp, "human_clearance_m", m.human_clearance_m, 0, 2);
+    m.same_cluster_m = r.number_or(d, dp, "same_cluster_m", m.same_cluster_m, 0.001, 0.2);
+    m.point_count_ratio = r.number_or(d, dp, "point_count_ratio", m.point_count_ratio, 0.01, 1);
+    m.position_tolerance_m = r.number_or(d, dp, "position_tolerance_m", m.position_tolerance_m, 0.005, 0.2);
+    m.orientation_tolerance_deg = r.number_or(d, dp, "orientation_tolerance_deg", m.orientation_tolerance_deg, 0.5, 90);
+    m.agree_position_m = r.number_or(d, dp, "agree_position_m", m.agree_position_m, 0.001, 0.2);
+    m.agree_orientation_deg = r.number_or(d, dp, "agree_orientation_deg", m.agree_orientation_deg, 0.5, 90);
+    if (m.position_tolerance_m < m.agree_position_m) {
+      r.fail(dp + ".position_tolerance_m", "must be at least agree_position_m (a move the scans cannot resolve would be asked for)");
+    }
+  }
   return c;
 }
 

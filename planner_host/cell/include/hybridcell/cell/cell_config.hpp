@@ -34,12 +34,36 @@ struct DepthSensorConfig {
   std::string device;
 };
 
+// How a control point turns scans into decisions (optional object "decision" of a control point;
+// docs/operation.md "Control points"). A scan counts only when it is clean: no tracked human
+// within human_clearance_m of the region before and after it and, at cp1, no cluster the
+// reference does not explain. A decision needs agree_scans consecutive clean scans that agree.
+struct ControlPointDecisionConfig {
+  int agree_scans = 2;                  // 1..5
+  double human_clearance_m = 0.15;      // tracked spheres' surface to the region box, m
+  // cp1 (bin): the same part in two scans = centroid within same_cluster_m, point count within
+  // point_count_ratio (fraction) of the other.
+  double same_cluster_m = 0.03;
+  double point_count_ratio = 0.3;
+  // cp2 (intake): accepted when the rotation error (modulo the part's symmetry) is within
+  // orientation_tolerance_deg and the symmetry centre is within position_tolerance_m of the
+  // intake pose both toward the robot and sideways (the height follows from the part resting on
+  // the table); a "move" is asked for only along a direction beyond the tolerance, so never by
+  // less than it. Two scans agree when their centres lie within agree_position_m (horizontal)
+  // and their orientations within agree_orientation_deg; position_tolerance_m >= agree_position_m.
+  double position_tolerance_m = 0.02;
+  double orientation_tolerance_deg = 10;
+  double agree_position_m = 0.01;
+  double agree_orientation_deg = 10;
+};
+
 struct ControlPointConfig {
   std::string name;  // "cp1" or "cp2"
   std::string role;  // "bin" or "robot_intake"
   Eigen::Vector3d region_min_m = Eigen::Vector3d::Zero(), region_max_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d anchor_m = Eigen::Vector3d::Zero();  // cp1: bin_top_m; cp2: place_m (table top)
   DepthSensorConfig sensor;
+  ControlPointDecisionConfig decision;
 };
 
 struct CellTimings {

@@ -1,0 +1,117 @@
+// The control points' decisions from a stream of scans (docs/operation.md, "Control points").
+// A single scan is not trusted: a worker walking behind the bin merges a part's points with the
+// body's (that part "vanishes"), a hand at control point 2 becomes the largest cluster, and the
+// registration of a symmetric part slides or flips from scan to scan. So a scan counts only
+// when it is clean (no tracked human near the region before and after it; at cp1 no cluster the
+// reference does not explain), and a decision needs `agree_scans` consecutive clean scans that
+// agree. Anything else is "no decision yet, scan again": the cell waits instead of guessing.
+//
+// Both watches are deterministic state machines over their inputs (clusters from
+// parts::segment_scene, the sensor origin, whether the region was clear of humans), with no I/O,
+// clock or threads; not thread-safe. Identification costs |models| Iterative-WEOPA runs per
+// call that needs one (hundreds of ms); nothing else is costly. Units: m, rad, cell frame.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hybridcell/cell/cell_config.hpp"
+#include "hybridcell/parts/control_points.hpp"
+
+namespace hybridcell::cell {
+
+// What one scan did to a watch (for logs and tests).
+enum class ScanVerdict : std::uint8_t {
+  kHumanNear,    // a tracked human was near the region: the scan is not used, agreement restarts
+  kForeign,      // cp1: a cluster the reference does not explain (an arm, a body, a moved part)
+  kSettling,     // clean, but not yet agree_scans in a row that agree
+  kUnchanged,    // cp1: clean and agreed, nothing was taken (or the bin is not restored yet)
+  kDecided,      // a decision was returned
+  kNoReference,  // cp1: the reference is being established (agreeing clean scans of the bin)
+  kUnrecognised, // cp2: the cluster is not the awaited part (logged by the caller)
+};
+[[nodiscard]] const char* to_string(ScanVerdict v);
+
+// Control point 1 (bin). start_pick() / start_return() begin a wait; each clean scan is compared
+// with the reference (the bin at the start of the pick, from agree_scans agreeing scans).
+class Cp1Watch {
+ public:
+  struct Event {
+    enum class Kind : std::uint8_t { kTaken, kRestored } kind = Kind::kTaken;
+    std::string part;     // kTaken: the identified part, or "unknown" (both reference scans failed)
+    std::string message;  // one line: which cluster, identification result
+  };
+  Cp1Watch(ControlPointDecisionConfig config, parts::Region bin, std::vector<parts::PartModel> models,
+           parts::IdentifyConfig id_config);
+
+  void start_pick();    // a new pick step: a fresh reference is needed
+  void start_return();  // a wrong part is being returned: wait for the bin as before that pick
+  // One scan's clusters (largest first); `human_clear`: no tracked human within the clearance of
+  // the region before and after the scan. Returns an event at most once per wait.
+  std::optional<Event> scan(const std::vector<parts::Points>& clusters, const Eigen::Vector3d& sensor_origin,
+                            bool human_clear);
+  [[nodiscard]] ScanVerdict last_verdict() const { return verdict_; }
+
+ private:
+  struct Match {
+    bool clean = false;              // every current cluster explained by a reference cluster
+    std::vector<std::size_t> gone;   // reference clusters without a counterpart
+  };
+  [[nodiscard]] Match match(const std::vector<parts::Points>& ref, const std::vector<parts::Points>& now) const;
+  [[nodiscard]] bool same_scene(const std::vector<parts::Points>& a, const std::vector<parts::Points>& b) const;
+  [[nodiscard]] bool same_cluster(const parts::Points& a, const parts::Points& b) const;
+
+  enum class Mode : std::uint8_t { kIdle, kPick, kReturn, kDone } mode_ = Mode::kIdle;
+  ControlPointDecisionConfig config_;
+  parts::Region bin_;
+  std::vector<parts::PartModel> models_;
+  parts::IdentifyConfig id_config_;
+  std::vector<std::vector<parts::Points>> reference_;  // agree_scans agreeing scans of the bin
+  std::vector<parts::Points> before_wrong_;            // the bin before a wrong pick
+  std::vector<parts::Points> last_;                    // the previous clean scan of this run
+  int run_ = 0;                                        // clean scans in a row that agree
+  int pending_gone_ = -1;                              // the vanished reference cluster of the run
+  Eigen::Vector3d ref_origin_ = Eigen::Vector3d::Zero();
+  ScanVerdict verdict_ = ScanVerdict::kSettling;
+};
+
+// Control point 2 (robot intake): is the awaited part in the intake pose?
+class Cp2Watch {
+ public:
+  struct Decision {
+    bool pose_ok = false;
+    std::vector<std::string> corrections;  // check_placement's lines, moves within tolerance dropped
+    parts::Similarity measured;            // the later of the agreeing scans (part -> cell)
+    double offset_toward_robot_m = 0, offset_sideways_m = 0;  // intake - measured, symmetry centre
+    double rotation_error_rad = 0;
+    std::string message;
+  };
+  // `toward_robot`: horizontal unit vector from the intake to the robot base.
+  Cp2Watch(ControlPointDecisionConfig config, Eigen::Vector3d toward_robot);
+
+  // A new wait at CP2 for `part` (model and symmetry), to be placed at `required` (part -> cell).
+  void start(const parts::PartModel& part, const parts::Similarity& required);
+  // The largest cluster of one scan, identified against the awaited part only. Returns a
+  // decision when agree_scans clean scans in a row agree and it differs from the last one returned.
+  std::optional<Decision> scan(const parts::Points& cluster, const Eigen::Vector3d& sensor_origin, bool human_clear,
+                               const parts::IdentifyConfig& id_config);
+  [[nodiscard]] ScanVerdict last_verdict() const { return verdict_; }
+  [[nodiscard]] const std::string& last_reason() const { return reason_; }  // kUnrecognised
+
+  // The decision for one measured pose (no agreement involved); public for tests.
+  [[nodiscard]] Decision judge(const parts::Identification& id) const;
+
+ private:
+  ControlPointDecisionConfig config_;
+  Eigen::Vector3d toward_;
+  std::optional<parts::PartModel> part_;
+  parts::Similarity required_;
+  std::optional<parts::Similarity> last_pose_;
+  int run_ = 0;
+  std::string sent_;  // key of the last decision returned
+  ScanVerdict verdict_ = ScanVerdict::kSettling;
+  std::string reason_;
+};
+
+}  // namespace hybridcell::cell

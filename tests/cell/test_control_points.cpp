@@ -1,0 +1,416 @@
+// The control points' decisions (control_point_watch.hpp) on scans of the simulated cell
+// (sim/world renders the bin and the intake with sim/scanner's noisy Kinect, the worker's body
+// included) and on small synthetic clusters. The rendered cases reproduce what the demo showed:
+// CP1 reporting THIRD COMPRESSOR while the worker walked behind it to fetch COVER, and CP2's
+// corrections flipping from scan to scan for a COVER lying in the intake pose.
+// Seeds are fixed (world seed 1, the demo's; frame seeds 7919 * seed + n, as sim_world's).
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "hybridcell/cell/cell_config.hpp"
+#include "hybridcell/cell/control_point_watch.hpp"
+#include "hybridcell/parts/part_set.hpp"
+#include "hybridcell/parts/scan_io.hpp"
+#include "hybridcell/parts/segmentation.hpp"
+#include "hybridcell/world/scan_scene.hpp"
+#include "hybridcell/world/worker_mind.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace hybridcell;
+using hybridcell::cell::Cp1Watch;
+using hybridcell::cell::Cp2Watch;
+using hybridcell::cell::ScanVerdict;
+
+namespace {
+
+const std::string kConfig = std::string(HC_SOURCE_DIR) + "/config/cell/jet_engine_sim.json";
+constexpr std::uint64_t kSeed = 1;
+
+struct Shared {
+  cell::CellConfig cell = cell::load_cell_config(kConfig);
+  world::WorldConfig world = world::load_world_config(kConfig);
+  std::vector<parts::PartModel> models;
+  Shared() {
+    const parts::PartSet set = parts::load_manifest(world.manifest_path);
+    models = parts::build_models(set, {}, 6000).models;  // planner_host's model density
+  }
+  const parts::PartModel& model(const std::string& name) const {
+    for (const auto& m : models) {
+      if (m.name == name) return m;
+    }
+    FAIL(("no model " + name).c_str());
+    return models.front();
+  }
+};
+const Shared& shared() {
+  static const Shared s;
+  return s;
+}
+
+// planner_host's bin region for CP1 (the nominal region widened, parts_station.cpp).
+parts::Region cp1_bin(const cell::CellConfig& c) {
+  return {c.cp1.region_min_m - Eigen::Vector3d(0.5, 0.5, 0.05), c.cp1.region_max_m + Eigen::Vector3d(0.5, 0.5, 0.05)};
+}
+
+struct Clusters {
+  std::vector<parts::Points> clusters;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+};
+
+// One rendered frame through the PCD bytes and planner_host's segmentation settings.
+Clusters segment(const world::ScanFrame& frame, const cell::ControlPointConfig& cp, const Eigen::Vector3d& margin) {
+  const std::string path = "/tmp/hc-cp-test-" + std::to_string(getpid()) + ".pcd";
+  {
+    std::ofstream out(path, std::ios::binary);
+    out << frame.pcd;
+  }
+  const parts::ScanFile f = parts::load_scan(path);
+  std::remove(path.c_str());
+  CHECK_TRUE_TEXT(f.ok(), f.error.c_str());
+  parts::SegmentationConfig sc = parts::segmentation_for_range((cp.sensor.position_m - cp.anchor_m).norm());
+  sc.use_roi = true;
+  sc.roi_min = cp.region_min_m - margin;
+  sc.roi_max = cp.region_max_m + margin;
+  sc.min_cluster_points = 200;
+  const parts::Segmentation seg = parts::segment_scene(f.points, f.sensor_origin, sc);
+  CHECK_TRUE_TEXT(seg.ok(), seg.error.c_str());
+  return {seg.clusters, f.sensor_origin};
+}
+
+// A region is clear when no body joint (a 0.12 m sphere, like tracking's) comes within the
+// clearance of it: the stand-in for planner_host's tracker test.
+bool clear_of(const humans::Pose& body, const cell::ControlPointConfig& cp) {
+  for (const Eigen::Vector3d& j : body) {
+    const Eigen::Vector3d out = (cp.region_min_m - j).cwiseMax(j - cp.region_max_m).cwiseMax(0.0);
+    if (out.norm() < 0.12 + cp.decision.human_clearance_m) return false;
+  }
+  return true;
+}
+
+struct Cp1Frame {
+  Clusters scan;
+  bool human_clear = true;
+  double t_s = 0;
+};
+
+// The worker fetches COVER from the bin of a cell assembled up to EXHAUST TURBINE (the demo's
+// --start-after), CP1 scanned every 0.5 s as planner_host does.
+const std::vector<Cp1Frame>& fetch_cover_scans() {
+  static const std::vector<Cp1Frame> frames = [] {
+    const Shared& s = shared();
+    world::PartsWorld pw(s.world, kSeed);
+    for (const std::string& n : pw.product_parts()) {
+      std::string error;
+      CHECK_TRUE(pw.preassemble(n, &error));
+      if (n == "EXHAUST TURBINE") break;
+    }
+    world::ReactiveWorker body(world::MindConfig{}.standby_m, 0.0, 0.0);
+    world::MindConfig mc;
+    mc.base_part = "FRONT SHROUD SAFETY";
+    world::WorkerMind mind(s.world, mc, {}, &pw, &body, [](const std::string&) {});
+    world::DisplayView view;
+    view.kind = world::StepKind::kPick;
+    view.text = "Pick up COVER";
+    view.part_name = "COVER";
+    const world::ScanScene scene(s.world, kSeed);
+    std::vector<Cp1Frame> out;
+    int n = 0;
+    for (int tick = 0; tick <= 2250; ++tick) {  // 9 s at the world's 250 Hz
+      const double t = tick * 0.004;
+      mind.tick(t, view);
+      if (tick % 125 != 0) continue;
+      const humans::Pose pose = body.pose_at(t);
+      const auto rendered = scene.render("cp1", 1, pw.snapshot(), &pose, kSeed * 7919 + static_cast<std::uint64_t>(++n));
+      out.push_back({segment(rendered.front(), s.cell.cp1, Eigen::Vector3d(0.5, 0.5, 0.05)), clear_of(pose, s.cell.cp1), t});
+    }
+    CHECK_TRUE(pw.held().has_value() && *pw.held() == "COVER");
+    return out;
+  }();
+  return frames;
+}
+
+std::vector<std::string> run_cp1(const std::vector<Cp1Frame>& frames, bool use_tracking) {
+  const Shared& s = shared();
+  Cp1Watch watch(s.cell.cp1.decision, cp1_bin(s.cell), s.models, {});
+  watch.start_pick();
+  std::vector<std::string> events;
+  for (const Cp1Frame& f : frames) {
+    const auto e = watch.scan(f.scan.clusters, f.scan.origin, !use_tracking || f.human_clear);
+    if (e) events.push_back(e->part);
+  }
+  return events;
+}
+
+}  // namespace
+
+TEST_GROUP(Cp1Watch){};
+
+TEST(Cp1Watch, ASingleScanMistakesTheCompressorBehindTheWalkingWorkerForTheTakenPart) {
+  // The cause of the demo's misidentification: the body's points merge with THIRD COMPRESSOR's
+  // while the worker comes round the bin, so one scan alone shows that part "gone".
+  const Shared& s = shared();
+  const auto& frames = fetch_cover_scans();
+  parts::Cp1Config c1;
+  c1.bin = cp1_bin(s.cell);
+  bool wrong = false;
+  for (std::size_t i = 1; i < frames.size() && !wrong; ++i) {
+    const parts::Cp1Event e =
+        parts::detect_taken_part(frames.front().scan.clusters, frames[i].scan.clusters, frames[i].scan.origin, s.models, {}, c1);
+    wrong = e.kind == parts::Cp1Kind::kPartTaken && e.identification.part == "THIRD COMPRESSOR";
+  }
+  CHECK_TRUE(wrong);
+}
+
+TEST(Cp1Watch, ReportsCoverOnceTheWorkerHasLeftTheBin) {
+  const std::vector<std::string> events = run_cp1(fetch_cover_scans(), true);
+  LONGS_EQUAL(1, events.size());
+  STRCMP_EQUAL("COVER", events.front().c_str());
+}
+
+TEST(Cp1Watch, ReportsCoverFromTheScansAloneWhenTrackingMissesTheWorker) {
+  // Without the tracker's help the scene test (no cluster the reference cannot explain) and the
+  // agreement of two scans must still keep the body's merged clusters from being a decision.
+  const std::vector<std::string> events = run_cp1(fetch_cover_scans(), false);
+  LONGS_EQUAL(1, events.size());
+  STRCMP_EQUAL("COVER", events.front().c_str());
+}
+
+// Synthetic bins: boxes of points (no model matches them: identification says "unknown").
+namespace {
+
+parts::Points blob(const Eigen::Vector3d& at, int n, double size = 0.05) {
+  parts::Points p;
+  for (int i = 0; i < n; ++i) {
+    const double u = (i % 17) / 17.0 - 0.5, v = ((i / 17) % 17) / 17.0 - 0.5, w = (i % 5) / 5.0 * 0.3;
+    p.emplace_back(at + size * Eigen::Vector3d(u, v, w));
+  }
+  return p;
+}
+
+struct Bin {
+  std::vector<parts::Points> parts_ = {blob({-1.3, 0.8, 0.77}, 900), blob({-1.1, 1.0, 0.77}, 600),
+                                       blob({-1.3, 1.1, 0.77}, 700)};
+  Cp1Watch watch{cell::ControlPointDecisionConfig{}, parts::Region{{-2, 0, 0.6}, {-0.4, 1.8, 1.2}}, {}, {}};
+  std::vector<parts::Points> without(std::size_t i) const {
+    std::vector<parts::Points> out = parts_;
+    out.erase(out.begin() + static_cast<long>(i));
+    return out;
+  }
+  std::optional<Cp1Watch::Event> scan(const std::vector<parts::Points>& c, bool clear = true) {
+    return watch.scan(c, Eigen::Vector3d(-1.2, 0.35, 1.45), clear);
+  }
+  void reference() {
+    watch.start_pick();
+    CHECK_FALSE(scan(parts_));
+    CHECK_FALSE(scan(parts_));
+  }
+};
+
+}  // namespace
+
+TEST_GROUP(Cp1WatchRules){};
+
+TEST(Cp1WatchRules, DecidesOnlyAfterTwoAgreeingScansShowTheSamePartGone) {
+  Bin b;
+  b.reference();
+  CHECK_FALSE(b.scan(b.without(1)));
+  CHECK(ScanVerdict::kSettling == b.watch.last_verdict());
+  CHECK_FALSE(b.scan(b.without(2)));  // a different part gone: the run starts again
+  const auto e = b.scan(b.without(2));
+  CHECK_TRUE(e.has_value());
+  CHECK(Cp1Watch::Event::Kind::kTaken == e->kind);
+  STRCMP_EQUAL("unknown", e->part.c_str());  // no model fits a box: "unknown", never a guess
+  CHECK_TRUE(e->message.find("unrecognised") != std::string::npos);
+  CHECK_FALSE(b.scan(b.without(2)));  // one event per wait
+}
+
+TEST(Cp1WatchRules, IgnoresScansTakenWhileAHumanIsNearTheBin) {
+  Bin b;
+  b.reference();
+  CHECK_FALSE(b.scan(b.without(0)));
+  CHECK_FALSE(b.scan(b.without(0), false));
+  CHECK(ScanVerdict::kHumanNear == b.watch.last_verdict());
+  CHECK_FALSE(b.scan(b.without(0)));  // the run restarted after the human
+  CHECK_TRUE(b.scan(b.without(0)).has_value());
+}
+
+TEST(Cp1WatchRules, TreatsAClusterTheReferenceCannotExplainAsForeign) {
+  Bin b;
+  b.reference();
+  auto scene = b.without(1);
+  scene.push_back(blob({-1.0, 1.3, 0.9}, 3000, 0.2));  // an arm over the bin
+  for (int i = 0; i < 4; ++i) CHECK_FALSE(b.scan(scene));
+  CHECK(ScanVerdict::kForeign == b.watch.last_verdict());
+  // A part's cluster merged with the body: its centroid and size change, so it is foreign too.
+  auto merged = b.without(1);
+  merged[1] = blob({-1.2, 1.15, 0.8}, 2400, 0.15);
+  for (int i = 0; i < 4; ++i) CHECK_FALSE(b.scan(merged));
+  CHECK(ScanVerdict::kForeign == b.watch.last_verdict());
+}
+
+TEST(Cp1WatchRules, NeedsAnAgreeingReferenceBeforeJudgingThePick) {
+  Bin b;
+  b.watch.start_pick();
+  CHECK_FALSE(b.scan(b.without(0)));  // the first reference scan (an arm hid part 0, say)
+  CHECK_FALSE(b.scan(b.parts_));      // disagrees: the reference starts again from here
+  CHECK(ScanVerdict::kNoReference == b.watch.last_verdict());
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK_FALSE(b.scan(b.without(0)));
+  CHECK_TRUE(b.scan(b.without(0)).has_value());
+}
+
+TEST(Cp1WatchRules, ReportsTheBinRestoredWhenItMatchesTheBinBeforeTheWrongPick) {
+  Bin b;
+  b.reference();
+  CHECK_FALSE(b.scan(b.without(1)));
+  CHECK_TRUE(b.scan(b.without(1)).has_value());
+  b.watch.start_return();
+  CHECK_FALSE(b.scan(b.without(1)));
+  CHECK_FALSE(b.scan(b.parts_, false));
+  CHECK_FALSE(b.scan(b.parts_));
+  const auto e = b.scan(b.parts_);
+  CHECK_TRUE(e.has_value());
+  CHECK(Cp1Watch::Event::Kind::kRestored == e->kind);
+}
+
+// Control point 2 on rendered scans.
+namespace {
+
+// The intake pose as cell_plan_build.cpp makes it: assembled orientation, part origin over
+// place_m, resting on the table.
+parts::Similarity intake(const world::PartsWorld& pw, const std::string& name, const world::WorldConfig& w) {
+  parts::Similarity req;
+  req.rotation = pw.assembled_pose(name)->rotation;
+  double low = 1e9;
+  for (const auto& v : pw.find(name)->mesh->vertices) low = std::min(low, (req.rotation * v).z());
+  req.translation = w.cp2.surface_m;
+  req.translation.z() = w.cp2.surface_m.z() - low;
+  return req;
+}
+
+struct Cp2Run {
+  std::vector<Cp2Watch::Decision> decisions;
+  std::vector<std::string> single_scan_answers;  // check_placement of each scan alone (defaults)
+};
+
+Cp2Run run_cp2(const std::string& name, const parts::Similarity* placed_offset, int frames) {
+  const Shared& s = shared();
+  world::PartsWorld pw(s.world, kSeed);
+  const parts::Similarity required = intake(pw, name, s.world);
+  parts::Similarity placed = required;
+  if (placed_offset != nullptr) placed = placed_offset->compose(required);
+  std::string error;
+  CHECK_TRUE(pw.take(name, &error));
+  CHECK_TRUE_TEXT(pw.put_at_cp2(name, placed, &error), error.c_str());
+  const world::ScanScene scene(s.world, kSeed);
+  Cp2Watch watch(s.cell.cp2.decision, s.cell.robot_base_m - s.cell.cp2.anchor_m);
+  watch.start(s.model(name), required);
+  Cp2Run out;
+  for (int k = 0; k < frames; ++k) {
+    const auto rendered = scene.render("cp2", 1, pw.snapshot(), nullptr, kSeed * 7919 + static_cast<std::uint64_t>(k));
+    const Clusters c = segment(rendered.front(), s.cell.cp2, Eigen::Vector3d(0.05, 0.05, 0.05));
+    CHECK_FALSE(c.clusters.empty());
+    const auto d = watch.scan(c.clusters.front(), c.origin, true, {});
+    if (d) out.decisions.push_back(*d);
+    const parts::Identification id = parts::identify_cluster(c.clusters.front(), c.origin, {s.model(name)}, {});
+    parts::Cp2Config c2;
+    const Eigen::Vector3d toward = s.cell.robot_base_m - s.cell.cp2.anchor_m;
+    c2.toward_robot = Eigen::Vector3d(toward.x(), toward.y(), 0).normalized();
+    out.single_scan_answers.push_back(parts::check_placement(id, name, required, s.model(name).symmetry, c2).message);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_GROUP(Cp2Watch){};
+
+TEST(Cp2Watch, AcceptsTheCoverInTheIntakePoseThoughSingleScansJitter) {
+  const Cp2Run r = run_cp2("COVER", nullptr, 8);
+  // The demo's symptom: scan by scan, a 1 cm check of the dome flips between answers.
+  bool differ = false;
+  for (const std::string& a : r.single_scan_answers) differ = differ || a != r.single_scan_answers.front();
+  CHECK_TRUE(differ);
+  LONGS_EQUAL(1, r.decisions.size());
+  CHECK_TRUE_TEXT(r.decisions.front().pose_ok, r.decisions.front().message.c_str());
+}
+
+TEST(Cp2Watch, AsksOnlyForTheScenario3MoveAndNotForTheInvisibleTurn) {
+  // FRONT SHAFT turned 90 degrees about the vertical through it and 3 cm away from the robot:
+  // the shaft is round about its vertical axis, so only the move is asked for.
+  const Shared& s = shared();
+  world::PartsWorld pw(s.world, kSeed);
+  const parts::Similarity required = intake(pw, "FRONT SHAFT", s.world);
+  const Eigen::Vector3d c = required.apply(s.model("FRONT SHAFT").symmetry.center);
+  Eigen::Vector3d toward = s.cell.robot_base_m - s.cell.cp2.anchor_m;
+  toward.z() = 0;
+  parts::Similarity off;
+  off.rotation = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  off.translation = c - off.rotation * c - 0.03 * toward.normalized();
+  const Cp2Run r = run_cp2("FRONT SHAFT", &off, 4);
+  LONGS_EQUAL(1, r.decisions.size());
+  const Cp2Watch::Decision& d = r.decisions.front();
+  CHECK_FALSE(d.pose_ok);
+  LONGS_EQUAL_TEXT(1, d.corrections.size(), d.message.c_str());
+  STRCMP_EQUAL("move 3 cm toward the robot", d.corrections.front().c_str());
+}
+
+// Control point 2's judgement of one measured pose.
+namespace {
+
+parts::Identification measured_at(const parts::Similarity& pose, const std::string& name) {
+  parts::Identification id;
+  id.part = name;
+  id.known = true;
+  parts::CandidateScore score;
+  score.name = name;
+  score.pose = pose;
+  id.ranking.push_back(score);
+  return id;
+}
+
+}  // namespace
+
+TEST_GROUP(Cp2WatchRules){};
+
+TEST(Cp2WatchRules, NeverAsksForAMoveWithinThePositionTolerance) {
+  const Shared& s = shared();
+  Cp2Watch watch(s.cell.cp2.decision, Eigen::Vector3d(1, 0, 0));
+  parts::Similarity required;
+  required.translation = Eigen::Vector3d(1.3, -0.35, 0.8);
+  watch.start(s.model("MAIN FAN"), required);
+  parts::Similarity p = required;
+  p.translation += Eigen::Vector3d(-0.03, 0.015, 0);  // 3 cm away from the robot, 1.5 cm left
+  Cp2Watch::Decision d = watch.judge(measured_at(p, "MAIN FAN"));
+  CHECK_FALSE(d.pose_ok);
+  LONGS_EQUAL(1, d.corrections.size());
+  STRCMP_EQUAL("move 3 cm toward the robot", d.corrections.front().c_str());
+  p.translation = required.translation + Eigen::Vector3d(0.015, -0.015, 0.01);  // within 2 cm each way
+  d = watch.judge(measured_at(p, "MAIN FAN"));
+  CHECK_TRUE_TEXT(d.pose_ok, d.message.c_str());
+  CHECK_TRUE(d.corrections.empty());
+}
+
+TEST(Cp2WatchRules, ConfigRefusesAToleranceFinerThanTheScansAgree) {
+  std::ifstream in(kConfig);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The shipped cell states the tolerances (units in the key names).
+  DOUBLES_EQUAL(0.02, shared().cell.cp2.decision.position_tolerance_m, 1e-12);
+  DOUBLES_EQUAL(0.01, shared().cell.cp2.decision.agree_position_m, 1e-12);
+  LONGS_EQUAL(2, shared().cell.cp1.decision.agree_scans);
+  const std::string key = "\"position_tolerance_m\": 0.02";
+  CHECK_TRUE(text.find(key) != std::string::npos);
+  text.replace(text.find(key), key.size(), "\"position_tolerance_m\": 0.005");
+  try {
+    (void)cell::parse_cell_config(text, kConfig);
+    FAIL("accepted");
+  } catch (const cell::CellConfigError& e) {
+    CHECK_TRUE_TEXT(std::string(e.what()).find("control_points[1].decision.position_tolerance_m") != std::string::npos, e.what());
+  }
+}
