@@ -7,7 +7,7 @@
 # then checks the ground truth (verify_safety) and replays the event log.
 #
 # Usage: scripts/demo_full_cell.sh [--build DIR] [--scenario all|1|2|3|4|none] [--start-after PART]
-#                                  [--headless] [--timeout S] [--hw]
+#                                  [--headless] [--timeout S] [--link-errors N] [--hw]
 #   --headless  do not open a browser (the display is served either way; its URL is printed)
 #   --hw        real hardware: only planner_host, with config/cell/jet_engine_hw.json (OpenNI2
 #               depth sensors, the KR C4's motion channel, the real safety_mcu); no simulators.
@@ -15,6 +15,10 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$root/build scenario=all start_after="" headless=0 timeout=600 hw=0
+# Every process shares one 2-core machine here, where runs of up to 6 failed 4 ms fieldbus
+# cycles were measured under load; safety_mcu judges up to 7 from the last good state and adds
+# the 28 ms to its reaction time (docs/safety.md, "Tolerated link errors").
+link_errors=8
 while (($#)); do
   case $1 in
     --build) build=$2; shift ;;
@@ -22,6 +26,7 @@ while (($#)); do
     --start-after) start_after=$2; shift ;;
     --headless) headless=1 ;;
     --timeout) timeout=$2; shift ;;
+    --link-errors) link_errors=$2; shift ;;
     --hw) hw=1 ;;
     *) echo "demo_full_cell: unknown option $1" >&2; exit 2 ;;
   esac
@@ -55,6 +60,7 @@ sed -e "s|^robot_file = .*|robot_file = $root/config/robots/kr6r900sixx.robot|" 
     -e "s|^modbus.port = .*|modbus.port = $modbus|" \
     -e "s|^robot_base.position_m = .*|robot_base.position_m = 1.9 0 0.8|" \
     -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|" \
+    -e "s|^max_consecutive_link_errors = .*|max_consecutive_link_errors = $link_errors|" \
     "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
 config=$root/config/cell/jet_engine_sim.json
 after=()

@@ -156,6 +156,17 @@ LinkStatus ModbusLink::on_error(bool /*is_read*/) {
     }
     return LinkStatus::kTimeout;
   }
+  if (err == EMBBADDATA && (consecutive_timeouts_ > 0 || consecutive_late_answers_ > 0) &&
+      consecutive_late_answers_ < kMaxConsecutiveLateAnswers) {
+    // After a timeout the answer read is usually the late answer to an earlier request:
+    // libmodbus has read it whole and rejected its transaction id, so the stream is still in
+    // step and this request's answer is the one now late. Discard it before the next request
+    // instead of reconnecting (several cycles); a longer run of them drops the connection.
+    ++counters_.late_answers;
+    ++consecutive_late_answers_;
+    flush_before_next_ = true;
+    return LinkStatus::kTimeout;
+  }
   if (err == EMBBADDATA || err == EMBMDATA || err == EMBBADSLAVE) {
     // An answer to another request (transaction id mismatch) or garbage: the stream is out of
     // step, and only a new connection puts it back.
@@ -241,6 +252,7 @@ LinkStatus ModbusLink::write(std::uint64_t /*now_us*/, const safety::StopCommand
     return on_error(false);
   }
   consecutive_timeouts_ = 0;
+  consecutive_late_answers_ = 0;
   ++counters_.writes;
   return LinkStatus::kOk;
 }

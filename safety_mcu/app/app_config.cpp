@@ -144,9 +144,13 @@ bool parse_app_config(const std::string& text, const std::string& base_dir, AppC
   if (has_pos && !doc.get_doubles("robot_base.position_m", pos, error)) return false;
   if (has_rpy && !doc.get_doubles("robot_base.rpy_deg", rpy, error)) return false;
   // safety_mcu's share of the reaction time: a measurement may be one cycle old when read, the
-  // decision takes up to one cycle, and the command then needs the fieldbus transaction.
-  const double derived_extra = 2.0 * static_cast<double>(c.cycle_period_us) * 1e-6 +
-                               static_cast<double>(c.fieldbus_timeout_us) * 1e-6;
+  // decision takes up to one cycle, and the command then needs the fieldbus transaction. Each
+  // tolerated link error (max_consecutive_link_errors - 1 in a row) can hold a command back
+  // by one more cycle.
+  const double cycle_s = static_cast<double>(c.cycle_period_us) * 1e-6;
+  const double derived_extra =
+      2.0 * cycle_s + static_cast<double>(c.fieldbus_timeout_us) * 1e-6 +
+      static_cast<double>(c.monitor.max_consecutive_link_errors - 1) * cycle_s;
   double extra = derived_extra;
   if (!doc.opt_double("extra_reaction_s", derived_extra, 1.0, &extra, error)) return false;
   c.monitor.rollout.extra_reaction_s = extra;

@@ -245,13 +245,15 @@ int main(int argc, char** argv) {
       std::printf(
           "safety_mcu: event=report cycles=%llu overruns=%llu lateness_p99_us=%llu "
           "lateness_max_us=%llu spheres=%u plans=%u rejected=%u ignored=%u link_read_fail=%u "
-          "link_write_fail=%u last_link_error=%s rejected_by=\"%s\"\n",
+          "link_write_fail=%u link_tolerated=%u link_run_max=%u last_link_error=%s rejected_by=\"%s\"\n",
           static_cast<unsigned long long>(stats->cycles),
           static_cast<unsigned long long>(stats->overruns),
           static_cast<unsigned long long>(stats->lateness.quantile(0.99)),
           static_cast<unsigned long long>(stats->lateness.max()), c.accepted_spheres,
           c.accepted_plans, c.rejected, c.ignored, c.link_read_failures, c.link_write_failures,
-          link_status_name(c.last_link_error), used ? why.data() : "none");
+          cycle.monitor().counters().tolerated_link_errors,
+          cycle.monitor().counters().longest_link_error_run, link_status_name(c.last_link_error),
+          used ? why.data() : "none");
       std::fflush(stdout);
     }
   }

@@ -112,6 +112,27 @@ TEST(ModbusLink, SlowResponseIsATimeoutThatReturnsWithinTheResponseTimeout) {
   CHECK_TRUE(ok_within(link, 500, &hb));
 }
 
+TEST(ModbusLink, ALateAnswerAfterATimeoutIsDiscardedWithoutReconnecting) {
+  auto s = start_sim();
+  config.port = static_cast<std::uint16_t>(s->modbus_port());
+  hw::ModbusLink link(config);
+  CHECK(link.configure() == LinkStatus::kOk);
+  CHECK(link.activate() == LinkStatus::kOk);
+  CHECK_TRUE(ok_within(link, 100, &hb));
+  const std::uint32_t connects_before = link.counters().disconnects;
+  s->inject(sim::Fault::kSlow, 2);  // just past the 1.5 ms response timeout
+  safety::RobotState st;
+  CHECK(link.read(now_us(), &st) == LinkStatus::kTimeout);
+  s->inject(sim::Fault::kNone, 0);
+  // The next request most likely reads the late answer first (a transaction id mismatch).
+  const LinkStatus second = link.read(now_us(), &st);
+  CHECK(second == LinkStatus::kTimeout || second == LinkStatus::kOk);
+  CHECK_TRUE(ok_within(link, 5, &hb));
+  LONGS_EQUAL(connects_before, link.counters().disconnects);
+  LONGS_EQUAL(0, link.counters().protocol_errors);
+  CHECK(link.counters().late_answers >= 1);
+}
+
 TEST(ModbusLink, ModbusExceptionIsAProtocolError) {
   // A server whose map is too short for the state block answers ILLEGAL DATA ADDRESS.
   modbus_t* srv = modbus_new_tcp("127.0.0.1", 0);

@@ -103,6 +103,16 @@ TEST(AppConfig, LoadsTheShippedConfigurationWithItsRobot) {
   DOUBLES_EQUAL(2 * 0.004 + 0.0015, c.monitor.rollout.extra_reaction_s, 1e-12);
 }
 
+TEST(AppConfig, AddsACyclePerToleratedLinkErrorToTheReactionTime) {
+  app::AppConfig c;
+  std::string error;
+  const std::string t = replace_line(shipped(), "max_consecutive_link_errors",
+                                     "max_consecutive_link_errors = 4");
+  CHECK_TRUE_TEXT(app::parse_app_config(t, std::string(HC_SOURCE_DIR) + "/config", &c, &error),
+                  error.c_str());
+  DOUBLES_EQUAL(2 * 0.004 + 0.0015 + 3 * 0.004, c.monitor.rollout.extra_reaction_s, 1e-12);
+}
+
 TEST(AppConfig, AppliesTheCellPlacementOfTheRobotBase) {
   app::AppConfig c;
   std::string error;

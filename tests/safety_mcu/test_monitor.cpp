@@ -326,17 +326,54 @@ TEST(SafetyMonitor, CountsNobodyInTheCellAsClear) {
   CHECK_FALSE(r->separation.any_sphere);
 }
 
-TEST(SafetyMonitor, StopsOnAToleratedLinkErrorAndFaultsWhenTheyRunLonger) {
+TEST(SafetyMonitor, JudgesAToleratedLinkErrorFromTheLastGoodStateAndFaultsWhenTheyRunLonger) {
   b->config.max_consecutive_link_errors = 3;
   b->make();
-  b->run_with_human(kFar, 1.0);
+  const double fresh_horizon = b->run_with_human(kFar, 1.0).horizon_s;
   b->read_ok = false;
   const CycleResult& first = b->run_with_human(kFar, 0.008);  // two failed reads
-  CHECK(first.mode == SafetyMode::kStop);
-  CHECK(first.reasons & protocol::kReasonFieldbus);
+  CHECK(first.mode == SafetyMode::kRun);
+  CHECK_TRUE(first.separation_computed);
+  // Rolled out from the state read 8 ms ago, over a reaction time 8 ms longer (and a longer
+  // stop, since the joints may gain speed over that reaction time too).
+  CHECK(first.horizon_s >= fresh_horizon + 0.008 - 1e-9);
+  LONGS_EQUAL(2, b->monitor->counters().tolerated_link_errors);
   b->read_ok = true;
-  CHECK(b->run_with_human(kFar, 0.004).mode == SafetyMode::kStop);  // hold time restarts
+  CHECK(b->run_with_human(kFar, 0.004).mode == SafetyMode::kRun);
   b->read_ok = false;
   b->run_with_human(kFar, 0.008);
   CHECK(b->run_with_human(kFar, 0.004).mode == SafetyMode::kFault);  // the third in a row
+}
+
+TEST(SafetyMonitor, StillStopsForTheSeparationDuringAToleratedLinkError) {
+  b->config.max_consecutive_link_errors = 3;
+  b->make();
+  b->run_with_human(kNear, 1.0);
+  b->read_ok = false;
+  const CycleResult& r = b->run_with_human(kNear, 0.004);
+  CHECK(r.mode == SafetyMode::kStop);
+  CHECK(r.reasons & protocol::kReasonSeparation);
+  CHECK_FALSE(r.reasons & protocol::kReasonFieldbus);
+}
+
+TEST(SafetyMonitor, StopsOnALinkErrorBeforeAnyGoodStateWasRead) {
+  b->config.max_consecutive_link_errors = 3;
+  b->make();
+  b->read_ok = false;
+  b->human(kFar);
+  const CycleResult& r = b->step();
+  CHECK(r.mode == SafetyMode::kStop);
+  CHECK(r.reasons & protocol::kReasonFieldbus);
+  CHECK_FALSE(r.separation_computed);
+}
+
+TEST(SafetyMonitor, ChecksTheStateReadAfterAFailedWriteForPlausibility) {
+  b->config.max_consecutive_link_errors = 3;
+  b->make();
+  b->run_with_human(kFar, 1.0);
+  b->write_ok = false;
+  b->robot.q[0] = std::numeric_limits<double>::quiet_NaN();
+  const CycleResult& r = b->run_with_human(kFar, 0.004);
+  CHECK(r.mode == SafetyMode::kFault);
+  CHECK(r.fault_flags & protocol::kReasonRobotState);
 }

@@ -43,17 +43,32 @@ bool SafetyMonitor::robot_state_plausible(const RobotState& s) const {
 std::uint32_t SafetyMonitor::fault_causes(const CycleInputs& in) {
   std::uint32_t f = 0;
   link_error_now_ = false;
-  if (!in.robot_read_ok || !in.robot_write_ok || in.robot == nullptr) {
+  const bool have_state = in.robot_read_ok && in.robot != nullptr;
+  if (!have_state || !in.robot_write_ok) {
     ++counters_.link_errors;
     ++consecutive_link_errors_;
+    if (consecutive_link_errors_ > counters_.longest_link_error_run) {
+      counters_.longest_link_error_run = consecutive_link_errors_;
+    }
     if (consecutive_link_errors_ >= config_.max_consecutive_link_errors) {
       f |= protocol::kReasonFieldbus;
     } else {
       link_error_now_ = true;
     }
-  } else if (consecutive_link_errors_ = 0; !robot_state_plausible(*in.robot)) {
+  } else {
+    consecutive_link_errors_ = 0;
+  }
+  // A state read in a cycle whose previous write failed is still a measurement: check it.
+  if (have_state && !robot_state_plausible(*in.robot)) {
     ++counters_.absurd_robot_states;
     f |= protocol::kReasonRobotState;
+  }
+  if (have_state && (f & protocol::kReasonRobotState) == 0) {
+    have_good_state_ = true;
+    good_state_ = *in.robot;
+    good_state_us_ = in.now_us;
+  } else if ((f & (protocol::kReasonFieldbus | protocol::kReasonRobotState)) != 0) {
+    have_good_state_ = false;  // a FAULT: after the reset only a fresh state counts
   }
   for (std::uint32_t i = 0; i < in.rejected_frames; ++i) {
     ++counters_.rejected_frames;
@@ -73,7 +88,8 @@ std::uint32_t SafetyMonitor::fault_causes(const CycleInputs& in) {
   return f;
 }
 
-std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, bool robot_ok, bool* slow) {
+std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, const RobotState* robot,
+                                         std::uint64_t robot_us, bool* slow) {
   std::uint32_t s = 0;
   *slow = false;
   result_.separation_computed = false;
@@ -87,8 +103,13 @@ std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, bool robot_ok, b
       s |= protocol::kReasonTrackingLost;
     }
   }
-  if (!robot_ok) return s;
-  compute_rollout(model_, config_.rollout, *in.robot, plan_, in.now_us, &rollout_);
+  if (robot == nullptr) return s;
+  // A state measured earlier is rolled out from its own time, over a reaction time longer by
+  // its age: the robot may have gone on moving under the last command since then.
+  RolloutConfig rollout_config = config_.rollout;
+  const std::uint64_t state_age_us = in.now_us > robot_us ? in.now_us - robot_us : 0;
+  rollout_config.extra_reaction_s += static_cast<double>(state_age_us) * 1e-6;
+  compute_rollout(model_, rollout_config, *robot, plan_, robot_us, &rollout_);
   compute_separation(model_, config_.separation, rollout_, humans_,
                      static_cast<double>(age_us) * 1e-6, &workspace_, &result_.separation);
   result_.separation_computed = true;
@@ -111,11 +132,19 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
   }
   const std::uint32_t faults_now = fault_causes(in);
   const bool robot_ok =
-      !link_error_now_ &&
       (faults_now & (protocol::kReasonFieldbus | protocol::kReasonRobotState)) == 0;
+  const RobotState* judged = nullptr;
+  std::uint64_t judged_us = in.now_us;
+  if (robot_ok && !link_error_now_) {
+    judged = in.robot;
+  } else if (robot_ok && have_good_state_) {
+    ++counters_.tolerated_link_errors;
+    judged = &good_state_;
+    judged_us = good_state_us_;
+  }
   bool slow = false;
-  std::uint32_t stops_now = stop_causes(in, robot_ok, &slow);
-  if (link_error_now_) stops_now |= protocol::kReasonFieldbus;
+  std::uint32_t stops_now = stop_causes(in, judged, judged_us, &slow);
+  if (robot_ok && judged == nullptr) stops_now |= protocol::kReasonFieldbus;
 
   const bool reset_edge = in.reset_input && !last_reset_input_;
   last_reset_input_ = in.reset_input;

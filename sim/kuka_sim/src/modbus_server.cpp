@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <modbus/modbus.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/select.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -105,6 +106,11 @@ void KukaSim::modbus_loop() {
         if (refuse) {
           ::close(fd);
         } else {
+          // A controller answers each request at once. With Nagle's algorithm on, an answer
+          // sent late (after the client's timeout) holds the next answer back until the client
+          // acknowledges, so every answer after it arrives one request late.
+          const int one = 1;
+          setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
           clients.push_back(fd);
           may_write.push_back(any_peer || from.sin_addr.s_addr == command_peer.s_addr);
           if (!may_write.back() && log_ != nullptr) {

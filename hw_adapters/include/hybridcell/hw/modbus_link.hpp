@@ -99,6 +99,10 @@ class ModbusLink final : public RobotLink {
   std::uint16_t last_heartbeat_ = 0;
   std::uint64_t last_heartbeat_change_us_ = 0;
   std::uint32_t consecutive_timeouts_ = 0;
+  // Late answers read after a timeout (transaction id mismatch) in a row; each is discarded
+  // and the next request's answer is then late in turn, until a quiet moment flushes it.
+  static constexpr std::uint32_t kMaxConsecutiveLateAnswers = 4;
+  std::uint32_t consecutive_late_answers_ = 0;
   bool flush_before_next_ = false;
 };
 

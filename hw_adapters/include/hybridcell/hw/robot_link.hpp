@@ -42,6 +42,7 @@ struct LinkCounters {
   std::uint32_t reads = 0;
   std::uint32_t writes = 0;
   std::uint32_t timeouts = 0;
+  std::uint32_t late_answers = 0;  // Modbus: an earlier request's answer read and discarded
   std::uint32_t disconnects = 0;
   std::uint32_t protocol_errors = 0;
   std::uint32_t crc_errors = 0;

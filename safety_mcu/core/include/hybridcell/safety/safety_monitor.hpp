@@ -37,8 +37,12 @@ struct MonitorConfig {
   // between two samples and the acknowledge is lost.
   std::uint64_t reset_pulse_us = 24'000;
   // Link read/write failures in a row that latch FAULT. 1 (default): the first one does, as
-  // issue 3 asks. Larger values turn shorter runs of failures into STOP (no fresh state, so no
-  // RUN) for links on loaded machines.
+  // issue 3 asks. Larger values tolerate shorter runs, the way a safety fieldbus's watchdog
+  // does: a cycle without a fresh robot state is judged from the last good state, rolled out
+  // from the time it was measured with its age added to the reaction time, so the robot's
+  // motion since then is inside the swept volume; without a good state yet it is STOP. A failed
+  // write delays a command by up to N - 1 cycles: the configuration adds that to
+  // rollout.extra_reaction_s (app_config.cpp), the caller must do the same.
   std::uint32_t max_consecutive_link_errors = 1;
   double joint_limit_tolerance_rad = 0.035;  // measured beyond the limits by more => absurd
   double speed_tolerance = 1.10;             // |qd| above max speed x this => absurd
@@ -72,6 +76,8 @@ struct MonitorCounters {
   std::uint32_t overruns = 0;
   std::uint32_t rejected_frames = 0;
   std::uint32_t link_errors = 0;
+  std::uint32_t tolerated_link_errors = 0;  // judged from the last good state, not FAULT
+  std::uint32_t longest_link_error_run = 0;  // most failed cycles in a row seen
   std::uint32_t absurd_robot_states = 0;
   std::uint32_t stale_spheres_ignored = 0;  // accepted frames older than the data we hold
   std::uint32_t resets = 0;
@@ -95,7 +101,10 @@ class SafetyMonitor {
  private:
   bool robot_state_plausible(const RobotState& s) const;
   std::uint32_t fault_causes(const CycleInputs& in);
-  std::uint32_t stop_causes(const CycleInputs& in, bool robot_ok, bool* slow);
+  // `robot`: the state to judge the roll-out from (nullptr: none usable), measured at
+  // `robot_us`; a state older than `in.now_us` lengthens the roll-out by its age.
+  std::uint32_t stop_causes(const CycleInputs& in, const RobotState* robot, std::uint64_t robot_us,
+                            bool* slow);
 
   RobotModel model_;
   MonitorConfig config_;
@@ -114,6 +123,9 @@ class SafetyMonitor {
   std::uint32_t consecutive_overruns_ = 0;
   std::uint32_t consecutive_link_errors_ = 0;
   bool link_error_now_ = false;  // this cycle's link failed but is below the FAULT count
+  bool have_good_state_ = false;  // last plausible state read, for tolerated link errors
+  RobotState good_state_{};
+  std::uint64_t good_state_us_ = 0;
   bool last_reset_input_ = false;
   bool reset_pulse_ = false;
   std::uint64_t reset_pulse_from_us_ = 0;
