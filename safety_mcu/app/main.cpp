@@ -168,14 +168,19 @@ int main(int argc, char** argv) {
   sigaction(SIGUSR1, &sa, nullptr);
 
   SafetyCycle cycle(cfg.robot, cfg.monitor, io, link.get(), &udp);
+  // 5 s of a 30 Hz host with plans and heartbeats is a few hundred datagrams; the kernel's
+  // receive buffer bounds them anyway.
+  const std::uint32_t stale = cycle.discard_queued(4096);
   auto stats = std::make_unique<LoopStats>();
   const std::string notes = apply_realtime({cfg.lock_memory, cfg.rt_priority, cfg.cpu});
   if (!notes.empty()) std::fprintf(stderr, "safety_mcu: notice: %s", notes.c_str());
   std::printf(
-      "safety_mcu: event=start robot=\"%s\" cycle_us=%u fieldbus=%s udp=%s:%u time_base=%s\n",
+      "safety_mcu: event=start robot=\"%s\" cycle_us=%u fieldbus=%s udp=%s:%u time_base=%s "
+      "discarded=%u\n",
       cfg.robot.name.c_str(), cfg.cycle_period_us,
       cfg.fieldbus == Fieldbus::kModbus ? "modbus" : "can", cfg.udp.bind_address.c_str(),
-      udp.local_port(), cfg.time_base == TimeBase::kMonotonic ? "monotonic" : "realtime");
+      udp.local_port(), cfg.time_base == TimeBase::kMonotonic ? "monotonic" : "realtime",
+      stale);
   std::fflush(stdout);
 
   const clockid_t proto_clock =

@@ -38,6 +38,17 @@ SafetyCycle::SafetyCycle(const RobotModel& model, const MonitorConfig& monitor,
       endpoint_(endpoint),
       checker_(checker_config(io)) {}
 
+std::uint32_t SafetyCycle::discard_queued(std::size_t max_datagrams) {
+  std::uint32_t n = 0;
+  for (; n < max_datagrams; ++n) {
+    std::size_t size = 0;
+    const protocol::UdpStatus st = endpoint_->receive(rx_buf_, &size);
+    if (st == protocol::UdpStatus::kWouldBlock || st == protocol::UdpStatus::kNotOpen) break;
+  }
+  counters_.discarded_at_start += n;
+  return n;
+}
+
 std::uint32_t SafetyCycle::drain(std::uint64_t now_us) {
   std::uint32_t rejected = 0;
   std::size_t n = 0;

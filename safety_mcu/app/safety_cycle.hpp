@@ -39,6 +39,7 @@ struct CycleIoCounters {
   std::uint32_t rejected = 0;  // counted towards the monitor's reject-window FAULT
   std::uint32_t ignored = 0;   // repeated, old, forged, other session, foreign address: dropped
   std::uint32_t drain_limit_hits = 0;  // more than kMaxDatagramsPerCycle waiting
+  std::uint32_t discarded_at_start = 0;  // queued before the loop started (discard_queued)
   std::uint32_t send_failures = 0;
   std::uint32_t link_read_failures = 0;
   std::uint32_t link_write_failures = 0;
@@ -54,6 +55,12 @@ class SafetyCycle {
   // `now_us`: this cycle's time in the protocol time base; `overrun`: the previous cycle
   // missed its deadline; `reset_input`: level of the local reset input.
   const CycleResult& run(std::uint64_t now_us, bool overrun, bool reset_input);
+
+  // Drops, unchecked, up to `max_datagrams` datagrams that queued in the socket before the loop
+  // started (while the robot link was coming up, up to 5 s): they are stale by then, and
+  // judging them would count them as rejected "too old" frames and latch FAULT at start-up.
+  // Fresh frames follow at the host's rate. Call once, before the first run().
+  std::uint32_t discard_queued(std::size_t max_datagrams);
 
   const CycleIoCounters& io_counters() const { return counters_; }
   const SafetyMonitor& monitor() const { return monitor_; }

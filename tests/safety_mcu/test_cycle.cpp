@@ -246,6 +246,35 @@ TEST(SafetyCycle, AcceptsAFrameThatArrivesWhileTheLinkReadIsSlow) {
   LONGS_EQUAL(accepted + 1, rig.cycle->io_counters().accepted_spheres);
 }
 
+TEST(SafetyCycle, DiscardsFramesQueuedBeforeTheLoopStartedInsteadOfFaultingOnThem) {
+  // The host sent for a second while safety_mcu waited for its robot link: by the first cycle
+  // every one of those frames is "too old", and judging them would latch FAULT at start-up.
+  Rig rig;
+  const std::uint64_t sent = mono_us() - 1'000'000;
+  for (int i = 0; i < 30; ++i) {
+    rig.host.send(protocol::Payload{testing::human_at(3.0, 0, sent + i * 33'000)},
+                  sent + i * 33'000);
+  }
+  LONGS_EQUAL(30, rig.cycle->discard_queued(4096));
+  LONGS_EQUAL(30, rig.cycle->io_counters().discarded_at_start);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(rig.cycle_with_human(3.0).mode != protocol::SafetyMode::kFault);
+  }
+  LONGS_EQUAL(0, rig.cycle->io_counters().rejected);
+  LONGS_EQUAL(3, rig.cycle->io_counters().accepted_spheres);
+}
+
+TEST(SafetyCycle, FaultsOnStaleFramesThatWereNotDiscardedAtStart) {
+  // The same queue judged by the first cycle: what discard_queued prevents.
+  Rig rig;
+  const std::uint64_t sent = mono_us() - 1'000'000;
+  for (int i = 0; i < 30; ++i) {
+    rig.host.send(protocol::Payload{testing::human_at(3.0, 0, sent + i * 33'000)},
+                  sent + i * 33'000);
+  }
+  CHECK(rig.cycle->run(mono_us(), false, false).mode == protocol::SafetyMode::kFault);
+}
+
 TEST(SafetyCycle, FaultsWhenTheRobotLinkTimesOut) {
   Rig rig;
   rig.cycle_with_human(3.0);
