@@ -66,8 +66,14 @@ config=$root/config/cell/jet_engine_sim.json
 after=()
 [[ -n "$start_after" ]] && after=(--start-after "$start_after")
 
+# The controller powers on with the arm in the cell's home posture, where planner_host's first
+# transfer starts.
+home_q=$(tr -d ' \n' <"$config" | sed -n 's/.*"home_q_rad":\[\([^]]*\)\].*/\1/p')
+[[ -n "$home_q" ]] || { echo "demo_full_cell: no robot.home_q_rad in $config" >&2; exit 1; }
+
 echo "== hybridcell: the simulated jet-engine cell, scenario $scenario, work files in $work"
 "$bin/kuka_sim" --robot "$root/config/robots/kr6r900sixx.robot" --modbus-port "$modbus" \
+  --initial-q "$home_q" \
   --motion-port "$motion" --rt-priority 70 --log "$work/kuka_sim.log" --trace "$work/kuka_trace.log" \
   >"$work/kuka_sim.out" 2>&1 &
 pids+=($!)

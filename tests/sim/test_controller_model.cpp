@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <stdexcept>
+
 #include "hybridcell/sim/controller_model.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -74,6 +76,23 @@ TEST(ControllerModel, HoldsBeforeTheFirstCommand) {
   for (int i = 0; i < 50; ++i) r.m.step(i * 0.004);
   CHECK(r.m.stop_state() == StopState::kStop2Holding);
   DOUBLES_EQUAL(0.0, r.m.report().robot.q[0], 1e-12);
+}
+
+TEST(ControllerModel, StartsInTheConfiguredInitialPosture) {
+  sim::ControllerConfig c;
+  c.has_initial_q = true;
+  c.initial_q_rad = {0.0, -1.5708, 1.5708, 0.0, 1.5708, 0.0};
+  sim::ControllerModel m(robot(), c);
+  m.step(0.004);
+  DOUBLES_EQUAL(-1.5708, m.report().robot.q[1], 1e-12);
+  DOUBLES_EQUAL(1.5708, m.report().robot.q[4], 1e-12);
+}
+
+TEST(ControllerModel, RefusesAnInitialPostureOutsideTheJointLimits) {
+  sim::ControllerConfig c;
+  c.has_initial_q = true;
+  c.initial_q_rad = {0.0, 2.0, 0.0, 0.0, 0.0, 0.0};  // A2 is limited to +45 deg
+  CHECK_THROWS(std::invalid_argument, sim::ControllerModel(robot(), c));
 }
 
 TEST(ControllerModel, ReleasedJobReachesFullSpeedAndEndsAtItsWaypoint) {

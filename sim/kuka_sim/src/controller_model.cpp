@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace hybridcell::sim {
 
@@ -19,7 +20,17 @@ ControllerModel::ControllerModel(const safety::RobotModel& robot, const Controll
     throw std::invalid_argument("kuka_sim: robot model has no joints");
   }
   for (std::size_t j = 0; j < robot_.joint_count; ++j) {
-    q_[j] = std::clamp(0.0, robot_.joints[j].min_rad, robot_.joints[j].max_rad);
+    const safety::JointModel& jm = robot_.joints[j];
+    if (!config_.has_initial_q) {
+      q_[j] = std::clamp(0.0, jm.min_rad, jm.max_rad);
+      continue;
+    }
+    const double q = config_.initial_q_rad[j];
+    if (!std::isfinite(q) || q < jm.min_rad || q > jm.max_rad) {
+      throw std::invalid_argument("kuka_sim: initial posture of joint " + std::to_string(j + 1) +
+                                  " is outside its limits");
+    }
+    q_[j] = q;
   }
   last_status_.joint_count = static_cast<std::uint8_t>(robot_.joint_count);
   last_status_.state = hw::JobState::kDone;

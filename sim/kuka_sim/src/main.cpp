@@ -2,7 +2,9 @@
 // Usage: kuka_sim [--robot FILE] [--bind ADDR] [--modbus-port N|-1] [--max-clients N]
 //                 [--can IFACE] [--motion-port N|-1] [--cycle-ms X] [--heartbeat-timeout-ms X]
 //                 [--rt-priority P] [--log FILE|-] [--trace FILE] [--command-peer ADDR|any]
-//                 [--unit-id N]
+//                 [--unit-id N] [--initial-q Q1,Q2,...] (rad, the posture at power-on)
+#include <array>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -32,12 +34,30 @@ bool parse_ms(const char* s, double* out_s) {
   return true;
 }
 
+// "q1,q2,...": exactly `count` finite numbers.
+bool parse_q(const char* s, std::size_t count, std::array<double, hybridcell::safety::kMaxRobotJoints>* out) {
+  const char* p = s;
+  for (std::size_t j = 0; j < count; ++j) {
+    char* end = nullptr;
+    const double v = std::strtod(p, &end);
+    if (end == p || !std::isfinite(v)) return false;
+    (*out)[j] = v;
+    if (j + 1 < count) {
+      if (*end != ',') return false;
+      p = end + 1;
+    } else if (*end != '\0') {
+      return false;
+    }
+  }
+  return true;
+}
+
 int usage(const char* why) {
   std::fprintf(stderr,
                "kuka_sim: %s\nusage: kuka_sim [--robot FILE] [--bind ADDR] [--modbus-port N|-1] "
                "[--max-clients N] [--can IFACE] [--motion-port N|-1] [--cycle-ms X] "
                "[--heartbeat-timeout-ms X] [--rt-priority P] [--log FILE|-] [--trace FILE] "
-               "[--command-peer ADDR|any] [--unit-id N]\n",
+               "[--command-peer ADDR|any] [--unit-id N] [--initial-q Q1,Q2,... (rad)]\n",
                why);
   return 2;
 }
@@ -48,6 +68,7 @@ int main(int argc, char** argv) {
   using hybridcell::sim::KukaSim;
   hybridcell::sim::KukaSimConfig config;
   std::string robot_path = HC_DEFAULT_ROBOT_FILE;
+  std::string initial_q;  // parsed once the robot's joint count is known
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return usage(("missing value after " + a).c_str());
@@ -79,6 +100,8 @@ int main(int argc, char** argv) {
       config.log_path = v;
     } else if (a == "--trace") {
       config.trace_path = v;
+    } else if (a == "--initial-q") {
+      initial_q = v;
     } else {
       return usage(("unknown option " + a).c_str());
     }
@@ -89,6 +112,13 @@ int main(int argc, char** argv) {
   if (!hybridcell::safety::load_robot_model(robot_path, &robot, &error)) {
     std::fprintf(stderr, "kuka_sim: %s\n", error.c_str());
     return 1;
+  }
+  if (!initial_q.empty()) {
+    if (!parse_q(initial_q.c_str(), robot.joint_count, &config.controller.initial_q_rad)) {
+      return usage(("--initial-q needs " + std::to_string(robot.joint_count) +
+                    " comma-separated angles in rad, got '" + initial_q + "'").c_str());
+    }
+    config.controller.has_initial_q = true;
   }
   try {
     KukaSim sim(config, robot);

@@ -17,6 +17,8 @@
 // Before the first valid command the robot holds (kStop2Holding).
 #pragma once
 
+#include <array>
+
 #include <cstdint>
 #include <deque>
 #include <string>
@@ -32,6 +34,10 @@ struct ControllerConfig {
   double accel_time_s = 0.25;         // lambda ramp 0 -> 1 when starting or resuming
   double heartbeat_timeout_s = 0.05;  // safety loop heartbeat unchanged this long -> stop 1
   safety::ControllerMode mode = safety::ControllerMode::kExt;
+  // Posture at power-on (rad), the first joint_count entries; a real controller starts where
+  // the arm was left, usually its home posture. Default: zero, clamped into the limits.
+  bool has_initial_q = false;
+  std::array<double, safety::kMaxRobotJoints> initial_q_rad{};
 };
 
 class ControllerModel {
