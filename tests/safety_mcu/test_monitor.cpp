@@ -367,6 +367,47 @@ TEST(SafetyMonitor, StopsOnALinkErrorBeforeAnyGoodStateWasRead) {
   CHECK_FALSE(r.separation_computed);
 }
 
+TEST(SafetyMonitor, FaultsWhenTheControllerStopsItselfToDrivesOffAndForwardsTheReset) {
+  b->run_with_human(kFar, 1.0);
+  b->robot.stop = StopState::kStop1Off;  // its heartbeat watchdog tripped
+  const CycleResult& r = b->run_with_human(kFar, 0.004);
+  CHECK(r.mode == SafetyMode::kFault);
+  CHECK(r.fault_flags & protocol::kReasonControllerStopped);
+  CHECK(b->run_with_human(kFar, 0.1).mode == SafetyMode::kFault);  // latched
+  b->reset = true;
+  const CycleResult& after = b->run_with_human(kFar, 0.004);
+  CHECK_TRUE(after.command.reset_request);
+  LONGS_EQUAL(0, after.fault_flags);
+  b->reset = false;
+  b->run_with_human(kFar, 0.1);  // the controller acknowledges within the grace
+  b->robot.stop = StopState::kNone;
+  CHECK(b->run_with_human(kFar, 1.0).mode == SafetyMode::kRun);
+}
+
+TEST(SafetyMonitor, FaultsAgainWhenTheControllerStaysOffAfterTheReset) {
+  b->run_with_human(kFar, 1.0);
+  b->robot.stop = StopState::kStop1Off;
+  b->run_with_human(kFar, 0.004);
+  b->reset = true;
+  b->run_with_human(kFar, 0.004);
+  b->reset = false;
+  CHECK(b->run_with_human(kFar, 0.1).mode != SafetyMode::kFault);  // within the grace
+  const CycleResult& r = b->run_with_human(kFar, 0.2);
+  CHECK(r.mode == SafetyMode::kFault);
+  CHECK(r.fault_flags & protocol::kReasonControllerStopped);
+}
+
+TEST(SafetyMonitor, DoesNotBlameTheControllerForTheStop1ItWasCommanded) {
+  b->run_with_human(kFar, 1.0);
+  b->read_ok = false;
+  CHECK(b->run_with_human(kFar, 0.004).mode == SafetyMode::kFault);  // stop 1 commanded
+  b->read_ok = true;
+  b->robot.stop = StopState::kStop1Off;
+  const CycleResult& r = b->run_with_human(kFar, 0.1);
+  CHECK(r.mode == SafetyMode::kFault);
+  CHECK_FALSE(r.fault_flags & protocol::kReasonControllerStopped);
+}
+
 TEST(SafetyMonitor, ChecksTheStateReadAfterAFailedWriteForPlausibility) {
   b->config.max_consecutive_link_errors = 3;
   b->make();

@@ -9,7 +9,7 @@ namespace {
 namespace p = hybridcell::protocol;
 
 // Ordered by what the operator must act on first.
-constexpr std::array<std::pair<std::uint32_t, const char*>, 11> kReasonText{{
+constexpr std::array<std::pair<std::uint32_t, const char*>, 12> kReasonText{{
     {p::kReasonSeparation, "human inside the required separation"},
     {p::kReasonTrackingLost, "human tracking lost"},
     {p::kReasonHumanDataStale, "human data too old"},
@@ -21,6 +21,7 @@ constexpr std::array<std::pair<std::uint32_t, const char*>, 11> kReasonText{{
     {p::kReasonResetRequired, "fault latched: reset required"},
     {p::kReasonHoldTime, "clear, waiting for the hold time"},
     {p::kReasonStartup, "starting up"},
+    {p::kReasonControllerStopped, "robot controller stopped on its own: reset required"},
 }};
 
 }  // namespace

@@ -6,6 +6,14 @@ namespace hybridcell::safety {
 
 using protocol::SafetyMode;
 
+namespace {
+
+bool controller_stopped_itself(StopState s) {
+  return s == StopState::kStop1Braking || s == StopState::kStop1Off || s == StopState::kStop0;
+}
+
+}  // namespace
+
 SafetyMonitor::SafetyMonitor(const RobotModel& model, const MonitorConfig& config)
     : model_(model), config_(config) {}
 
@@ -160,6 +168,8 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
     }
     reset_pulse_ = true;
     reset_pulse_from_us_ = in.now_us;
+    have_reset_ = true;
+    last_reset_us_ = in.now_us;
   }
   // One pulse per edge, held for reset_pulse_us so the controller's sampling cannot miss it;
   // a fault cause ends it at once.
@@ -169,6 +179,13 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
   }
   result_.command.reset_request = reset_pulse_;
   result_.fault_flags |= faults_now;
+  // Not a cause that blocks the reset (only the forwarded reset can bring the drives back), so
+  // it is latched here rather than in fault_causes().
+  if (result_.fault_flags == 0 && have_good_state_ && good_state_us_ == in.now_us &&
+      controller_stopped_itself(good_state_.stop) &&
+      !(have_reset_ && in.now_us - last_reset_us_ < config_.controller_ack_grace_us)) {
+    result_.fault_flags |= protocol::kReasonControllerStopped;
+  }
 
   if (stops_now != 0 || result_.fault_flags != 0) last_stop_cause_us_ = in.now_us;
   if (slow) last_slow_cause_us_ = in.now_us;

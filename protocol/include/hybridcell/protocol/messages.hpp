@@ -89,6 +89,8 @@ enum SafetyReason : std::uint32_t {
   kReasonHoldTime = 1u << 8,         // separation clear, waiting for the hold time
   kReasonResetRequired = 1u << 9,    // FAULT latched, waiting for a reset edge
   kReasonStartup = 1u << 10,         // not yet fully started
+  kReasonControllerStopped = 1u << 11,  // the controller braked to drives-off on its own
+                                        // (its watchdog, an emergency stop): latched FAULT
 };
 
 // Counters are monotonic since safety_mcu start and wrap at 2^32.

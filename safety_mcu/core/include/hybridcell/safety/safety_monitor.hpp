@@ -7,7 +7,7 @@
 // STOP causes: no human data yet, human data older than the watchdog, a lost or implausible
 // track, separation below the required value, hold time not yet elapsed.
 // FAULT causes: robot link read/write failed, robot state absurd, a second rejected frame within
-// the reject window, too many consecutive overruns. FAULT clears only on a rising reset edge
+// the reject window, too many consecutive overruns, the controller stopped itself to drives-off. FAULT clears only on a rising reset edge
 // while no FAULT cause is present; the robot then still waits out the hold time in STOP.
 //
 // Construction copies the model and config and allocates nothing afterwards; step() neither
@@ -36,6 +36,11 @@ struct MonitorConfig {
   // own cycle (4 ms in kuka_sim, 12 ms on a KR C4 PLC task), so a one-cycle pulse can fall
   // between two samples and the acknowledge is lost.
   std::uint64_t reset_pulse_us = 24'000;
+  // The controller may stop itself to drives-off (its heartbeat watchdog, an emergency stop).
+  // Read in a cycle that did not command stop 1, that is a latched FAULT: the robot stays off
+  // until the operator's reset is forwarded. For this long after a reset the controller is
+  // given time to acknowledge and bring its drives back before it counts again.
+  std::uint64_t controller_ack_grace_us = 200'000;
   // Link read/write failures in a row that latch FAULT. 1 (default): the first one does, as
   // issue 3 asks. Larger values tolerate shorter runs, the way a safety fieldbus's watchdog
   // does: a cycle without a fresh robot state is judged from the last good state, rolled out
@@ -129,6 +134,8 @@ class SafetyMonitor {
   bool last_reset_input_ = false;
   bool reset_pulse_ = false;
   std::uint64_t reset_pulse_from_us_ = 0;
+  bool have_reset_ = false;
+  std::uint64_t last_reset_us_ = 0;
   std::uint16_t heartbeat_ = 0;
 };
 
