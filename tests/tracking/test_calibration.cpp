@@ -57,6 +57,12 @@ TEST(Calibration, NamesFileSensorAndFieldOfEveryError) {
                  parse_calibration("{\"sensors\":[{\"id\":1,\"quaternion_wxyz\":[1,0,0,0]}]}",
                                    "f.json");
                }).c_str());
+  // Found by the tracking_config fuzz target: a name that is not a string escaped as
+  // nlohmann::json's type_error instead of a CalibrationError naming the file.
+  STRCMP_EQUAL("f.json: sensors[0] (id 3): \"name\" must be a string", error_of([] {
+                 parse_calibration("{\"sensors\":[{\"id\":3,\"name\":[0,3,2.2],\"position_m\":[0,0,0],"
+                                   "\"quaternion_wxyz\":[1,0,0,0]}]}", "f.json");
+               }).c_str());
   STRCMP_EQUAL("cannot open calibration file /nonexistent.json",
                error_of([] { load_calibration("/nonexistent.json"); }).c_str());
 }

@@ -54,6 +54,7 @@ Calibration parse_calibration(const std::string& text, const std::string& source
     pose.sensor_id = static_cast<std::uint16_t>(s["id"].get<std::uint64_t>());
     where += " (id " + std::to_string(pose.sensor_id) + ")";
     if (c.find(pose.sensor_id) != nullptr) throw CalibrationError(where + ": duplicate id");
+    if (s.contains("name") && !s["name"].is_string()) throw CalibrationError(where + ": \"name\" must be a string");
     pose.name = s.value("name", std::string("sensor") + std::to_string(pose.sensor_id));
     const auto p = read_numbers(s, "position_m", 3, where);
     const auto q = read_numbers(s, "quaternion_wxyz", 4, where);
