@@ -83,12 +83,12 @@ Clusters segment(const world::ScanFrame& frame, const cell::ControlPointConfig& 
   return {seg.clusters, f.sensor_origin};
 }
 
-// A region is clear when no body joint (a 0.12 m sphere, like tracking's) comes within the
-// clearance of it: the stand-in for planner_host's tracker test.
+// A region is clear when no body joint comes within the clearance of it: the stand-in for
+// planner_host's test on the tracked spheres' centres.
 bool clear_of(const humans::Pose& body, const cell::ControlPointConfig& cp) {
   for (const Eigen::Vector3d& j : body) {
     const Eigen::Vector3d out = (cp.region_min_m - j).cwiseMax(j - cp.region_max_m).cwiseMax(0.0);
-    if (out.norm() < 0.12 + cp.decision.human_clearance_m) return false;
+    if (out.norm() < cp.decision.human_clearance_m) return false;
   }
   return true;
 }

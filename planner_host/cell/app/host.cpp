@@ -1,5 +1,6 @@
 #include "host.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -29,17 +30,20 @@ void on_signal(int) { g_stop = true; }
 
 double now_s() { return static_cast<double>(tracking::monotonic_us()) * 1e-6; }
 
-// Whether no tracked sphere comes within `clearance` of the control point's region (box).
-bool region_clear(const protocol::HumanSpheres& hs, const ControlPointConfig& cp) {
+// The nearest tracked sphere centre (bone midpoints, hands, head) to the control point's region
+// (box), m; a large value when nobody is tracked. Clear = at least human_clearance_m. The radii
+// are left out: their safety padding (up to 0.5 m for inferred joints) would keep a worker
+// waiting a step away "near" for ever.
+double nearest_human_m(const protocol::HumanSpheres& hs, const ControlPointConfig& cp) {
+  double best = 1e9;
   for (std::size_t h = 0; h < hs.human_count; ++h) {
     for (std::size_t k = 0; k < hs.humans[h].sphere_count; ++k) {
       const auto& s = hs.humans[h].spheres[k];
       const Eigen::Vector3d c(s.x, s.y, s.z);
-      const Eigen::Vector3d out = (cp.region_min_m - c).cwiseMax(c - cp.region_max_m).cwiseMax(0.0);
-      if (out.norm() < static_cast<double>(s.radius) + cp.decision.human_clearance_m) return false;
+      best = std::min(best, (cp.region_min_m - c).cwiseMax(c - cp.region_max_m).cwiseMax(0.0).norm());
     }
   }
-  return true;
+  return best;
 }
 
 display::Polyline2 rect(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
@@ -164,6 +168,7 @@ int run_host(const CellConfig& config, const HostOptions& o) {
   int humans_seen = -1;
   bool zone_seen = false;
   std::uint64_t generation = 0;
+  StationTask last_task;
   Awaiting last_wait = Awaiting::kNothing;
   std::string last_cp2;
   double complete_at = -1, last_publish = 0;
@@ -255,8 +260,15 @@ int run_host(const CellConfig& config, const HostOptions& o) {
     task.awaiting = w;
     task.cp2_part = last_cp2;
     task.generation = generation;
-    task.cp1_clear = region_clear(hs, config.cp1);
-    task.cp2_clear = region_clear(hs, config.cp2);
+    const double near1 = nearest_human_m(hs, config.cp1), near2 = nearest_human_m(hs, config.cp2);
+    task.cp1_clear = near1 >= config.cp1.decision.human_clearance_m;
+    task.cp2_clear = near2 >= config.cp2.decision.human_clearance_m;
+    if (task.cp1_clear != last_task.cp1_clear || task.cp2_clear != last_task.cp2_clear) {
+      std::printf("planner_host: level=info t=%.3f cp1_clear=%d cp1_nearest_m=%.2f cp2_clear=%d cp2_nearest_m=%.2f\n", t - t0,
+                  task.cp1_clear ? 1 : 0, std::min(near1, 99.0), task.cp2_clear ? 1 : 0, std::min(near2, 99.0));
+      std::fflush(stdout);
+    }
+    last_task = task;
     if (const int p = plan.index_of(last_cp2); p >= 0) task.cp2_required = plan.parts[static_cast<std::size_t>(p)].intake;
     station->set_task(task);
 

@@ -40,7 +40,7 @@ struct DepthSensorConfig {
 // reference does not explain. A decision needs agree_scans consecutive clean scans that agree.
 struct ControlPointDecisionConfig {
   int agree_scans = 2;                  // 1..5
-  double human_clearance_m = 0.15;      // tracked spheres' surface to the region box, m
+  double human_clearance_m = 0.3;       // tracked sphere centres to the region box, m
   // cp1 (bin): the same part in two scans = centroid within same_cluster_m, point count within
   // point_count_ratio (fraction) of the other.
   double same_cluster_m = 0.03;
