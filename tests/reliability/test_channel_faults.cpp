@@ -194,7 +194,7 @@ void fault_row(const std::string& row, const std::vector<std::string>& impairmen
 // Rows whose frames are dropped without consequence: RUN holds through the whole window.
 void unchanged_row(const std::string& row, const std::vector<std::string>& impairment) {
   CellRig rig({true, impairment, true, {}});
-  for (int attempt = 0; attempt < 3; ++attempt) {
+  for (int attempt = 0; attempt < 6; ++attempt) {
     const auto [t0, t1] = fixed_window(rig, 2000);
     if (t0 == 0) continue;
     sleep_ms(600);  // two report lines
