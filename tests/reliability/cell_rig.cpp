@@ -360,6 +360,15 @@ RobotEvent first_robot_stop(const std::vector<RobotEvent>& events, std::uint64_t
   return RobotEvent{};
 }
 
+std::string robot_stop_at(const std::vector<RobotEvent>& events, std::uint64_t t_us) {
+  std::string stop;
+  for (const RobotEvent& e : events) {
+    if (e.t_us > t_us) break;
+    stop = e.stop;
+  }
+  return stop;
+}
+
 std::string mode_at(const std::vector<ModeEvent>& events, std::uint64_t t_us) {
   std::string m;
   for (const ModeEvent& e : events) {

@@ -121,6 +121,8 @@ bool overrun_within(const std::vector<std::uint64_t>& overruns, std::uint64_t fr
 
 // First robot stop-state change away from "none" at or after `since_us`; t_us = 0 if none.
 RobotEvent first_robot_stop(const std::vector<RobotEvent>& events, std::uint64_t since_us);
+// kuka_sim's stop state at `t_us` (the last change at or before it), "" before the first.
+std::string robot_stop_at(const std::vector<RobotEvent>& events, std::uint64_t t_us);
 // The mode in force at `t_us` (the last event at or before it), "" before the first.
 std::string mode_at(const std::vector<ModeEvent>& events, std::uint64_t t_us);
 

@@ -120,6 +120,7 @@ TEST(HostFaults, KillingTheTrackingProcessStopsWithinTheWatchdogPlusOneCycle) {
     if (load_fault(e) || overrun_within(rig.overruns(), a.t0_us, e.t_us)) return Sample{true};
     CHECK_EQUAL(std::string("STOP"), e.mode);
     CHECK_TRUE(e.reasons & protocol::kReasonHumanDataStale);
+    if (robot_stop_at(rig.robot(), a.t0_us) != "none") return Sample{true};  // stopped already
     const RobotEvent r = rig.robot_stop_after(a.t0_us);
     CHECK_TRUE_TEXT(r.t_us != 0, "kuka_sim logged no stop");
     CHECK_TRUE_TEXT(r.stop == "stop2_ramping" || r.stop == "stop2_holding", r.stop.c_str());
@@ -202,6 +203,9 @@ TEST(HostFaults, FrozenKinectsMakeTheWorkerImplausibleAndStopWithinTheRepeatBoun
     if (load_fault(e) || overrun_within(rig.overruns(), frozen, e.t_us)) return Sample{true, 0, 0, 1500};
     CHECK_EQUAL(std::string("STOP"), e.mode);
     CHECK_TRUE_TEXT(e.reasons & protocol::kReasonTrackingLost, "STOP, but not for an implausible track");
+    // Stopped already when the fault came (kuka_sim's own watchdog on a stalled machine): the
+    // robot's part cannot be measured from this attempt.
+    if (robot_stop_at(rig.robot(), frozen) != "none") return Sample{true, 0, 0, 1500};
     const RobotEvent r = rig.robot_stop_after(a.t0_us);
     CHECK_TRUE_TEXT(r.t_us != 0, "kuka_sim logged no stop");
     CHECK_TRUE_TEXT(r.stop == "stop2_ramping" || r.stop == "stop2_holding", r.stop.c_str());
