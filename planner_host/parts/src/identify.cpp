@@ -7,6 +7,37 @@
 namespace hybridcell::parts {
 namespace {
 constexpr double kExpectedNoiseFraction = 0.35;
+
+// Tries `steps` twists about the model's cyclic symmetry axis within one period, one correspondence
+// pass each, and polishes the two best (the twist landscape is shallow and noisy beyond 1 m);
+// returns the best polished one when it beats `fit`, else `fit`. Rigid.
+WeopaResult twist_sweep(const Points& cluster, const std::vector<double>& w, const PartModel& m,
+                        const WeopaResult& fit, const WeopaConfig& rigid, int steps, bool& corrected) {
+  corrected = false;
+  if (steps < 2 || m.symmetry.kind != SymmetryKind::kCyclic || m.symmetry.order < 2) return fit;
+  WeopaConfig probe = rigid;
+  probe.max_iterations = 0;  // the error at the start pose only
+  const double period = 2.0 * M_PI / m.symmetry.order;
+  struct Try { double error; Similarity t; };
+  Try best[2] = {{std::numeric_limits<double>::infinity(), {}}, {std::numeric_limits<double>::infinity(), {}}};
+  for (int j = 1; j < steps; ++j) {
+    // Twist in the model frame: x -> R (T(x) - c) + c about the symmetry centre c.
+    const Eigen::Matrix3d r(Eigen::AngleAxisd(period * j / steps, m.symmetry.axis));
+    Similarity t = fit.transform;
+    t.rotation = r * fit.transform.rotation;
+    t.translation = r * (fit.transform.translation - m.symmetry.center) + m.symmetry.center;
+    const double e = fit_weopa(cluster, w, m.cloud.tree, t, probe).mse_m2;
+    if (e < best[0].error) { best[1] = best[0]; best[0] = {e, t}; }
+    else if (e < best[1].error) best[1] = {e, t};
+  }
+  WeopaResult out = fit;
+  for (const Try& b : best) {
+    if (!(b.error < 1.5 * fit.mse_m2)) continue;  // no twist comes near: skip the polish
+    const WeopaResult twisted = fit_weopa(cluster, w, m.cloud.tree, b.t, rigid);
+    if (twisted.mse_m2 < out.mse_m2) { out = twisted; corrected = true; }
+  }
+  return out;
+}
 }
 
 PartModel make_part_model(const std::string& name, const TriangleMesh& mesh, std::size_t samples,
@@ -61,11 +92,32 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
   // Coarse search for every candidate first, then refinement in order of coarse error, so the
   // likely winner is refined first and sets the bound that prunes the others.
   std::vector<CoarseSearch> coarse(models.size());
+  std::vector<double> lag(models.size(), 0.0);
+  std::vector<bool> skipped(models.size(), false);
   std::vector<std::size_t> order(models.size());
-  for (std::size_t k = 0; k < models.size(); ++k) {
-    coarse[k] = coarse_search(cluster, w, models[k].cloud, config.weopa);
-    order[k] = k;
+  {
+    // Principled starts of every candidate, then random restarts in order of the principled
+    // error; a candidate far behind the leader so far skips its restarts (restart_skip_factor).
+    std::vector<RestartSearch> searches;
+    searches.reserve(models.size());
+    for (std::size_t k = 0; k < models.size(); ++k) {
+      searches.emplace_back(cluster, w, models[k].cloud, config.weopa);
+      searches.back().run_principled();
+      order[k] = k;
+    }
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+      return searches[x].best_error_m2() < searches[y].best_error_m2();
+    });
+    double leader = std::numeric_limits<double>::infinity();
+    for (const std::size_t k : order) {
+      lag[k] = std::isfinite(leader) && leader > 0 ? searches[k].best_error_m2() / leader : 0.0;
+      skipped[k] = config.restart_skip_factor > 0 && lag[k] > config.restart_skip_factor;
+      if (!skipped[k]) searches[k].run_random();
+      coarse[k] = searches[k].result();
+      leader = std::min(leader, coarse[k].best_error_m2);
+    }
   }
+  for (std::size_t k = 0; k < models.size(); ++k) order[k] = k;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
     return coarse[x].best_error_m2 < coarse[y].best_error_m2;
   });
@@ -77,6 +129,8 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
     s.name = m.name;
     s.starts = coarse[k].starts;
     s.coarse_mse_m2 = coarse[k].best_error_m2;
+    s.restart_lag = lag[k];
+    s.restarts_skipped = skipped[k];
     if (config.prune_factor > 0 && std::isfinite(best_mse) &&
         s.coarse_mse_m2 > config.prune_factor * (1.0 + config.min_margin) * best_mse) {
       s.pruned = true;
@@ -101,7 +155,14 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
     rigid.translation = r.transform.apply(c) - rigid.rotation * c;
     WeopaConfig polish = config.weopa.fit;
     polish.estimate_scale = false;
-    const WeopaResult rr = fit_weopa(cluster, w, m.cloud.tree, rigid, polish);
+    WeopaResult rr = fit_weopa(cluster, w, m.cloud.tree, rigid, polish);
+    // The sweep lowered an MSE by at most ~10 % (bench: max_twist_gain), so a candidate 1.5x
+    // behind the best so far cannot come within the margin through it: not worth its cost.
+    if (!(rr.mse_m2 > 1.5 * best_mse)) {
+      const double before = rr.mse_m2;
+      rr = twist_sweep(cluster, w, m, rr, polish, config.twist_sweep_steps, s.twist_corrected);
+      s.twist_gain = rr.mse_m2 > 0 ? before / rr.mse_m2 : 1.0;
+    }
     s.mse_m2 = rr.mse_m2;
     s.scaled_mse_m2 = r.mse_m2;
     // The flag needs a scale the view pins down. A flat face seen from one side lets s slide into

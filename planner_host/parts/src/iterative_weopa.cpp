@@ -55,61 +55,79 @@ std::vector<Similarity> principled_starts(const Points& scan, const ModelCloud& 
   return starts;
 }
 
-CoarseSearch coarse_search(const Points& scan, const std::vector<double>& weights, const ModelCloud& model,
-                           const IterativeWeopaConfig& config) {
-  CoarseSearch out;
-  if (scan.empty() || model.tree.empty()) return out;
-  std::mt19937_64 rng(config.seed);
-  Points coarse;
-  std::vector<double> coarse_w;
-  subset(scan, weights, config.coarse_points, coarse, coarse_w);
-  WeopaConfig coarse_cfg = config.fit;
-  coarse_cfg.max_iterations = config.coarse_iterations;
-  const Eigen::Vector3d c = centroid(scan);
-  const std::vector<Similarity> seeds = principled_starts(scan, model);
+RestartSearch::RestartSearch(const Points& scan, const std::vector<double>& weights, const ModelCloud& model,
+                             const IterativeWeopaConfig& config)
+    : scan_(scan), model_(model), config_(config), coarse_cfg_(config.fit) {
+  subset(scan, weights, config.coarse_points, coarse_, coarse_w_);
+  coarse_cfg_.max_iterations = config.coarse_iterations;
+}
 
-  struct Minimum { double error; Similarity t; };
-  std::vector<Minimum> minima;
-  double best_error = std::numeric_limits<double>::infinity();
-  int stale = 0, starts = 0, new_minima = 0;
+void RestartSearch::run_one(const Similarity& s0) {
+  ++starts_;
+  const WeopaResult fit = fit_weopa(coarse_, coarse_w_, model_.tree, s0, coarse_cfg_);
+  if (fit.mse_m2 < best_error_ * (1.0 - config_.new_minimum_relative)) {
+    best_error_ = fit.mse_m2;
+    stale_ = 0;
+    ++new_minima_;
+  } else {
+    ++stale_;
+  }
+  minima_.push_back({fit.mse_m2, fit.transform});
+}
+
+void RestartSearch::run_principled() {
+  if (principled_done_ || scan_.empty() || model_.tree.empty()) return;
+  principled_done_ = true;
+  for (const Similarity& s0 : principled_starts(scan_, model_)) {
+    if (starts_ >= config_.max_restarts) break;
+    run_one(s0);
+  }
+}
+
+void RestartSearch::run_random() {
+  run_principled();
+  if (random_done_ || scan_.empty() || model_.tree.empty()) return;
+  random_done_ = true;
+  std::mt19937_64 rng(config_.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
-  while (starts < config.max_restarts &&
-         (starts < static_cast<int>(seeds.size()) || stale < config.max_restarts_without_new_minimum)) {
-    Similarity s0;
-    if (starts < static_cast<int>(seeds.size())) {
-      s0 = seeds[static_cast<std::size_t>(starts)];
-    } else {
-      // Random proper rotation from a uniform unit quaternion; t0 about the centroid match.
-      Eigen::Quaterniond q(gauss(rng), gauss(rng), gauss(rng), gauss(rng));
-      q.normalize();
-      const Eigen::Vector3d jitter(uni(rng), uni(rng), uni(rng));
-      s0 = aligned(q.toRotationMatrix(), c, model.centroid + config.random_translation * model.radius * jitter);
-      if (config.fit.estimate_scale) s0.scale = 1.0 + config.random_scale_spread * uni(rng);
-      s0.translation = model.centroid + config.random_translation * model.radius * jitter - s0.scale * (s0.rotation * c);
-    }
-    ++starts;
-    const WeopaResult fit = fit_weopa(coarse, coarse_w, model.tree, s0, coarse_cfg);
-    if (fit.mse_m2 < best_error * (1.0 - config.new_minimum_relative)) {
-      best_error = fit.mse_m2;
-      stale = 0;
-      ++new_minima;
-    } else {
-      ++stale;
-    }
-    minima.push_back({fit.mse_m2, fit.transform});
+  const Eigen::Vector3d c = centroid(scan_);
+  // The paper's rule: stop after a configured number of starts without a new minimum (the
+  // principled starts count); max_restarts bounds the loop whatever the errors do.
+  while (starts_ < config_.max_restarts && stale_ < config_.max_restarts_without_new_minimum) {
+    // Random proper rotation from a uniform unit quaternion; t0 about the centroid match.
+    Eigen::Quaterniond q(gauss(rng), gauss(rng), gauss(rng), gauss(rng));
+    q.normalize();
+    const Eigen::Vector3d jitter(uni(rng), uni(rng), uni(rng));
+    Similarity s0 = aligned(q.toRotationMatrix(), c, model_.centroid + config_.random_translation * model_.radius * jitter);
+    if (config_.fit.estimate_scale) s0.scale = 1.0 + config_.random_scale_spread * uni(rng);
+    s0.translation = model_.centroid + config_.random_translation * model_.radius * jitter - s0.scale * (s0.rotation * c);
+    run_one(s0);
   }
-  std::sort(minima.begin(), minima.end(), [](const Minimum& x, const Minimum& y) { return x.error < y.error; });
-  for (const auto& m : minima) {
-    if (static_cast<int>(out.minima.size()) >= config.refine_best) break;
+}
+
+CoarseSearch RestartSearch::result() const {
+  CoarseSearch out;
+  std::vector<Minimum> sorted = minima_;
+  std::sort(sorted.begin(), sorted.end(), [](const Minimum& x, const Minimum& y) { return x.error < y.error; });
+  for (const auto& m : sorted) {
+    if (static_cast<int>(out.minima.size()) >= config_.refine_best) break;
     bool fresh = true;
-    for (const auto& ch : out.minima) fresh = fresh && distinct(ch, m.t, model.radius);
+    for (const auto& ch : out.minima) fresh = fresh && distinct(ch, m.t, model_.radius);
     if (fresh) out.minima.push_back(m.t);
   }
-  if (!minima.empty()) out.best_error_m2 = minima.front().error;
-  out.starts = starts;
-  out.new_minima = new_minima;
+  if (!sorted.empty()) out.best_error_m2 = sorted.front().error;
+  out.starts = starts_;
+  out.new_minima = new_minima_;
   return out;
+}
+
+CoarseSearch coarse_search(const Points& scan, const std::vector<double>& weights, const ModelCloud& model,
+                           const IterativeWeopaConfig& config) {
+  RestartSearch search(scan, weights, model, config);
+  search.run_principled();
+  search.run_random();
+  return search.result();
 }
 
 WeopaResult refine_search(const Points& scan, const std::vector<double>& weights, const ModelCloud& model,

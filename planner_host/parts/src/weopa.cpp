@@ -74,23 +74,48 @@ bool step(const Correspondences& cs, const WeopaConfig& cfg, Similarity& t) {
   for (std::size_t i = 0; i < cs.p.size(); ++i) { c += cs.w[i] * cs.p[i]; sw += cs.w[i]; }
   if (!(sw > 0)) return false;
   c /= sw;
-  Mat7 jtj = Mat7::Zero(), second = Mat7::Zero();
-  Vec7 g = Vec7::Zero();
+  // Per point the Jacobian of r_i in (omega, tau, sigma) is J_i = [-[q]x | I | m] (m = y_i - c), so
+  // J^T W J, J^T W r and the second-order terms r . d2r (rotation: 1/2 omega x (omega x q); scale:
+  // e^-sigma (c - y)) are assembled from weighted sums of q, m, r and their products: a few dozen
+  // flops per point instead of a 7x3 by 3x7 product (the step was ~15 % of identification).
+  double s_w = 0, s_qq2 = 0, s_mm = 0, s_mr = 0, s_rq = 0;
+  Eigen::Vector3d s_q = Eigen::Vector3d::Zero(), s_m = Eigen::Vector3d::Zero(), s_r = Eigen::Vector3d::Zero();
+  Eigen::Vector3d s_qxm = Eigen::Vector3d::Zero(), s_qxr = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d s_qqt = Eigen::Matrix3d::Zero(), s_rqt = Eigen::Matrix3d::Zero();
   for (std::size_t i = 0; i < cs.p.size(); ++i) {
     const double w = cs.w[i];
     if (w == 0) continue;
     const Eigen::Vector3d q = cs.p[i] - c, r = cs.p[i] - cs.y[i], m = cs.y[i] - c;
-    Eigen::Matrix<double, 3, 7> j;
-    j.block<3, 3>(0, 0) = -skew(q);
-    j.block<3, 3>(0, 3).setIdentity();
-    j.col(6) = m;
-    jtj.noalias() += w * j.transpose() * j;
-    g.noalias() += w * j.transpose() * r;
-    // Second-order terms r . d2r: rotation (1/2 omega x (omega x q)) and scale (e^-sigma (c - y)).
-    const double rq = r.dot(q);
-    second.block<3, 3>(0, 0) += w * (0.5 * (r * q.transpose() + q * r.transpose()) - rq * Eigen::Matrix3d::Identity());
-    second(6, 6) -= w * r.dot(m);
+    const Eigen::Vector3d wq = w * q;
+    s_w += w;
+    s_q += wq;
+    s_qq2 += wq.dot(q);
+    s_qqt.noalias() += wq * q.transpose();
+    s_qxm += wq.cross(m);
+    s_qxr += wq.cross(r);
+    s_rqt.noalias() += r * wq.transpose();
+    s_rq += r.dot(wq);
+    s_m += w * m;
+    s_r += w * r;
+    s_mm += w * m.squaredNorm();
+    s_mr += w * m.dot(r);
   }
+  Mat7 jtj = Mat7::Zero(), second = Mat7::Zero();
+  Vec7 g = Vec7::Zero();
+  jtj.block<3, 3>(0, 0) = s_qq2 * Eigen::Matrix3d::Identity() - s_qqt;  // sum w [q]x^T [q]x
+  jtj.block<3, 3>(0, 3) = skew(s_q);                                   // sum w [q]x
+  jtj.block<3, 3>(3, 0) = skew(s_q).transpose();
+  jtj.block<3, 1>(0, 6) = s_qxm;
+  jtj.block<1, 3>(6, 0) = s_qxm.transpose();
+  jtj.block<3, 3>(3, 3) = s_w * Eigen::Matrix3d::Identity();
+  jtj.block<3, 1>(3, 6) = s_m;
+  jtj.block<1, 3>(6, 3) = s_m.transpose();
+  jtj(6, 6) = s_mm;
+  g.head<3>() = s_qxr;
+  g.segment<3>(3) = s_r;
+  g(6) = s_mr;
+  second.block<3, 3>(0, 0) = 0.5 * (s_rqt + s_rqt.transpose()) - s_rq * Eigen::Matrix3d::Identity();
+  second(6, 6) = -s_mr;
   if (!cfg.estimate_scale) {
     jtj.row(6).setZero(); jtj.col(6).setZero(); jtj(6, 6) = 1;
     second.row(6).setZero(); second.col(6).setZero();

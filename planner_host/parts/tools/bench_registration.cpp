@@ -3,7 +3,8 @@
 // and 1.6 m from random poses (fixed seed), through the full segmentation pipeline.
 //   bench_registration [--manifest data/jet_engine/manifest.json] [--trials N] [--fused-trials N]
 //                      [--seed N] [--baseline-every K] [--ranges a,b,..] [--no-sweep] [--prune F]
-//                      [--coarse-points N] [--coarse-iterations N] [--restarts N]
+//                      [--restart-skip F] [--coarse-points N] [--coarse-iterations N] [--restarts N]
+//                      [--refine-iterations N] [--twist-steps N]
 //                      [--data-dir DIR] [--json] [--verbose]
 // --baseline-every K runs PCL ICP/GICP on every K-th trial only (same scans, same starts, same
 // scoring; PCL ICP costs ~10x WEOPA), K = 0 skips them. Their sample sizes are printed and in
@@ -43,6 +44,11 @@ double g_last_cpu_ms = 0;  // CPU time of the last timed() call, ms
 // candidates were pruned.
 double g_max_coarse_over_final = 0;
 int g_candidates = 0, g_pruned = 0;
+// Evidence for IdentifyConfig::restart_skip_factor: the right part's largest principled error /
+// leader ratio (skipping is safe while this stays below the factor), and how many were skipped.
+double g_max_right_lag = 0;
+int g_skipped = 0, g_twisted = 0;
+double g_max_twist_gain = 1;  // evidence for the twist sweep's 1.5x gate in identify_cluster
 
 struct Tally {
   int n = 0, correct = 0, pose_ok = 0;
@@ -59,6 +65,10 @@ struct Tally {
     for (const auto& c : id.ranking) {
       ++g_candidates;
       g_pruned += c.pruned ? 1 : 0;
+      g_skipped += c.restarts_skipped ? 1 : 0;
+      g_twisted += c.twist_corrected ? 1 : 0;
+      g_max_twist_gain = std::max(g_max_twist_gain, c.twist_gain);
+      if (c.name == truth) g_max_right_lag = std::max(g_max_right_lag, c.restart_lag);
       if (c.name == truth && !c.pruned && c.mse_m2 > 0)
         g_max_coarse_over_final = std::max(g_max_coarse_over_final, c.coarse_mse_m2 / c.mse_m2);
     }
@@ -124,7 +134,8 @@ int main(int argc, char** argv) {
   bool json = false, verbose = false, sweep = true;
   double prune = -1;  // --prune F: IdentifyConfig::prune_factor (0: off); default: the library default
   // Overrides of the restart search (IterativeWeopaConfig), for measuring its cost/accuracy trade.
-  int coarse_points = -1, coarse_iterations = -1, restarts = -1;
+  double restart_skip = -1;  // --restart-skip F: IdentifyConfig::restart_skip_factor (0: off)
+  int coarse_points = -1, coarse_iterations = -1, restarts = -1, refine_iterations = -1, twist_steps = -1;
   std::vector<double> ranges = {0.8, 1.2, 1.6};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -137,8 +148,11 @@ int main(int argc, char** argv) {
     else if (a == "--baseline-every") baseline_every = std::atoi(next().c_str());
     else if (a == "--no-sweep") sweep = false;
     else if (a == "--prune") prune = std::strtod(next().c_str(), nullptr);
+    else if (a == "--restart-skip") restart_skip = std::strtod(next().c_str(), nullptr);
     else if (a == "--coarse-points") coarse_points = std::atoi(next().c_str());
     else if (a == "--coarse-iterations") coarse_iterations = std::atoi(next().c_str());
+    else if (a == "--twist-steps") twist_steps = std::atoi(next().c_str());
+    else if (a == "--refine-iterations") refine_iterations = std::atoi(next().c_str());
     else if (a == "--restarts") restarts = std::atoi(next().c_str());
     else if (a == "--ranges") {
       ranges.clear();
@@ -172,8 +186,11 @@ int main(int argc, char** argv) {
                   m.symmetry.order, m.symmetry.flip ? 1 : 0, m.symmetry.axis.x(), m.symmetry.axis.y(), m.symmetry.axis.z());
   IdentifyConfig id_cfg;
   if (prune >= 0) id_cfg.prune_factor = prune;
+  if (restart_skip >= 0) id_cfg.restart_skip_factor = restart_skip;
   if (coarse_points > 0) id_cfg.weopa.coarse_points = static_cast<std::size_t>(coarse_points);
   if (coarse_iterations > 0) id_cfg.weopa.coarse_iterations = coarse_iterations;
+  if (twist_steps >= 0) id_cfg.twist_sweep_steps = twist_steps;
+  if (refine_iterations > 0) id_cfg.weopa.refine_iterations = refine_iterations;
   if (restarts > 0) id_cfg.weopa.max_restarts_without_new_minimum = restarts;
   BaselineConfig icp_cfg, gicp_cfg;
   gicp_cfg.method = BaselineMethod::kGicp;
@@ -208,10 +225,15 @@ int main(int argc, char** argv) {
         }
         if (verbose && a.part == specs[p]->name && !pose_good(a, scene.truth, models[p].symmetry)) {
           const Similarity& est = a.ranking.front().pose;
-          std::printf("  pose off: %s at %.1f m (%zu points): rotation %.1f deg, translation %.1f mm, scale %.3f\n",
+          // Tilt: angle between the estimated and true symmetry axes (either direction, the parts flip).
+          const Eigen::Vector3d ax_est = est.rotation * models[p].symmetry.axis, ax_true = scene.truth.rotation * models[p].symmetry.axis;
+          const double tilt = std::acos(std::min(1.0, std::abs(ax_est.dot(ax_true))));
+          const Eigen::Vector3d offset = est.apply(models[p].symmetry.center) - scene.truth.apply(models[p].symmetry.center);
+          std::printf("  pose off: %s at %.1f m (%zu points): rotation %.1f deg (tilt %.1f), translation %.1f mm (%.1f along the axis), scale %.3f\n",
                       specs[p]->name.c_str(), range, c.size(),
-                      rotation_error_rad(est.rotation, scene.truth.rotation, models[p].symmetry) * 180 / M_PI,
-                      translation_error_m(est, scene.truth, models[p].symmetry) * 1e3, a.ranking.front().scale);
+                      rotation_error_rad(est.rotation, scene.truth.rotation, models[p].symmetry) * 180 / M_PI, tilt * 180 / M_PI,
+                      translation_error_m(est, scene.truth, models[p].symmetry) * 1e3, std::abs(offset.dot(ax_true)) * 1e3,
+                      a.ranking.front().scale);
           // Diagnostic: is the true pose a better minimum (search failure) or not (ambiguous view)?
           double var = 0;
           const std::vector<double> wt = noise_weights(c, scan.sensor_origin, id_cfg.noise, &var);
@@ -275,8 +297,15 @@ int main(int argc, char** argv) {
   out.erase("_cpu");
   out["missed_segmentations"] = missed_segments;
   out["prune_factor"] = id_cfg.prune_factor;
+  out["restart_skip_factor"] = id_cfg.restart_skip_factor;
+  out["right_part_max_restart_lag"] = g_max_right_lag;
+  out["restarts_skipped_fraction"] = g_candidates ? static_cast<double>(g_skipped) / g_candidates : 0.0;
   out["coarse_points"] = id_cfg.weopa.coarse_points;
   out["coarse_iterations"] = id_cfg.weopa.coarse_iterations;
+  out["twist_sweep_steps"] = id_cfg.twist_sweep_steps;
+  out["max_twist_gain"] = g_max_twist_gain;
+  out["twist_corrected_fraction"] = g_candidates ? static_cast<double>(g_twisted) / g_candidates : 0.0;
+  out["refine_iterations"] = id_cfg.weopa.refine_iterations;
   out["restarts_without_new_minimum"] = id_cfg.weopa.max_restarts_without_new_minimum;
   out["right_part_max_coarse_over_final"] = g_max_coarse_over_final;
   out["pruned_fraction"] = g_candidates ? static_cast<double>(g_pruned) / g_candidates : 0.0;

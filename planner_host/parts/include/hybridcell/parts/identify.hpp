@@ -40,6 +40,19 @@ struct IdentifyConfig {
   // docs/parts.md), so any candidate within the margin of the best is always refined and a
   // pruned one could neither win nor spoil the margin. 0 disables pruning (every candidate refined).
   double prune_factor = 5.0;
+  // Restart skipping: every candidate's principled starts run first; then candidates run their
+  // random restarts in order of their principled error, and one whose principled error exceeds
+  // restart_skip_factor * the best coarse error of the candidates before it gets none (its coarse
+  // error is then its principled one). Rule: the right part's principled error was at most 2.3x
+  // that leader (measured, docs/parts.md), so it always gets its restarts. 0 disables skipping.
+  double restart_skip_factor = 4.0;
+  // Twist sweep: for a part with a stated cyclic symmetry, the refined pose is also tried at this
+  // many evenly spaced twists about the symmetry axis within one period (one correspondence pass
+  // each) and the two best polished; kept when its error is lower. The restart search, run on a
+  // 64-point subset, cannot see small features such as the 8 spokes between the REAR BEARING's
+  // rings, so it leaves the twist wherever the rings fit. Skipped for a candidate whose MSE is
+  // above 1.5x the best so far. 0 disables.
+  int twist_sweep_steps = 16;
   KinectNoiseModel noise;
 };
 
@@ -56,6 +69,11 @@ struct CandidateScore {
   double coarse_mse_m2 = 0; // best error of the restarts (subset, few steps), m^2
   bool pruned = false;      // not refined (see IdentifyConfig::prune_factor): mse_m2 and misfit_m2
                             // then hold the bound coarse_mse_m2 / prune_factor, pose is the coarse one
+  double restart_lag = 0;   // principled error / best coarse error of the candidates searched
+                            // before it (0 for the first); above restart_skip_factor: no restarts
+  bool restarts_skipped = false;
+  bool twist_corrected = false;  // the twist sweep found a better pose than the refinement
+  double twist_gain = 1;         // MSE before / after the twist sweep (1: not run or no gain)
 };
 
 struct Identification {

@@ -35,7 +35,8 @@ struct IterativeWeopaConfig {
   int refine_best = 3;                   // distinct coarse minima refined ...
   std::size_t refine_points = 1u << 20;  // ... on this many scan points (default: all) ...
   int refine_iterations = 30;            // ... for this many steps; the best one then on all points
-                                         // (fewer points here picked worse basins on the tests' bracket)
+                                         // (fewer points, or 10-20 steps, picked worse basins on the
+                                         // tests' bracket)
   double random_translation = 0.3;       // random t0 spread, fraction of the model radius
   double random_scale_spread = 0.08;     // s0 uniform in 1 +- this
   std::uint64_t seed = 7;
@@ -81,6 +82,36 @@ struct CoarseSearch {
 };
 [[nodiscard]] CoarseSearch coarse_search(const Points& scan, const std::vector<double>& weights,
                                          const ModelCloud& model, const IterativeWeopaConfig& config);
+
+// coarse_search as a resumable object: the principled starts and the random restarts can run at
+// different times, so identification can look at every candidate's principled starts before it
+// decides whose random restarts are worth their cost. coarse_search(...) is exactly
+// run_principled(); run_random(); result(). Keeps references to scan, weights, model and config:
+// they must outlive it. Not thread-safe; one object per candidate.
+class RestartSearch {
+ public:
+  RestartSearch(const Points& scan, const std::vector<double>& weights, const ModelCloud& model,
+                const IterativeWeopaConfig& config);
+  void run_principled();  // the principled starts (no-op after the first call)
+  void run_random();      // random restarts until the stopping rule or max_restarts (bound)
+  [[nodiscard]] double best_error_m2() const { return best_error_; }  // +inf before any start
+  [[nodiscard]] int starts() const { return starts_; }
+  [[nodiscard]] CoarseSearch result() const;
+
+ private:
+  struct Minimum { double error; Similarity t; };
+  void run_one(const Similarity& s0);
+  const Points& scan_;
+  const ModelCloud& model_;
+  const IterativeWeopaConfig& config_;
+  Points coarse_;
+  std::vector<double> coarse_w_;
+  WeopaConfig coarse_cfg_;
+  std::vector<Minimum> minima_;
+  double best_error_ = std::numeric_limits<double>::infinity();
+  int stale_ = 0, starts_ = 0, new_minima_ = 0;
+  bool principled_done_ = false, random_done_ = false;
+};
 [[nodiscard]] WeopaResult refine_search(const Points& scan, const std::vector<double>& weights,
                                         const ModelCloud& model, const CoarseSearch& coarse,
                                         const IterativeWeopaConfig& config);
