@@ -76,6 +76,62 @@ TEST(Identify, PruningCandidatesKeepsTheAnswerTheWinnersFitAndTheMargin) {
   CHECK(pruned > 0);  // else this test shows nothing
 }
 
+TEST(Identify, SkippingRestartsKeepsTheAnswerAndTheWinnersFit) {
+  IdentifyConfig full = cfg;
+  full.restart_skip_factor = 0;  // every candidate runs its random restarts
+  int skipped = 0;
+  for (std::size_t i = 0; i < assembly().meshes.size(); ++i) {
+    const TriangleMesh& m = assembly().meshes[i];
+    const auto scan = scene.scan({{&m, rest_on_table(m, Eigen::Matrix3d::Identity(), 2.3 + static_cast<double>(i), {0, 0}, 0)}},
+                                 0.8, 1.7, 60 + i);
+    const Points cluster = test::points_with_label(scan, 1);
+    const Identification a = identify_cluster(cluster, scan.sensor_origin, assembly().models, cfg);
+    const Identification b = identify_cluster(cluster, scan.sensor_origin, assembly().models, full);
+    STRCMP_EQUAL(assembly().names[i].c_str(), a.part.c_str());
+    STRCMP_EQUAL(b.part.c_str(), a.part.c_str());
+    DOUBLES_EQUAL(b.ranking.front().mse_m2, a.ranking.front().mse_m2, 1e-15);  // the winner searched alike
+    CHECK_FALSE(a.ranking.front().restarts_skipped);
+    for (const auto& c : a.ranking) {
+      skipped += c.restarts_skipped ? 1 : 0;
+      if (c.restarts_skipped) CHECK(c.restart_lag > cfg.restart_skip_factor);
+    }
+  }
+  CHECK(skipped > 0);  // else this test shows nothing
+}
+
+TEST(Identify, TheTwistSweepTurnsACyclicPartLeftHalfABladePitchOffIntoPlace) {
+  const PartModel& disc = assembly().models[1];  // DISC 9: 40 degree pitch
+  const TriangleMesh& mesh = assembly().meshes[1];
+  const Similarity truth = rest_on_table(mesh, Eigen::Matrix3d::Identity(), 0.7, {0, 0}, 0);
+  const auto scan = scene.scan({{&mesh, truth}}, 0.8, 0.9, 71);
+  const Points cluster = test::points_with_label(scan, 1);
+  const std::vector<double> w = noise_weights(cluster, scan.sensor_origin, cfg.noise, nullptr);
+  WeopaConfig rigid = cfg.weopa.fit;
+  rigid.estimate_scale = false;
+  // The true scan -> model transform, turned by half a pitch about the disc's axis: a saddle of
+  // the twist, where a local fit has nothing to pull it back.
+  const Eigen::Matrix3d half(Eigen::AngleAxisd(M_PI / 9, disc.symmetry.axis));
+  Similarity start = truth.inverse();
+  start.rotation = half * start.rotation;
+  start.translation = half * (start.translation - disc.symmetry.center) + disc.symmetry.center;
+  // A local fit from there stays off (it only tilts the disc).
+  const WeopaResult local = fit_weopa(cluster, w, disc.cloud.tree, start, rigid);
+  CHECK(rotation_error_rad(local.transform.inverse().rotation, truth.rotation, disc.symmetry) > 5 * M_PI / 180);
+  WeopaConfig probe = rigid;
+  probe.max_iterations = 0;
+  const WeopaResult at_start = fit_weopa(cluster, w, disc.cloud.tree, start, probe);
+  bool corrected = false;
+  const WeopaResult swept = twist_sweep(cluster, w, disc, at_start, rigid, 16, &corrected);
+  CHECK(corrected);
+  CHECK(swept.mse_m2 < local.mse_m2);
+  CHECK(rotation_error_rad(swept.transform.inverse().rotation, truth.rotation, disc.symmetry) < 2 * M_PI / 180);
+  CHECK(translation_error_m(swept.transform.inverse(), truth, disc.symmetry) < 0.003);
+  // A part without cyclic symmetry is returned as it came.
+  const WeopaResult same = twist_sweep(cluster, w, assembly().models[3], local, rigid, 16, &corrected);
+  CHECK_FALSE(corrected);
+  DOUBLES_EQUAL(local.mse_m2, same.mse_m2, 0);
+}
+
 TEST(Identify, APartNotInTheAssemblyIsUnknown) {
   const TriangleMesh block = make_cylinder(0.025, 0.12, 24);  // a shaft: no disc or bracket is this tall
   const Identification id = identify(block, rest_on_table(block, Eigen::Matrix3d::Identity(), 0.4, {0, 0}, 0), 7);

@@ -8,12 +8,24 @@ namespace hybridcell::parts {
 namespace {
 constexpr double kExpectedNoiseFraction = 0.35;
 
-// Tries `steps` twists about the model's cyclic symmetry axis within one period, one correspondence
-// pass each, and polishes the two best (the twist landscape is shallow and noisy beyond 1 m);
-// returns the best polished one when it beats `fit`, else `fit`. Rigid.
+}
+
+PartModel make_part_model(const std::string& name, const TriangleMesh& mesh, std::size_t samples,
+                          const Symmetry& symmetry) {
+  PartModel m;
+  m.name = name;
+  m.symmetry = symmetry;
+  Points pts = sample_surface(mesh, samples, 0x9e3779b97f4a7c15ULL ^ std::hash<std::string>{}(name));
+  // Parts are modelled around their axis; the bounding-box centre lies on it.
+  if (symmetry.kind != SymmetryKind::kNone && symmetry.center.isZero()) m.symmetry.center = bounding_box(pts).center();
+  m.cloud = make_model_cloud(std::move(pts));
+  return m;
+}
+
+// The twist landscape is shallow and noisy beyond 1 m: the two best twists are polished, not one.
 WeopaResult twist_sweep(const Points& cluster, const std::vector<double>& w, const PartModel& m,
-                        const WeopaResult& fit, const WeopaConfig& rigid, int steps, bool& corrected) {
-  corrected = false;
+                        const WeopaResult& fit, const WeopaConfig& rigid, int steps, bool* corrected) {
+  if (corrected != nullptr) *corrected = false;
   if (steps < 2 || m.symmetry.kind != SymmetryKind::kCyclic || m.symmetry.order < 2) return fit;
   WeopaConfig probe = rigid;
   probe.max_iterations = 0;  // the error at the start pose only
@@ -34,22 +46,12 @@ WeopaResult twist_sweep(const Points& cluster, const std::vector<double>& w, con
   for (const Try& b : best) {
     if (!(b.error < 1.5 * fit.mse_m2)) continue;  // no twist comes near: skip the polish
     const WeopaResult twisted = fit_weopa(cluster, w, m.cloud.tree, b.t, rigid);
-    if (twisted.mse_m2 < out.mse_m2) { out = twisted; corrected = true; }
+    if (twisted.mse_m2 < out.mse_m2) {
+      out = twisted;
+      if (corrected != nullptr) *corrected = true;
+    }
   }
   return out;
-}
-}
-
-PartModel make_part_model(const std::string& name, const TriangleMesh& mesh, std::size_t samples,
-                          const Symmetry& symmetry) {
-  PartModel m;
-  m.name = name;
-  m.symmetry = symmetry;
-  Points pts = sample_surface(mesh, samples, 0x9e3779b97f4a7c15ULL ^ std::hash<std::string>{}(name));
-  // Parts are modelled around their axis; the bounding-box centre lies on it.
-  if (symmetry.kind != SymmetryKind::kNone && symmetry.center.isZero()) m.symmetry.center = bounding_box(pts).center();
-  m.cloud = make_model_cloud(std::move(pts));
-  return m;
 }
 
 std::vector<double> noise_weights(const Points& cluster, const Eigen::Vector3d& sensor_origin,
@@ -160,7 +162,7 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
     // behind the best so far cannot come within the margin through it: not worth its cost.
     if (!(rr.mse_m2 > 1.5 * best_mse)) {
       const double before = rr.mse_m2;
-      rr = twist_sweep(cluster, w, m, rr, polish, config.twist_sweep_steps, s.twist_corrected);
+      rr = twist_sweep(cluster, w, m, rr, polish, config.twist_sweep_steps, &s.twist_corrected);
       s.twist_gain = rr.mse_m2 > 0 ? before / rr.mse_m2 : 1.0;
     }
     s.mse_m2 = rr.mse_m2;

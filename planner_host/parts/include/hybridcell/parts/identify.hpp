@@ -89,6 +89,15 @@ struct Identification {
 [[nodiscard]] Identification identify_cluster(const Points& cluster, const Eigen::Vector3d& sensor_origin,
                                               const std::vector<PartModel>& models, const IdentifyConfig& config);
 
+// The twist sweep of identify_cluster (IdentifyConfig::twist_sweep_steps): `fit` (scan -> model,
+// rigid) is tried at `steps` evenly spaced twists about the model's cyclic symmetry axis within one
+// period (one correspondence pass each), the two best are polished with `rigid`, and the best
+// result is returned when its error is below fit's; else `fit` itself. corrected (may be null)
+// tells which. A model without cyclic symmetry, or steps < 2, returns `fit`.
+// Cost (steps + 2 * rigid.max_iterations) correspondence passes over the cluster.
+[[nodiscard]] WeopaResult twist_sweep(const Points& cluster, const std::vector<double>& weights, const PartModel& model,
+                                      const WeopaResult& fit, const WeopaConfig& rigid, int steps, bool* corrected);
+
 // Noise-model weights 1/sigma^2 for each point, normalised to mean 1, and the mean variance (m^2).
 [[nodiscard]] std::vector<double> noise_weights(const Points& cluster, const Eigen::Vector3d& sensor_origin,
                                                 const KinectNoiseModel& noise, double* mean_variance_m2);
