@@ -26,88 +26,85 @@ Cp1Watch::Cp1Watch(ControlPointDecisionConfig config, parts::Region bin, std::ve
 void Cp1Watch::start_pick() {
   mode_ = Mode::kPick;
   reference_.clear();
-  last_.clear();
+  last_.reset();
   run_ = 0;
   pending_gone_ = -1;
 }
 
 void Cp1Watch::start_return() {
   mode_ = Mode::kReturn;
-  last_.clear();
+  last_.reset();
   run_ = 0;
 }
 
-bool Cp1Watch::same_cluster(const parts::Points& a, const parts::Points& b) const {
-  const double na = static_cast<double>(a.size()), nb = static_cast<double>(b.size());
-  return (parts::centroid(a) - parts::centroid(b)).norm() <= config_.same_cluster_m &&
-         std::abs(na - nb) <= config_.point_count_ratio * std::max(na, nb);
+Cp1Watch::Scene Cp1Watch::make_scene(std::vector<parts::Points> clusters) {
+  parts::Points all;
+  for (const parts::Points& c : clusters) all.insert(all.end(), c.begin(), c.end());
+  Scene s{std::move(clusters), parts::KdTree(std::move(all))};
+  return s;
 }
 
-Cp1Watch::Match Cp1Watch::match(const std::vector<parts::Points>& ref, const std::vector<parts::Points>& now) const {
-  // Each current cluster takes the nearest unused reference cluster that is the same part; one
-  // without any is something the reference does not explain.
+double Cp1Watch::covered(const parts::Points& c, const parts::KdTree& tree) const {
+  if (c.empty() || tree.empty()) return 0;
+  const double r2 = config_.point_match_m * config_.point_match_m;
+  std::size_t n = 0;
+  for (const Eigen::Vector3d& p : c) n += tree.nearest(p).squared_distance <= r2 ? 1 : 0;
+  return static_cast<double>(n) / static_cast<double>(c.size());
+}
+
+Cp1Watch::Match Cp1Watch::match(const Scene& ref, const Scene& now) const {
+  // Point by point: a current cluster made mostly of points the reference lacks is something new
+  // (an arm, a body joined with a part, a moved part); a reference cluster whose points are
+  // mostly missing has gone. Clusters that merge or split between frames change neither.
   Match m;
   m.clean = true;
-  std::vector<bool> used(ref.size(), false);
-  for (const parts::Points& c : now) {
-    const Eigen::Vector3d at = parts::centroid(c);
-    std::size_t best = ref.size();
-    double best_d = 1e9;
-    for (std::size_t i = 0; i < ref.size(); ++i) {
-      const double d = (parts::centroid(ref[i]) - at).norm();
-      if (!used[i] && d < best_d && same_cluster(ref[i], c)) {
-        best = i;
-        best_d = d;
-      }
-    }
-    if (best == ref.size()) {
-      m.clean = false;
-    } else {
-      used[best] = true;
-    }
+  for (const parts::Points& c : now.clusters) {
+    if (covered(c, ref.tree) < config_.cover_fraction) m.clean = false;
   }
-  for (std::size_t i = 0; i < ref.size(); ++i) {
-    if (!used[i]) m.gone.push_back(i);
+  for (std::size_t i = 0; i < ref.clusters.size(); ++i) {
+    if (covered(ref.clusters[i], now.tree) < config_.cover_fraction) m.gone.push_back(i);
   }
   return m;
 }
 
-bool Cp1Watch::same_scene(const std::vector<parts::Points>& a, const std::vector<parts::Points>& b) const {
-  if (a.size() != b.size()) return false;
+bool Cp1Watch::same_scene(const Scene& a, const Scene& b) const {
   const Match m = match(a, b);
   return m.clean && m.gone.empty();
 }
 
 std::optional<Cp1Watch::Event> Cp1Watch::scan(const std::vector<parts::Points>& all, const Eigen::Vector3d& origin,
                                               bool human_clear) {
-  std::vector<parts::Points> now;
-  for (const parts::Points& c : all) {
-    if (!c.empty() && bin_.contains(parts::centroid(c))) now.push_back(c);
-  }
   if (!human_clear) {
     verdict_ = ScanVerdict::kHumanNear;
     run_ = 0;
-    last_.clear();
+    last_.reset();
     return std::nullopt;
   }
-  // A run of agreeing scans: this one must show the same scene as the previous clean one.
-  const bool continues = run_ > 0 && same_scene(last_, now);
-  last_ = now;
   if (mode_ == Mode::kIdle || mode_ == Mode::kDone) {
     verdict_ = ScanVerdict::kUnchanged;
     return std::nullopt;
   }
+  std::vector<parts::Points> in_bin;
+  for (const parts::Points& c : all) {
+    if (!c.empty() && bin_.contains(parts::centroid(c))) in_bin.push_back(c);
+  }
+  Scene now = make_scene(std::move(in_bin));
+  // A run of agreeing scans: this one must show the same scene as the previous clean one.
+  const bool continues = run_ > 0 && last_ && same_scene(*last_, now);
   if (mode_ == Mode::kPick && static_cast<int>(reference_.size()) < config_.agree_scans) {
-    if (reference_.empty() || !same_scene(reference_.back(), now)) reference_.clear();
-    reference_.push_back(now);
+    if (!reference_.empty() && !same_scene(reference_.back(), now)) reference_.clear();
     ref_origin_ = origin;
     run_ = 0;
+    last_ = now;
+    reference_.push_back(std::move(now));
     verdict_ = ScanVerdict::kNoReference;
     return std::nullopt;
   }
   if (mode_ == Mode::kReturn) {
-    const bool restored = before_wrong_.empty() || same_scene(before_wrong_, now);
+    const bool restored = !before_wrong_ || same_scene(*before_wrong_, now);
     run_ = restored ? (continues ? run_ + 1 : 1) : 0;
+    const std::size_t parts_seen = now.clusters.size();
+    last_ = std::move(now);
     if (run_ < config_.agree_scans) {
       verdict_ = restored ? ScanVerdict::kSettling : ScanVerdict::kUnchanged;
       return std::nullopt;
@@ -115,13 +112,14 @@ std::optional<Cp1Watch::Event> Cp1Watch::scan(const std::vector<parts::Points>& 
     mode_ = Mode::kDone;
     verdict_ = ScanVerdict::kDecided;
     return Event{Event::Kind::kRestored, "", "control point 1: the bin is as before the wrong pick (" +
-                                                 std::to_string(now.size()) + " parts, " +
+                                                 std::to_string(parts_seen) + " clusters, " +
                                                  std::to_string(config_.agree_scans) + " scans agree)"};
   }
-  const std::vector<parts::Points>& ref = reference_.back();
+  const Scene& ref = reference_.back();
   const Match m = match(ref, now);
+  last_ = std::move(now);
   if (!m.clean || m.gone.size() > 1) {
-    // An arm or a body merged with the parts, a part moved, or several gone at once (occlusion).
+    // An arm or a body joined with the parts, a part moved, or several gone at once (occlusion).
     verdict_ = ScanVerdict::kForeign;
     run_ = 0;
     return std::nullopt;
@@ -138,17 +136,18 @@ std::optional<Cp1Watch::Event> Cp1Watch::scan(const std::vector<parts::Points>& 
     verdict_ = ScanVerdict::kSettling;
     return std::nullopt;
   }
-  // Identify the vanished cluster in each reference scan until one is recognised: a frame's
-  // noise can push a true part past the threshold; no frame recognising it means "unknown".
-  const parts::Points& vanished = ref[static_cast<std::size_t>(gone)];
-  parts::Identification id;
-  for (const auto& r : reference_) {
-    for (const parts::Points& c : r) {
-      if (!same_cluster(c, vanished)) continue;
+  // Identify the vanished cluster, then its counterpart in each other reference scan, until one
+  // is recognised: a frame's noise can push a true part past the threshold; no frame
+  // recognising it means "unknown".
+  const parts::Points& vanished = ref.clusters[static_cast<std::size_t>(gone)];
+  const parts::KdTree vanished_tree(vanished);
+  parts::Identification id = parts::identify_cluster(vanished, ref_origin_, models_, id_config_);
+  for (std::size_t k = 0; k + 1 < reference_.size() && !id.known; ++k) {
+    for (const parts::Points& c : reference_[k].clusters) {
+      if (covered(c, vanished_tree) < config_.cover_fraction) continue;
       id = parts::identify_cluster(c, ref_origin_, models_, id_config_);
       break;
     }
-    if (id.known) break;
   }
   before_wrong_ = ref;
   mode_ = Mode::kDone;

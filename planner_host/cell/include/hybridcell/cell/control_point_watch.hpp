@@ -4,7 +4,8 @@
 // registration of a symmetric part slides or flips from scan to scan. So a scan counts only
 // when it is clean (no tracked human near the region before and after it; at cp1 no cluster the
 // reference does not explain), and a decision needs `agree_scans` consecutive clean scans that
-// agree. Anything else is "no decision yet, scan again": the cell waits instead of guessing.
+// agree. Scans are compared point by point, not cluster by cluster, because neighbouring parts
+// join into one cluster in some frames and not in others. Anything else is "no decision yet, scan again": the cell waits instead of guessing.
 //
 // Both watches are deterministic state machines over their inputs (clusters from
 // parts::segment_scene, the sensor origin, whether the region was clear of humans), with no I/O,
@@ -18,6 +19,7 @@
 
 #include "hybridcell/cell/cell_config.hpp"
 #include "hybridcell/parts/control_points.hpp"
+#include "hybridcell/parts/kdtree.hpp"
 
 namespace hybridcell::cell {
 
@@ -54,22 +56,28 @@ class Cp1Watch {
   [[nodiscard]] ScanVerdict last_verdict() const { return verdict_; }
 
  private:
-  struct Match {
-    bool clean = false;              // every current cluster explained by a reference cluster
-    std::vector<std::size_t> gone;   // reference clusters without a counterpart
+  struct Scene {
+    std::vector<parts::Points> clusters;
+    parts::KdTree tree;  // every point of every cluster
   };
-  [[nodiscard]] Match match(const std::vector<parts::Points>& ref, const std::vector<parts::Points>& now) const;
-  [[nodiscard]] bool same_scene(const std::vector<parts::Points>& a, const std::vector<parts::Points>& b) const;
-  [[nodiscard]] bool same_cluster(const parts::Points& a, const parts::Points& b) const;
+  struct Match {
+    bool clean = false;              // every current cluster explained by the reference's points
+    std::vector<std::size_t> gone;   // reference clusters whose points the current scan lacks
+  };
+  [[nodiscard]] static Scene make_scene(std::vector<parts::Points> clusters);
+  // Fraction of `c`'s points with a point of `tree` within point_match_m.
+  [[nodiscard]] double covered(const parts::Points& c, const parts::KdTree& tree) const;
+  [[nodiscard]] Match match(const Scene& ref, const Scene& now) const;
+  [[nodiscard]] bool same_scene(const Scene& a, const Scene& b) const;
 
   enum class Mode : std::uint8_t { kIdle, kPick, kReturn, kDone } mode_ = Mode::kIdle;
   ControlPointDecisionConfig config_;
   parts::Region bin_;
   std::vector<parts::PartModel> models_;
   parts::IdentifyConfig id_config_;
-  std::vector<std::vector<parts::Points>> reference_;  // agree_scans agreeing scans of the bin
-  std::vector<parts::Points> before_wrong_;            // the bin before a wrong pick
-  std::vector<parts::Points> last_;                    // the previous clean scan of this run
+  std::vector<Scene> reference_;  // agree_scans agreeing scans of the bin
+  std::optional<Scene> before_wrong_;  // the bin before a wrong pick
+  std::optional<Scene> last_;          // the previous clean scan
   int run_ = 0;                                        // clean scans in a row that agree
   int pending_gone_ = -1;                              // the vanished reference cluster of the run
   Eigen::Vector3d ref_origin_ = Eigen::Vector3d::Zero();
