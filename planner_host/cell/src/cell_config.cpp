@@ -116,8 +116,8 @@ ControlPointConfig control_point(const Reader& r, const json& cp, const std::str
     ControlPointDecisionConfig& m = c.decision;
     m.agree_scans = static_cast<int>(r.number_or(d, dp, "agree_scans", m.agree_scans, 1, 5));
     m.human_clearance_m = r.number_or(d, dp, "human_clearance_m", m.human_clearance_m, 0, 2);
-    m.same_cluster_m = r.number_or(d, dp, "same_cluster_m", m.same_cluster_m, 0.001, 0.2);
-    m.point_count_ratio = r.number_or(d, dp, "point_count_ratio", m.point_count_ratio, 0.01, 1);
+    m.point_match_m = r.number_or(d, dp, "point_match_m", m.point_match_m, 0.001, 0.1);
+    m.cover_fraction = r.number_or(d, dp, "cover_fraction", m.cover_fraction, 0.05, 1);
     m.position_tolerance_m = r.number_or(d, dp, "position_tolerance_m", m.position_tolerance_m, 0.005, 0.2);
     m.orientation_tolerance_deg = r.number_or(d, dp, "orientation_tolerance_deg", m.orientation_tolerance_deg, 0.5, 90);
     m.agree_position_m = r.number_or(d, dp, "agree_position_m", m.agree_position_m, 0.001, 0.2);

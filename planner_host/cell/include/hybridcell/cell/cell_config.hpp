@@ -41,10 +41,11 @@ struct DepthSensorConfig {
 struct ControlPointDecisionConfig {
   int agree_scans = 2;                  // 1..5
   double human_clearance_m = 0.3;       // tracked sphere centres to the region box, m
-  // cp1 (bin): the same part in two scans = centroid within same_cluster_m, point count within
-  // point_count_ratio (fraction) of the other.
-  double same_cluster_m = 0.03;
-  double point_count_ratio = 0.3;
+  // cp1 (bin): scans are compared point by point: a point is explained by another scan that has
+  // a point within point_match_m; a cluster is still there (or explained) when at least
+  // cover_fraction of its points are.
+  double point_match_m = 0.01;
+  double cover_fraction = 0.5;
   // cp2 (intake): accepted when the rotation error (modulo the part's symmetry) is within
   // orientation_tolerance_deg and the symmetry centre is within position_tolerance_m of the
   // intake pose both toward the robot and sideways (the height follows from the part resting on
