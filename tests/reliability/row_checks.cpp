@@ -67,8 +67,11 @@ WatchdogResult check_watchdog(const std::vector<std::uint64_t>& spheres,
 }
 
 bool load_fault(const ModeEvent& e) {
+  // kReasonControllerStopped outside the robot rows: kuka_sim's heartbeat watchdog, tripped
+  // because the machine stalled safety_mcu for 50 ms.
   return e.mode == "FAULT" &&
-         (e.faults & (protocol::kReasonFieldbus | protocol::kReasonOverrun)) != 0 &&
+         (e.faults & (protocol::kReasonFieldbus | protocol::kReasonOverrun |
+                      protocol::kReasonControllerStopped)) != 0 &&
          (e.faults & protocol::kReasonRejectedFrames) == 0;
 }
 

@@ -45,7 +45,7 @@ WatchdogResult check_watchdog(const std::vector<std::uint64_t>& spheres,
                               std::uint64_t to_us, double bound_ms);
 
 // A FAULT that the shared machine, not the row's fault, produced (a late fieldbus answer, an
-// overrun): the attempt is void and repeated.
+// overrun, the controller's own watchdog after a stall): the attempt is void and repeated.
 bool load_fault(const ModeEvent& e);
 
 // One attempt of a row as run_row() hands it to the row's judge.

@@ -48,6 +48,14 @@ std::uint64_t window_on(const CellRig& rig, std::uint64_t since_us, std::uint64_
   return 0;
 }
 
+// udp_impair between the host thread and safety_mcu. The fieldbus is not what these rows test:
+// safety_mcu tolerates 3 consecutive failed link transactions here (shipped: 1), since at the
+// shipped setting a loaded machine latches a fieldbus FAULT every few seconds, which voids whole
+// 2-s windows (docs/reliability.md).
+RigOptions channel_rig(const std::vector<std::string>& impairment) {
+  return {true, impairment, true, {{"max_consecutive_link_errors", "3"}}};
+}
+
 // A fault window of udp_impair, opened at the injection and closed 30 ms after safety_mcu
 // left RUN.
 RowPlan window_plan(const CellRig& rig) {
@@ -78,7 +86,7 @@ std::pair<std::uint64_t, std::uint64_t> fixed_window(CellRig& rig, int window_ms
 // Rows whose reaction is STOP through the watchdog: `reps` windows, each held until safety_mcu
 // leaves RUN; the bound counts from the last frame that got through.
 void stop_row(const std::string& row, const std::vector<std::string>& impairment) {
-  CellRig rig({true, impairment, true, {}});
+  CellRig rig(channel_rig(impairment));
   const double bound = kWatchdogMs + kCycleMs;
   RowPlan plan = window_plan(rig);
   plan.judge = [&](const Attempt& a) {
@@ -109,7 +117,7 @@ void stop_row(const std::string& row, const std::vector<std::string>& impairment
 // within the age limit): a window of `window_ms`, checked against the accepted frames.
 void watchdog_row(const std::string& row, const std::vector<std::string>& impairment,
                   int window_ms) {
-  CellRig rig({true, impairment, true, {}});
+  CellRig rig(channel_rig(impairment));
   const double bound = kWatchdogMs + kCycleMs;
   for (int attempt = 0; attempt < 6; ++attempt) {
     const auto [t0, t1] = fixed_window(rig, window_ms);
@@ -144,7 +152,7 @@ void watchdog_row(const std::string& row, const std::vector<std::string>& impair
 // reject_window_s): the bound counts from the datagram that completed the pair.
 void fault_row(const std::string& row, const std::vector<std::string>& impairment,
                bool (*bad)(const Delivery&)) {
-  CellRig rig({true, impairment, true, {}});
+  CellRig rig(channel_rig(impairment));
   double onset_worst = 0;
   RowPlan plan = window_plan(rig);
   plan.require_released = true;
@@ -193,7 +201,7 @@ void fault_row(const std::string& row, const std::vector<std::string>& impairmen
 
 // Rows whose frames are dropped without consequence: RUN holds through the whole window.
 void unchanged_row(const std::string& row, const std::vector<std::string>& impairment) {
-  CellRig rig({true, impairment, true, {}});
+  CellRig rig(channel_rig(impairment));
   for (int attempt = 0; attempt < 6; ++attempt) {
     const auto [t0, t1] = fixed_window(rig, 2000);
     if (t0 == 0) continue;

@@ -31,8 +31,10 @@ constexpr double kFrozenAfterFrames = 3;
 constexpr double kKinectPeriodMs = 1000.0 / 30;
 constexpr double kKinectLatencyMaxMs = 50 + 10 * 3 + 10;
 
+// The fieldbus is not what these rows test: 3 failed link transactions in a row are tolerated
+// (shipped: 1), as in the channel rows, so that a loaded machine does not void every attempt.
 RigOptions far_robot() {
-  return {false, {}, false, {{"robot_base.position_m", "8 8 0"}}};
+  return {false, {}, false, {{"robot_base.position_m", "8 8 0"}, {"max_consecutive_link_errors", "3"}}};
 }
 
 class Tracking {

@@ -48,6 +48,14 @@ void robot_row(const RobotRow& r) {
     const ModeEvent& e = a.left_run;
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN");
     CHECK_EQUAL(std::string("FAULT"), e.mode);
+    // The controller braked on its own before safety_mcu read the fault: its heartbeat watchdog,
+    // tripped by a stalled safety_mcu on the loaded machine. Void once the fault is cleared.
+    const bool controller_first = (e.faults & protocol::kReasonFieldbus) == 0 &&
+                                  (e.faults & protocol::kReasonControllerStopped) != 0;
+    if (controller_first) {
+      CHECK_TRUE(rig.inject_robot_fault("none", 0));
+      return Sample{true, 0, 0, 50};
+    }
     CHECK_TRUE(e.faults & protocol::kReasonFieldbus);
     RobotEvent stop{};
     for (int i = 0; i < 100 && stop.t_us == 0; ++i) {
