@@ -7,14 +7,16 @@
 # then checks the ground truth (verify_safety) and replays the event log.
 #
 # Usage: scripts/demo_full_cell.sh [--build DIR] [--scenario all|1|2|3|4|none] [--start-after PART]
-#                                  [--headless] [--timeout S] [--link-errors N] [--hw]
+#                                  [--headless] [--timeout S] [--link-errors N] [--work DIR] [--hw]
 #   --headless  do not open a browser (the display is served either way; its URL is printed)
+#   --work DIR  keep the work files (logs, traces, event log) in DIR instead of a new /tmp folder;
+#               DIR/result then holds "host=RC verify=RC replay=RC" (tests/integration read it)
 #   --hw        real hardware: only planner_host, with config/cell/jet_engine_hw.json (OpenNI2
 #               depth sensors, the KR C4's motion channel, the real safety_mcu); no simulators.
 # Exit status: 0 assembly complete, ground truth held and the replay matched; 1 otherwise.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=$root/build scenario=all start_after="" headless=0 timeout=600 hw=0
+build=$root/build scenario=all start_after="" headless=0 timeout=600 hw=0 work=
 # Every process shares one 2-core machine here, where runs of up to 6 failed 4 ms fieldbus
 # cycles were measured under load; safety_mcu judges up to 7 from the last good state and adds
 # the 28 ms to its reaction time (docs/safety.md, "Tolerated link errors").
@@ -27,6 +29,7 @@ while (($#)); do
     --headless) headless=1 ;;
     --timeout) timeout=$2; shift ;;
     --link-errors) link_errors=$2; shift ;;
+    --work) work=$2; shift ;;
     --hw) hw=1 ;;
     *) echo "demo_full_cell: unknown option $1" >&2; exit 2 ;;
   esac
@@ -41,7 +44,7 @@ fi
 for exe in kuka_sim safety_mcu planner_host sim_world verify_safety; do
   [[ -x "$bin/$exe" ]] || { echo "demo_full_cell: $bin/$exe is missing: build first" >&2; exit 1; }
 done
-work=$(mktemp -d /tmp/hybridcell-cell.XXXXXX)
+if [[ -n "$work" ]]; then mkdir -p "$work"; else work=$(mktemp -d /tmp/hybridcell-cell.XXXXXX); fi
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
@@ -126,9 +129,16 @@ echo "-- summary: $summary"
 [[ -f "$work/operator.log" ]] && echo "   operator resets of safety_mcu: $(wc -l <"$work/operator.log")"
 ((host_rc == 0)) || { echo "   the assembly did not complete (planner_host exit $host_rc)"; status=1; }
 echo "-- ground truth (verify_safety: braking whenever the true body is within the separation, at rest before contact)"
+verify_rc=0
 "$bin/verify_safety" --truth "$work/truth.log" --kuka "$work/kuka_trace.log" \
   --robot "$root/config/robots/kr6r900sixx.robot" --base "1.9 0 0.8 0 0 180" \
-  --safety-config "$work/safety_mcu.conf" | sed 's/^/   /' || { echo "   verify_safety found a violation"; status=1; }
+  --safety-config "$work/safety_mcu.conf" >"$work/verify.out" 2>&1 || verify_rc=$?
+sed 's/^/   /' "$work/verify.out"
+((verify_rc == 0)) || { echo "   verify_safety found a violation"; status=1; }
 echo "-- replay of the event log"
-"$bin/planner_host" --replay "$work/cell.jsonl" | sed 's/^/   /' || status=1
+replay_rc=0
+"$bin/planner_host" --replay "$work/cell.jsonl" >"$work/replay.out" 2>&1 || replay_rc=$?
+sed 's/^/   /' "$work/replay.out"
+((replay_rc == 0)) || status=1
+echo "host=$host_rc verify=$verify_rc replay=$replay_rc" >"$work/result"
 exit $status

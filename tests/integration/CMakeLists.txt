@@ -11,6 +11,6 @@ if(HC_CELL_SCENARIO_TESTS AND TARGET sim_world AND TARGET verify_safety AND TARG
     LABELS integration TIMEOUT 900 NO_LEAK_CHECK)
   target_include_directories(cell_scenario_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/display)
   target_compile_definitions(cell_scenario_tests PRIVATE HC_SOURCE_DIR="${hybridcell_SOURCE_DIR}"
-                                                         HC_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+                                                         HC_BUILD_DIR="${CMAKE_BINARY_DIR}")
   add_dependencies(cell_scenario_tests planner_host sim_world verify_safety kuka_sim safety_mcu)
 endif()

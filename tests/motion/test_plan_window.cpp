@@ -99,6 +99,34 @@ TEST(PlanWindow, SafetyMcuSamplesTheSamePostureAndAVelocityWithinItsTolerance) {
   }
 }
 
+TEST(PlanWindow, AHeldRobotGetsAWindowThatStartsAtRestAndRampsUpAsTheControllerWould) {
+  // Held by a stop (rate 0), released any moment: the controller ramps its path rate from 0
+  // to 1 in 0.25 s, so 0.25 s after now the robot is 0.125 s along the path, at full rate.
+  motion::PlanWindowConfig c;
+  c.path_rate = 0.0;
+  c.ramp_per_s = 4.0;
+  DOUBLES_EQUAL(0.125, motion::window_path_advance(c, 0.25), 1e-12);
+  DOUBLES_EQUAL(0.125 + 0.5, motion::window_path_advance(c, 0.75), 1e-12);
+  DOUBLES_EQUAL(0.25, motion::window_wall_time(c, 0.125), 1e-12);
+  DOUBLES_EQUAL(0.1, motion::window_wall_time(c, motion::window_path_advance(c, 0.1)), 1e-12);
+  protocol::RobotPlan plan;
+  CHECK(motion::robot_plan_window(p, 1.0, now_us, 9, c, &plan));
+  safety::JointVector q{}, qd{};
+  JointArray pq{}, pqd{};
+  CHECK(safety::sample_plan(plan, 6, now_us, &q, &qd));
+  CHECK(p.sample(1.0, &pq, &pqd));
+  for (std::size_t j = 0; j < 6; ++j) {
+    DOUBLES_EQUAL(pq[j], q[j], 2e-3);
+    DOUBLES_EQUAL(0.0, qd[j], 0.2);  // the held robot's measured velocity is within tolerance
+  }
+  CHECK(safety::sample_plan(plan, 6, now_us + 500'000, &q, &qd));
+  CHECK(p.sample(1.0 + motion::window_path_advance(c, 0.5), &pq, &pqd));
+  for (std::size_t j = 0; j < 6; ++j) {
+    DOUBLES_EQUAL(pq[j], q[j], 2e-3);
+    DOUBLES_EQUAL(pqd[j], qd[j], 0.2);  // at full rate by then
+  }
+}
+
 TEST(PlanWindow, EncodesAndDecodesThroughTheProtocol) {
   protocol::RobotPlan plan;
   CHECK(motion::robot_plan_window(p, 1.0, now_us, 9, {}, &plan));

@@ -1,5 +1,6 @@
 #include "robot_driver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
@@ -8,6 +9,7 @@
 #include "hybridcell/motion/cell_layout.hpp"
 #include "hybridcell/motion/cell_scene.hpp"
 #include "hybridcell/motion/motion_planner.hpp"
+#include "hybridcell/motion/plan_tracker.hpp"
 #include "hybridcell/motion/robot_plan_window.hpp"
 #include "hybridcell/safety/kinematics.hpp"
 #include "hybridcell/tracking/live_tracker.hpp"
@@ -17,6 +19,9 @@ namespace hybridcell::cell {
 namespace {
 
 constexpr std::uint32_t kJobsPerTransfer = 5;
+// A measured progress older than this is not extrapolated further (PlanTracker extrapolates at
+// most 0.1 s); the path-rate model takes over.
+constexpr std::uint64_t kMeasuredFreshUs = 100'000;
 
 Eigen::Isometry3d to_iso(const display::Pose& p) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -49,6 +54,11 @@ struct RobotDriver::Impl {
   motion::TransferPlan plan;
   std::uint32_t first_id = 1, next_id = 1, plan_id = 0;
   double progress_s = 0;
+  double path_rate = 0;  // the controller's path-speed factor as the host follows it (0..1)
+  // Progress measured from the controller's cyclic job status (joint positions): preferred
+  // over the path-rate model above, which only fills in while no fresh sample is there.
+  motion::PlanTracker tracker;
+  std::uint64_t measured_us = 0;  // 0: no sample for this transfer yet
   std::atomic<bool> stop{false};
   std::thread thread;
 
@@ -110,6 +120,12 @@ struct RobotDriver::Impl {
     }
     active = true;
     progress_s = 0;
+    path_rate = 0;
+    motion::PlanWindowConfig w;
+    w.ramp_per_s = 1.0 / config.timings.controller_ramp_s;
+    tracker = motion::PlanTracker(w);
+    tracker.reset(&plan.path);
+    measured_us = 0;
     ++plan_id;
     set_status("moving " + r.part);
   }
@@ -118,7 +134,13 @@ struct RobotDriver::Impl {
     if (!active || s.job_id < first_id || s.job_id >= first_id + plan.jobs.size()) return;
     const std::size_t k = s.job_id - first_id;
     if (s.state == hw::JobState::kRunning) {
-      progress_s = k == 0 ? 0.0 : plan.job_end_s[k - 1];
+      if (s.joint_count == robot.joint_count) {
+        measured_us = tracking::monotonic_us();
+        tracker.update(s.q, measured_us);
+        progress_s = tracker.progress_s();
+      } else {
+        progress_s = std::max(progress_s, k == 0 ? 0.0 : plan.job_end_s[k - 1]);
+      }
     } else if (s.state == hw::JobState::kDone) {
       progress_s = plan.job_end_s[k];
       {
@@ -138,8 +160,16 @@ struct RobotDriver::Impl {
 
   void send_plan(std::uint64_t now_us) {
     protocol::RobotPlan rp;
-    if (active) {
-      (void)motion::robot_plan_window(plan.path, progress_s, now_us, plan_id, {}, &rp);
+    if (active && measured_us != 0 && now_us - measured_us < kMeasuredFreshUs) {
+      (void)tracker.window(now_us, plan_id, &rp);
+    } else if (active) {
+      // The window advances at the robot's present path rate: at full rate while the robot
+      // is held, the planned posture would run away from the measured one within ~0.1 s and
+      // safety_mcu would fall back to its worst-case roll-out, stopping the robot for a worker
+      // the plan keeps clear of.
+      motion::PlanWindowConfig w;
+      w.path_rate = std::clamp(path_rate, 0.1, 1.0);
+      (void)motion::robot_plan_window(plan.path, progress_s, now_us, plan_id, w, &rp);
     } else {
       rp.plan_id = plan_id;
       rp.start_time_us = now_us;
@@ -192,15 +222,19 @@ struct RobotDriver::Impl {
       const double dt = std::chrono::duration<double>(clock::now() - last).count();
       last = clock::now();
       if (active) {
-        double rate = 0;
+        double target = 0;
         if (safety != nullptr) {
           if (const auto s = safety->latest()) {
-            if (s->status.mode == protocol::SafetyMode::kRun) rate = 1;
-            if (s->status.mode == protocol::SafetyMode::kSlow) rate = s->status.speed_override_pct / 100.0;
+            if (s->status.mode == protocol::SafetyMode::kRun) target = 1;
+            if (s->status.mode == protocol::SafetyMode::kSlow) target = s->status.speed_override_pct / 100.0;
           }
         }
+        // The controller ramps its path rate towards what safety_mcu allows, not in one step.
+        const double step = dt / config.timings.controller_ramp_s;
+        path_rate = target > path_rate ? std::min(target, path_rate + step) : std::max(target, path_rate - step);
         const double end = plan.job_end_s.empty() ? 0 : plan.job_end_s.back();
-        progress_s = std::min(end, progress_s + rate * dt);
+        const bool measured = measured_us != 0 && tracking::monotonic_us() - measured_us < kMeasuredFreshUs;
+        if (!measured) progress_s = std::min(end, progress_s + path_rate * dt);
         hw::JointArray qn{};
         if (plan.path.sample(progress_s, &qn)) {
           std::lock_guard<std::mutex> lock(mutex);

@@ -228,6 +228,7 @@ CellConfig parse_cell_config(const std::string& text, const std::string& origin)
     m.scan_frames = static_cast<int>(r.number_or(t, "timings", "scan_frames", m.scan_frames, 1, 20));
     m.human_step_confirm_s = r.number_or(t, "timings", "human_step_confirm_s", m.human_step_confirm_s, 0, 600);
     m.robot_plan_period_s = r.number_or(t, "timings", "robot_plan_period_s", m.robot_plan_period_s, 0.01, 0.2);
+    m.controller_ramp_s = r.number_or(t, "timings", "controller_ramp_s", m.controller_ramp_s, 0.01, 5);
     m.spheres_period_s = r.number_or(t, "timings", "spheres_period_s", m.spheres_period_s, 0.005, 0.05);
   }
   return c;

@@ -9,6 +9,7 @@ void PlanTracker::reset(const TimedPath* path) {
   path_ = path;
   progress_ = 0;
   rate_ = 1.0;
+  raw_rate_ = 0.0;
   distance_ = 0;
   count_ = head_ = 0;
 }
@@ -28,6 +29,7 @@ void PlanTracker::update(const JointArray& q, std::uint64_t now_us) {
     if (now_us > s.t_us && now_us - s.t_us >= 20'000) {
       const double r = (progress_ - s.progress) / (static_cast<double>(now_us - s.t_us) * 1e-6);
       rate_ = std::clamp(std::isfinite(r) ? r : 1.0, 0.1, 1.0);
+      raw_rate_ = std::clamp(std::isfinite(r) ? r : 1.0, 0.0, 1.0);
       break;
     }
   }
@@ -54,8 +56,12 @@ bool PlanTracker::window(std::uint64_t now_us, std::uint32_t plan_id,
     if (now_us > last.t_us) ahead = std::min(0.1, static_cast<double>(now_us - last.t_us) * 1e-6);
   }
   PlanWindowConfig c = config_;
-  c.path_rate = rate_;
-  return robot_plan_window(*path_, progress_ + ahead * rate_, now_us, plan_id, c, out);
+  c.path_rate = c.ramp_per_s > 0 ? raw_rate_ : rate_;
+  // The window starts `ahead` after the last sample: where the rate model has the robot then,
+  // at the rate it has reached by then.
+  const double advanced = window_path_advance(c, ahead);
+  if (c.ramp_per_s > 0) c.path_rate = std::min(c.rate_target, c.path_rate + c.ramp_per_s * ahead);
+  return robot_plan_window(*path_, progress_ + advanced, now_us, plan_id, c, out);
 }
 
 }  // namespace hybridcell::motion

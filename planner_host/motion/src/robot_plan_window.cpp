@@ -5,6 +5,43 @@
 
 namespace hybridcell::motion {
 
+namespace {
+
+struct RateModel {
+  double r0 = 1.0, target = 1.0, k = 0.0;  // start rate, final rate, ramp per second
+  double ramp_s = 0.0, ramp_path_s = 0.0;  // wall and path time until the target is reached
+};
+
+RateModel rate_model(const PlanWindowConfig& c) {
+  RateModel m;
+  if (c.ramp_per_s > 0 && std::isfinite(c.ramp_per_s)) {
+    m.target = std::clamp(std::isfinite(c.rate_target) ? c.rate_target : 1.0, 0.1, 1.0);
+    m.r0 = std::clamp(c.path_rate, 0.0, m.target);
+    m.k = c.ramp_per_s;
+    m.ramp_s = (m.target - m.r0) / m.k;
+    m.ramp_path_s = m.r0 * m.ramp_s + 0.5 * m.k * m.ramp_s * m.ramp_s;
+  } else {
+    m.r0 = m.target = std::clamp(c.path_rate, 0.1, 1.0);
+  }
+  return m;
+}
+
+}  // namespace
+
+double window_path_advance(const PlanWindowConfig& config, double wall_s) {
+  const RateModel m = rate_model(config);
+  const double t = std::max(0.0, wall_s);
+  if (m.k == 0.0 || t >= m.ramp_s) return m.ramp_path_s + m.target * (t - m.ramp_s);
+  return m.r0 * t + 0.5 * m.k * t * t;
+}
+
+double window_wall_time(const PlanWindowConfig& config, double path_advance_s) {
+  const RateModel m = rate_model(config);
+  const double s = std::max(0.0, path_advance_s);
+  if (m.k == 0.0 || s >= m.ramp_path_s) return m.ramp_s + (s - m.ramp_path_s) / m.target;
+  return (-m.r0 + std::sqrt(m.r0 * m.r0 + 2.0 * m.k * s)) / m.k;
+}
+
 bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t now_us,
                        std::uint32_t plan_id, const PlanWindowConfig& config,
                        protocol::RobotPlan* out) {
@@ -20,11 +57,14 @@ bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t n
   }
   out->joint_count = static_cast<std::uint8_t>(path.joint_count);
   const double progress = std::clamp(progress_s, 0.0, path.duration_s());
+  // Before now the robot moved at (at least 0.1 x) its present rate; after now, the model.
   const double rate = std::clamp(config.path_rate, 0.1, 1.0);
-  const double end = std::min(progress + config.horizon_s * rate, path.duration_s());
+  const double end =
+      std::min(progress + window_path_advance(config, config.horizon_s), path.duration_s());
   // At (or past) the end the robot holds: one waypoint, the final posture.
   const double start = end - progress < 1e-6 ? progress : std::max(0.0, progress - config.lead_s);
-  const auto lead_us = static_cast<std::uint64_t>(std::llround((progress - start) / rate * 1e6));
+  const double lead_wall_s = (progress - start) / rate;
+  const auto lead_us = static_cast<std::uint64_t>(std::llround(lead_wall_s * 1e6));
   out->start_time_us = now_us > lead_us ? now_us - lead_us : 0;
   // Past the end (or on a single-sample path) the robot holds the final posture.
   const std::size_t count = end - start < 1e-6 ? 1 : config.max_points;
@@ -35,7 +75,9 @@ bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t n
                                               static_cast<double>(count - 1);
     (void)path.sample(t, &q);
     protocol::Waypoint& wp = out->waypoints[w];
-    wp.t_offset_us = static_cast<std::uint32_t>(std::llround((t - start) / rate * 1e6));
+    const double wall = t < progress ? (t - start) / rate
+                                     : lead_wall_s + window_wall_time(config, t - progress);
+    wp.t_offset_us = static_cast<std::uint32_t>(std::llround(wall * 1e6));
     for (std::size_t j = 0; j < path.joint_count; ++j) wp.q[j] = static_cast<float>(q[j]);
   }
   out->waypoint_count = static_cast<std::uint8_t>(count);

@@ -196,6 +196,9 @@ void KukaSim::cycle_loop() {
       std::chrono::duration<double>(config_.controller.cycle_s));
   auto next = Clock::now();
   auto next_log = next;
+  auto next_motion_status = next;
+  const auto motion_status_period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(config_.motion_status_period_s));
   while (running_.load()) {
     next += period;
     std::this_thread::sleep_until(next);
@@ -211,6 +214,11 @@ void KukaSim::cycle_loop() {
       r = model_.report();
       events = model_.take_events();
       requested = model_.requested_stop_category();
+      if (now >= next_motion_status) {
+        next_motion_status = now + motion_status_period;
+        const hw::MotionStatus st = model_.job_status();
+        if (st.state == hw::JobState::kRunning) events.push_back(st);
+      }
     }
     if (trace_ != nullptr) trace_line(r, requested, now);
     if (!events.empty()) {

@@ -73,7 +73,10 @@ struct CellTimings {
   double human_step_confirm_s = 0.0;   // > 0: a human's own step counts as done after this long
                                        // without a tap on the display (the simulated worker);
                                        // 0: only the display's confirmation (real cell)
-  double robot_plan_period_s = 0.1;    // RobotPlan to safety_mcu while a plan runs (>= 5 Hz)
+  double robot_plan_period_s = 0.05;   // RobotPlan to safety_mcu while a plan runs (>= 5 Hz)
+  // The controller's speed ramp (its path-speed factor from 0 to 1 when released, back to 0
+  // on a stop 2): the host follows the robot's progress with it between status messages.
+  double controller_ramp_s = 0.25;
   double spheres_period_s = 1.0 / 30;  // HumanSpheres at least this often
 };
 

@@ -27,6 +27,7 @@ class PlanTracker {
 
   double progress_s() const { return progress_; }
   double rate() const { return rate_; }              // path s per s, [0.1, 1] once known
+  double measured_rate() const { return raw_rate_; } // the same in [0, 1] (0: held)
   double distance_rad() const { return distance_; }  // measured q to the path, max-norm
   bool done() const;                                 // progress at the path's end
 
@@ -41,7 +42,7 @@ class PlanTracker {
   };
   PlanWindowConfig config_;
   const TimedPath* path_ = nullptr;
-  double progress_ = 0, rate_ = 1.0, distance_ = 0;
+  double progress_ = 0, rate_ = 1.0, raw_rate_ = 0.0, distance_ = 0;
   std::array<Sample, 16> history_{};
   std::size_t count_ = 0, head_ = 0;  // ring of recent samples
 };

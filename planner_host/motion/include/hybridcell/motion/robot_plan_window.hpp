@@ -27,7 +27,17 @@ struct PlanWindowConfig {
                            // measures it from successive progress values), clamped
                            // to [0.1, 1]
   std::size_t max_points = protocol::kMaxWaypoints;  // 2..kMaxWaypoints
+  // > 0: the controller's speed ramp (path-rate units per second, 1 / ramp time). From now on
+  // the window's rate then starts at path_rate (clamped to [0, rate_target], so a held robot
+  // is 0) and rises by this per second to rate_target, as the controller does once released;
+  // 0: constant path_rate (clamped to [0.1, 1]).
+  double ramp_per_s = 0.0;
+  double rate_target = 1.0;  // (0, 1]: 1 in RUN, the override in SLOW
 };
+
+// Path time covered `wall_s` seconds after now under the config's rate model, and its inverse.
+double window_path_advance(const PlanWindowConfig& config, double wall_s);
+double window_wall_time(const PlanWindowConfig& config, double path_advance_s);
 
 // Fills *out with the window of `path` from path time progress_s - lead to progress_s +
 // horizon x rate (clamped to the path), timed so that path time progress_s falls on `now_us`

@@ -45,6 +45,10 @@ struct KukaSimConfig {
   // the cycle makes a write() call about every 6000 cycles; closed (flushed) by stop().
   std::string trace_path;
   double log_period_s = 0.5;  // periodic state line (plus one on every stop-state change)
+  // While a job runs, its status with the measured joint positions goes to every motion client
+  // this often (like a controller's cyclic position report), besides every state change: the
+  // host follows the robot's progress along its plan from it.
+  double motion_status_period_s = 0.02;
   int rt_priority = 0;        // > 0: SCHED_FIFO for the bus and cycle threads (a real
                               // controller's bus stack is real-time); refusal is logged
 };

@@ -36,7 +36,11 @@ struct ScenarioSet {
 [[nodiscard]] bool parse_scenarios(const std::string& text, ScenarioSet* out);
 
 struct MindConfig {
-  Eigen::Vector2d standby_m{0.2, -0.6};   // where the worker waits, out of the robot's reach
+  // Where the worker waits while the robot works: out of reach is not enough, the tracked
+  // spheres (padded by 3 sigma, up to 0.56 m radius for a standing worker) must stay beyond
+  // safety_mcu's required separation (~0.7 m at full speed) from the robot at control point 2
+  // (1.3, -0.35): from (0.2, -0.6) the transfer to CP2 stopped for the waiting worker.
+  Eigen::Vector2d standby_m{-0.4, -0.6};
   double finish_hold_s = 3.0;              // a finishing step takes this long at the fixture
   double reaction_s = 1.0;                 // a changed screen is acted on after this long
   double bin_far_side_m = 0.7;             // the worker comes round to this far behind a bin part
