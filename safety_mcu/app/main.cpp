@@ -224,12 +224,13 @@ int main(int argc, char** argv) {
     if (r.mode != last_mode || r.reasons != last_reasons) {
       std::printf(
           "safety_mcu: event=mode mode=%s reasons=0x%x faults=0x%x gap_m=%.3f "
-          "required_m=%.3f rollout=%s horizon_s=%.3f nearest=h%zu.s%zu.link%zu.interval%zu "
+          "required_m=%.3f rollout=%s plan=%s horizon_s=%.3f nearest=h%zu.s%zu.link%zu.interval%zu "
           "cycle=%llu t_us=%llu\n",
           mode_name(r.mode), r.reasons, r.fault_flags,
           r.separation_computed ? r.separation.min_gap_m : -1.0,
           r.separation_computed ? r.separation.required_m : -1.0,
-          r.rollout_source == safety::RolloutSource::kPlan ? "plan" : "worst", r.horizon_s,
+          r.rollout_source == safety::RolloutSource::kPlan ? "plan" : "worst",
+          safety::to_string(r.plan_verdict), r.horizon_s,
           r.separation.human, r.separation.sphere, r.separation.link, r.separation.interval,
           static_cast<unsigned long long>(cycle.monitor().counters().cycles),
           static_cast<unsigned long long>(woke));

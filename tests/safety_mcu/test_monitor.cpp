@@ -356,6 +356,26 @@ TEST(SafetyMonitor, StillStopsForTheSeparationDuringAToleratedLinkError) {
   CHECK_FALSE(r.reasons & protocol::kReasonFieldbus);
 }
 
+TEST(SafetyMonitor, UsesAPlanThatArrivedAfterTheLastGoodStateDuringAToleratedLinkError) {
+  b->config.max_consecutive_link_errors = 3;
+  b->make();
+  // A plan that holds the robot's posture (zero) from well before now to well after.
+  protocol::RobotPlan hold;
+  hold.joint_count = 6;
+  hold.waypoint_count = 2;
+  hold.start_time_us = b->now - 100'000;
+  hold.waypoints[1].t_offset_us = 2'000'000;
+  b->run_with_human(kFar, 1.0);
+  b->monitor->accept_plan(hold, b->now);
+  CHECK(b->run_with_human(kFar, 0.004).plan_verdict == PlanVerdict::kUsed);
+  b->read_ok = false;
+  hold.start_time_us = b->now;
+  b->monitor->accept_plan(hold, b->now + kCycle);  // received after the last good state
+  const CycleResult& r = b->run_with_human(kFar, 0.004);
+  CHECK(r.rollout_source == RolloutSource::kPlan);
+  CHECK(r.plan_verdict == PlanVerdict::kUsed);
+}
+
 TEST(SafetyMonitor, StopsOnALinkErrorBeforeAnyGoodStateWasRead) {
   b->config.max_consecutive_link_errors = 3;
   b->make();

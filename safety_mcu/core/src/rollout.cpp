@@ -28,20 +28,24 @@ double total_reaction_s(const RobotModel& m, const RolloutConfig& c) {
   return m.reaction_time_s + c.extra_reaction_s;
 }
 
-bool plan_usable(const RobotModel& m, const RolloutConfig& c, const RobotState& s,
+PlanVerdict plan_verdict(const RobotModel& m, const RolloutConfig& c, const RobotState& s,
                  const PlanInput& in, std::uint64_t now_us, double horizon_s) {
   if (!in.present || in.plan.joint_count != m.joint_count || in.plan.waypoint_count == 0) {
-    return false;
+    return PlanVerdict::kAbsent;
   }
-  if (now_us < in.received_us ||
+  // A state measured before the plan arrived (a tolerated link error: the roll-out starts at
+  // the state's time) is judged against the plan all the same; only age counts.
+  if (now_us > in.received_us &&
       static_cast<double>(now_us - in.received_us) > c.plan_max_age_s * 1e6) {
-    return false;
+    return PlanVerdict::kStale;
   }
   JointVector q{}, qd{};
-  if (!sample_plan(in.plan, m.joint_count, now_us, &q, &qd)) return false;
+  if (!sample_plan(in.plan, m.joint_count, now_us, &q, &qd)) return PlanVerdict::kAbsent;
   for (std::size_t j = 0; j < m.joint_count; ++j) {
-    if (std::abs(q[j] - s.q[j]) > c.plan_tolerance_rad) return false;
-    if (std::abs(qd[j] - s.qd[j]) > c.plan_velocity_tolerance_rad_s) return false;
+    if (std::abs(q[j] - s.q[j]) > c.plan_tolerance_rad) return PlanVerdict::kPosition;
+  }
+  for (std::size_t j = 0; j < m.joint_count; ++j) {
+    if (std::abs(qd[j] - s.qd[j]) > c.plan_velocity_tolerance_rad_s) return PlanVerdict::kVelocity;
   }
   // Every planned segment the horizon touches must be one the robot can actually drive.
   const std::uint64_t end_us = now_us + static_cast<std::uint64_t>(horizon_s * 1e6);
@@ -51,16 +55,32 @@ bool plan_usable(const RobotModel& m, const RolloutConfig& c, const RobotState& 
     const std::uint64_t t1 = p.start_time_us + p.waypoints[w].t_offset_us;
     if (t1 <= now_us || t0 >= end_us) continue;
     const double dt = static_cast<double>(t1 - t0) * 1e-6;
-    if (!(dt > 0)) return false;
+    if (!(dt > 0)) return PlanVerdict::kSpeed;
     for (std::size_t j = 0; j < m.joint_count; ++j) {
       const double v = std::abs(static_cast<double>(p.waypoints[w].q[j]) -
                                 static_cast<double>(p.waypoints[w - 1].q[j])) /
                        dt;
-      if (v > m.joints[j].max_speed_rad_s * c.plan_speed_margin) return false;
+      if (v > m.joints[j].max_speed_rad_s * c.plan_speed_margin) return PlanVerdict::kSpeed;
     }
   }
-  return true;
+  return PlanVerdict::kUsed;
 }
+
+}  // namespace
+
+const char* to_string(PlanVerdict v) {
+  switch (v) {
+    case PlanVerdict::kUsed: return "used";
+    case PlanVerdict::kAbsent: return "absent";
+    case PlanVerdict::kStale: return "stale";
+    case PlanVerdict::kPosition: return "position";
+    case PlanVerdict::kVelocity: return "velocity";
+    case PlanVerdict::kSpeed: return "speed";
+  }
+  return "?";
+}
+
+namespace {
 
 void worst_case_rollout(const RobotModel& m, const RolloutConfig& c, const RobotState& s,
                         Rollout* out) {
@@ -179,7 +199,8 @@ void compute_rollout(const RobotModel& model, const RolloutConfig& config, const
                      const PlanInput& plan, std::uint64_t now_us, Rollout* out) {
   out->horizon_s = stopping_horizon_s(model, config, s);
   out->interval_count = std::clamp<std::size_t>(config.intervals, 1, kMaxRolloutIntervals);
-  if (plan_usable(model, config, s, plan, now_us, out->horizon_s)) {
+  out->plan_verdict = plan_verdict(model, config, s, plan, now_us, out->horizon_s);
+  if (out->plan_verdict == PlanVerdict::kUsed) {
     out->source = RolloutSource::kPlan;
     plan_rollout(model, config, plan, now_us, out);
   } else {

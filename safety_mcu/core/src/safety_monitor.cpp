@@ -122,6 +122,7 @@ std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, const RobotState
                      static_cast<double>(age_us) * 1e-6, &workspace_, &result_.separation);
   result_.separation_computed = true;
   result_.rollout_source = rollout_.source;
+  result_.plan_verdict = rollout_.plan_verdict;
   result_.horizon_s = rollout_.horizon_s;
   const double gap = result_.separation.min_gap_m;
   const double req = result_.separation.required_m;

@@ -37,6 +37,17 @@ struct RolloutConfig {
 
 enum class RolloutSource : std::uint8_t { kWorstCase = 0, kPlan = 1 };
 
+// Why the plan was or was not used this cycle (diagnostics: safety_mcu's mode lines).
+enum class PlanVerdict : std::uint8_t {
+  kUsed = 0,
+  kAbsent,     // none received, wrong joint count or no waypoints
+  kStale,      // received longer ago than plan_max_age_s
+  kPosition,   // planned posture now differs from the measured one by > plan_tolerance_rad
+  kVelocity,   // planned velocity differs by > plan_velocity_tolerance_rad_s
+  kSpeed,      // a segment within the horizon is faster than the robot can drive
+};
+const char* to_string(PlanVerdict v);
+
 struct RolloutInterval {
   std::uint8_t from = 0;  // index into Rollout::postures
   std::uint8_t to = 0;
@@ -45,6 +56,7 @@ struct RolloutInterval {
 
 struct Rollout {
   RolloutSource source = RolloutSource::kWorstCase;
+  PlanVerdict plan_verdict = PlanVerdict::kAbsent;
   double horizon_s = 0;
   std::size_t posture_count = 0;
   std::array<JointVector, kMaxRolloutIntervals + 1> postures{};

@@ -73,6 +73,7 @@ struct CycleResult {
   bool separation_computed = false;
   SeparationResult separation;
   RolloutSource rollout_source = RolloutSource::kWorstCase;
+  PlanVerdict plan_verdict = PlanVerdict::kAbsent;
   double horizon_s = 0;
 };
 
