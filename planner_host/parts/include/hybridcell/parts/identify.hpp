@@ -43,8 +43,8 @@ struct IdentifyConfig {
   // Restart skipping: every candidate's principled starts run first; then candidates run their
   // random restarts in order of their principled error, and one whose principled error exceeds
   // restart_skip_factor * the best coarse error of the candidates before it gets none (its coarse
-  // error is then its principled one). Rule: the right part's principled error was at most 2.3x
-  // that leader (measured, docs/parts.md), so it always gets its restarts. 0 disables skipping.
+  // error is then its principled one). Rule: the right part's principled error was at most 2.81x
+  // that leader (measured over 180 scans, docs/parts.md), so it always gets its restarts. 0 disables.
   double restart_skip_factor = 4.0;
   // Twist sweep: for a part with a stated cyclic symmetry, the refined pose is also tried at this
   // many evenly spaced twists about the symmetry axis within one period (one correspondence pass

@@ -35,8 +35,8 @@ struct IterativeWeopaConfig {
   int refine_best = 3;                   // distinct coarse minima refined ...
   std::size_t refine_points = 1u << 20;  // ... on this many scan points (default: all) ...
   int refine_iterations = 30;            // ... for this many steps; the best one then on all points
-                                         // (fewer points, or 10-20 steps, picked worse basins on the
-                                         // tests' bracket)
+                                         // (fewer points picked worse basins on the tests' bracket;
+                                         // 10-20 steps let the tests' shaft fit the BRACKET at scale 1)
   double random_translation = 0.3;       // random t0 spread, fraction of the model radius
   double random_scale_spread = 0.08;     // s0 uniform in 1 +- this
   std::uint64_t seed = 7;
