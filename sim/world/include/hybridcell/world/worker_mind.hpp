@@ -36,10 +36,13 @@ struct ScenarioSet {
 [[nodiscard]] bool parse_scenarios(const std::string& text, ScenarioSet* out);
 
 struct MindConfig {
-  // Where the worker waits while the robot works: out of reach is not enough, the tracked
+  // Where the worker waits while the robot works: out of reach is not enough. The tracked
   // spheres (padded by 3 sigma, up to 0.56 m radius for a standing worker) must stay beyond
-  // safety_mcu's required separation (~0.7 m at full speed) from the robot at control point 2
-  // (1.3, -0.35): from (0.2, -0.6) the transfer to CP2 stopped for the waiting worker.
+  // safety_mcu's required separation (~0.65 m) from the robot at control point 2: from
+  // (0.2, -0.6) the plan roll-out itself stopped for the waiting worker. From here the plan
+  // roll-out clears it (gap 1.2-1.4 m), the worst-case one (used when plan and motion disagree)
+  // does not (0.3-0.4 m); farther out, at (-0.8, -0.6) or (-0.6, -0.9), the worker's spheres
+  // went stale at safety_mcu most of the time (not understood yet: docs/operation.md, Status).
   Eigen::Vector2d standby_m{-0.4, -0.6};
   double finish_hold_s = 3.0;              // a finishing step takes this long at the fixture
   double reaction_s = 1.0;                 // a changed screen is acted on after this long
