@@ -33,6 +33,13 @@ bool ok_within(hw::ModbusLink& link, int cycles, std::uint16_t* hb) {
              [](LinkStatus s, const safety::RobotState&) { return s == LinkStatus::kOk; }) >= 0;
 }
 
+// Configures and activates `link` and waits until it has exchanged a good read and write.
+void bring_up(hw::ModbusLink& link, std::uint16_t* hb) {
+  CHECK(link.configure() == LinkStatus::kOk);
+  CHECK(link.activate() == LinkStatus::kOk);
+  CHECK_TRUE(ok_within(link, 100, hb));
+}
+
 }  // namespace
 
 TEST_GROUP(ModbusLink) {
@@ -79,9 +86,7 @@ TEST(ModbusLink, ReconnectsWithBackoffAfterADisconnectMidRun) {
   auto s = start_sim();
   config.port = static_cast<std::uint16_t>(s->modbus_port());
   hw::ModbusLink link(config);
-  CHECK(link.configure() == LinkStatus::kOk);
-  CHECK(link.activate() == LinkStatus::kOk);
-  CHECK_TRUE(ok_within(link, 100, &hb));
+  bring_up(link, &hb);
   s->inject(sim::Fault::kDisconnect, 100);
   CHECK(cycle_until(
             link, 100, [&](int) { return run_command(++hb); },
@@ -97,9 +102,7 @@ TEST(ModbusLink, SlowResponseIsATimeoutThatReturnsWithinTheResponseTimeout) {
   auto s = start_sim();
   config.port = static_cast<std::uint16_t>(s->modbus_port());
   hw::ModbusLink link(config);
-  CHECK(link.configure() == LinkStatus::kOk);
-  CHECK(link.activate() == LinkStatus::kOk);
-  CHECK_TRUE(ok_within(link, 100, &hb));
+  bring_up(link, &hb);
   s->inject(sim::Fault::kSlow, 5);
   safety::RobotState st;
   const std::uint64_t t0 = now_us();
@@ -116,9 +119,7 @@ TEST(ModbusLink, ALateAnswerAfterATimeoutIsDiscardedWithoutReconnecting) {
   auto s = start_sim();
   config.port = static_cast<std::uint16_t>(s->modbus_port());
   hw::ModbusLink link(config);
-  CHECK(link.configure() == LinkStatus::kOk);
-  CHECK(link.activate() == LinkStatus::kOk);
-  CHECK_TRUE(ok_within(link, 100, &hb));
+  bring_up(link, &hb);
   const std::uint32_t connects_before = link.counters().disconnects;
   s->inject(sim::Fault::kSlow, 2);  // just past the 1.5 ms response timeout
   safety::RobotState st;
@@ -197,9 +198,7 @@ TEST(ModbusLink, ReadAndWriteAllocateNothingOnceConnected) {
   auto s = start_sim();
   config.port = static_cast<std::uint16_t>(s->modbus_port());
   hw::ModbusLink link(config);
-  CHECK(link.configure() == LinkStatus::kOk);
-  CHECK(link.activate() == LinkStatus::kOk);
-  CHECK_TRUE(ok_within(link, 100, &hb));
+  bring_up(link, &hb);
   safety::RobotState st;
   long allocations = 0;
   int ok = 0;

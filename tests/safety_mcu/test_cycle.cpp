@@ -160,6 +160,15 @@ struct Rig {
   }
   ~Rig() { delete cycle; }
 
+  // 30 HumanSpheres frames sent over the last second (at 30 Hz) and left in the socket, as a
+  // host sends them while safety_mcu still waits for its robot link.
+  void queue_a_second_of_old_frames() {
+    const std::uint64_t sent = mono_us() - 1'000'000;
+    for (int i = 0; i < 30; ++i) {
+      host.send(protocol::Payload{testing::human_at(3.0, 0, sent + i * 33'000)}, sent + i * 33'000);
+    }
+  }
+
   const CycleResult& cycle_with_human(double x) {
     const std::uint64_t now = mono_us();
     spheres = testing::human_at(x, 0, now);
@@ -250,11 +259,7 @@ TEST(SafetyCycle, DiscardsFramesQueuedBeforeTheLoopStartedInsteadOfFaultingOnThe
   // The host sent for a second while safety_mcu waited for its robot link: by the first cycle
   // every one of those frames is "too old", and judging them would latch FAULT at start-up.
   Rig rig;
-  const std::uint64_t sent = mono_us() - 1'000'000;
-  for (int i = 0; i < 30; ++i) {
-    rig.host.send(protocol::Payload{testing::human_at(3.0, 0, sent + i * 33'000)},
-                  sent + i * 33'000);
-  }
+  rig.queue_a_second_of_old_frames();
   LONGS_EQUAL(30, rig.cycle->discard_queued(4096));
   LONGS_EQUAL(30, rig.cycle->io_counters().discarded_at_start);
   for (int i = 0; i < 3; ++i) {
@@ -267,11 +272,7 @@ TEST(SafetyCycle, DiscardsFramesQueuedBeforeTheLoopStartedInsteadOfFaultingOnThe
 TEST(SafetyCycle, FaultsOnStaleFramesThatWereNotDiscardedAtStart) {
   // The same queue judged by the first cycle: what discard_queued prevents.
   Rig rig;
-  const std::uint64_t sent = mono_us() - 1'000'000;
-  for (int i = 0; i < 30; ++i) {
-    rig.host.send(protocol::Payload{testing::human_at(3.0, 0, sent + i * 33'000)},
-                  sent + i * 33'000);
-  }
+  rig.queue_a_second_of_old_frames();
   CHECK(rig.cycle->run(mono_us(), false, false).mode == protocol::SafetyMode::kFault);
 }
 
