@@ -36,7 +36,7 @@ function known(   i) {
   if (name == "rss.log") return $0 ~ "^rss t=" num " proc=[a-z_]+ kb=[0-9]+$"
   if (name == "operator.log") return $0 ~ "^operator reset t=" num "$"
   if (name == "motion_status.log")
-    return $0 ~ "^<Status job=\"[0-9]+\" state=\"(queued|running|done|aborted|rejected)\" gripper=\"(open|closed)\" q=\"[-0-9. ]+\" msg=\".*\"/>$"
+    return $0 ~ "^<Status job=\"[0-9]+\" state=\"(queued|running|done|aborted|rejected)\" gripper=\"(open|closed)\" q=\"[-+0-9.eE ]+\" msg=\".*\"/>$"
   if (name == "verify.out")
     return $0 ~ "^verify_safety (instants|check|result)=" || $0 ~ "^violation check="
   if (name == "host.out") {
