@@ -248,6 +248,18 @@ TEST_GROUP(SafetyMcuWithKukaSim) {
     }
     return false;
   }
+  // start_cell, then RUN seen in safety_mcu's status frames (they trail the robot by up to a
+  // status period). A FAULT that latches in between (a late Modbus answer on a loaded machine;
+  // CI saw one) is reset and the start repeated, so a fault test starts from a running cell.
+  bool run_cell(Host & host) {
+    for (int attempt = 0; attempt < 5; ++attempt) {
+      if (!start_cell(host)) return false;
+      if (wait_mode(
+              host, [](protocol::SafetyMode m) { return m == protocol::SafetyMode::kRun; }, 1000))
+        return true;
+    }
+    return false;
+  }
 };
 
 // One attempt of the scenario; false (void) when safety_mcu latched a FAULT meanwhile, which
@@ -298,10 +310,7 @@ TEST(SafetyMcuWithKukaSim, HumanStepsInRobotStopsAndResumesOnlyAfterTheHoldTime)
 static void expect_fault(TEST_GROUP_CppUTestGroupSafetyMcuWithKukaSim& g, const char* kind,
                          std::uint32_t ms) {
   Host host(g.host_port, g.mcu_port);
-  CHECK_TRUE(g.start_cell(host));
-  // Its status frames trail the robot by up to a status period: see RUN before the fault.
-  CHECK_TRUE(g.wait_mode(
-      host, [](protocol::SafetyMode m) { return m == protocol::SafetyMode::kRun; }, 1000));
+  CHECK_TRUE(g.run_cell(host));
   hw::MotionClient faults;
   CHECK(faults.connect("127.0.0.1", static_cast<std::uint16_t>(g.motion_port), 1000) ==
         hw::MotionStatusCode::kOk);
