@@ -69,7 +69,9 @@ bool parse_monitor(KvDocument& doc, MonitorConfig* m, std::string* e) {
          get_int(doc, "rollout_intervals", 1, kMaxRolloutIntervals, &r.intervals, e) &&
          doc.opt_double("plan_max_age_s", 0, 5, &r.plan_max_age_s, e) &&
          doc.opt_double("plan_tolerance_rad", 0, 0.5, &r.plan_tolerance_rad, e) &&
-         doc.opt_double("plan_velocity_tolerance_rad_s", 0, 5, &r.plan_velocity_tolerance_rad_s, e);
+         doc.opt_double("plan_velocity_tolerance_rad_s", 0, 5, &r.plan_velocity_tolerance_rad_s, e) &&
+         doc.opt_double("plan_max_lag_s", 0, 2, &r.plan_max_lag_s, e) &&
+         doc.opt_double("plan_max_lead_s", 0, 2, &r.plan_max_lead_s, e);
 }
 
 bool parse_network(KvDocument& doc, const std::string& base_dir, AppConfig* c, std::string* e) {

@@ -16,8 +16,10 @@ namespace {
 
 constexpr std::uint64_t kNow = 10'000'000;
 
-// A plan that moves every joint at `qd` from 1 s ago for 3 s, sampled every 50 ms.
-PlanInput constant_velocity_plan(const RobotModel& m, const RobotState& s, double t0_s = -1.0) {
+// A plan that moves every joint at `qd` from 1 s ago for 3 s, sampled every 50 ms; the state's
+// posture is the plan's `trail_s` before now (the robot trails the plan's timing).
+PlanInput constant_velocity_plan(const RobotModel& m, const RobotState& s, double t0_s = -1.0,
+                                 double trail_s = 0.0) {
   PlanInput in;
   in.present = true;
   in.received_us = kNow - 1000;
@@ -30,7 +32,7 @@ PlanInput constant_velocity_plan(const RobotModel& m, const RobotState& s, doubl
     const double t = 0.05 * static_cast<double>(w);
     p.waypoints[w].t_offset_us = static_cast<std::uint32_t>(t * 1e6);
     for (std::size_t j = 0; j < m.joint_count; ++j) {
-      p.waypoints[w].q[j] = static_cast<float>(s.q[j] + s.qd[j] * (t + t0_s));
+      p.waypoints[w].q[j] = static_cast<float>(s.q[j] + s.qd[j] * (t + t0_s + trail_s));
     }
   }
   return in;
@@ -115,7 +117,115 @@ TEST(Rollout, UsesAFreshConsistentPlan) {
   compute_rollout(m, c, s, plan, kNow, &r);
   CHECK(r.source == RolloutSource::kPlan);
   LONGS_EQUAL(c.intervals + 1, r.posture_count);  // no waypoint kinks: one shared sample each
-  DOUBLES_EQUAL(s.q[0] + r.horizon_s * 1.0, r.postures[c.intervals][0], 1e-5);
+  // The position tolerance leaves the path time open by +-tolerance / speed: the roll-out runs
+  // from the earliest consistent time to the latest plus the horizon.
+  DOUBLES_EQUAL(s.q[0] - c.plan_tolerance_rad, r.postures[0][0], 1e-5);
+  DOUBLES_EQUAL(s.q[0] + c.plan_tolerance_rad + r.horizon_s * 1.0, r.postures[c.intervals][0],
+                1e-5);
+}
+
+TEST(Rollout, KeepsThePlanOfARobotThatRampsUpBehindItsTiming) {
+  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
+  s.qd[0] = 1.0;
+  const PlanInput plan = constant_velocity_plan(m, s, -1.0, 0.2);  // trailing by 0.2 s
+  s.qd[0] = 0.4;                                                  // at 40 % of the rate
+  Rollout r;
+  compute_rollout(m, c, s, plan, kNow, &r);
+  CHECK(r.plan_verdict == PlanVerdict::kUsed);
+  CHECK_TRUE(r.postures[0][0] <= s.q[0] && s.q[0] + r.horizon_s <= r.postures[c.intervals][0]);
+}
+
+TEST(Rollout, KeepsThePlanOfARobotBrakingAlongItsPath) {
+  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
+  s.qd[0] = 1.0;
+  s.qd[2] = -0.5;
+  const PlanInput plan = constant_velocity_plan(m, s, -1.0, -0.1);  // ahead by 0.1 s
+  s.qd[0] = 0.3;
+  s.qd[2] = -0.15;
+  Rollout r;
+  compute_rollout(m, c, s, plan, kNow, &r);
+  CHECK(r.plan_verdict == PlanVerdict::kUsed);
+}
+
+TEST(Rollout, DropsThePlanOfARobotMovingAgainstOrFasterThanItsPath) {
+  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
+  s.qd[0] = 1.0;
+  const PlanInput plan = constant_velocity_plan(m, s);
+  Rollout r;
+  s.qd[0] = -0.5;  // backwards along the path
+  compute_rollout(m, c, s, plan, kNow, &r);
+  CHECK(r.plan_verdict == PlanVerdict::kVelocity);
+  s.qd[0] = 1.5;  // faster than the plan: a path rate above 1 is not a controller's
+  compute_rollout(m, c, s, plan, kNow, &r);
+  CHECK(r.plan_verdict == PlanVerdict::kVelocity);
+  s.qd[0] = 0.5;
+  s.qd[4] = 0.5;  // off the path's direction
+  compute_rollout(m, c, s, plan, kNow, &r);
+  CHECK(r.plan_verdict == PlanVerdict::kVelocity);
+}
+
+TEST(Rollout, DropsThePlanOfARobotTrailingItByMoreThanTheLag) {
+  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
+  s.qd[0] = 1.0;
+  const PlanInput plan = constant_velocity_plan(m, s, -1.0, c.plan_max_lag_s + 0.05);
+  Rollout r;
+  compute_rollout(m, c, s, plan, kNow, &r);
+  CHECK(r.plan_verdict == PlanVerdict::kPosition);
+  CHECK(r.source == RolloutSource::kWorstCase);
+}
+
+// A controller that drives the plan's path at any path rate in [0, 1] from any consistent state
+// stays inside the roll-out's intervals until the horizon ends.
+TEST(Rollout, CoversARobotDrivingThePlannedPathAtAnyRate) {
+  std::mt19937 rng(777);
+  std::printf("\n[Rollout] seed 777\n");
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int scene = 0; scene < 300; ++scene) {
+    // A bent path: two joints change direction every 0.25 s.
+    PlanInput plan;
+    plan.present = true;
+    plan.received_us = kNow;
+    protocol::RobotPlan& p = plan.plan;
+    p.joint_count = 6;
+    p.start_time_us = kNow - 600'000;
+    p.waypoint_count = 9;
+    for (std::size_t w = 0; w < p.waypoint_count; ++w) {
+      p.waypoints[w].t_offset_us = static_cast<std::uint32_t>(w * 250'000);
+      for (std::size_t j = 0; j < 6; ++j) {
+        const double sign = (w + j) % 2 == 0 ? 1.0 : -1.0;
+        p.waypoints[w].q[j] =
+            static_cast<float>(w == 0 ? 0.0 : p.waypoints[w - 1].q[j] + sign * 0.2 * u(rng));
+      }
+    }
+    // The robot's true path time: trailing or leading the timing within the window.
+    const double lag_s = -c.plan_max_lead_s + (c.plan_max_lag_s + c.plan_max_lead_s) * u(rng);
+    double tau = static_cast<double>(kNow) - lag_s * 1e6;
+    double lambda = u(rng);
+    JointVector q{}, v{};
+    CHECK_TRUE(sample_plan(p, 6, static_cast<std::uint64_t>(tau), &q, &v));
+    RobotState s = testing::state_at(m, q);
+    for (std::size_t j = 0; j < 6; ++j) s.qd[j] = lambda * v[j];
+    Rollout r;
+    compute_rollout(m, c, s, plan, kNow, &r);
+    CHECK(r.plan_verdict == PlanVerdict::kUsed);
+    const double span = r.plan_to_us - r.plan_from_us;
+    const double dt_s = 0.002;
+    for (double t = 0; t <= r.horizon_s; t += dt_s) {
+      lambda = std::clamp(lambda + (u(rng) - 0.5), 0.0, 1.0);
+      tau += lambda * dt_s * 1e6;
+      CHECK_TRUE(sample_plan(p, 6, static_cast<std::uint64_t>(tau), &q, &v));
+      const double x = (tau - r.plan_from_us) / span * static_cast<double>(r.interval_count);
+      CHECK_TRUE(x >= 0 && x <= static_cast<double>(r.interval_count));
+      const auto k = std::min<std::size_t>(static_cast<std::size_t>(x), r.interval_count - 1);
+      const RolloutInterval& iv = r.intervals[k];
+      const double f = x - static_cast<double>(k);
+      for (std::size_t j = 0; j < 6; ++j) {
+        const double chord =
+            r.postures[iv.from][j] + f * (r.postures[iv.to][j] - r.postures[iv.from][j]);
+        CHECK_TRUE(std::abs(q[j] - chord) <= iv.pad_rad[j] + 1e-5);
+      }
+    }
+  }
 }
 
 TEST(Rollout, FallsBackToTheWorstCaseWhenThePlanIsStale) {
@@ -171,6 +281,7 @@ TEST(Rollout, WidensAnIntervalByAPlanCornerInsideIt) {
   plan.plan.waypoints[1].q[0] = 0.02f;
   plan.plan.waypoints[2].t_offset_us = 20'000;
   c.plan_velocity_tolerance_rad_s = 5.0;
+  c.plan_max_lag_s = c.plan_max_lead_s = 0;  // the roll-out then starts at now
   Rollout r;
   compute_rollout(m, c, s, plan, kNow, &r);
   CHECK(r.source == RolloutSource::kPlan);

@@ -28,9 +28,101 @@ double total_reaction_s(const RobotModel& m, const RolloutConfig& c) {
   return m.reaction_time_s + c.extra_reaction_s;
 }
 
+// Path times of the plan the measured state is consistent with. The controller drives the
+// planned path at a path rate in [0, 1] (override ramps, path-maintaining STOP 1/2 braking): its
+// posture is the plan's posture at some path time t and its velocity lambda x the planned one.
+// Every such t within [now - lag, now + lead] counts; the earliest and latest bound them.
+struct PlanMatch {
+  bool position = false;  // some posture of the window is within plan_tolerance_rad
+  bool found = false;     // ... with a consistent velocity
+  double first_us = 0, last_us = 0;
+};
+
+void add_match(double t0_us, double t1_us, PlanMatch* m) {
+  if (!m->found) {
+    m->found = true;
+    m->first_us = t0_us;
+    m->last_us = t1_us;
+    return;
+  }
+  m->first_us = std::min(m->first_us, t0_us);
+  m->last_us = std::max(m->last_us, t1_us);
+}
+
+bool velocity_consistent(const RolloutConfig& c, const RobotState& s, const double* v,
+                         std::size_t n) {
+  double vv = 0, qv = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    vv += v[j] * v[j];
+    qv += s.qd[j] * v[j];
+  }
+  const double lambda = vv > 0 ? std::clamp(qv / vv, 0.0, 1.0) : 0.0;
+  for (std::size_t j = 0; j < n; ++j) {
+    if (std::abs(s.qd[j] - lambda * v[j]) > c.plan_velocity_tolerance_rad_s) return false;
+  }
+  return true;
+}
+
+PlanMatch match_plan(const RobotModel& m, const RolloutConfig& c, const RobotState& s,
+                     const protocol::RobotPlan& p, std::uint64_t now_us) {
+  const std::size_t n = m.joint_count;
+  const double w0 = static_cast<double>(now_us) - c.plan_max_lag_s * 1e6;
+  const double w1 = static_cast<double>(now_us) + c.plan_max_lead_s * 1e6;
+  const double tol = c.plan_tolerance_rad;
+  const double zero[kMaxRobotJoints] = {};
+  PlanMatch out;
+  const auto at_rest = [&](const protocol::Waypoint& w) {
+    for (std::size_t j = 0; j < n; ++j) {
+      if (std::abs(static_cast<double>(w.q[j]) - s.q[j]) > tol) return false;
+    }
+    return true;
+  };
+  // Before the first waypoint the plan holds still; from anywhere in the hold the robot's future
+  // is covered from the hold's end, so only that end counts.
+  const double first = static_cast<double>(p.start_time_us + p.waypoints[0].t_offset_us);
+  if (w0 <= first && at_rest(p.waypoints[0])) {
+    out.position = true;
+    if (velocity_consistent(c, s, zero, n)) add_match(std::min(first, w1), std::min(first, w1), &out);
+  }
+  for (std::size_t w = 1; w < p.waypoint_count; ++w) {
+    const double t0 = static_cast<double>(p.start_time_us + p.waypoints[w - 1].t_offset_us);
+    const double t1 = static_cast<double>(p.start_time_us + p.waypoints[w].t_offset_us);
+    if (!(t1 > t0) || t1 < w0 || t0 > w1) continue;
+    // u in [0, 1] along the segment; each joint's tolerance band cuts an interval of u.
+    double lo = std::max(0.0, (w0 - t0) / (t1 - t0));
+    double hi = std::min(1.0, (w1 - t0) / (t1 - t0));
+    double v[kMaxRobotJoints] = {};
+    for (std::size_t j = 0; j < n && lo <= hi; ++j) {
+      const double a = p.waypoints[w - 1].q[j];
+      const double d = static_cast<double>(p.waypoints[w].q[j]) - a;
+      v[j] = d / ((t1 - t0) * 1e-6);
+      if (std::abs(d) < 1e-12) {
+        if (std::abs(a - s.q[j]) > tol) hi = -1;
+        continue;
+      }
+      const double ua = (s.q[j] - tol - a) / d, ub = (s.q[j] + tol - a) / d;
+      lo = std::max(lo, std::min(ua, ub));
+      hi = std::min(hi, std::max(ua, ub));
+    }
+    if (lo > hi) continue;
+    out.position = true;
+    if (velocity_consistent(c, s, v, n)) add_match(t0 + lo * (t1 - t0), t0 + hi * (t1 - t0), &out);
+  }
+  const double last =
+      static_cast<double>(p.start_time_us + p.waypoints[p.waypoint_count - 1].t_offset_us);
+  if (w1 >= last && at_rest(p.waypoints[p.waypoint_count - 1])) {
+    out.position = true;
+    if (velocity_consistent(c, s, zero, n)) add_match(std::max(last, w0), w1, &out);
+  }
+  return out;
+}
+
 PlanVerdict plan_verdict(const RobotModel& m, const RolloutConfig& c, const RobotState& s,
-                 const PlanInput& in, std::uint64_t now_us, double horizon_s) {
-  if (!in.present || in.plan.joint_count != m.joint_count || in.plan.waypoint_count == 0) {
+                         const PlanInput& in, std::uint64_t now_us, double horizon_s,
+                         double* from_us, double* to_us) {
+  const protocol::RobotPlan& p = in.plan;
+  if (!in.present || p.joint_count != m.joint_count || p.waypoint_count == 0 ||
+      p.waypoint_count > protocol::kMaxWaypoints) {
     return PlanVerdict::kAbsent;
   }
   // A state measured before the plan arrived (a tolerated link error: the roll-out starts at
@@ -39,22 +131,17 @@ PlanVerdict plan_verdict(const RobotModel& m, const RolloutConfig& c, const Robo
       static_cast<double>(now_us - in.received_us) > c.plan_max_age_s * 1e6) {
     return PlanVerdict::kStale;
   }
-  JointVector q{}, qd{};
-  if (!sample_plan(in.plan, m.joint_count, now_us, &q, &qd)) return PlanVerdict::kAbsent;
-  for (std::size_t j = 0; j < m.joint_count; ++j) {
-    if (std::abs(q[j] - s.q[j]) > c.plan_tolerance_rad) return PlanVerdict::kPosition;
-  }
-  for (std::size_t j = 0; j < m.joint_count; ++j) {
-    if (std::abs(qd[j] - s.qd[j]) > c.plan_velocity_tolerance_rad_s) return PlanVerdict::kVelocity;
-  }
-  // Every planned segment the horizon touches must be one the robot can actually drive.
-  const std::uint64_t end_us = now_us + static_cast<std::uint64_t>(horizon_s * 1e6);
-  const protocol::RobotPlan& p = in.plan;
+  const PlanMatch match = match_plan(m, c, s, p, now_us);
+  if (!match.position) return PlanVerdict::kPosition;
+  if (!match.found) return PlanVerdict::kVelocity;
+  *from_us = match.first_us;
+  *to_us = match.last_us + horizon_s * 1e6;
+  // Every planned segment the roll-out touches must be one the robot can actually drive.
   for (std::size_t w = 1; w < p.waypoint_count; ++w) {
-    const std::uint64_t t0 = p.start_time_us + p.waypoints[w - 1].t_offset_us;
-    const std::uint64_t t1 = p.start_time_us + p.waypoints[w].t_offset_us;
-    if (t1 <= now_us || t0 >= end_us) continue;
-    const double dt = static_cast<double>(t1 - t0) * 1e-6;
+    const double t0 = static_cast<double>(p.start_time_us + p.waypoints[w - 1].t_offset_us);
+    const double t1 = static_cast<double>(p.start_time_us + p.waypoints[w].t_offset_us);
+    if (t1 <= *from_us || t0 >= *to_us) continue;
+    const double dt = (t1 - t0) * 1e-6;
     if (!(dt > 0)) return PlanVerdict::kSpeed;
     for (std::size_t j = 0; j < m.joint_count; ++j) {
       const double v = std::abs(static_cast<double>(p.waypoints[w].q[j]) -
@@ -111,16 +198,21 @@ void worst_case_rollout(const RobotModel& m, const RolloutConfig& c, const Robot
   out->posture_count = count;
 }
 
+// Postures of the plan over the path times [from_us, to_us] (see match_plan), in
+// interval_count equal steps.
 void plan_rollout(const RobotModel& m, const RolloutConfig& c, const PlanInput& in,
-                  std::uint64_t now_us, Rollout* out) {
+                  double from_us, double to_us, Rollout* out) {
   const std::size_t n = m.joint_count;
   const std::size_t count = out->interval_count;
   const protocol::RobotPlan& p = in.plan;
+  const auto time_at = [&](std::size_t k) {
+    return from_us + (to_us - from_us) * static_cast<double>(k) / static_cast<double>(count);
+  };
   JointVector qd{};
   for (std::size_t k = 0; k <= count; ++k) {
-    const double t = out->horizon_s * static_cast<double>(k) / static_cast<double>(count);
-    const std::uint64_t tk = now_us + static_cast<std::uint64_t>(t * 1e6);
-    (void)sample_plan(p, n, tk, &out->postures[k], &qd);  // usability was checked
+    const double t = std::max(time_at(k), 0.0);
+    (void)sample_plan(p, n, static_cast<std::uint64_t>(std::llround(t)), &out->postures[k],
+                      &qd);  // usability was checked
   }
   out->posture_count = count + 1;
   for (std::size_t k = 0; k < count; ++k) {
@@ -132,10 +224,8 @@ void plan_rollout(const RobotModel& m, const RolloutConfig& c, const PlanInput& 
     // A waypoint inside the interval bends the joint path away from the straight segment; on
     // a piecewise-linear path the largest deviation is at a waypoint, so widening the pad by
     // it keeps every planned posture of the interval covered.
-    const double ta = out->horizon_s * static_cast<double>(k) / static_cast<double>(count);
-    const double tb = out->horizon_s * static_cast<double>(k + 1) / static_cast<double>(count);
-    const double a_us = static_cast<double>(now_us) + ta * 1e6;
-    const double b_us = static_cast<double>(now_us) + tb * 1e6;
+    const double a_us = time_at(k);
+    const double b_us = time_at(k + 1);
     for (std::size_t w = 0; w < p.waypoint_count; ++w) {
       const double tw = static_cast<double>(p.start_time_us + p.waypoints[w].t_offset_us);
       if (tw <= a_us || tw >= b_us) continue;
@@ -199,10 +289,14 @@ void compute_rollout(const RobotModel& model, const RolloutConfig& config, const
                      const PlanInput& plan, std::uint64_t now_us, Rollout* out) {
   out->horizon_s = stopping_horizon_s(model, config, s);
   out->interval_count = std::clamp<std::size_t>(config.intervals, 1, kMaxRolloutIntervals);
-  out->plan_verdict = plan_verdict(model, config, s, plan, now_us, out->horizon_s);
+  double from_us = 0, to_us = 0;
+  out->plan_verdict =
+      plan_verdict(model, config, s, plan, now_us, out->horizon_s, &from_us, &to_us);
   if (out->plan_verdict == PlanVerdict::kUsed) {
     out->source = RolloutSource::kPlan;
-    plan_rollout(model, config, plan, now_us, out);
+    out->plan_from_us = from_us;
+    out->plan_to_us = to_us;
+    plan_rollout(model, config, plan, from_us, to_us, out);
   } else {
     out->source = RolloutSource::kWorstCase;
     worst_case_rollout(model, config, s, out);

@@ -1,9 +1,10 @@
 // The protocol RobotPlan that safety_mcu rolls out, cut from a TimedPath.
 //
 // safety_mcu uses a plan only while it is fresh (plan_max_age_s, 0.2 s by default: re-send at
-// >= 5 Hz), covers the current time, and matches the measured q and qd (plan_tolerance_rad,
-// plan_velocity_tolerance_rad_s); otherwise it falls back to its worst-case roll-out (safe,
-// only slower). So the host cuts the window at the robot's actual progress along the path
+// >= 5 Hz) and the measured q and qd are the plan's at a path time within 0.5 s behind or
+// 0.25 s ahead of its clock, at a path rate in [0, 1] (plan_tolerance_rad,
+// plan_velocity_tolerance_rad_s, plan_max_lag_s, plan_max_lead_s); otherwise it falls back to
+// its worst-case roll-out (safe, only slower). So the host cuts the window at the robot's actual progress along the path
 // (progress_from_q), not at the wall-clock time the job was sent: kuka_sim's start ramp, stops
 // and override all shift the robot's progress against the path's own clock.
 // Cost O(window points); no allocation; never throws.

@@ -5,8 +5,16 @@
 //
 // Horizon = reaction time (controller + safety_mcu side) + stopping time at the current speed,
 // so S_r and S_s of ISO/TS 15066 are inside the geometry, not added to the threshold.
-//   kPlan:      the host's RobotPlan, when fresh, covering now and consistent with the measured
-//               state (position and velocity within tolerance, speeds within the robot's limits).
+//   kPlan:      the host's RobotPlan, when fresh and consistent with the measured state: the
+//               posture is the plan's at some path time t within [now - plan_max_lag_s,
+//               now + plan_max_lead_s] (within plan_tolerance_rad per joint), the velocity is
+//               lambda x the planned one at t for a lambda in [0, 1] (within
+//               plan_velocity_tolerance_rad_s), and the planned speeds are within the robot's
+//               limits. The roll-out covers the plan from the earliest such t to the latest
+//               plus the horizon. This relies on the controller driving the planned path at a
+//               path rate of at most 1 (override ramps, path-maintaining STOP 1/2 braking, no
+//               catching up), as a KUKA controller does; a robot that ramps up or brakes along
+//               the path therefore keeps its plan.
 //   kWorstCase: per joint, the farthest the joint can get in either direction: full acceleration
 //               during the reaction time, then the slowest documented braking (robot_model.hpp).
 //
@@ -32,6 +40,8 @@ struct RolloutConfig {
   double plan_max_age_s = 0.2;       // plan received longer ago than this is not used
   double plan_tolerance_rad = 0.03;  // measured vs planned position, per joint
   double plan_velocity_tolerance_rad_s = 0.2;
+  double plan_max_lag_s = 0.5;   // the robot may trail the plan's timing by this much
+  double plan_max_lead_s = 0.25;  // ... or lead it (still coasting when the host planned rest)
   double plan_speed_margin = 1.05;  // planned speeds above max_speed x this: not credible
 };
 
@@ -42,8 +52,8 @@ enum class PlanVerdict : std::uint8_t {
   kUsed = 0,
   kAbsent,     // none received, wrong joint count or no waypoints
   kStale,      // received longer ago than plan_max_age_s
-  kPosition,   // planned posture now differs from the measured one by > plan_tolerance_rad
-  kVelocity,   // planned velocity differs by > plan_velocity_tolerance_rad_s
+  kPosition,   // no planned posture of the lag/lead window is within plan_tolerance_rad
+  kVelocity,   // postures match, but the velocity is not lambda x the planned one there
   kSpeed,      // a segment within the horizon is faster than the robot can drive
 };
 const char* to_string(PlanVerdict v);
@@ -58,6 +68,8 @@ struct Rollout {
   RolloutSource source = RolloutSource::kWorstCase;
   PlanVerdict plan_verdict = PlanVerdict::kAbsent;
   double horizon_s = 0;
+  // kPlan only: the plan's path times the postures sample, in equal steps (µs, plan clock).
+  double plan_from_us = 0, plan_to_us = 0;
   std::size_t posture_count = 0;
   std::array<JointVector, kMaxRolloutIntervals + 1> postures{};
   std::size_t interval_count = 0;
