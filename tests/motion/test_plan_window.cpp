@@ -55,7 +55,7 @@ TEST(PlanWindow, PutsTheRobotsProgressAtNowAndCoversTheHorizon) {
   LONGS_EQUAL(protocol::kMaxWaypoints, plan.waypoint_count);
   CHECK(plan.start_time_us == now_us - 24'000);  // the lead before the progress
   LONGS_EQUAL(0, plan.waypoints[0].t_offset_us);
-  LONGS_EQUAL(824'000, plan.waypoints[plan.waypoint_count - 1].t_offset_us);
+  LONGS_EQUAL(1'024'000, plan.waypoints[plan.waypoint_count - 1].t_offset_us);
   JointArray q{};
   CHECK(p.sample(0.7 - 0.024, &q));
   for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(q[j], plan.waypoints[0].q[j], 1e-6);
@@ -73,7 +73,7 @@ TEST(PlanWindow, ARobotAdvancingAtHalfRateGetsAWindowRunningAtHalfRate) {
   c.path_rate = 0.5;
   CHECK(motion::robot_plan_window(p, 1.0, now_us, 7, c, &plan));
   CHECK(plan.start_time_us == now_us - 48'000);
-  LONGS_EQUAL(848'000, plan.waypoints[plan.waypoint_count - 1].t_offset_us);
+  LONGS_EQUAL(1'048'000, plan.waypoints[plan.waypoint_count - 1].t_offset_us);
   safety::JointVector q{}, qd{};
   CHECK(safety::sample_plan(plan, 6, now_us + 200'000, &q, &qd));
   JointArray pq{}, pqd{};
@@ -155,8 +155,25 @@ TEST(PlanWindow, EncodesAndDecodesThroughTheProtocol) {
 TEST(PlanWindow, PastTheEndTheRobotHoldsItsFinalPosture) {
   protocol::RobotPlan plan;
   CHECK(motion::robot_plan_window(p, p.duration_s() + 3.0, now_us, 2, {}, &plan));
-  LONGS_EQUAL(1, plan.waypoint_count);
-  for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(p.q.back()[j], plan.waypoints[0].q[j], 1e-6);
+  LONGS_EQUAL(2, plan.waypoint_count);  // the final posture now and kFinalHoldS later
+  LONGS_EQUAL(0, plan.waypoints[0].t_offset_us);
+  LONGS_EQUAL(static_cast<long>(motion::kFinalHoldS * 1e6), plan.waypoints[1].t_offset_us);
+  for (std::size_t w = 0; w < 2; ++w) {
+    for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(p.q.back()[j], plan.waypoints[w].q[j], 1e-6);
+  }
+}
+
+TEST(PlanWindow, AWindowThatReachesThePathsEndClosesWithAnExplicitHold) {
+  protocol::RobotPlan plan;
+  CHECK(motion::robot_plan_window(p, p.duration_s() - 0.3, now_us, 2, {}, &plan));
+  const protocol::Waypoint& last = plan.waypoints[plan.waypoint_count - 1];
+  const protocol::Waypoint& end = plan.waypoints[plan.waypoint_count - 2];
+  LONGS_EQUAL(protocol::kMaxWaypoints, plan.waypoint_count);
+  LONGS_EQUAL(static_cast<long>(motion::kFinalHoldS * 1e6), last.t_offset_us - end.t_offset_us);
+  for (std::size_t j = 0; j < 6; ++j) {
+    DOUBLES_EQUAL(p.q.back()[j], end.q[j], 1e-6);
+    DOUBLES_EQUAL(p.q.back()[j], last.q[j], 1e-6);
+  }
 }
 
 TEST(PlanWindow, AnEmptyPathOrNonFiniteProgressGivesNoPlan) {

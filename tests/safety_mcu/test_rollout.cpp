@@ -259,6 +259,17 @@ TEST(Rollout, FallsBackWhenThePlanIsFasterThanTheRobotCanMove) {
   CHECK(r.source == RolloutSource::kWorstCase);
 }
 
+TEST(Rollout, FallsBackOnAPlanThatEndsBeforeTheRollOutDoes) {
+  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
+  s.qd[0] = 1.0;
+  PlanInput plan = constant_velocity_plan(m, s);
+  plan.plan.waypoint_count = 23;  // ends 0.1 s after now: the robot would not stop there
+  Rollout r;
+  compute_rollout(m, c, s, plan, kNow, &r);
+  CHECK(r.plan_verdict == PlanVerdict::kShort);
+  CHECK(r.source == RolloutSource::kWorstCase);
+}
+
 TEST(Rollout, FallsBackOnAPlanForAnotherJointCount) {
   RobotState s = testing::state_at(m, JointVector{});
   PlanInput plan = constant_velocity_plan(m, s);
@@ -275,11 +286,13 @@ TEST(Rollout, WidensAnIntervalByAPlanCornerInsideIt) {
   plan.received_us = kNow;
   plan.plan.joint_count = 6;
   plan.plan.start_time_us = kNow;
-  plan.plan.waypoint_count = 3;
-  // Out and back on A1 within the horizon: the corner at 10 ms falls inside interval 0.
+  plan.plan.waypoint_count = 4;
+  // Out and back on A1 within the horizon: the corner at 10 ms falls inside interval 0; then an
+  // explicit hold.
   plan.plan.waypoints[1].t_offset_us = 10'000;
   plan.plan.waypoints[1].q[0] = 0.02f;
   plan.plan.waypoints[2].t_offset_us = 20'000;
+  plan.plan.waypoints[3].t_offset_us = 2'000'000;
   c.plan_velocity_tolerance_rad_s = 5.0;
   c.plan_max_lag_s = c.plan_max_lead_s = 0;  // the roll-out then starts at now
   Rollout r;

@@ -121,9 +121,7 @@ struct RobotDriver::Impl {
     active = true;
     progress_s = 0;
     path_rate = 0;
-    motion::PlanWindowConfig w;
-    w.ramp_per_s = 1.0 / config.timings.controller_ramp_s;
-    tracker = motion::PlanTracker(w);
+    tracker = motion::PlanTracker();
     tracker.reset(&plan.path);
     measured_us = 0;
     ++plan_id;
@@ -158,18 +156,18 @@ struct RobotDriver::Impl {
     }
   }
 
+  // Windows run at the path's full rate from the robot's progress: safety_mcu matches the
+  // measured state along the plan's path at any path rate in [0, 1] (docs/safety.md
+  // "Roll-out"), so a held, ramping or braking robot keeps its plan, while a window slowed to a
+  // modelled rate would be outrun by a controller that ramps sooner than modelled.
   void send_plan(std::uint64_t now_us) {
     protocol::RobotPlan rp;
     if (active && measured_us != 0 && now_us - measured_us < kMeasuredFreshUs) {
-      (void)tracker.window(now_us, plan_id, &rp);
+      const double ahead = std::min(0.1, static_cast<double>(now_us - measured_us) * 1e-6);
+      const double progress = tracker.progress_s() + tracker.measured_rate() * ahead;
+      (void)motion::robot_plan_window(plan.path, progress, now_us, plan_id, {}, &rp);
     } else if (active) {
-      // The window advances at the robot's present path rate: at full rate while the robot
-      // is held, the planned posture would run away from the measured one within ~0.1 s and
-      // safety_mcu would fall back to its worst-case roll-out, stopping the robot for a worker
-      // the plan keeps clear of.
-      motion::PlanWindowConfig w;
-      w.path_rate = std::clamp(path_rate, 0.1, 1.0);
-      (void)motion::robot_plan_window(plan.path, progress_s, now_us, plan_id, w, &rp);
+      (void)motion::robot_plan_window(plan.path, progress_s, now_us, plan_id, {}, &rp);
     } else {
       rp.plan_id = plan_id;
       rp.start_time_us = now_us;

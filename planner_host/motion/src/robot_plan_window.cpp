@@ -66,8 +66,11 @@ bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t n
   const double lead_wall_s = (progress - start) / rate;
   const auto lead_us = static_cast<std::uint64_t>(std::llround(lead_wall_s * 1e6));
   out->start_time_us = now_us > lead_us ? now_us - lead_us : 0;
-  // Past the end (or on a single-sample path) the robot holds the final posture.
-  const std::size_t count = end - start < 1e-6 ? 1 : config.max_points;
+  // A window that reaches the path's end closes with an explicit hold of the final posture
+  // (safety_mcu reads nothing into a plan beyond its last waypoint); past the end (or on a
+  // single-sample path) the window is that hold alone.
+  const bool ends = end >= path.duration_s() - 1e-9;
+  const std::size_t count = end - start < 1e-6 ? 1 : config.max_points - (ends ? 1 : 0);
   JointArray q{};
   for (std::size_t w = 0; w < count; ++w) {
     const double t = count == 1 ? start
@@ -80,7 +83,14 @@ bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t n
     wp.t_offset_us = static_cast<std::uint32_t>(std::llround(wall * 1e6));
     for (std::size_t j = 0; j < path.joint_count; ++j) wp.q[j] = static_cast<float>(q[j]);
   }
-  out->waypoint_count = static_cast<std::uint8_t>(count);
+  std::size_t n = count;
+  if (ends) {
+    protocol::Waypoint& hold = out->waypoints[n];
+    hold = out->waypoints[n - 1];
+    hold.t_offset_us += static_cast<std::uint32_t>(std::llround(kFinalHoldS * 1e6));
+    ++n;
+  }
+  out->waypoint_count = static_cast<std::uint8_t>(n);
   return true;
 }
 

@@ -136,6 +136,11 @@ PlanVerdict plan_verdict(const RobotModel& m, const RolloutConfig& c, const Robo
   if (!match.found) return PlanVerdict::kVelocity;
   *from_us = match.first_us;
   *to_us = match.last_us + horizon_s * 1e6;
+  // Beyond its last waypoint a plan would say "holds still"; only a plan that says so
+  // explicitly (its last waypoint at or after the roll-out's end) may be read that way.
+  const double last =
+      static_cast<double>(p.start_time_us + p.waypoints[p.waypoint_count - 1].t_offset_us);
+  if (last < *to_us) return PlanVerdict::kShort;
   // Every planned segment the roll-out touches must be one the robot can actually drive.
   for (std::size_t w = 1; w < p.waypoint_count; ++w) {
     const double t0 = static_cast<double>(p.start_time_us + p.waypoints[w - 1].t_offset_us);
@@ -163,6 +168,7 @@ const char* to_string(PlanVerdict v) {
     case PlanVerdict::kPosition: return "position";
     case PlanVerdict::kVelocity: return "velocity";
     case PlanVerdict::kSpeed: return "speed";
+    case PlanVerdict::kShort: return "short";
   }
   return "?";
 }

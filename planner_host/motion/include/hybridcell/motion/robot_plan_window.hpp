@@ -17,9 +17,14 @@
 
 namespace hybridcell::motion {
 
+// How long the explicit hold that closes a window at the path's end lasts (s).
+inline constexpr double kFinalHoldS = 5.0;
+
 struct PlanWindowConfig {
-  double horizon_s = 0.8;  // wall time covered ahead of now (>= safety_mcu's stopping
-                           // horizon, ~0.6 s for this robot at full speed)
+  double horizon_s = 1.0;  // wall time covered ahead of now: safety_mcu's roll-out needs
+                           // its stopping horizon (~0.6 s for this robot at full speed)
+                           // past the latest path time it matches (up to 0.25 s ahead),
+                           // within a plan up to 0.2 s old
   double lead_s = 0.024;   // path time kept before the progress, so that safety_mcu
                            // sampling at `now` sees the planned velocity, not the hold
                            // before waypoint 0
@@ -42,10 +47,11 @@ double window_wall_time(const PlanWindowConfig& config, double path_advance_s);
 
 // Fills *out with the window of `path` from path time progress_s - lead to progress_s +
 // horizon x rate (clamped to the path), timed so that path time progress_s falls on `now_us`
-// and path time runs at path_rate. Waypoints are spaced ~13 ms apart by default, so the
+// and path time runs at path_rate. Waypoints are spaced ~16 ms apart by default, so the
 // chord velocities stay within safety_mcu's velocity tolerance at the robot's accelerations.
-// Past the end
-// the window is one waypoint at the final posture (robot holds). False (and *out holds still:
+// A window that
+// reaches the path's end closes with the final posture again kFinalHoldS later (an explicit
+// hold, which safety_mcu requires); past the end the window is that hold alone (2 waypoints). False (and *out holds still:
 // waypoint_count 0) for an empty path, a non-finite progress or a bad config.
 bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t now_us,
                        std::uint32_t plan_id, const PlanWindowConfig& config,

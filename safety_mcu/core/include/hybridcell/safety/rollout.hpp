@@ -9,16 +9,17 @@
 //               posture is the plan's at some path time t within [now - plan_max_lag_s,
 //               now + plan_max_lead_s] (within plan_tolerance_rad per joint), the velocity is
 //               lambda x the planned one at t for a lambda in [0, 1] (within
-//               plan_velocity_tolerance_rad_s), and the planned speeds are within the robot's
-//               limits. The roll-out covers the plan from the earliest such t to the latest
-//               plus the horizon. This relies on the controller driving the planned path at a
-//               path rate of at most 1 (override ramps, path-maintaining STOP 1/2 braking, no
-//               catching up), as a KUKA controller does; a robot that ramps up or brakes along
-//               the path therefore keeps its plan.
+//               plan_velocity_tolerance_rad_s), the planned speeds are within the robot's
+//               limits, and the plan lasts until the roll-out ends (a hold is explicit). The
+//               roll-out covers the plan from the earliest such t to the latest plus the
+//               horizon. This relies on the controller driving the planned path at a path rate
+//               of at most 1 (override ramps, path-maintaining STOP 1/2 braking, no catching
+//               up), as a KUKA controller does; a robot that ramps up or brakes along the path
+//               therefore keeps its plan.
 //   kWorstCase: per joint, the farthest the joint can get in either direction: full acceleration
 //               during the reaction time, then the slowest documented braking (robot_model.hpp).
 //
-// Allocation-free, no exceptions; cost O(intervals x joints), a few µs at most.
+// Allocation-free, no exceptions; cost O((intervals + waypoints) x joints), a few µs at most.
 #pragma once
 
 #include <array>
@@ -55,6 +56,8 @@ enum class PlanVerdict : std::uint8_t {
   kPosition,   // no planned posture of the lag/lead window is within plan_tolerance_rad
   kVelocity,   // postures match, but the velocity is not lambda x the planned one there
   kSpeed,      // a segment within the horizon is faster than the robot can drive
+  kShort,      // the plan ends before the roll-out does (a hold must be explicit: a last
+               // waypoint at or after the roll-out's end)
 };
 const char* to_string(PlanVerdict v);
 
