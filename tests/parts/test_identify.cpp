@@ -230,6 +230,32 @@ TEST(ControlPoint2, AcceptsACyclicPartTurnedByOneBladePitch) {
   CHECK(d.action == Cp2Action::kPickAndPlace);
 }
 
+TEST(ControlPoint2, HandsTheRobotTheSymmetricPoseClosestToTheRequiredOne) {
+  // A flip-symmetric disc estimated upside down and twisted is placed correctly; the robot must
+  // get the equivalent pose the grasp needs, not one that approaches from below the table.
+  Symmetry sym;
+  sym.kind = SymmetryKind::kCyclic;
+  sym.order = 12;
+  sym.center = Eigen::Vector3d(0, 0, 0.01);
+  sym.flip = true;
+  Similarity need;
+  need.translation = Eigen::Vector3d(1.3, -0.35, 0.82);
+  Identification id;
+  id.known = true;
+  id.part = "DISC 12";
+  CandidateScore c;
+  c.name = id.part;
+  const Eigen::Matrix3d flip(Eigen::AngleAxisd(M_PI, sym.flip_axis));
+  const Eigen::Matrix3d twist(Eigen::AngleAxisd(2 * M_PI / 12, sym.axis));
+  c.pose.rotation = need.rotation * flip * twist;
+  c.pose.translation = need.apply(sym.center) - c.pose.rotation * sym.center;
+  id.ranking.push_back(c);
+  const Cp2Decision d = check_placement(id, "DISC 12", need, sym, cfg);
+  CHECK(d.action == Cp2Action::kPickAndPlace);
+  CHECK((d.measured_pose.rotation - need.rotation).norm() < 1e-9);
+  CHECK((d.measured_pose.apply(sym.center) - need.apply(sym.center)).norm() < 1e-9);
+}
+
 TEST(ControlPoint2, WaitsWhenTheWrongPartIsPlaced) {
   const Cp2Decision d = placed_at(required, "DISC 12");
   CHECK(d.action == Cp2Action::kWait);

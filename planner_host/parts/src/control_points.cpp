@@ -131,6 +131,12 @@ Cp2Decision check_placement(const Identification& placed, const std::string& exp
     d.action = Cp2Action::kPickAndPlace;
     d.message = "pick and place";
     d.corrections.clear();
+    // The robot grasps the part as the measured pose says. Of the poses the symmetry makes
+    // indistinguishable, hand it the one closest to the required pose: a flip-symmetric disc
+    // estimated upside down would otherwise be grasped from below the table.
+    const Eigen::Vector3d centre = d.measured_pose.apply(symmetry.center);
+    d.measured_pose.rotation = closest_symmetric(required.rotation, rm, symmetry);
+    d.measured_pose.translation = centre - d.measured_pose.scale * (d.measured_pose.rotation * symmetry.center);
     return d;
   }
   d.message = "wait:";
