@@ -254,6 +254,13 @@ TEST(ControlPoint2, HandsTheRobotTheSymmetricPoseClosestToTheRequiredOne) {
   CHECK(d.action == Cp2Action::kPickAndPlace);
   CHECK((d.measured_pose.rotation - need.rotation).norm() < 1e-9);
   CHECK((d.measured_pose.apply(sym.center) - need.apply(sym.center)).norm() < 1e-9);
+  // The same when the decision is "wait" (the cell's CP2 watch words every move itself).
+  Cp2Config strict = cfg;
+  strict.position_tolerance_m = 0;
+  id.ranking.front().pose.translation.x() += 0.01;
+  const Cp2Decision w = check_placement(id, "DISC 12", need, sym, strict);
+  CHECK(w.action == Cp2Action::kWait);
+  CHECK((w.measured_pose.rotation - need.rotation).norm() < 1e-9);
 }
 
 TEST(ControlPoint2, WaitsWhenTheWrongPartIsPlaced) {

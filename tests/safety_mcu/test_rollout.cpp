@@ -43,6 +43,12 @@ PlanInput constant_velocity_plan(const RobotModel& m, const RobotState& s, doubl
 TEST_GROUP(Rollout) {
   RobotModel m = testing::load_shipped_robot();
   RolloutConfig c;
+  // A posture away from the limits with A1 turning at 1 rad/s.
+  RobotState moving_a1() const {
+    RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
+    s.qd[0] = 1.0;
+    return s;
+  }
 };
 
 TEST(Rollout, GrowsTheHorizonWithTheCurrentSpeed) {
@@ -110,8 +116,7 @@ TEST(Rollout, CoversEveryAdmissibleJointTrajectoryInItsBoxes) {
 }
 
 TEST(Rollout, UsesAFreshConsistentPlan) {
-  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
-  s.qd[0] = 1.0;
+  RobotState s = moving_a1();
   const PlanInput plan = constant_velocity_plan(m, s);
   Rollout r;
   compute_rollout(m, c, s, plan, kNow, &r);
@@ -125,8 +130,7 @@ TEST(Rollout, UsesAFreshConsistentPlan) {
 }
 
 TEST(Rollout, KeepsThePlanOfARobotThatRampsUpBehindItsTiming) {
-  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
-  s.qd[0] = 1.0;
+  RobotState s = moving_a1();
   const PlanInput plan = constant_velocity_plan(m, s, -1.0, 0.2);  // trailing by 0.2 s
   s.qd[0] = 0.4;                                                  // at 40 % of the rate
   Rollout r;
@@ -136,8 +140,7 @@ TEST(Rollout, KeepsThePlanOfARobotThatRampsUpBehindItsTiming) {
 }
 
 TEST(Rollout, KeepsThePlanOfARobotBrakingAlongItsPath) {
-  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
-  s.qd[0] = 1.0;
+  RobotState s = moving_a1();
   s.qd[2] = -0.5;
   const PlanInput plan = constant_velocity_plan(m, s, -1.0, -0.1);  // ahead by 0.1 s
   s.qd[0] = 0.3;
@@ -148,8 +151,7 @@ TEST(Rollout, KeepsThePlanOfARobotBrakingAlongItsPath) {
 }
 
 TEST(Rollout, DropsThePlanOfARobotMovingAgainstOrFasterThanItsPath) {
-  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
-  s.qd[0] = 1.0;
+  RobotState s = moving_a1();
   const PlanInput plan = constant_velocity_plan(m, s);
   Rollout r;
   s.qd[0] = -0.5;  // backwards along the path
@@ -165,8 +167,7 @@ TEST(Rollout, DropsThePlanOfARobotMovingAgainstOrFasterThanItsPath) {
 }
 
 TEST(Rollout, DropsThePlanOfARobotTrailingItByMoreThanTheLag) {
-  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
-  s.qd[0] = 1.0;
+  RobotState s = moving_a1();
   const PlanInput plan = constant_velocity_plan(m, s, -1.0, c.plan_max_lag_s + 0.05);
   Rollout r;
   compute_rollout(m, c, s, plan, kNow, &r);
@@ -260,8 +261,7 @@ TEST(Rollout, FallsBackWhenThePlanIsFasterThanTheRobotCanMove) {
 }
 
 TEST(Rollout, FallsBackOnAPlanThatEndsBeforeTheRollOutDoes) {
-  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
-  s.qd[0] = 1.0;
+  RobotState s = moving_a1();
   PlanInput plan = constant_velocity_plan(m, s);
   plan.plan.waypoint_count = 23;  // ends 0.1 s after now: the robot would not stop there
   Rollout r;

@@ -127,16 +127,17 @@ Cp2Decision check_placement(const Identification& placed, const std::string& exp
       d.corrections.push_back(fmt("move %.0f cm ", std::max(1.0, std::round(std::abs(side) * 100))) +
                               (side > 0 ? "to the left" : "to the right"));
   }
+  // The robot grasps the part as the measured pose says. Of the poses the symmetry makes
+  // indistinguishable, report the one closest to the required pose: a flip-symmetric disc
+  // estimated upside down would otherwise be grasped from below the table.
+  const Eigen::Vector3d centre = d.measured_pose.apply(symmetry.center);
+  const Eigen::Matrix3d canonical = closest_symmetric(required.rotation, rm, symmetry);
+  d.measured_pose.rotation = canonical;
+  d.measured_pose.translation = centre - d.measured_pose.scale * (canonical * symmetry.center);
   if (d.rotation_error_rad <= cfg.orientation_tolerance_rad && d.position_error_m <= cfg.position_tolerance_m) {
     d.action = Cp2Action::kPickAndPlace;
     d.message = "pick and place";
     d.corrections.clear();
-    // The robot grasps the part as the measured pose says. Of the poses the symmetry makes
-    // indistinguishable, hand it the one closest to the required pose: a flip-symmetric disc
-    // estimated upside down would otherwise be grasped from below the table.
-    const Eigen::Vector3d centre = d.measured_pose.apply(symmetry.center);
-    d.measured_pose.rotation = closest_symmetric(required.rotation, rm, symmetry);
-    d.measured_pose.translation = centre - d.measured_pose.scale * (d.measured_pose.rotation * symmetry.center);
     return d;
   }
   d.message = "wait:";

@@ -59,8 +59,8 @@ enum class Cp2Action { kPickAndPlace, kWait };
 
 struct Cp2Decision {
   Cp2Action action = Cp2Action::kWait;
-  Similarity measured_pose;              // part frame -> world; for kPickAndPlace the symmetric
-                                         // copy closest to the required pose (same centre)
+  Similarity measured_pose;              // part frame -> world: of the symmetric copies of the
+                                         // measured pose, the one closest to the required pose
   double position_error_m = 0, rotation_error_rad = 0;  // modulo symmetry
   std::vector<std::string> corrections;  // human-followable, in the order to apply them
   std::string message;                   // "pick and place" or "wait: ..."
