@@ -42,12 +42,13 @@ TEST(SkeletonStream, SendsFramesTheTrackingReceiverAcceptsAndWritesTheTrueBody) 
       const Eigen::Vector3d head = worker.pose_at(t)[hw::index(hw::Joint::kHead)];
       const Eigen::Isometry3d& pose = test::shipped_config().skeleton_sensors[f.sensor_id - 1].cell_from_sensor;
       const auto& j = f.bodies[0].joints[hw::index(hw::Joint::kHead)];
+      if (j.state == hw::JointState::kNotTracked) continue;  // out of this sensor's view
       const Eigen::Vector3d seen = pose * Eigen::Vector3d(j.position_m[0], j.position_m[1], j.position_m[2]);
       worst_head_error = std::max(worst_head_error, (seen - head).norm());
     }
   }
   LONGS_EQUAL(0, rx.bad_frames());
-  CHECK(stream.stats().captured >= 4 * 55);  // four sensors at 30 Hz for ~2 s
+  CHECK(stream.stats().captured >= 4 * 55);  // (at least) four sensors at 30 Hz for ~2 s
   CHECK(received >= static_cast<int>(stream.stats().sent) - 2);
   CHECK(with_body > received / 2);
   CHECK(worst_head_error < 0.25);  // sensor noise and outliers, never a different place
