@@ -4,7 +4,10 @@
 //   the plan-less roll-out), the full SafetyMonitor::step (roll-out, kinematics, separation,
 //   decision) per cycle.
 //
-//   bench_safety_cycle [--cycles N] [--worst-case-rollout] [--rt] [--json]
+//   bench_safety_cycle [--cycles N] [--worst-case-rollout] [--waypoints N] [--rt] [--json]
+//
+// --waypoints: the plan's waypoint count, 2..64 (default 2; the host's windows have 64): the
+// roll-out matches the state along every segment of the plan, so its cost grows with them.
 //
 // --rt runs the measured loop as safety_mcu does: SCHED_FIFO 80, locked memory, pinned to CPU 1
 // (each where permitted); without it, other processes' time slices land in the figures.
@@ -117,6 +120,7 @@ double quantile(const std::vector<std::uint32_t>& sorted_ns, double q) {
 int main(int argc, char** argv) {
   long cycles = 1'000'000;
   bool json = false, worst = false, rt = false;
+  long waypoints = 2;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--cycles") == 0 && i + 1 < argc) {
       cycles = std::strtol(argv[++i], nullptr, 10);
@@ -124,12 +128,19 @@ int main(int argc, char** argv) {
       json = true;
     } else if (std::strcmp(argv[i], "--worst-case-rollout") == 0) {
       worst = true;
+    } else if (std::strcmp(argv[i], "--waypoints") == 0 && i + 1 < argc) {
+      waypoints = std::strtol(argv[++i], nullptr, 10);
+      if (waypoints < 2 || waypoints > static_cast<long>(protocol::kMaxWaypoints)) {
+        std::fprintf(stderr, "bench_safety_cycle: --waypoints must be 2..%zu\n", protocol::kMaxWaypoints);
+        return 2;
+      }
     } else if (std::strcmp(argv[i], "--rt") == 0) {
       rt = true;
     } else {
       std::fprintf(
           stderr,
-          "usage: bench_safety_cycle [--cycles N] [--worst-case-rollout] [--rt] [--json]\n");
+          "usage: bench_safety_cycle [--cycles N] [--worst-case-rollout] [--waypoints N] [--rt] "
+          "[--json]\n");
       return 2;
     }
   }
@@ -154,8 +165,12 @@ int main(int argc, char** argv) {
   s.qd = {2.0, 0.5, -0.5, 0.0, 0.0, 0.0};
   protocol::RobotPlan plan;
   plan.joint_count = 6;
-  plan.waypoint_count = 2;
-  plan.waypoints[1].t_offset_us = 2'000'000;
+  // A straight joint-space line through the state, from 1 s before to 1 s after now.
+  plan.waypoint_count = static_cast<std::uint8_t>(waypoints);
+  for (long w = 0; w < waypoints; ++w) {
+    plan.waypoints[static_cast<std::size_t>(w)].t_offset_us =
+        static_cast<std::uint32_t>(2'000'000 * w / (waypoints - 1));
+  }
   std::mt19937 rng(99);
   constexpr int kScenes = 64;
   std::vector<protocol::HumanSpheres> scenes;
@@ -177,9 +192,11 @@ int main(int argc, char** argv) {
     protocol::HumanSpheres& hs = scenes[static_cast<std::size_t>(c % kScenes)];
     hs.capture_time_us = t_us;
     plan.start_time_us = t_us - 1'000'000;
-    for (std::size_t j = 0; j < 6; ++j) {
-      plan.waypoints[0].q[j] = static_cast<float>(s.q[j] - s.qd[j] * 1.0);
-      plan.waypoints[1].q[j] = static_cast<float>(s.q[j] + s.qd[j] * 1.0);
+    for (long w = 0; w < waypoints; ++w) {
+      const double u = -1.0 + 2.0 * static_cast<double>(w) / static_cast<double>(waypoints - 1);
+      for (std::size_t j = 0; j < 6; ++j) {
+        plan.waypoints[static_cast<std::size_t>(w)].q[j] = static_cast<float>(s.q[j] + s.qd[j] * u);
+      }
     }
     CycleInputs in;
     in.now_us = t_us;
@@ -225,8 +242,8 @@ int main(int argc, char** argv) {
   const double max = static_cast<double>(sorted.back()) * 1e-3;
   std::printf(
       "bench_safety_cycle: KR 6 R900 sixx, 2 humans x 24 spheres, horizon 0.5 s, %zu "
-      "intervals, %s roll-out (%d of %ld cycles)%s\n",
-      cfg.rollout.intervals, worst ? "worst-case" : "plan", plan_cycles, cycles,
+      "intervals, %s roll-out (%d of %ld cycles, %ld plan waypoints)%s\n",
+      cfg.rollout.intervals, worst ? "worst-case" : "plan", plan_cycles, cycles, waypoints,
       rt ? ", SCHED_FIFO" : "");
   std::printf(
       "cycles %ld  mean %.2f us  median %.2f us  p99 %.2f us  p99.99 %.2f us  max %.2f us"
