@@ -20,7 +20,8 @@ cleanup() {
 }
 trap cleanup EXIT
 
-base=$((20000 + RANDOM % 20000))
+. "$root/scripts/free_ports.sh"
+base=$(free_port_base 5) || exit 1
 modbus=$base motion=$((base + 1)) mcu=$((base + 2)) host=$((base + 3)) skel=$((base + 4))
 umask 077
 od -An -tx1 -N32 /dev/urandom | tr -d ' \n' >"$work/key"

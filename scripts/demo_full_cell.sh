@@ -52,7 +52,8 @@ cleanup() {
 }
 trap cleanup EXIT
 
-base=$((20000 + RANDOM % 20000))
+. "$root/scripts/free_ports.sh"
+base=$(free_port_base 7) || exit 1
 modbus=$base motion=$((base + 1)) mcu=$((base + 2)) host=$((base + 3)) skel=$((base + 4)) scan=$((base + 5))
 display=$((base + 6))
 umask 077
@@ -79,8 +80,18 @@ echo "== hybridcell: the simulated jet-engine cell, scenario $scenario, work fil
   --initial-q "$home_q" \
   --motion-port "$motion" --rt-priority 70 --log "$work/kuka_sim.log" --trace "$work/kuka_trace.log" \
   >"$work/kuka_sim.out" 2>&1 &
-pids+=($!)
+sim_pid=$!
+pids+=($sim_pid)
 sleep 0.5
+# A process that could not start (a port taken meanwhile, a bad file) ends the run at once, with
+# its message, instead of a cell that waits for a robot that is not there.
+alive() {  # alive PID NAME LOG
+  kill -0 "$1" 2>/dev/null && return 0
+  echo "demo_full_cell: $2 exited at start-up:" >&2
+  tail -n 5 "$3" >&2
+  exit 1
+}
+alive "$sim_pid" kuka_sim "$work/kuka_sim.out"
 "$bin/safety_mcu" --config "$work/safety_mcu.conf" >"$work/safety_mcu.out" 2>"$work/safety_mcu.err" &
 mcu_pid=$!
 pids+=($mcu_pid)
@@ -96,13 +107,17 @@ for _ in $(seq 1 600); do
   kill -0 "$host_pid" 2>/dev/null || { cat "$work/planner_host.err" >&2; exit 1; }
   sleep 0.1
 done
+alive "$mcu_pid" safety_mcu "$work/safety_mcu.err"
 url=$(sed -n 's/^planner_host: display=\([^ ]*\).*/\1/p' "$work/planner_host.out")
 echo "-- operator display: $url"
 if ((!headless)) && command -v xdg-open >/dev/null && [[ -n "${DISPLAY:-}" ]]; then xdg-open "$url" >/dev/null 2>&1 || true; fi
 "$bin/sim_world" --config "$config" --scenario "$scenario" --seed 1 --skeleton-to "127.0.0.1:$skel" \
   --scan-port "$scan" --display-url "ws://127.0.0.1:$display/ws" --truth "$work/truth.log" \
   --log "$work/world.log" "${after[@]}" >"$work/sim_world.out" 2>&1 &
-pids+=($!)
+world_pid=$!
+pids+=($world_pid)
+sleep 0.5
+alive "$world_pid" sim_world "$work/sim_world.out"
 
 # Timeline as it happens; a latched safety FAULT is acknowledged after a second with
 # safety_mcu's local reset input, as the person at the cell would.
