@@ -1,7 +1,10 @@
 // Demo and test peer: receives frames over UDP, runs each through the ReceiverChecker and prints
 // the verdict; ends after --expect datagrams or --idle-ms without one, with a JSON summary line.
 //
-// protocol_receiver --bind-port P [--expect N] [--idle-ms M] [--key FILE]
+// protocol_receiver --bind-port P [--expect N] [--idle-ms M] [--key FILE] [--max-age-ms A]
+//
+// --max-age-ms: the checker's send-to-receive bound (default 50 ms, CheckerConfig's); the tests
+// scale it by HC_TIMING_SLACK where the processes run several times slower (TSan, qemu).
 #include <time.h>
 
 #include <cstdio>
@@ -40,6 +43,13 @@ int main(int argc, char** argv) {
   CheckerConfig cc;
   cc.expected_source_id = kHostId;
   cc.own_id = kSafetyId;
+  const long max_age_ms =
+      arg_long(argc, argv, "--max-age-ms", static_cast<long>(cc.max_age_us / 1000));
+  if (max_age_ms <= 0) {
+    std::fprintf(stderr, "error: --max-age-ms must be positive\n");
+    return 2;
+  }
+  cc.max_age_us = static_cast<std::uint64_t>(max_age_ms) * 1000;
   const std::string key_path = arg(argc, argv, "--key", "");
   std::string err;
   if (!key_path.empty() && !load_key_file(key_path, &cc.key, &err)) {

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -64,6 +65,16 @@ inline int free_loopback_port(int type) {
 
 inline std::uint16_t free_udp_port() {
   return static_cast<std::uint16_t>(free_loopback_port(SOCK_DGRAM));
+}
+
+// Factor on wall-clock bounds in tests: 1 on real hardware; the qemu VM (software emulation,
+// several times slower than the host and sharing its cores) and the ThreadSanitizer variant
+// (tests/sanitize/run_variant.sh) set HC_TIMING_SLACK. It scales a bound, never removes it.
+// Latency targets themselves are measured by the benches, not by these bounds.
+inline double timing_slack() {
+  const char* env = std::getenv("HC_TIMING_SLACK");
+  const double v = env != nullptr ? std::atof(env) : 1.0;
+  return v >= 1.0 ? v : 1.0;
 }
 
 inline void sleep_ms(long ms) {

@@ -13,6 +13,7 @@
 
 #include "hybridcell/hw/robot_link.hpp"
 #include "hybridcell/sim/kuka_sim.hpp"
+#include "process_util.hpp"
 
 namespace hybridcell::test {
 
@@ -34,14 +35,7 @@ inline std::uint64_t now_us() {
                                         .count());
 }
 
-// Factor on wall-clock bounds in tests: 1 on real hardware; the qemu VM (software emulation,
-// several times slower than the host and sharing its cores) sets HC_TIMING_SLACK. Latency
-// targets themselves are measured by bench_fieldbus, not by these bounds.
-inline double timing_slack() {
-  const char* env = std::getenv("HC_TIMING_SLACK");
-  const double v = env != nullptr ? std::atof(env) : 1.0;
-  return v >= 1.0 ? v : 1.0;
-}
+// timing_slack(): the factor on wall-clock bounds, from tests/common/process_util.hpp.
 
 inline void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
 

@@ -103,13 +103,19 @@ TEST(ModbusLink, SlowResponseIsATimeoutThatReturnsWithinTheResponseTimeout) {
   config.port = static_cast<std::uint16_t>(s->modbus_port());
   hw::ModbusLink link(config);
   bring_up(link, &hb);
-  s->inject(sim::Fault::kSlow, 5);
+  // The read must give up at the 1.5 ms response timeout plus 1.5 ms of scheduling slack,
+  // inside the 4 ms cycle. HC_TIMING_SLACK (qemu VM, TSan) scales the scheduling slack and the
+  // answer's delay alike, so the answer always comes after the bound: a link that waited for it
+  // still fails (kOk, or too slow).
+  const double slack = timing_slack();
+  const double bound_us = static_cast<double>(config.response_timeout_us) + 1500.0 * slack;
+  s->inject(sim::Fault::kSlow, static_cast<int>(5.0 * slack));  // 5 ms at slack 1
   safety::RobotState st;
   const std::uint64_t t0 = now_us();
   const LinkStatus r = link.read(t0, &st);
   const std::uint64_t took = now_us() - t0;
   CHECK(r == LinkStatus::kTimeout);
-  CHECK_TRUE(took < 3000);  // 1.5 ms timeout + scheduling slack, inside the 4 ms cycle
+  CHECK_TRUE(static_cast<double>(took) < bound_us);  // 3 ms at slack 1
   CHECK(link.counters().timeouts >= 1);
   s->inject(sim::Fault::kNone, 0);
   CHECK_TRUE(ok_within(link, 500, &hb));

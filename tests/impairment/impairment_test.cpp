@@ -107,13 +107,20 @@ TEST(ImpairedChannel, ReceiverAcceptsOnlyGenuineFramesInStrictlyIncreasingOrder)
                     tx_out = "/tmp/hc_imp_tx_" + tag;
   const std::string rx_port = std::to_string(free_port());
   const std::string px_port = std::to_string(free_port());
-  const pid_t rx = spawn({bin("protocol_receiver"), "--bind-port", rx_port, "--idle-ms", "1500"}, rx_out);
+  // Wall-clock bounds scaled by HC_TIMING_SLACK (TSan, qemu): the receiver's idle end, its
+  // send-to-receive bound (50 ms at slack 1) and the wait for the receiver and proxy to start.
+  // The counts below are not scaled: they check the channel, whatever the speed.
+  const double slack = hybridcell::test::timing_slack();
+  const auto scaled = [slack](double ms) { return std::to_string(static_cast<long>(ms * slack)); };
+  const pid_t rx = spawn({bin("protocol_receiver"), "--bind-port", rx_port, "--idle-ms", scaled(1500),
+                          "--max-age-ms", scaled(50)},
+                         rx_out);
   const pid_t px = spawn({bin("udp_impair"), "--listen", px_port, "--forward", rx_port, "--drop", "0.1",
                           "--duplicate", "0.1", "--reorder", "0.1", "--corrupt", "0.1", "--truncate",
                           "0.05", "--replay", "0.1", "--foreign", "0.05", "--jitter-ms", "3",
                           "--seed", "42"},
                          px_out);
-  sleep_ms(300);
+  sleep_ms(static_cast<long>(300 * slack));
   const pid_t tx = spawn({bin("protocol_sender"), "--peer-port", px_port, "--frames", "300",
                           "--period-ms", "1"},
                          tx_out);

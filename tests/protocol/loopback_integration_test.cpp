@@ -2,6 +2,7 @@
 // must accept every good frame and reject each injected bad frame with the right reason.
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -23,8 +24,15 @@ pid_t spawn(const std::vector<std::string>& args, const std::string& out_path) {
   return hybridcell::test::spawn_to_file(args, out_path);
 }
 
+using hybridcell::test::timing_slack;
+
+// Wall-clock bounds, scaled by HC_TIMING_SLACK (TSan, qemu). The receiver's send-to-receive bound
+// is 50 ms times the slack but at most 500 ms, so the sender's frame delayed by 1 s stays "too old".
+long scaled_ms(double ms) { return static_cast<long>(ms * timing_slack()); }
+std::string max_age_ms() { return std::to_string(std::min(scaled_ms(50), 500L)); }
+
 bool wait_for(const std::string& path, const std::string& text) {
-  for (int i = 0; i < 300; ++i) {
+  for (long i = 0; i < scaled_ms(300); ++i) {
     if (slurp(path).find(text) != std::string::npos) return true;
     hybridcell::test::sleep_ms(10);
   }
@@ -37,7 +45,8 @@ std::string run_exchange(const std::string& key_path, int expect) {
   const std::string tx_out = "/tmp/hc_tx_" + tag + ".txt";
   const std::string port = std::to_string(free_udp_port());
   std::vector<std::string> rx = {bin("protocol_receiver"), "--bind-port", port, "--expect",
-                                 std::to_string(expect), "--idle-ms", "3000"};
+                                 std::to_string(expect), "--idle-ms", std::to_string(scaled_ms(3000)),
+                                 "--max-age-ms", max_age_ms()};
   std::vector<std::string> tx = {bin("protocol_sender"), "--peer-port", port, "--frames", "20",
                                  "--period-ms", "2", "--inject"};
   if (!key_path.empty()) {
