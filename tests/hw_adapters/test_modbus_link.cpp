@@ -7,6 +7,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <thread>
@@ -127,14 +128,27 @@ TEST(ModbusLink, ALateAnswerAfterATimeoutIsDiscardedWithoutReconnecting) {
   hw::ModbusLink link(config);
   bring_up(link, &hb);
   const std::uint32_t connects_before = link.counters().disconnects;
-  s->inject(sim::Fault::kSlow, 2);  // just past the 1.5 ms response timeout
+  // The answer comes 3 ms late, twice the 1.5 ms response timeout: the first read times out and
+  // the second most likely reads the late answer (a transaction id mismatch). Beyond 4.5 ms the
+  // next requests would queue behind the late one into three consecutive timeouts and the link
+  // would rightly reconnect, so 3 ms is the middle of the window. A test thread descheduled for
+  // more than 1.5 ms between its request and its wait (a loaded 2-core machine, TSan) reads the
+  // answer in time, kOk, which says nothing about the link: that one outcome is tried again, up
+  // to HC_TIMING_SLACK times (once at slack 1). Everything else is checked on the first try.
+  const int tries = std::max(1, static_cast<int>(timing_slack()));
   safety::RobotState st;
-  CHECK(link.read(now_us(), &st) == LinkStatus::kTimeout);
+  LinkStatus first = LinkStatus::kOk;
+  for (int i = 0; i < tries && first == LinkStatus::kOk; ++i) {
+    s->inject(sim::Fault::kSlow, static_cast<int>(2 * config.response_timeout_us / 1000));
+    first = link.read(now_us(), &st);
+    if (first == LinkStatus::kOk) s->inject(sim::Fault::kNone, 0);
+  }
+  CHECK(first == LinkStatus::kTimeout);
   s->inject(sim::Fault::kNone, 0);
   // The next request most likely reads the late answer first (a transaction id mismatch).
   const LinkStatus second = link.read(now_us(), &st);
   CHECK(second == LinkStatus::kTimeout || second == LinkStatus::kOk);
-  CHECK_TRUE(ok_within(link, 5, &hb));
+  CHECK_TRUE(ok_within(link, static_cast<int>(5 * timing_slack()), &hb));
   LONGS_EQUAL(connects_before, link.counters().disconnects);
   LONGS_EQUAL(0, link.counters().protocol_errors);
   CHECK(link.counters().late_answers >= 1);
