@@ -99,10 +99,15 @@ struct Cp1Frame {
   double t_s = 0;
 };
 
+struct CoverFetch {
+  std::vector<Cp1Frame> idle;  // two scans of the bin before the instruction (worker at standby)
+  std::vector<Cp1Frame> pick;  // the fetch
+};
+
 // The worker fetches COVER from the bin of a cell assembled up to EXHAUST TURBINE (the demo's
 // --start-after), CP1 scanned every 0.5 s as planner_host does.
-const std::vector<Cp1Frame>& fetch_cover_scans() {
-  static const std::vector<Cp1Frame> frames = [] {
+const CoverFetch& cover_fetch() {
+  static const CoverFetch frames = [] {
     const Shared& s = shared();
     world::PartsWorld pw(s.world, kSeed);
     for (const std::string& n : pw.product_parts()) {
@@ -119,7 +124,12 @@ const std::vector<Cp1Frame>& fetch_cover_scans() {
     view.text = "Pick up COVER";
     view.part_name = "COVER";
     const world::ScanScene scene(s.world, kSeed);
-    std::vector<Cp1Frame> out;
+    CoverFetch out;
+    for (std::uint64_t k = 0; k < 2; ++k) {
+      const humans::Pose pose = body.pose_at(0.0);
+      const auto rendered = scene.render("cp1", 1, pw.snapshot(), &pose, kSeed * 7919 + 1000 + k);
+      out.idle.push_back({segment(rendered.front(), s.cell.cp1, Eigen::Vector3d(0.5, 0.5, 0.05)), clear_of(pose, s.cell.cp1), 0.0});
+    }
     int n = 0;
     for (int tick = 0; tick <= 2250; ++tick) {  // 9 s at the world's 250 Hz
       const double t = tick * 0.004;
@@ -127,17 +137,24 @@ const std::vector<Cp1Frame>& fetch_cover_scans() {
       if (tick % 125 != 0) continue;
       const humans::Pose pose = body.pose_at(t);
       const auto rendered = scene.render("cp1", 1, pw.snapshot(), &pose, kSeed * 7919 + static_cast<std::uint64_t>(++n));
-      out.push_back({segment(rendered.front(), s.cell.cp1, Eigen::Vector3d(0.5, 0.5, 0.05)), clear_of(pose, s.cell.cp1), t});
+      out.pick.push_back({segment(rendered.front(), s.cell.cp1, Eigen::Vector3d(0.5, 0.5, 0.05)), clear_of(pose, s.cell.cp1), t});
     }
     CHECK_TRUE(pw.held().has_value() && *pw.held() == "COVER");
     return out;
   }();
   return frames;
 }
+const std::vector<Cp1Frame>& fetch_cover_scans() { return cover_fetch().pick; }
 
-std::vector<std::string> run_cp1(const std::vector<Cp1Frame>& frames, bool use_tracking) {
+// `idle_first`: the scans before the instruction are fed while no pick is awaited (planner_host
+// scans CP1 while nothing is awaited), so the pick starts with a carried reference.
+std::vector<std::string> run_cp1(const std::vector<Cp1Frame>& frames, bool use_tracking, bool idle_first = false) {
   const Shared& s = shared();
   Cp1Watch watch(s.cell.cp1.decision, cp1_bin(s.cell), s.models, {});
+  if (idle_first) {
+    for (const Cp1Frame& f : cover_fetch().idle) (void)watch.scan(f.scan.clusters, f.scan.origin, f.human_clear);
+    CHECK_TRUE(watch.has_reference());
+  }
   watch.start_pick();
   std::vector<std::string> events;
   for (const Cp1Frame& f : frames) {
@@ -181,6 +198,18 @@ TEST(Cp1Watch, ReportsCoverFromTheScansAloneWhenTrackingMissesTheWorker) {
   STRCMP_EQUAL("COVER", events.front().c_str());
 }
 
+TEST(Cp1Watch, ReportsCoverWithTheReferenceLearntBeforeThePickInstruction) {
+  const std::vector<std::string> events = run_cp1(fetch_cover_scans(), true, true);
+  LONGS_EQUAL(1, events.size());
+  STRCMP_EQUAL("COVER", events.front().c_str());
+}
+
+TEST(Cp1Watch, ReportsCoverWithTheReferenceLearntBeforeThePickInstructionWhenTrackingMissesTheWorker) {
+  const std::vector<std::string> events = run_cp1(fetch_cover_scans(), false, true);
+  LONGS_EQUAL(1, events.size());
+  STRCMP_EQUAL("COVER", events.front().c_str());
+}
+
 // Synthetic bins: boxes of points (no model matches them: identification says "unknown").
 namespace {
 
@@ -201,6 +230,21 @@ struct Bin {
     std::vector<parts::Points> out = parts_;
     out.erase(out.begin() + static_cast<long>(i));
     return out;
+  }
+  std::vector<parts::Points> only(std::size_t i) const { return {parts_[i]}; }
+  // The " from x,y,z" of a kTaken message for part i.
+  std::string from(std::size_t i) const {
+    const Eigen::Vector3d at = parts::centroid(parts_[i]);
+    char where[96];
+    std::snprintf(where, sizeof where, " from %.3f,%.3f,%.3f", at.x(), at.y(), at.z());
+    return where;
+  }
+  // Part i taken in a pick whose reference is the full bin.
+  void take(std::size_t i) {
+    reference();
+    CHECK_FALSE(scan(without(i)));
+    const auto e = scan(without(i));
+    CHECK_TRUE(e.has_value());
   }
   std::optional<Cp1Watch::Event> scan(const std::vector<parts::Points>& c, bool clear = true) {
     return watch.scan(c, Eigen::Vector3d(-1.2, 0.35, 1.45), clear);
@@ -277,6 +321,114 @@ TEST(Cp1WatchRules, ReportsTheBinRestoredWhenItMatchesTheBinBeforeTheWrongPick) 
   const auto e = b.scan(b.parts_);
   CHECK_TRUE(e.has_value());
   CHECK(Cp1Watch::Event::Kind::kRestored == e->kind);
+}
+
+TEST(Cp1WatchRules, SeesAPickMadeBeforeAnyScanOfItsStepFromTheBinThePreviousDecisionLeft) {
+  Bin b;
+  b.take(1);
+  b.watch.start_pick();  // the next step: the worker has already taken part 2 as well
+  const std::vector<parts::Points> scene = {b.parts_[0]};
+  CHECK_FALSE(b.scan(scene));
+  CHECK(ScanVerdict::kSettling == b.watch.last_verdict());  // judged at once: no reference scans
+  const auto e = b.scan(scene);
+  CHECK_TRUE(e.has_value());
+  CHECK(Cp1Watch::Event::Kind::kTaken == e->kind);
+  CHECK_TRUE_TEXT(e->message.find(b.from(2)) != std::string::npos, e->message.c_str());
+}
+
+TEST(Cp1WatchRules, LearnsTheBinWhileNoPickIsAwaitedSoThePickNeedsNoReferenceScans) {
+  Bin b;
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK(ScanVerdict::kNoReference == b.watch.last_verdict());
+  CHECK_FALSE(b.watch.has_reference());
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK(ScanVerdict::kReferenceLearnt == b.watch.last_verdict());
+  CHECK_TRUE(b.watch.has_reference());
+  CHECK_TRUE(b.watch.last_note().find("new reference") != std::string::npos);
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK(ScanVerdict::kUnchanged == b.watch.last_verdict());
+  b.watch.start_pick();
+  CHECK_FALSE(b.scan(b.without(0)));
+  const auto e = b.scan(b.without(0));
+  CHECK_TRUE(e.has_value());
+  CHECK_TRUE_TEXT(e->message.find(b.from(0)) != std::string::npos, e->message.c_str());
+}
+
+TEST(Cp1WatchRules, IgnoresIdleScansTakenWhileAHumanIsNearTheBin) {
+  Bin b;
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK_FALSE(b.scan(b.parts_, false));
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK_FALSE(b.watch.has_reference());  // the human broke the run
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK_TRUE(b.watch.has_reference());
+}
+
+TEST(Cp1WatchRules, LearnsAPartPutBackBetweenStepsFromIdleScans) {
+  Bin b;
+  b.take(1);
+  b.watch.idle();  // the cell awaits nothing; part 1 is put back meanwhile
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK(ScanVerdict::kSettling == b.watch.last_verdict());
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK(ScanVerdict::kReferenceLearnt == b.watch.last_verdict());
+  b.watch.start_pick();
+  CHECK_FALSE(b.scan(b.without(2)));
+  const auto e = b.scan(b.without(2));
+  CHECK_TRUE(e.has_value());
+  CHECK_TRUE_TEXT(e->message.find(b.from(2)) != std::string::npos, e->message.c_str());
+}
+
+TEST(Cp1WatchRules, ReplacesAStaleCarriedReferenceOnceAgreeingCleanScansContradictIt) {
+  Bin b;
+  b.take(1);
+  b.watch.start_pick();  // part 1 was put back while no scan saw the bin
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK(ScanVerdict::kForeign == b.watch.last_verdict());
+  CHECK_FALSE(b.scan(b.parts_, false));  // a human near: the run restarts
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK(ScanVerdict::kForeign == b.watch.last_verdict());
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK(ScanVerdict::kReferenceReplaced == b.watch.last_verdict());
+  CHECK_TRUE_TEXT(b.watch.last_note().find("replaced") != std::string::npos, b.watch.last_note().c_str());
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK(ScanVerdict::kUnchanged == b.watch.last_verdict());
+  CHECK_FALSE(b.scan(b.without(0)));
+  const auto e = b.scan(b.without(0));
+  CHECK_TRUE(e.has_value());
+  CHECK_TRUE_TEXT(e->message.find(b.from(0)) != std::string::npos, e->message.c_str());
+}
+
+TEST(Cp1WatchRules, NeverReplacesAReferenceBuiltWithinThePick) {
+  Bin b;
+  b.reference();
+  auto scene = b.parts_;
+  scene.push_back(blob({-1.0, 1.3, 0.9}, 3000, 0.2));  // an arm over the bin, nothing taken yet
+  for (int i = 0; i < 4; ++i) CHECK_FALSE(b.scan(scene));
+  CHECK(ScanVerdict::kForeign == b.watch.last_verdict());
+}
+
+TEST(Cp1WatchRules, StillTreatsTwoPartsGoneFromACarriedReferenceAsOcclusion) {
+  Bin b;
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK_FALSE(b.scan(b.parts_));
+  b.watch.start_pick();
+  for (int i = 0; i < 4; ++i) CHECK_FALSE(b.scan(b.only(0)));
+  CHECK(ScanVerdict::kForeign == b.watch.last_verdict());
+}
+
+TEST(Cp1WatchRules, TakesTheRestoredBinAsTheNextPicksReference) {
+  Bin b;
+  b.take(1);
+  b.watch.start_return();
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK_TRUE(b.scan(b.parts_).has_value());
+  b.watch.start_pick();
+  CHECK_FALSE(b.scan(b.without(2)));
+  CHECK(ScanVerdict::kSettling == b.watch.last_verdict());
+  const auto e = b.scan(b.without(2));
+  CHECK_TRUE(e.has_value());
+  CHECK_TRUE_TEXT(e->message.find(b.from(2)) != std::string::npos, e->message.c_str());
 }
 
 // Control point 2 on rendered scans.

@@ -112,11 +112,15 @@ struct PartsStation::Impl {
     return task;
   }
 
+  // CP1 is scanned while a pick or a return is awaited, and also while nothing is awaited at
+  // either control point (before the first instruction, while the robot works): those scans keep
+  // the bin's reference current, so it exists before the worker is told to pick.
   void cp1(const StationTask& t) {
     if (t.generation != done_generation) {
       done_generation = t.generation;
       if (t.awaiting == Awaiting::kCp1Pick) cp1_watch->start_pick();
       if (t.awaiting == Awaiting::kCp1Return) cp1_watch->start_return();
+      if (t.awaiting == Awaiting::kNothing) cp1_watch->idle();
     }
     std::vector<parts::Points> now;
     Eigen::Vector3d origin;
@@ -125,6 +129,10 @@ struct PartsStation::Impl {
     if (after.generation != t.generation) return;  // the wait changed during the scan
     const auto e = cp1_watch->scan(now, origin, t.cp1_clear && after.cp1_clear);
     log_verdict("cp1", cp1_watch->last_verdict());
+    if (!cp1_watch->last_note().empty()) {
+      std::printf("planner_host: level=info cp1_reference=\"%s\"\n", cp1_watch->last_note().c_str());
+      std::fflush(stdout);
+    }
     if (!e) return;
     CellInput in;
     in.kind = e->kind == Cp1Watch::Event::Kind::kTaken ? InputKind::kCp1Taken : InputKind::kCp1Restored;
@@ -171,8 +179,12 @@ struct PartsStation::Impl {
     while (!stop) {
       const auto begin = std::chrono::steady_clock::now();
       const StationTask t = current();
-      if (t.awaiting == Awaiting::kCp1Pick || t.awaiting == Awaiting::kCp1Return) cp1(t);
-      if (t.awaiting == Awaiting::kCp2Placement) cp2(t);
+      // CP2 has priority: while a placement is awaited only CP2 is scanned.
+      if (t.awaiting == Awaiting::kCp2Placement) {
+        cp2(t);
+      } else {
+        cp1(t);
+      }
       const auto period = std::chrono::duration<double>(config.timings.scan_period_s);
       while (!stop && std::chrono::steady_clock::now() - begin < period) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));

@@ -1,8 +1,11 @@
 // Control points 1 and 2 for planner_host: a worker thread that scans the control point CellFlow
-// is waiting at (scan channel, scan_client.hpp), segments the scene (planner_host/parts, PCL)
+// is waiting at (CP2 while a placement is awaited, else CP1: also while nothing is awaited, so
+// CP1 keeps a reference of the bin before a pick instruction; scan channel, scan_client.hpp),
+// every timings.scan_period_s, segments the scene (planner_host/parts, PCL)
 // and feeds the clusters to the watches of control_point_watch.hpp, which decide only on
 // agreeing clean scans; their decisions become CellFlow inputs:
-//   CP1 pick:   exactly one bin cluster gone from the reference, in agree_scans clean scans
+//   CP1 pick:   exactly one bin cluster gone from the reference (carried from the previous
+//               decision or learnt while idle), in agree_scans clean scans
 //               -> kCp1Taken with the identified part (or "unknown").
 //   CP1 return: the bin as before the wrong pick, in agree_scans clean scans -> kCp1Restored.
 //   CP2:        the largest cluster in the intake region, registered against the awaited part,

@@ -15,6 +15,8 @@ const char* to_string(ScanVerdict v) {
     case ScanVerdict::kDecided: return "decided";
     case ScanVerdict::kNoReference: return "no_reference";
     case ScanVerdict::kUnrecognised: return "unrecognised";
+    case ScanVerdict::kReferenceLearnt: return "reference_learnt";
+    case ScanVerdict::kReferenceReplaced: return "reference_replaced";
   }
   return "settling";
 }
@@ -25,16 +27,24 @@ Cp1Watch::Cp1Watch(ControlPointDecisionConfig config, parts::Region bin, std::ve
 
 void Cp1Watch::start_pick() {
   mode_ = Mode::kPick;
-  reference_.clear();
-  last_.reset();
+  if (!has_reference()) reference_.clear();  // an unfinished one is rebuilt from this pick's scans
+  carried_ = !reference_.empty();
+  agreed_.clear();
   run_ = 0;
   pending_gone_ = -1;
 }
 
 void Cp1Watch::start_return() {
   mode_ = Mode::kReturn;
-  last_.reset();
+  agreed_.clear();
   run_ = 0;
+}
+
+void Cp1Watch::idle() {
+  mode_ = Mode::kIdle;
+  agreed_.clear();
+  run_ = 0;
+  pending_gone_ = -1;
 }
 
 Cp1Watch::Scene Cp1Watch::make_scene(std::vector<parts::Points> clusters) {
@@ -74,14 +84,11 @@ bool Cp1Watch::same_scene(const Scene& a, const Scene& b) const {
 
 std::optional<Cp1Watch::Event> Cp1Watch::scan(const std::vector<parts::Points>& all, const Eigen::Vector3d& origin,
                                               bool human_clear) {
+  note_.clear();
   if (!human_clear) {
     verdict_ = ScanVerdict::kHumanNear;
     run_ = 0;
-    last_.reset();
-    return std::nullopt;
-  }
-  if (mode_ == Mode::kIdle || mode_ == Mode::kDone) {
-    verdict_ = ScanVerdict::kUnchanged;
+    agreed_.clear();
     return std::nullopt;
   }
   std::vector<parts::Points> in_bin;
@@ -90,25 +97,52 @@ std::optional<Cp1Watch::Event> Cp1Watch::scan(const std::vector<parts::Points>& 
   }
   Scene now = make_scene(std::move(in_bin));
   // A run of agreeing scans: this one must show the same scene as the previous clean one.
-  const bool continues = run_ > 0 && last_ && same_scene(*last_, now);
-  if (mode_ == Mode::kPick && static_cast<int>(reference_.size()) < config_.agree_scans) {
-    if (!reference_.empty() && !same_scene(reference_.back(), now)) reference_.clear();
+  const bool continues = !agreed_.empty() && same_scene(agreed_.back(), now);
+  if (!continues) agreed_.clear();
+  agreed_.push_back(std::move(now));
+  if (static_cast<int>(agreed_.size()) > config_.agree_scans) agreed_.erase(agreed_.begin());
+  const Scene& cur = agreed_.back();
+  const bool agreed = static_cast<int>(agreed_.size()) >= config_.agree_scans;
+  const std::string clusters_now = std::to_string(cur.clusters.size()) + " clusters";
+
+  if (mode_ == Mode::kIdle || mode_ == Mode::kDone) {
+    // No wait: agreeing clean scans keep the reference up to date for the next pick.
+    if (!agreed) {
+      verdict_ = has_reference() ? ScanVerdict::kSettling : ScanVerdict::kNoReference;
+      return std::nullopt;
+    }
+    const bool had = has_reference();
+    const bool same = had && same_scene(reference_.back(), cur);
+    if (!same) {
+      note_ = "control point 1: new reference of the bin while no pick is awaited (" + clusters_now +
+              (had ? ", was " + std::to_string(reference_.back().clusters.size()) + " clusters" : "") + ", " +
+              std::to_string(config_.agree_scans) + " clean scans agree)";
+    }
+    reference_ = agreed_;
     ref_origin_ = origin;
+    verdict_ = same ? ScanVerdict::kUnchanged : ScanVerdict::kReferenceLearnt;
+    return std::nullopt;
+  }
+  if (mode_ == Mode::kPick && !has_reference()) {
+    if (agreed) {
+      reference_ = agreed_;
+      ref_origin_ = origin;
+      carried_ = false;
+    }
     run_ = 0;
-    last_ = now;
-    reference_.push_back(std::move(now));
     verdict_ = ScanVerdict::kNoReference;
     return std::nullopt;
   }
   if (mode_ == Mode::kReturn) {
-    const bool restored = !before_wrong_ || same_scene(*before_wrong_, now);
+    const bool restored = !before_wrong_ || same_scene(*before_wrong_, cur);
     run_ = restored ? (continues ? run_ + 1 : 1) : 0;
-    const std::size_t parts_seen = now.clusters.size();
-    last_ = std::move(now);
+    const std::size_t parts_seen = cur.clusters.size();
     if (run_ < config_.agree_scans) {
       verdict_ = restored ? ScanVerdict::kSettling : ScanVerdict::kUnchanged;
       return std::nullopt;
     }
+    reference_ = agreed_;  // the restored bin is the next pick's reference
+    ref_origin_ = origin;
     mode_ = Mode::kDone;
     verdict_ = ScanVerdict::kDecided;
     return Event{Event::Kind::kRestored, "", "control point 1: the bin is as before the wrong pick (" +
@@ -116,8 +150,24 @@ std::optional<Cp1Watch::Event> Cp1Watch::scan(const std::vector<parts::Points>& 
                                                  std::to_string(config_.agree_scans) + " scans agree)"};
   }
   const Scene& ref = reference_.back();
-  const Match m = match(ref, now);
-  last_ = std::move(now);
+  const Match m = match(ref, cur);
+  if (!m.clean && m.gone.empty() && carried_) {
+    // Something was added to the bin since the carried reference (a part put back): once
+    // agree_scans clean scans agree on it, they are the bin.
+    run_ = 0;
+    if (!agreed) {
+      verdict_ = ScanVerdict::kForeign;
+      return std::nullopt;
+    }
+    note_ = "control point 1: the carried reference (" + std::to_string(ref.clusters.size()) +
+            " clusters) does not explain the bin (" + clusters_now + ", nothing gone, " +
+            std::to_string(config_.agree_scans) + " clean scans agree): replaced";
+    reference_ = agreed_;
+    ref_origin_ = origin;
+    carried_ = false;
+    verdict_ = ScanVerdict::kReferenceReplaced;
+    return std::nullopt;
+  }
   if (!m.clean || m.gone.size() > 1) {
     // An arm or a body joined with the parts, a part moved, or several gone at once (occlusion).
     verdict_ = ScanVerdict::kForeign;
@@ -149,15 +199,17 @@ std::optional<Cp1Watch::Event> Cp1Watch::scan(const std::vector<parts::Points>& 
       break;
     }
   }
-  before_wrong_ = ref;
-  mode_ = Mode::kDone;
-  verdict_ = ScanVerdict::kDecided;
   const Eigen::Vector3d at = parts::centroid(vanished);
   char where[96];
   std::snprintf(where, sizeof where, " from %.3f,%.3f,%.3f", at.x(), at.y(), at.z());
   Event e{Event::Kind::kTaken, id.known ? id.part : "unknown",
           "control point 1: human took " + (id.known ? id.part : "an unrecognised part (" + id.reason + ")") + where +
               " (" + std::to_string(config_.agree_scans) + " clean scans agree)"};
+  before_wrong_ = ref;
+  reference_ = agreed_;  // the bin without that part: the next pick's reference
+  ref_origin_ = origin;
+  mode_ = Mode::kDone;
+  verdict_ = ScanVerdict::kDecided;
   return e;
 }
 

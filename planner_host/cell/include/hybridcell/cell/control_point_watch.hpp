@@ -32,11 +32,36 @@ enum class ScanVerdict : std::uint8_t {
   kDecided,      // a decision was returned
   kNoReference,  // cp1: the reference is being established (agreeing clean scans of the bin)
   kUnrecognised, // cp2: the cluster is not the awaited part (logged by the caller)
+  kReferenceLearnt,    // cp1, no wait active: agreeing clean scans show a bin other than the
+                       // reference (or the first one): they are the reference now (last_note())
+  kReferenceReplaced,  // cp1 pick: agreeing clean scans contradict the carried reference (a
+                       // cluster it cannot explain, nothing gone): they replace it (last_note())
 };
 [[nodiscard]] const char* to_string(ScanVerdict v);
 
-// Control point 1 (bin). start_pick() / start_return() begin a wait; each clean scan is compared
-// with the reference (the bin at the start of the pick, from agree_scans agreeing scans).
+// Control point 1 (bin). start_pick() / start_return() begin a wait, idle() ends one; each clean
+// scan of a pick is compared with the reference: agree_scans agreeing clean scans of the bin.
+// The reference is kept across steps, so a pick made before the first scan of its step is seen:
+// - after kTaken, the agreed scans that showed the part gone (the bin without it) become the
+//   reference for the next pick; after kRestored, the agreed scans of the restored bin;
+// - while no wait is active (idle, or done after a decision), every run of agree_scans agreeing
+//   clean scans becomes the reference (a bin changed between steps is learnt; verdict
+//   kReferenceLearnt when it differs from the previous one, else kUnchanged);
+// - start_pick() keeps a complete reference ("carried"); only without one does the pick first
+//   build it from agree_scans agreeing clean scans (kNoReference until then, as before);
+// - a carried reference that agree_scans agreeing clean scans contradict (a cluster it cannot
+//   explain while none of its clusters is gone: a part added or put back) is replaced by those
+//   scans (kReferenceReplaced, last_note() says what), so a stale reference cannot hold the cell
+//   forever. A reference built within the pick is not replaced (a body joined with the parts
+//   stays kForeign), nor one contradicted while a cluster is gone (a part moved, an arm over a
+//   lifted part: kForeign), and two or more gone stays kForeign (occlusion), all as before.
+// Failure modes: a part taken while no scan saw the bin (the cell awaited CP2) is seen at the
+// next pick as that pick; a part taken while idle scans were clean (no tracked human near) is
+// learnt as the bin's new state and never reported; a body the tracker misses that stands still
+// for agree_scans scans while idle can become part of the reference (the next pick then shows
+// two gone: kForeign, the cell waits; or one merged cluster gone: "unknown").
+// Cost per scan: two point-by-point matches (kd-tree nearest per point, ~ms for 10^4 points),
+// plus identification once per kTaken.
 class Cp1Watch {
  public:
   struct Event {
@@ -47,13 +72,17 @@ class Cp1Watch {
   Cp1Watch(ControlPointDecisionConfig config, parts::Region bin, std::vector<parts::PartModel> models,
            parts::IdentifyConfig id_config);
 
-  void start_pick();    // a new pick step: a fresh reference is needed
+  void start_pick();    // a new pick step: keeps a complete reference, else builds one
   void start_return();  // a wrong part is being returned: wait for the bin as before that pick
+  void idle();          // no wait at CP1 (nothing awaited, or only CP2): scans refresh the reference
   // One scan's clusters (largest first); `human_clear`: no tracked human within the clearance of
   // the region before and after the scan. Returns an event at most once per wait.
   std::optional<Event> scan(const std::vector<parts::Points>& clusters, const Eigen::Vector3d& sensor_origin,
                             bool human_clear);
   [[nodiscard]] ScanVerdict last_verdict() const { return verdict_; }
+  // One line for kReferenceLearnt / kReferenceReplaced (cluster counts), else empty.
+  [[nodiscard]] const std::string& last_note() const { return note_; }
+  [[nodiscard]] bool has_reference() const { return static_cast<int>(reference_.size()) >= config_.agree_scans; }
 
  private:
   struct Scene {
@@ -75,13 +104,15 @@ class Cp1Watch {
   parts::Region bin_;
   std::vector<parts::PartModel> models_;
   parts::IdentifyConfig id_config_;
-  std::vector<Scene> reference_;  // agree_scans agreeing scans of the bin
+  std::vector<Scene> reference_;  // agree_scans agreeing scans of the bin (empty: none)
+  bool carried_ = false;          // the reference was there before this pick began
   std::optional<Scene> before_wrong_;  // the bin before a wrong pick
-  std::optional<Scene> last_;          // the previous clean scan
-  int run_ = 0;                                        // clean scans in a row that agree
+  std::vector<Scene> agreed_;          // the last clean scans that agree in a row (<= agree_scans)
+  int run_ = 0;                                        // clean scans in a row that agree on the decision
   int pending_gone_ = -1;                              // the vanished reference cluster of the run
   Eigen::Vector3d ref_origin_ = Eigen::Vector3d::Zero();
   ScanVerdict verdict_ = ScanVerdict::kSettling;
+  std::string note_;
 };
 
 // Control point 2 (robot intake): is the awaited part in the intake pose?
