@@ -108,7 +108,8 @@ TEST(ImpairedChannel, ReceiverAcceptsOnlyGenuineFramesInStrictlyIncreasingOrder)
   const std::string rx_port = std::to_string(free_port());
   const std::string px_port = std::to_string(free_port());
   // Wall-clock bounds scaled by HC_TIMING_SLACK (TSan, qemu): the receiver's idle end, its
-  // send-to-receive bound (50 ms at slack 1) and the wait for the receiver and proxy to start.
+  // send-to-receive bound (50 ms at slack 1), the wait for the receiver and proxy to start and
+  // the send period.
   // The counts below are not scaled: they check the channel, whatever the speed.
   const double slack = hybridcell::test::timing_slack();
   const auto scaled = [slack](double ms) { return std::to_string(static_cast<long>(ms * slack)); };
@@ -121,8 +122,10 @@ TEST(ImpairedChannel, ReceiverAcceptsOnlyGenuineFramesInStrictlyIncreasingOrder)
                           "--seed", "42"},
                          px_out);
   sleep_ms(static_cast<long>(300 * slack));
+  // The send period too: a sender several times slower sends its 1 ms frames in bursts, which
+  // the proxy's 3 ms jitter turns into runs of reordered ("old sequence") frames.
   const pid_t tx = spawn({bin("protocol_sender"), "--peer-port", px_port, "--frames", "300",
-                          "--period-ms", "1"},
+                          "--period-ms", scaled(1)},
                          tx_out);
   int st = 0;
   waitpid(tx, &st, 0);
@@ -144,8 +147,13 @@ TEST(ImpairedChannel, ReceiverAcceptsOnlyGenuineFramesInStrictlyIncreasingOrder)
     }
   }
   const std::string counters = slurp(px_out);
+  const std::string rx_text = slurp(rx_out);
+  const std::string why = "receiver: " + rx_text.substr(rx_text.rfind("summary") == std::string::npos
+                                                            ? rx_text.size()
+                                                            : rx_text.rfind("summary")) +
+                          " proxy: " + counters;
   for (const auto& p : {rx_out, px_out, tx_out}) std::remove(p.c_str());
-  CHECK(accepted > 150);
-  CHECK(rejected > 20);
+  CHECK_TEXT(accepted > 150, why.c_str());
+  CHECK_TEXT(rejected > 20, why.c_str());
   STRCMP_CONTAINS("\"corrupted\":", counters.c_str());
 }
