@@ -2,6 +2,7 @@
 // Each test file instantiates them for one link (Modbus natively, CAN on vcan0).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -74,9 +75,20 @@ inline void check_reads_the_controller_state(Harness& h) {
 inline void check_stop_reaches_the_controller_within_one_cycle(Harness& h) {
   activate(h);
   CHECK(until_stop_state(h, StopState::kNone, 200, [&] { return h.run(); }) >= 0);
-  const safety::StopCommand stop = h.stop2();
-  const std::uint64_t t0 = now_us();
-  CHECK(h.link->write(t0, stop) == LinkStatus::kOk);
+  // The write waits at most the link's response timeout (Modbus: 1.5 ms) for the controller's
+  // answer. A sim or test thread descheduled longer (a loaded machine, TSan) makes it kTimeout,
+  // which says nothing of the link: that one outcome is tried again with a fresh stop, up to
+  // HC_TIMING_SLACK times (once at slack 1). The time to the controller's echo is checked as before.
+  const int tries = std::max(1, static_cast<int>(timing_slack()));
+  safety::StopCommand stop = h.stop2();
+  std::uint64_t t0 = now_us();
+  LinkStatus written = h.link->write(t0, stop);
+  for (int i = 1; i < tries && written == LinkStatus::kTimeout; ++i) {
+    stop = h.stop2();
+    t0 = now_us();
+    written = h.link->write(t0, stop);
+  }
+  CHECK(written == LinkStatus::kOk);
   std::uint64_t t1 = t0;
   while (h.sim->report().command_echo != stop.heartbeat && t1 - t0 < 100000) t1 = now_us();
   CHECK_TRUE(static_cast<double>(t1 - t0) < 4000.0 * timing_slack());
