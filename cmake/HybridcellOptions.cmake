@@ -22,7 +22,12 @@ function(hc_target_options_relaxed target)
   target_compile_features(${target} PUBLIC cxx_std_20)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wno-deprecated-declarations)
   if(HC_SANITIZE)
-    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+    # GCC 12's sanitizer instrumentation makes -Wmaybe-uninitialized fire inside Boost.Signals2
+    # (PCL's grabber headers: boost::optional in slot_meta_group), a false positive the GCC manual
+    # warns of for -Werror with sanitizers; it stays a warning here, the unsanitized build keeps it
+    # an error.
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                             -Wno-error=maybe-uninitialized)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
   if(HC_SANITIZE_THREAD)
