@@ -1,5 +1,6 @@
 #include "parts_station.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
@@ -45,6 +46,7 @@ struct PartsStation::Impl {
   StationTask task;
   std::vector<CellInput> inputs;
   std::atomic<std::uint64_t> scans{0};
+  std::atomic<bool> cp1_reference{false};  // the CP1 watch has a reference of the bin
   std::atomic<bool> stop{false};
   std::thread thread;
 
@@ -128,6 +130,7 @@ struct PartsStation::Impl {
     const StationTask after = current();
     if (after.generation != t.generation) return;  // the wait changed during the scan
     const auto e = cp1_watch->scan(now, origin, t.cp1_clear && after.cp1_clear);
+    cp1_reference = cp1_watch->has_reference();
     log_verdict("cp1", cp1_watch->last_verdict());
     if (!cp1_watch->last_note().empty()) {
       std::printf("planner_host: level=info cp1_reference=\"%s\"\n", cp1_watch->last_note().c_str());
@@ -217,6 +220,16 @@ PartsStation::~PartsStation() {
 
 void PartsStation::start() {
   impl_->thread = std::thread([this] { impl_->run(); });
+  // The first instruction follows at once: scan CP1 (nothing is awaited yet) until the bin has
+  // a reference, so the first pick is judged from its first scan. Bounded: without a reference
+  // (scan server not up, no agreeing scans) the first pick builds it from its own scans.
+  const auto begin = std::chrono::steady_clock::now();
+  const double limit_s = std::max(10.0, 4.0 * impl_->config.cp1.decision.agree_scans * impl_->config.timings.scan_period_s);
+  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count(); };
+  while (!impl_->cp1_reference && elapsed() < limit_s) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::printf("planner_host: level=%s cp1_reference=%s after_s=%.2f\n", impl_->cp1_reference ? "info" : "warn",
+              impl_->cp1_reference ? "ready" : "none", elapsed());
+  std::fflush(stdout);
 }
 
 void PartsStation::set_task(const StationTask& task) {

@@ -45,6 +45,9 @@ class PartsStation {
   PartsStation(const PartsStation&) = delete;
   PartsStation& operator=(const PartsStation&) = delete;
 
+  // Starts the scan thread and returns once CP1 has a reference of the bin (nothing is awaited
+  // yet, so CP1 is scanned; the region counts as clear until the first set_task), at most
+  // max(10 s, 4 * agree_scans * scan_period_s); logs cp1_reference=ready|none.
   void start();
   void set_task(const StationTask& task);
   [[nodiscard]] std::vector<CellInput> take_inputs();  // t_s filled when the scan was taken
