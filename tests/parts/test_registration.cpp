@@ -1,4 +1,5 @@
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "hybridcell/parts/kdtree.hpp"
@@ -22,6 +23,43 @@ TEST(KdTree, FindsTheSameNearestNeighbourAsBruteForce) {
     double best = 1e9;
     for (const auto& x : pts) best = std::min(best, (x - p).squaredNorm());
     DOUBLES_EQUAL(best, tree.nearest(p).squared_distance, 1e-15);
+  }
+}
+
+TEST(KdTree, NeverAnswersWithAPaddingSlotOfAPartlyFilledLeaf) {
+  // Three points fill one leaf's first slots; the rest are padding and must never be the answer,
+  // not even for absurd queries (far away, infinite).
+  const Points pts = {{0.1, 0, 0}, {0, 0.2, 0}, {0, 0, 0.3}};
+  const KdTree tree(pts);
+  for (const Eigen::Vector3d& q : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(-5, 2, 9)}) {
+    const Neighbour n = tree.nearest(q);
+    double best = 1e300;
+    for (const auto& x : pts) best = std::min(best, (x - q).squaredNorm());
+    CHECK(n.index < pts.size());
+    DOUBLES_EQUAL(best, n.squared_distance, 0.0);
+  }
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& q : {Eigen::Vector3d(1e15, 1e15, 1e15), Eigen::Vector3d(inf, 0, 0)}) {
+    CHECK(tree.nearest(q).index < pts.size());
+    CHECK(tree.nearest(q, 1).index < pts.size());
+  }
+}
+
+TEST(KdTree, FindsTheExactNearestDistanceForQueriesFarOffTheCloud) {
+  // The leaf scan runs in float; the answer's distance must still be the double one.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  Points pts;
+  for (int i = 0; i < 6000; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
+  const KdTree tree(pts);
+  for (int q = 0; q < 200; ++q) {
+    const Eigen::Vector3d p = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 20.0;
+    std::size_t arg = 0;
+    for (std::size_t i = 1; i < pts.size(); ++i)
+      if ((pts[i] - p).squaredNorm() < (pts[arg] - p).squaredNorm()) arg = i;
+    const Neighbour n = tree.nearest(p);
+    DOUBLES_EQUAL((pts[arg] - p).squaredNorm(), n.squared_distance, 1e-12 * n.squared_distance);
+    DOUBLES_EQUAL((pts[n.index] - p).squaredNorm(), n.squared_distance, 0.0);
   }
 }
 

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <cstdio>
 #include <fstream>
@@ -88,6 +89,44 @@ bool pose_good(const Identification& id, const Similarity& truth, const Symmetry
   const Similarity& est = id.ranking.front().pose;
   return rotation_error_rad(est.rotation, truth.rotation, sym) < 5.0 * M_PI / 180.0 &&
          translation_error_m(est, truth, sym) < 0.01;
+}
+
+// Paired outcomes of WEOPA and one baseline on the same scans (same starts, same scoring): the
+// discordant counts decide which is more accurate, by the exact McNemar test.
+struct Paired {
+  int both = 0, weopa_only = 0, baseline_only = 0, neither = 0;
+  void add(bool weopa, bool baseline) {
+    both += weopa && baseline ? 1 : 0;
+    weopa_only += weopa && !baseline ? 1 : 0;
+    baseline_only += !weopa && baseline ? 1 : 0;
+    neither += !weopa && !baseline ? 1 : 0;
+  }
+  void merge(const Paired& o) {
+    both += o.both, weopa_only += o.weopa_only, baseline_only += o.baseline_only, neither += o.neither;
+  }
+};
+
+// Two-sided exact McNemar p-value: under "equally accurate" each discordant pair is a fair coin.
+double mcnemar_p(int b, int c) {
+  const int n = b + c, k = std::min(b, c);
+  if (n == 0) return 1.0;
+  double tail = 0, term = std::pow(0.5, n);  // C(n, 0) / 2^n
+  for (int i = 0; i <= k; ++i) {
+    tail += term;
+    term *= static_cast<double>(n - i) / static_cast<double>(i + 1);
+  }
+  return std::min(1.0, 2.0 * tail);
+}
+
+// Pose error of the true part's fit (whatever was ranked first), modulo symmetry: degrees, mm.
+// Negative when the truth's candidate was pruned (its pose is then the coarse one, not a result).
+std::array<double, 2> truth_pose_error(const Identification& id, const std::string& truth, const Similarity& true_pose,
+                                       const Symmetry& sym) {
+  for (const auto& c : id.ranking)
+    if (c.name == truth && !c.pruned)
+      return {rotation_error_rad(c.pose.rotation, true_pose.rotation, sym) * 180.0 / M_PI,
+              translation_error_m(c.pose, true_pose, sym) * 1e3};
+  return {-1, -1};
 }
 
 void print_confusion(const char* title, const Tally& t) {
@@ -200,8 +239,12 @@ int main(int argc, char** argv) {
   nlohmann::json out;
   std::map<std::string, std::map<std::string, std::vector<double>>> fig6;  // truth -> model -> MSE
   int missed_segments = 0;
+  Paired all_pose_icp, all_pose_gicp, all_id_icp, all_id_gicp;
+  std::map<std::string, std::vector<double>> all_rot, all_trans;  // method -> truth-fit errors (deg, mm)
+  int rot_weopa_lower = 0, rot_icp_lower = 0;  // per scan: whose truth fit has the smaller rotation error
   for (const double range : ranges) {
     Tally w, ic, gi;
+    Paired pose_icp, pose_gicp, id_icp, id_gicp;
     for (int t = 0; t < trials; ++t)
       for (std::size_t p = 0; p < specs.size(); ++p) {
         bench::SceneSpec spec;
@@ -254,6 +297,23 @@ int main(int argc, char** argv) {
         ic.add(specs[p]->name, b, pose_good(b, scene.truth, models[p].symmetry), ms);
         const Identification g = timed([&] { return gicp.identify(c, scan.sensor_origin, id_cfg.noise); }, ms);
         gi.add(specs[p]->name, g, pose_good(g, scene.truth, models[p].symmetry), ms);
+        const std::string& truth = specs[p]->name;
+        const Symmetry& sym = models[p].symmetry;
+        const bool a_pose = a.part == truth && pose_good(a, scene.truth, sym);
+        pose_icp.add(a_pose, b.part == truth && pose_good(b, scene.truth, sym));
+        pose_gicp.add(a_pose, g.part == truth && pose_good(g, scene.truth, sym));
+        id_icp.add(a.part == truth, b.part == truth);
+        id_gicp.add(a.part == truth, g.part == truth);
+        const auto ea = truth_pose_error(a, truth, scene.truth, sym), eb = truth_pose_error(b, truth, scene.truth, sym),
+                   eg = truth_pose_error(g, truth, scene.truth, sym);
+        if (ea[0] >= 0 && eb[0] >= 0 && eg[0] >= 0) {
+          for (const auto& [name, e] : {std::pair{"weopa", ea}, std::pair{"icp", eb}, std::pair{"gicp", eg}}) {
+            all_rot[name].push_back(e[0]);
+            all_trans[name].push_back(e[1]);
+          }
+          rot_weopa_lower += ea[0] < eb[0] ? 1 : 0;
+          rot_icp_lower += eb[0] < ea[0] ? 1 : 0;
+        }
       }
     char key[8];
     std::snprintf(key, sizeof key, "%03d", static_cast<int>(std::lround(range * 100)));
@@ -265,6 +325,17 @@ int main(int argc, char** argv) {
     // Same scans only: the baselines ran on every K-th, so compare WEOPA on that subset too.
     std::printf("  on the ICP/GICP subset (%d scans): WEOPA id %d pose %d | ICP id %d pose %d | GICP id %d pose %d\n", ic.n,
                 w.sub_correct, w.sub_pose, ic.correct, ic.pose_ok, gi.correct, gi.pose_ok);
+    std::printf("  paired with ICP: pose ok both %d, WEOPA only %d, ICP only %d, neither %d (McNemar p = %.3g); "
+                "id WEOPA only %d, ICP only %d\n", pose_icp.both, pose_icp.weopa_only, pose_icp.baseline_only,
+                pose_icp.neither, mcnemar_p(pose_icp.weopa_only, pose_icp.baseline_only), id_icp.weopa_only,
+                id_icp.baseline_only);
+    std::printf("  paired with GICP: pose ok WEOPA only %d, GICP only %d (McNemar p = %.3g); id WEOPA only %d, GICP only %d\n",
+                pose_gicp.weopa_only, pose_gicp.baseline_only, mcnemar_p(pose_gicp.weopa_only, pose_gicp.baseline_only),
+                id_gicp.weopa_only, id_gicp.baseline_only);
+    all_pose_icp.merge(pose_icp);
+    all_pose_gicp.merge(pose_gicp);
+    all_id_icp.merge(id_icp);
+    all_id_gicp.merge(id_gicp);
     print_confusion("  WEOPA confusion", w);
     print_confusion("  ICP confusion", ic);
     print_confusion("  GICP confusion", gi);
@@ -293,6 +364,34 @@ int main(int argc, char** argv) {
     const auto& cpu = out["_cpu"][name];
     out[std::string(name) + "_median_cpu_ms"] = median(cpu.is_array() ? cpu.get<std::vector<double>>() : std::vector<double>{});
   }
+  // Accuracy against the baselines over every paired scan of every range.
+  auto paired_json = [&](const char* key, const Paired& p) {
+    out[key] = {{"both", p.both}, {"weopa_only", p.weopa_only}, {"baseline_only", p.baseline_only},
+                {"neither", p.neither}, {"mcnemar_p", mcnemar_p(p.weopa_only, p.baseline_only)}};
+  };
+  paired_json("paired_pose_icp", all_pose_icp);
+  paired_json("paired_pose_gicp", all_pose_gicp);
+  paired_json("paired_id_icp", all_id_icp);
+  paired_json("paired_id_gicp", all_id_gicp);
+  for (const char* name : {"weopa", "icp", "gicp"}) {
+    out[std::string(name) + "_truth_rot_err_median_deg"] = median(all_rot[name]);
+    out[std::string(name) + "_truth_trans_err_median_mm"] = median(all_trans[name]);
+  }
+  // Sign test on the rotation error of the true part's fit, scan by scan.
+  out["rot_err_weopa_lower"] = rot_weopa_lower;
+  out["rot_err_icp_lower"] = rot_icp_lower;
+  out["rot_err_sign_test_p"] = mcnemar_p(rot_weopa_lower, rot_icp_lower);
+  std::printf("== all ranges, paired with ICP (%d scans): pose ok WEOPA only %d, ICP only %d, McNemar p = %.3g; "
+              "id WEOPA only %d, ICP only %d\n",
+              all_pose_icp.both + all_pose_icp.weopa_only + all_pose_icp.baseline_only + all_pose_icp.neither,
+              all_pose_icp.weopa_only, all_pose_icp.baseline_only,
+              mcnemar_p(all_pose_icp.weopa_only, all_pose_icp.baseline_only), all_id_icp.weopa_only,
+              all_id_icp.baseline_only);
+  std::printf("   true part's fit: median rotation error WEOPA %.2f / ICP %.2f / GICP %.2f deg, translation %.2f / %.2f / %.2f mm; "
+              "WEOPA lower rotation error on %d scans, ICP on %d (sign test p = %.3g)\n",
+              median(all_rot["weopa"]), median(all_rot["icp"]), median(all_rot["gicp"]), median(all_trans["weopa"]),
+              median(all_trans["icp"]), median(all_trans["gicp"]), rot_weopa_lower, rot_icp_lower,
+              mcnemar_p(rot_weopa_lower, rot_icp_lower));
   out.erase("_ms");
   out.erase("_cpu");
   out["missed_segmentations"] = missed_segments;

@@ -2,6 +2,9 @@
 // Owns a copy of the points, stored in leaf order so a leaf scan reads contiguous memory.
 // Build O(n log n); nearest() O(log n) expected, no allocation, no recursion (explicit stack
 // bounded by the tree depth, <= 64). Thread-safe for concurrent queries after construction.
+// Leaves are scanned in float and their best point measured again in double: the distance
+// returned is exact for the point returned, and that point is the nearest up to float rounding
+// of the distances (~1e-7 relative; it matters only for queries far beyond the cloud's extent).
 #pragma once
 
 #include <cstdint>
@@ -32,7 +35,7 @@ class KdTree {
  private:
   struct Node {
     double split = 0;
-    std::uint32_t begin = 0, end = 0;   // leaf range in leaf_points_ (leaf when left == 0)
+    std::uint32_t begin = 0, end = 0;   // leaf (left == 0): its slots in leaf_x_ etc. (order_ range while building)
     std::uint32_t left = 0, right = 0;  // child node indices
     int axis = 0;
   };
@@ -40,7 +43,10 @@ class KdTree {
   void search(const Eigen::Vector3d& q, Neighbour& best) const;
 
   Points points_;                     // caller's order (indices refer to it)
-  Points leaf_points_;                // points_[order_[i]], contiguous per leaf
+  // Per leaf kLeafSize slots (unused ones padded far away): the points in float, contiguous per
+  // leaf, and their indices into points_.
+  std::vector<float> leaf_x_, leaf_y_, leaf_z_;
+  std::vector<std::uint32_t> slot_index_;
   std::vector<std::uint32_t> order_;
   std::vector<Node> nodes_;
 };
