@@ -2,6 +2,7 @@
 // robot file's stopping data, release rules, the heartbeat watchdog and override.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <stdexcept>
 
@@ -102,6 +103,25 @@ TEST(ControllerModel, ReleasedJobReachesFullSpeedAndEndsAtItsWaypoint) {
   r.cycles(400, false, false);
   DOUBLES_EQUAL(2.5, r.m.report().robot.q[0], 1e-9);
   CHECK(r.m.job_status().state == hw::JobState::kDone);
+}
+
+TEST(ControllerModel, ACycleOfDenormalLengthOnASlowSegmentReturns) {
+  // The smallest positive time step on a segment longer than 2 s: its path time divided by the
+  // segment time rounds to 0. The old step loop spun there for ever (kuka_sim froze).
+  hw::MotionJob slow = far_job();
+  slow.points.front().speed = 0.05;  // 2.5 rad at 5 % of A1's speed: several seconds
+  CHECK(r.m.submit(slow).state == hw::JobState::kQueued);
+  // Cycles ending exactly at t = 0, so the next step can be 5e-324 s long.
+  for (int i = 199; i >= 0; --i) {
+    const double t = -0.004 * i;
+    r.m.on_command(command(++r.hb, false, false), t);
+    r.m.step(t);
+  }
+  const double q_before = r.m.report().robot.q[0];
+  CHECK(q_before > 0.0);
+  r.m.step(std::numeric_limits<double>::denorm_min());
+  DOUBLES_EQUAL(q_before, r.m.report().robot.q[0], 1e-12);
+  CHECK(r.m.job_status().state == hw::JobState::kRunning);
 }
 
 TEST(ControllerModel, OverrideScalesTheSpeed) {

@@ -227,13 +227,22 @@ void ControllerModel::advance(double dt) {
     lambda_ = std::min(lambda_, std::sqrt(2.0 * remaining / config_.accel_time_s) + 0.02);
   }
   double budget = lambda_ * dt;  // path time at full speed to spend this cycle
-  while (budget > 0.0 && job_active_) {
+  // Each pass either spends the whole budget inside the segment or ends the segment, so there are
+  // at most as many passes as segments. (Subtracting the spent part instead left round-off
+  // residues that shrank into denormals where budget / t_seg is 0: a pass that made no progress
+  // and never ended, with the model's lock held. It froze kuka_sim in two scenario runs.)
+  for (std::size_t pass = 0; budget > 0.0 && job_active_ && pass <= job_.points.size(); ++pass) {
     const double t_seg = segment_time(seg_);
     const hw::JointArray& a = seg_ == 0 ? seg_start_ : job_.points[seg_ - 1].q;
     const hw::JointArray& b = job_.points[seg_].q;
-    const double ds = std::min(1.0 - s_, budget / t_seg);
-    s_ += ds;
-    budget -= ds * t_seg;
+    const double left = (1.0 - s_) * t_seg;  // path time to the segment's end
+    if (budget < left) {
+      s_ += budget / t_seg;
+      budget = 0.0;
+    } else {
+      s_ = 1.0;
+      budget -= left;
+    }
     for (std::size_t j = 0; j < robot_.joint_count; ++j) {
       q_[j] = a[j] + (b[j] - a[j]) * s_;
       qd_[j] = (b[j] - a[j]) / t_seg * lambda_;
