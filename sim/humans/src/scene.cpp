@@ -32,7 +32,7 @@ std::vector<KinectConfig> ring_of_sensors(int n, const Eigen::Vector2d& centre, 
     c.cell_from_sensor = look_at(
         {centre.x() + radius_m * std::cos(a), centre.y() + radius_m * std::sin(a), height_m}, aim);
     c.phase_s = phase(rng);
-    c.latency_s = 0.05 + 0.01 * i;  // different bridges and cables: each its own latency
+    c.latency_s = 0.05 + 0.01 * (i % 4);  // each bridge and cable its own latency, 50-80 ms
     c.seed = seed * 1000 + static_cast<std::uint64_t>(i) + 1;
     out.push_back(c);
   }

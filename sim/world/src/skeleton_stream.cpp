@@ -17,7 +17,10 @@ std::vector<humans::KinectConfig> kinect_configs(const WorldConfig& config, doub
     c.sensor_id = static_cast<std::uint16_t>(config.skeleton_sensors[i].id);
     c.cell_from_sensor = config.skeleton_sensors[i].cell_from_sensor;
     c.phase_s = t0_s + phase(rng);
-    c.latency_s = 0.05 + 0.01 * static_cast<double>(i);  // each bridge and cable its own latency
+    // Each bridge and cable its own latency, 50-80 ms: a fifth and sixth sensor at 90 and 100 ms
+    // (+-10 ms jitter) made a worker seen by them alone older than safety_mcu's 100 ms watchdog
+    // on arrival, a STOP at every pick at the bin (where only they see the worker).
+    c.latency_s = 0.05 + 0.01 * static_cast<double>(i % 4);
     c.seed = seed * 1000 + i + 1;
     out.push_back(c);
   }
