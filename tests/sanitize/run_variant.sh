@@ -19,10 +19,12 @@ case "$kind" in
   *) echo "run_variant: unknown sanitizer '$kind'" >&2; exit 2 ;;
 esac
 case "$scope" in
-  safety) only=ON labels='unit|integration' ;;
+  safety) only=ON labels='unit|integration' unwind='' ;;
   # The safety scope's unit suites (protocol, safety_mcu, fieldbus map, controller model) are
   # left to it; everything else labelled unit is the planner_host side.
-  host) only=OFF labels='unit'
+  # Debian's PCL, OpenNI2 and OMPL have no frame pointers: the slow unwinder gives leak reports a
+  # stack the suppressions can match (lsan.supp).
+  host) only=OFF labels='unit' unwind=':fast_unwind_on_malloc=0'
         skip="$skip|^(protocol_.*|safety_.*|test_fieldbus_map|test_controller_model)\$" ;;
   *) echo "run_variant: unknown scope '$scope' (safety or host)" >&2; exit 2 ;;
 esac
@@ -47,7 +49,7 @@ cmake --build . --parallel 2 ${targets[@]:+--target "${targets[@]}"} >build.log 
 # Any sanitizer report fails the test: halt_on_error and a non-zero exit code. Suppressions hold
 # only findings inside Debian's libraries, one reason per entry (tests/sanitize/*.supp).
 supp=$src/tests/sanitize
-export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:abort_on_error=0
+export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:abort_on_error=0$unwind
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
