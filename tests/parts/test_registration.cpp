@@ -10,20 +10,32 @@
 
 using namespace hybridcell::parts;
 
+namespace {
+
+// n points uniform in the cube [-half, half]^3.
+Points random_cloud(std::mt19937_64& rng, int n, double half) {
+  std::uniform_real_distribution<double> u(-half, half);
+  Points pts;
+  for (int i = 0; i < n; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
+  return pts;
+}
+
+double brute_nearest_d2(const Points& pts, const Eigen::Vector3d& q) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& x : pts) best = std::min(best, (x - q).squaredNorm());
+  return best;
+}
+
+}  // namespace
+
 TEST_GROUP(KdTree){};
 
 TEST(KdTree, FindsTheSameNearestNeighbourAsBruteForce) {
   std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(-1, 1);
-  Points pts;
-  for (int i = 0; i < 2000; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
+  const Points pts = random_cloud(rng, 2000, 1.0);
   const KdTree tree(pts);
-  for (int q = 0; q < 200; ++q) {
-    const Eigen::Vector3d p(u(rng), u(rng), u(rng));
-    double best = 1e9;
-    for (const auto& x : pts) best = std::min(best, (x - p).squaredNorm());
-    DOUBLES_EQUAL(best, tree.nearest(p).squared_distance, 1e-15);
-  }
+  for (const Eigen::Vector3d& p : random_cloud(rng, 200, 1.0))
+    DOUBLES_EQUAL(brute_nearest_d2(pts, p), tree.nearest(p).squared_distance, 1e-15);
 }
 
 TEST(KdTree, NeverAnswersWithAPaddingSlotOfAPartlyFilledLeaf) {
@@ -33,10 +45,8 @@ TEST(KdTree, NeverAnswersWithAPaddingSlotOfAPartlyFilledLeaf) {
   const KdTree tree(pts);
   for (const Eigen::Vector3d& q : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(-5, 2, 9)}) {
     const Neighbour n = tree.nearest(q);
-    double best = 1e300;
-    for (const auto& x : pts) best = std::min(best, (x - q).squaredNorm());
     CHECK(n.index < pts.size());
-    DOUBLES_EQUAL(best, n.squared_distance, 0.0);
+    DOUBLES_EQUAL(brute_nearest_d2(pts, q), n.squared_distance, 0.0);
   }
   const double inf = std::numeric_limits<double>::infinity();
   for (const Eigen::Vector3d& q : {Eigen::Vector3d(1e15, 1e15, 1e15), Eigen::Vector3d(inf, 0, 0)}) {
@@ -46,19 +56,14 @@ TEST(KdTree, NeverAnswersWithAPaddingSlotOfAPartlyFilledLeaf) {
 }
 
 TEST(KdTree, FindsTheExactNearestDistanceForQueriesFarOffTheCloud) {
-  // The leaf scan runs in float; the answer's distance must still be the double one.
+  // The leaf scan runs in float; the answer's distance must still be the double one, and the
+  // point the true nearest up to float rounding.
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-0.2, 0.2);
-  Points pts;
-  for (int i = 0; i < 6000; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
+  const Points pts = random_cloud(rng, 6000, 0.2);
   const KdTree tree(pts);
-  for (int q = 0; q < 200; ++q) {
-    const Eigen::Vector3d p = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 20.0;
-    std::size_t arg = 0;
-    for (std::size_t i = 1; i < pts.size(); ++i)
-      if ((pts[i] - p).squaredNorm() < (pts[arg] - p).squaredNorm()) arg = i;
+  for (const Eigen::Vector3d& p : random_cloud(rng, 200, 4.0)) {
     const Neighbour n = tree.nearest(p);
-    DOUBLES_EQUAL((pts[arg] - p).squaredNorm(), n.squared_distance, 1e-12 * n.squared_distance);
+    DOUBLES_EQUAL(brute_nearest_d2(pts, p), n.squared_distance, 1e-12 * n.squared_distance);
     DOUBLES_EQUAL((pts[n.index] - p).squaredNorm(), n.squared_distance, 0.0);
   }
 }
