@@ -1,11 +1,10 @@
 # Issue 8 end to end: kuka_sim, safety_mcu, planner_host and sim_world as real processes, one test
 # per scenario (each well under 3 min on 2 cores; `--start-after` keeps them short).
 find_package(nlohmann_json REQUIRED)
-# Opt-in (-DHC_CELL_SCENARIO_TESTS=ON): scenarios 1, 2 and 4 pass standalone and under
-# `ctest -j2`, but on CI's loaded clean clone scenario 4 failed when CP1 had no reference scan
-# of the bin before the worker reached it (scans 1.3 s apart under load; docs/operation.md,
-# "Status"). Scenario 3 is ignored until CP1 sees the whole bin.
-option(HC_CELL_SCENARIO_TESTS "Register the end-to-end cell scenario tests" OFF)
+# On by default (-DHC_CELL_SCENARIO_TESTS=OFF skips them): the CI failures that made them opt-in
+# (a port race, CP1 without a reference before the first pick, kuka_sim's path-step hang) are
+# fixed (docs/operation.md, "Status"). Scenario 3 is ignored until CP1 sees the whole bin.
+option(HC_CELL_SCENARIO_TESTS "Register the end-to-end cell scenario tests" ON)
 if(HC_CELL_SCENARIO_TESTS AND TARGET sim_world AND TARGET verify_safety AND TARGET planner_host)
   hc_add_suite(NAME cell_scenario_tests
     SOURCES test_cell_scenarios.cpp cell_run.cpp
