@@ -6,8 +6,10 @@ function(hc_target_options target)
     -Wall -Wextra -Wpedantic -Werror -Wshadow -Wconversion -Wno-sign-conversion
     -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference -Wdouble-promotion)
   if(HC_SANITIZE)
+    # -Wmaybe-uninitialized stays a warning, as in hc_target_options_relaxed below: here it fired
+    # in libstdc++'s std::regex (sim/world) and Boost.Beast's parser (display tests).
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                             -fno-sanitize-recover=all)
+                                             -fno-sanitize-recover=all -Wno-error=maybe-uninitialized)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
   if(HC_SANITIZE_THREAD)

@@ -5,11 +5,6 @@ add_library(hc_display_test_net STATIC net_client.cpp cdp_client.cpp)
 target_link_libraries(hc_display_test_net PUBLIC nlohmann_json::nlohmann_json PRIVATE Boost::headers)
 hc_target_options(hc_display_test_net)
 target_compile_options(hc_display_test_net PRIVATE -Wno-null-dereference)  # Asio, as in hc_display
-if(HC_SANITIZE)
-  # Boost.Beast's HTTP parser (boost::optional<std::size_t>): GCC 12's -Wmaybe-uninitialized false
-  # positive under -fsanitize=address,undefined, as for the PCL targets (cmake/HybridcellOptions.cmake).
-  target_compile_options(hc_display_test_net PRIVATE -Wno-error=maybe-uninitialized)
-endif()
 
 set(display_test_defs HC_DISPLAY_WEB_ROOT="${HC_DISPLAY_WEB_ROOT}" HC_SOURCE_DIR="${hybridcell_SOURCE_DIR}")
 
