@@ -246,6 +246,13 @@ struct Bin {
     const auto e = scan(without(i));
     CHECK_TRUE(e.has_value());
   }
+  // Two clean scans without part i: the first decides nothing, the second reports part i taken.
+  void sees_taken(std::size_t i) {
+    CHECK_FALSE(scan(without(i)));
+    const auto e = scan(without(i));
+    CHECK_TRUE(e.has_value());
+    CHECK_TRUE_TEXT(e->message.find(from(i)) != std::string::npos, e->message.c_str());
+  }
   std::optional<Cp1Watch::Event> scan(const std::vector<parts::Points>& c, bool clear = true) {
     return watch.scan(c, Eigen::Vector3d(-1.2, 0.35, 1.45), clear);
   }
@@ -348,10 +355,7 @@ TEST(Cp1WatchRules, LearnsTheBinWhileNoPickIsAwaitedSoThePickNeedsNoReferenceSca
   CHECK_FALSE(b.scan(b.parts_));
   CHECK(ScanVerdict::kUnchanged == b.watch.last_verdict());
   b.watch.start_pick();
-  CHECK_FALSE(b.scan(b.without(0)));
-  const auto e = b.scan(b.without(0));
-  CHECK_TRUE(e.has_value());
-  CHECK_TRUE_TEXT(e->message.find(b.from(0)) != std::string::npos, e->message.c_str());
+  b.sees_taken(0);
 }
 
 TEST(Cp1WatchRules, IgnoresIdleScansTakenWhileAHumanIsNearTheBin) {
@@ -373,10 +377,7 @@ TEST(Cp1WatchRules, LearnsAPartPutBackBetweenStepsFromIdleScans) {
   CHECK_FALSE(b.scan(b.parts_));
   CHECK(ScanVerdict::kReferenceLearnt == b.watch.last_verdict());
   b.watch.start_pick();
-  CHECK_FALSE(b.scan(b.without(2)));
-  const auto e = b.scan(b.without(2));
-  CHECK_TRUE(e.has_value());
-  CHECK_TRUE_TEXT(e->message.find(b.from(2)) != std::string::npos, e->message.c_str());
+  b.sees_taken(2);
 }
 
 TEST(Cp1WatchRules, ReplacesAStaleCarriedReferenceOnceAgreeingCleanScansContradictIt) {
@@ -393,10 +394,7 @@ TEST(Cp1WatchRules, ReplacesAStaleCarriedReferenceOnceAgreeingCleanScansContradi
   CHECK_TRUE_TEXT(b.watch.last_note().find("replaced") != std::string::npos, b.watch.last_note().c_str());
   CHECK_FALSE(b.scan(b.parts_));
   CHECK(ScanVerdict::kUnchanged == b.watch.last_verdict());
-  CHECK_FALSE(b.scan(b.without(0)));
-  const auto e = b.scan(b.without(0));
-  CHECK_TRUE(e.has_value());
-  CHECK_TRUE_TEXT(e->message.find(b.from(0)) != std::string::npos, e->message.c_str());
+  b.sees_taken(0);
 }
 
 TEST(Cp1WatchRules, NeverReplacesAReferenceBuiltWithinThePick) {
