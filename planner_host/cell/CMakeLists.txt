@@ -12,7 +12,7 @@ set_source_files_properties(src/cell_config.cpp src/cell_plan.cpp src/event_log.
                             PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 
 # The control points' decisions from scans (agreeing clean scans; planner_host/parts underneath).
-add_library(hc_cell_points STATIC src/cp1_watch.cpp src/cp2_watch.cpp)
+add_library(hc_cell_points STATIC src/cp1_watch.cpp src/cp2_watch.cpp src/control_point_scan.cpp)
 target_link_libraries(hc_cell_points PUBLIC hc_cell hc_parts_core)
 hc_target_options(hc_cell_points)
 

@@ -46,7 +46,7 @@ TEST(CellConfig, LoadsTheShippedSimulatedCell) {
 TEST(CellConfig, LoadsTheHardwareCellWithTheSameLayout) {
   const CellConfig hw = load_cell_config(std::string(HC_SOURCE_DIR) + "/config/cell/jet_engine_hw.json");
   const CellConfig sim = load_cell_config(kSim);
-  STRCMP_EQUAL("openni2", hw.cp1.sensor.source.c_str());
+  STRCMP_EQUAL("openni2", hw.cp1.sensors.front().source.c_str());
   STRCMP_EQUAL("kuka_krc4", hw.robot_kind.c_str());
   CHECK(hw.robot_base_m.isApprox(sim.robot_base_m));
   CHECK(hw.cp2.anchor_m.isApprox(sim.cp2.anchor_m));
@@ -117,8 +117,20 @@ TEST(CellConfig, RefusesAMissingManifestFile) {
 
 TEST(CellConfig, RefusesAnUnknownDepthSource) {
   auto j = shipped();
-  j["control_points"][0]["sensor"]["source"] = "webcam";
-  STRCMP_CONTAINS("control_points[0].sensor.source", error_of(j).c_str());
+  j["control_points"][0]["sensors"][1]["source"] = "webcam";
+  STRCMP_CONTAINS("control_points[0].sensors[1].source", error_of(j).c_str());
+}
+
+TEST(CellConfig, RefusesAControlPointWithBothOneSensorAndASensorList) {
+  auto j = shipped();
+  j["control_points"][0]["sensor"] = j["control_points"][0]["sensors"][0];
+  STRCMP_CONTAINS("exactly one of \"sensor\" and \"sensors\"", error_of(j).c_str());
+}
+
+TEST(CellConfig, RefusesAnEmptySensorList) {
+  auto j = shipped();
+  j["control_points"][0]["sensors"] = nlohmann::json::array();
+  STRCMP_CONTAINS("control_points[0].sensors", error_of(j).c_str());
 }
 
 TEST(CellConfig, RefusesATimingOutOfRange) {

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "hybridcell/cell/cell_config.hpp"
+#include "hybridcell/cell/control_point_scan.hpp"
 #include "hybridcell/cell/control_point_watch.hpp"
 #include "hybridcell/parts/part_set.hpp"
 #include "hybridcell/parts/scan_io.hpp"
@@ -35,13 +36,14 @@ constexpr std::uint64_t kSeed = 1;
 struct Shared {
   cell::CellConfig cell = cell::load_cell_config(kConfig);
   world::WorldConfig world = world::load_world_config(kConfig);
-  std::vector<parts::PartModel> models;
+  std::vector<parts::PartModel> models, pose_models;
   Shared() {
     const parts::PartSet set = parts::load_manifest(world.manifest_path);
-    models = parts::build_models(set, {}, 6000).models;  // planner_host's model density
+    models = cell::cell_models(set).models;  // planner_host's models for CP1 and CP2
+    pose_models = cell::cell_pose_models(set).models;
   }
-  const parts::PartModel& model(const std::string& name) const {
-    for (const auto& m : models) {
+  const parts::PartModel& model(const std::string& name) const {  // CP2's
+    for (const auto& m : pose_models) {
       if (m.name == name) return m;
     }
     FAIL(("no model " + name).c_str());
@@ -55,7 +57,7 @@ const Shared& shared() {
 
 // planner_host's bin region for CP1 (the nominal region widened, parts_station.cpp).
 parts::Region cp1_bin(const cell::CellConfig& c) {
-  return {c.cp1.region_min_m - Eigen::Vector3d(0.5, 0.5, 0.05), c.cp1.region_max_m + Eigen::Vector3d(0.5, 0.5, 0.05)};
+  return {c.cp1.region_min_m - cell::roi_margin(c.cp1), c.cp1.region_max_m + cell::roi_margin(c.cp1)};
 }
 
 struct Clusters {
@@ -63,24 +65,25 @@ struct Clusters {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
 };
 
-// One rendered frame through the PCD bytes and planner_host's segmentation settings.
-Clusters segment(const world::ScanFrame& frame, const cell::ControlPointConfig& cp, const Eigen::Vector3d& margin) {
-  const std::string path = "/tmp/hc-cp-test-" + std::to_string(getpid()) + ".pcd";
-  {
-    std::ofstream out(path, std::ios::binary);
-    out << frame.pcd;
+// One rendered scan (a frame of each sensor) through the PCD bytes and planner_host's merge and
+// segmentation settings.
+Clusters segment(const std::vector<world::ScanFrame>& frames, const cell::ControlPointConfig& cp) {
+  std::vector<parts::ScanFile> files;
+  for (const world::ScanFrame& frame : frames) {
+    const std::string path = "/tmp/hc-cp-test-" + std::to_string(getpid()) + ".pcd";
+    {
+      std::ofstream out(path, std::ios::binary);
+      out << frame.pcd;
+    }
+    files.push_back(parts::load_scan(path));
+    std::remove(path.c_str());
+    CHECK_TRUE_TEXT(files.back().ok(), files.back().error.c_str());
   }
-  const parts::ScanFile f = parts::load_scan(path);
-  std::remove(path.c_str());
-  CHECK_TRUE_TEXT(f.ok(), f.error.c_str());
-  parts::SegmentationConfig sc = parts::segmentation_for_range((cp.sensor.position_m - cp.anchor_m).norm());
-  sc.use_roi = true;
-  sc.roi_min = cp.region_min_m - margin;
-  sc.roi_max = cp.region_max_m + margin;
-  sc.min_cluster_points = 200;
-  const parts::Segmentation seg = parts::segment_scene(f.points, f.sensor_origin, sc);
+  const cell::MergedScan m = cell::merge_sensor_frames(files, cp.sensors.size());
+  CHECK_TRUE_TEXT(m.ok(), m.error.c_str());
+  const parts::Segmentation seg = parts::segment_scene(m.points, m.origin, cell::control_point_segmentation(cp));
   CHECK_TRUE_TEXT(seg.ok(), seg.error.c_str());
-  return {seg.clusters, f.sensor_origin};
+  return {seg.clusters, m.origin};
 }
 
 // A region is clear when no body joint comes within the clearance of it: the stand-in for
@@ -128,16 +131,16 @@ const CoverFetch& cover_fetch() {
     for (std::uint64_t k = 0; k < 2; ++k) {
       const humans::Pose pose = body.pose_at(0.0);
       const auto rendered = scene.render("cp1", 1, pw.snapshot(), &pose, kSeed * 7919 + 1000 + k);
-      out.idle.push_back({segment(rendered.front(), s.cell.cp1, Eigen::Vector3d(0.5, 0.5, 0.05)), clear_of(pose, s.cell.cp1), 0.0});
+      out.idle.push_back({segment(rendered, s.cell.cp1), clear_of(pose, s.cell.cp1), 0.0});
     }
     int n = 0;
-    for (int tick = 0; tick <= 2250; ++tick) {  // 9 s at the world's 250 Hz
+    for (int tick = 0; tick <= 3500; ++tick) {  // 14 s at the world's 250 Hz
       const double t = tick * 0.004;
       mind.tick(t, view);
       if (tick % 125 != 0) continue;
       const humans::Pose pose = body.pose_at(t);
       const auto rendered = scene.render("cp1", 1, pw.snapshot(), &pose, kSeed * 7919 + static_cast<std::uint64_t>(++n));
-      out.pick.push_back({segment(rendered.front(), s.cell.cp1, Eigen::Vector3d(0.5, 0.5, 0.05)), clear_of(pose, s.cell.cp1), t});
+      out.pick.push_back({segment(rendered, s.cell.cp1), clear_of(pose, s.cell.cp1), t});
     }
     CHECK_TRUE(pw.held().has_value() && *pw.held() == "COVER");
     return out;
@@ -150,7 +153,7 @@ const std::vector<Cp1Frame>& fetch_cover_scans() { return cover_fetch().pick; }
 // scans CP1 while nothing is awaited), so the pick starts with a carried reference.
 std::vector<std::string> run_cp1(const std::vector<Cp1Frame>& frames, bool use_tracking, bool idle_first = false) {
   const Shared& s = shared();
-  Cp1Watch watch(s.cell.cp1.decision, cp1_bin(s.cell), s.models, {});
+  Cp1Watch watch(s.cell.cp1.decision, cp1_bin(s.cell), s.models, cell::cell_identify_config());
   if (idle_first) {
     for (const Cp1Frame& f : cover_fetch().idle) (void)watch.scan(f.scan.clusters, f.scan.origin, f.human_clear);
     CHECK_TRUE(watch.has_reference());
@@ -168,20 +171,24 @@ std::vector<std::string> run_cp1(const std::vector<Cp1Frame>& frames, bool use_t
 
 TEST_GROUP(Cp1Watch){};
 
-TEST(Cp1Watch, ASingleScanMistakesTheCompressorBehindTheWalkingWorkerForTheTakenPart) {
-  // The cause of the demo's misidentification: the body's points merge with THIRD COMPRESSOR's
-  // while the worker comes round the bin, so one scan alone shows that part "gone".
+TEST(Cp1Watch, NoSingleScanOfTheFetchNamesAnotherPartTaken) {
+  // With the one oblique bin sensor the walking worker's body merged with THIRD COMPRESSOR in one
+  // scan, which alone then showed that part "gone" (the demo's misidentification). The two
+  // overhead sensors see over the body: scan by scan, only COVER is ever reported taken, and
+  // only once the worker has it.
   const Shared& s = shared();
   const auto& frames = fetch_cover_scans();
   parts::Cp1Config c1;
   c1.bin = cp1_bin(s.cell);
-  bool wrong = false;
-  for (std::size_t i = 1; i < frames.size() && !wrong; ++i) {
-    const parts::Cp1Event e =
-        parts::detect_taken_part(frames.front().scan.clusters, frames[i].scan.clusters, frames[i].scan.origin, s.models, {}, c1);
-    wrong = e.kind == parts::Cp1Kind::kPartTaken && e.identification.part == "THIRD COMPRESSOR";
+  int cover = 0;
+  for (std::size_t i = 1; i < frames.size(); ++i) {
+    const parts::Cp1Event e = parts::detect_taken_part(frames.front().scan.clusters, frames[i].scan.clusters,
+                                                       frames[i].scan.origin, s.models, cell::cell_identify_config(), c1);
+    if (e.kind != parts::Cp1Kind::kPartTaken) continue;
+    STRCMP_EQUAL("COVER", e.identification.part.c_str());
+    ++cover;
   }
-  CHECK_TRUE(wrong);
+  CHECK(cover > 0);
 }
 
 TEST(Cp1Watch, ReportsCoverOnceTheWorkerHasLeftTheBin) {
@@ -464,9 +471,9 @@ Cp2Run run_cp2(const std::string& name, const parts::Similarity* placed_offset, 
   Cp2Run out;
   for (int k = 0; k < frames; ++k) {
     const auto rendered = scene.render("cp2", 1, pw.snapshot(), nullptr, kSeed * 7919 + static_cast<std::uint64_t>(k));
-    const Clusters c = segment(rendered.front(), s.cell.cp2, Eigen::Vector3d(0.05, 0.05, 0.05));
+    const Clusters c = segment(rendered, s.cell.cp2);
     CHECK_FALSE(c.clusters.empty());
-    const auto d = watch.scan(c.clusters.front(), c.origin, true, {});
+    const auto d = watch.scan(c.clusters.front(), c.origin, true, cell::cell_identify_config());
     if (d) out.decisions.push_back(*d);
     const parts::Identification id = parts::identify_cluster(c.clusters.front(), c.origin, {s.model(name)}, {});
     parts::Cp2Config c2;
@@ -563,4 +570,78 @@ TEST(Cp2WatchRules, ConfigRefusesAToleranceFinerThanTheScansAgree) {
   } catch (const cell::CellConfigError& e) {
     CHECK_TRUE_TEXT(std::string(e.what()).find("control_points[1].decision.position_tolerance_m") != std::string::npos, e.what());
   }
+}
+
+namespace {
+
+// Every part the bin holds after `start_after`, scanned once with nobody in the cell: the clusters
+// planner_host's CP1 segmentation finds, each matched to the part whose centre is nearest, and
+// what identify_cluster makes of it. Prints one line per part.
+struct BinViewResult {
+  int parts = 0, seen = 0, identified = 0, wrong = 0;
+};
+BinViewResult view_bin_after(const std::string& start_after) {
+  const Shared& s = shared();
+  world::PartsWorld pw(s.world, kSeed);
+  for (const std::string& n : pw.product_parts()) {
+    if (start_after.empty()) break;
+    std::string error;
+    CHECK_TRUE(pw.preassemble(n, &error));
+    if (n == start_after) break;
+  }
+  const world::ScanScene scene(s.world, kSeed);
+  const Clusters c = segment(scene.render("cp1", 1, pw.snapshot(), nullptr, kSeed * 7919 + 77), s.cell.cp1);
+  std::vector<Eigen::Vector3d> centroids;
+  for (const parts::Points& k : c.clusters) centroids.push_back(parts::centroid(k));
+  BinViewResult r;
+  for (const world::PartState& p : pw.snapshot()) {
+    if (p.where != world::Where::kBin) continue;
+    ++r.parts;
+    const Eigen::Vector3d centre = pw.centre_of(p);
+    std::size_t best = c.clusters.size();
+    for (std::size_t i = 0; i < centroids.size(); ++i) {
+      if ((centroids[i] - centre).head<2>().norm() < 0.06 &&
+          (best == c.clusters.size() || (centroids[i] - centre).norm() < (centroids[best] - centre).norm())) {
+        best = i;
+      }
+    }
+    std::string answer = "(no cluster)";
+    if (best < c.clusters.size()) {
+      ++r.seen;
+      const parts::Identification id = parts::identify_cluster(c.clusters[best], c.origin, s.models, cell::cell_identify_config());
+      answer = id.part;
+      if (answer == p.name) ++r.identified;
+      if (id.known && answer != p.name) ++r.wrong;
+      if (!id.known) answer += " (" + id.reason + ")";
+      for (const auto& k : id.ranking) {
+        if (k.name == p.name || k.name == id.ranking.front().name) {
+          answer += " [" + k.name + " cov " + std::to_string(k.silhouette_coverage) + " mse " + std::to_string(k.misfit_m2 * 1e4) + "]";
+        }
+      }
+    }
+    std::printf("  bin after \"%s\": %-20s at (%.2f, %.2f): %s\n", start_after.c_str(), p.name.c_str(), centre.x(),
+                centre.y(), answer.c_str());
+  }
+  std::printf("  bin after \"%s\": %d parts, %d seen as a cluster, %d identified; %zu clusters\n", start_after.c_str(),
+              r.parts, r.seen, r.identified, c.clusters.size());
+  return r;
+}
+
+}  // namespace
+
+TEST_GROUP(Cp1View){};
+
+TEST(Cp1View, TheBinSensorsSeeAndIdentifyEveryPartLeftForScenario3) {
+  const BinViewResult r = view_bin_after("SHROUD");
+  LONGS_EQUAL(r.parts, r.seen);
+  LONGS_EQUAL(r.parts, r.identified);
+}
+
+TEST(Cp1View, TheBinSensorsNeverNameTheWrongPartInTheFullBin) {
+  // The full bin is packed tighter than CP1's view is wide apart: some clusters join or are
+  // cut, and those must come out "unknown" (the cell scans again), never as another part.
+  const BinViewResult r = view_bin_after("");
+  LONGS_EQUAL(r.parts, r.seen);
+  LONGS_EQUAL(0, r.wrong);
+  CHECK(r.identified >= 9);
 }

@@ -61,9 +61,7 @@ TEST(CellScenario, TheFirstCompressorBeforeTheFrontShaftIsAcceptedAndTheRobotFol
   CHECK_TEXT(first(r, "assembled", "FIRST COMPRESSOR") != std::string::npos, r.describe().c_str());
 }
 
-// Ignored: after SHROUD the bin holds 8 parts over 0.9 x 0.9 m, FRONT SHAFT lies outside CP1's
-// 0.6 x 0.6 m view, and CP1 never sees it leave (docs/operation.md, "Status").
-IGNORE_TEST(CellScenario, AWrongPoseAtControlPoint2MakesTheRobotWaitUntilTheHumanCorrectsIt) {
+TEST(CellScenario, AWrongPoseAtControlPoint2MakesTheRobotWaitUntilTheHumanCorrectsIt) {
   const CellRunResult r = run_cell("3", "SHROUD", 120);
   check_common(r);
   const std::size_t wait = first(r, "wait_pose", "FRONT SHAFT");

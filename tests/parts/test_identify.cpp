@@ -293,3 +293,46 @@ TEST(ControlPoint1, ReportsWhichPartLeftTheBin) {
   CHECK(hand.kind == Cp1Kind::kPartInHand);
   STRCMP_EQUAL("DISC 12", hand.identification.part.c_str());
 }
+
+TEST_GROUP(Silhouette){};
+
+TEST(Silhouette, AModelNoLargerThanTheSeenSurfaceLiesWhollyInsideIt) {
+  // The top of a 10 cm plate seen from 1 m above; its model (all faces) projects inside it.
+  const TriangleMesh plate = make_box({0.10, 0.10, 0.01});
+  Points top;
+  for (const Eigen::Vector3d& p : sample_surface(plate, 4000, 3))
+    if (p.z() > 0.0049) top.push_back(p);
+  const double c = silhouette_coverage(top, {0.02, 0.01, 1.0}, sample_surface(plate, 3000, 4), Similarity{}, 0.01);
+  CHECK(c > 0.97);
+}
+
+TEST(Silhouette, AModelLargerThanTheSeenSurfaceMostlyFallsOutsideIt) {
+  // The same small plate's top against a 30 cm plate whose surface contains it: nine times the
+  // footprint, so about a ninth of the model (plus the one-cell slack) projects inside.
+  const TriangleMesh small = make_box({0.10, 0.10, 0.01});
+  const TriangleMesh big = make_box({0.30, 0.30, 0.01});
+  Points top;
+  for (const Eigen::Vector3d& p : sample_surface(small, 4000, 3))
+    if (p.z() > 0.0049) top.push_back(p);
+  const double c = silhouette_coverage(top, {0.0, 0.0, 1.0}, sample_surface(big, 3000, 4), Similarity{}, 0.01);
+  CHECK(c < 0.25);
+  CHECK(c > 0.05);
+}
+
+TEST(Silhouette, IsZeroForAnEmptyClusterOrModel) {
+  const Points some = {{0, 0, 0}, {0.01, 0, 0}};
+  DOUBLES_EQUAL(0.0, silhouette_coverage({}, {0, 0, 1}, some, Similarity{}, 0.01), 0.0);
+  DOUBLES_EQUAL(0.0, silhouette_coverage(some, {0, 0, 1}, {}, Similarity{}, 0.01), 0.0);
+  DOUBLES_EQUAL(0.0, silhouette_coverage(some, {0, 0, 1}, some, Similarity{}, 0.0), 0.0);
+}
+
+TEST(Identify, TheSilhouetteCheckKeepsEachPartOfTheAssemblyUnflagged) {
+  cfg.min_silhouette_coverage = 0.8;
+  for (std::size_t i = 0; i < assembly().meshes.size(); ++i) {
+    const TriangleMesh& m = assembly().meshes[i];
+    const Identification id = identify(m, rest_on_table(m, Eigen::Matrix3d::Identity(), 0.5, {0, 0}, 0), 40 + i);
+    STRCMP_EQUAL(assembly().names[i].c_str(), id.part.c_str());
+    CHECK_FALSE(id.ranking.front().silhouette_flag);
+    CHECK(id.ranking.front().silhouette_coverage > 0.9);
+  }
+}

@@ -22,6 +22,11 @@ namespace {
 constexpr std::uint32_t kWatchdogOnly =
     protocol::kReasonHumanDataStale | protocol::kReasonHoldTime;
 
+// Windows a row may try before it fails: a window with a load FAULT in it (checked to be the
+// machine's: a late relay, a cycle overrun) proves nothing and is voided. Six were all voided
+// in a clean-clone CI run beside a parallel build (2026-12-14); the row prints its attempt.
+constexpr int kWindowAttempts = 12;
+
 // A genuine frame the relay itself delivered too late (descheduled on the loaded machine)
 // between `from_us` and `to_us`: a FAULT on rejected frames there is the machine's, not the row's.
 bool relay_was_late(const CellRig& rig, std::uint64_t from_us, std::uint64_t to_us) {
@@ -119,7 +124,7 @@ void watchdog_row(const std::string& row, const std::vector<std::string>& impair
                   int window_ms) {
   CellRig rig(channel_rig(impairment));
   const double bound = kWatchdogMs + kCycleMs;
-  for (int attempt = 0; attempt < 6; ++attempt) {
+  for (int attempt = 0; attempt < kWindowAttempts; ++attempt) {
     const auto [t0, t1] = fixed_window(rig, window_ms);
     if (t0 == 0) continue;
     sleep_ms(150);
@@ -202,7 +207,7 @@ void fault_row(const std::string& row, const std::vector<std::string>& impairmen
 // Rows whose frames are dropped without consequence: RUN holds through the whole window.
 void unchanged_row(const std::string& row, const std::vector<std::string>& impairment) {
   CellRig rig(channel_rig(impairment));
-  for (int attempt = 0; attempt < 6; ++attempt) {
+  for (int attempt = 0; attempt < kWindowAttempts; ++attempt) {
     const auto [t0, t1] = fixed_window(rig, 2000);
     if (t0 == 0) continue;
     sleep_ms(600);  // two report lines

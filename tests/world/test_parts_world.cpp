@@ -92,7 +92,10 @@ TEST(PartsWorld, AReturnedPartGoesBackToItsSlot) {
 
 TEST_GROUP(WorldConfig){};
 
-TEST(WorldConfig, NamesTheKeyPathOfABadValue) {
+namespace {
+
+// Loads a copy of the shipped config with the first `from` replaced by `to`; the error, or "".
+std::string error_of_edit(const std::string& from, const std::string& to) {
   const std::string dir = std::string(HC_SOURCE_DIR) + "/config/cell/";
   const std::string path = "/tmp/hc_world_bad_config.json";
   std::string text;
@@ -102,23 +105,41 @@ TEST(WorldConfig, NamesTheKeyPathOfABadValue) {
     for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
     std::fclose(f);
   }
-  text.replace(text.find("\"place_m\""), 9, "\"plaice_m\"");
+  const std::size_t at = text.find(from);
+  CHECK_TRUE_TEXT(at != std::string::npos, from.c_str());
+  text.replace(at, from.size(), to);
   // Relative paths in the copy must still resolve: point them at the shipped folder.
-  for (std::size_t at; (at = text.find("\"../")) != std::string::npos;) text.replace(at, 4, "\"" + dir + "../");
+  for (std::size_t p; (p = text.find("\"../")) != std::string::npos;) text.replace(p, 4, "\"" + dir + "../");
   std::FILE* f = std::fopen(path.c_str(), "wb");
   std::fwrite(text.data(), 1, text.size(), f);
   std::fclose(f);
   try {
     (void)load_world_config(path);
-    FAIL("a config without cp2.place_m loaded");
   } catch (const WorldConfigError& e) {
-    const std::string what = e.what();
-    CHECK(what.find("control_points[1].place_m: missing") != std::string::npos);
+    return e.what();
   }
+  return "";
+}
+
+}  // namespace
+
+TEST(WorldConfig, NamesTheKeyPathOfABadValue) {
+  CHECK(error_of_edit("\"place_m\"", "\"plaice_m\"").find("control_points[1].place_m: missing") != std::string::npos);
   try {
     (void)load_world_config("/nonexistent/cell.json");
     FAIL("a missing file loaded");
   } catch (const WorldConfigError& e) {
     CHECK(std::string(e.what()).find("cannot open") != std::string::npos);
   }
+}
+
+TEST(WorldConfig, RefusesADepthSensorLookingStraightDown) {
+  // look_at() takes +z as the image's up, so a vertical view has no image axes.
+  const std::string e = error_of_edit("\"look_at_m\": [\n            -1.2,\n            0.56,", "\"look_at_m\": [\n            -1.2,\n            0.53,");
+  CHECK_TRUE_TEXT(e.find("control_points[0].sensors[0].look_at_m: straight below") != std::string::npos, e.c_str());
+}
+
+TEST(WorldConfig, RefusesAControlPointWithBothOneSensorAndASensorList) {
+  const std::string e = error_of_edit("\"sensors\": [", "\"sensor\": {\"position_m\": [0, 0, 2], \"look_at_m\": [0, 1, 0]},\n\"sensors\": [");
+  CHECK_TRUE_TEXT(e.find("exactly one of") != std::string::npos, e.c_str());
 }

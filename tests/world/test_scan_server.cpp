@@ -79,13 +79,16 @@ struct World {
   }
 };
 
-// One SCAN request; the frames' point clouds as sim/parts reads PCD files.
+// One SCAN request; the frames' point clouds (frames x the control point's sensors) as sim/parts
+// reads PCD files.
 std::vector<parts::ScanFile> scan(Client& c, const std::string& cp, int frames) {
   c.send("SCAN " + cp + " " + std::to_string(frames) + "\n");
   const std::string ok = c.line();
-  STRCMP_EQUAL(("OK " + std::to_string(frames)).c_str(), ok.c_str());
+  const WorldConfig& config = test::shipped_config();
+  const int n = frames * static_cast<int>((cp == "cp1" ? config.cp1 : config.cp2).sensors.size());
+  STRCMP_EQUAL(("OK " + std::to_string(n)).c_str(), ok.c_str());
   std::vector<parts::ScanFile> out;
-  for (int i = 0; i < frames; ++i) {
+  for (int i = 0; i < n; ++i) {
     const std::string head = c.line();
     CHECK(head.rfind("PCD ", 0) == 0);
     const std::string body = c.bytes(std::stoul(head.substr(4)));
@@ -104,7 +107,7 @@ std::vector<parts::ScanFile> scan(Client& c, const std::string& cp, int frames) 
 std::vector<std::string> parts_at_cp2(const parts::ScanFile& s, const std::vector<parts::PartModel>& models,
                                       std::vector<Eigen::Vector3d>* centroids) {
   const ControlPointConfig& cp = test::shipped_config().cp2;
-  parts::SegmentationConfig sc = parts::segmentation_for_range((cp.sensor.position_m - cp.surface_m).norm());
+  parts::SegmentationConfig sc = parts::segmentation_for_range((cp.sensors.front().position_m - cp.surface_m).norm());
   sc.use_roi = true;
   sc.roi_min = cp.region_min_m - Eigen::Vector3d(0.05, 0.05, 0.05);
   sc.roi_max = cp.region_max_m;
@@ -139,7 +142,7 @@ TEST(ScanServer, FramesShowThePartPlacedAtControlPoint2AndNotAfterTheRobotTookIt
   CHECK_TRUE(c.connected());
   const std::vector<parts::ScanFile> frames = scan(c, "cp2", 2);
   LONGS_EQUAL(2, frames.size());
-  CHECK((frames[0].sensor_origin - test::shipped_config().cp2.sensor.position_m).norm() < 1e-5);
+  CHECK((frames[0].sensor_origin - test::shipped_config().cp2.sensors.front().position_m).norm() < 1e-5);
   std::vector<Eigen::Vector3d> centroids;
   const std::vector<std::string> found = parts_at_cp2(frames[0], models.models, &centroids);
   bool seen = false;
@@ -152,6 +155,19 @@ TEST(ScanServer, FramesShowThePartPlacedAtControlPoint2AndNotAfterTheRobotTookIt
   centroids.clear();
   const std::vector<std::string> after = parts_at_cp2(scan(c, "cp2", 1)[0], models.models, &centroids);
   for (const std::string& n : after) CHECK(n != "FIRST COMPRESSOR");
+}
+
+TEST(ScanServer, AScanOfTheBinHoldsAFrameOfEachBinSensorFromItsViewpoint) {
+  World w;
+  Client c(w.server.port());
+  const std::vector<parts::ScanFile> frames = scan(c, "cp1", 2);
+  const auto& sensors = test::shipped_config().cp1.sensors;
+  CHECK_TRUE(sensors.size() >= 2);
+  LONGS_EQUAL(2 * sensors.size(), frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    CHECK((frames[i].sensor_origin - sensors[i % sensors.size()].position_m).norm() < 1e-5);
+    CHECK(frames[i].points.size() > 10000);
+  }
 }
 
 TEST(ScanServer, AnswersBadRequestsWithErrAndKeepsTheConnection) {

@@ -8,6 +8,7 @@
 #include "hybridcell/cell/control_point_watch.hpp"
 #include "hybridcell/parts/control_points.hpp"
 #include "hybridcell/parts/part_set.hpp"
+#include "hybridcell/cell/control_point_scan.hpp"
 #include "hybridcell/parts/segmentation.hpp"
 #include "hybridcell/tracking/live_tracker.hpp"
 #include "scan_client.hpp"
@@ -15,7 +16,6 @@
 namespace hybridcell::cell {
 namespace {
 
-constexpr std::size_t kModelSamples = 6000;  // identify_part's default (docs/parts.md)
 
 parts::Similarity to_similarity(const display::Pose& p) {
   parts::Similarity s;
@@ -40,8 +40,9 @@ double now_s() { return static_cast<double>(tracking::monotonic_us()) * 1e-6; }
 struct PartsStation::Impl {
   CellConfig config;
   std::string temp_dir;
-  std::vector<parts::PartModel> models;
-  parts::IdentifyConfig id_config;
+  std::vector<parts::PartModel> models;       // CP1 identification (cell_models)
+  std::vector<parts::PartModel> pose_models;  // CP2 pose check (cell_pose_models)
+  parts::IdentifyConfig id_config = cell_identify_config();
   std::mutex mutex;
   StationTask task;
   std::vector<CellInput> inputs;
@@ -72,12 +73,6 @@ struct PartsStation::Impl {
     std::fflush(stdout);
   }
 
-  // The bin's parts may lie beyond the nominal region (sim_world widens the layout when they do
-  // not fit): CP1 looks at everything its sensor sees on the bin surface nearby.
-  static Eigen::Vector3d margin(const ControlPointConfig& cp) {
-    return cp.role == "bin" ? Eigen::Vector3d(0.5, 0.5, 0.05) : Eigen::Vector3d(0.05, 0.05, 0.05);
-  }
-
   // Scan + segmentation of one control point; false (logged) on any error.
   bool clusters(const ControlPointConfig& cp, std::vector<parts::Points>* out, Eigen::Vector3d* origin) {
     const ScanResult r = request_scan(config.endpoints.scan.host, config.endpoints.scan.port, cp.name,
@@ -87,21 +82,18 @@ struct PartsStation::Impl {
       log_error(r.error.empty() ? cp.name + ": no frames" : r.error);
       return false;
     }
-    // Several frames: the first is used (the scan server renders the same static scene; TSDF
-    // fusion of depth images is the real sensor's path, see docs/operation.md).
-    const parts::ScanFile& f = r.frames.front();
-    parts::SegmentationConfig sc = parts::segmentation_for_range((cp.sensor.position_m - cp.anchor_m).norm());
-    sc.use_roi = true;
-    sc.roi_min = cp.region_min_m - margin(cp);
-    sc.roi_max = cp.region_max_m + margin(cp);
-    sc.min_cluster_points = 200;  // noise fragments differ from scan to scan; parts give > 500 points
-    const parts::Segmentation seg = parts::segment_scene(f.points, f.sensor_origin, sc);
+    const MergedScan m = merge_sensor_frames(r.frames, cp.sensors.size());
+    if (!m.ok()) {
+      log_error(cp.name + ": " + m.error);
+      return false;
+    }
+    const parts::Segmentation seg = parts::segment_scene(m.points, m.origin, control_point_segmentation(cp));
     if (!seg.ok()) {
       log_error(cp.name + ": " + seg.error);
       return false;
     }
     *out = seg.clusters;
-    *origin = f.sensor_origin;
+    *origin = m.origin;
     return true;
   }
 
@@ -149,7 +141,7 @@ struct PartsStation::Impl {
     if (t.generation != done_generation) {
       done_generation = t.generation;
       const parts::PartModel* model = nullptr;
-      for (const auto& m : models) {
+      for (const auto& m : pose_models) {
         if (m.name == t.cp2_part) model = &m;
       }
       cp2_ready = model != nullptr;
@@ -203,12 +195,15 @@ PartsStation::PartsStation(const CellConfig& config, const std::string& temp_dir
   impl_->temp_dir = temp_dir;
   const parts::PartSet set = parts::load_manifest(config.manifest_path);
   if (!set.ok()) throw std::runtime_error("parts: " + set.error);
-  parts::ModelBuild mb = parts::build_models(set, {}, kModelSamples);
+  parts::ModelBuild mb = cell_models(set);
   if (!mb.error.empty()) throw std::runtime_error("parts: " + mb.error);
   impl_->models = std::move(mb.models);
+  parts::ModelBuild pb = cell_pose_models(set);
+  if (!pb.error.empty()) throw std::runtime_error("parts: " + pb.error);
+  impl_->pose_models = std::move(pb.models);
   parts::Region bin;
-  bin.min = config.cp1.region_min_m - Impl::margin(config.cp1);
-  bin.max = config.cp1.region_max_m + Impl::margin(config.cp1);
+  bin.min = config.cp1.region_min_m - roi_margin(config.cp1);
+  bin.max = config.cp1.region_max_m + roi_margin(config.cp1);
   impl_->cp1_watch = std::make_unique<Cp1Watch>(config.cp1.decision, bin, impl_->models, impl_->id_config);
   impl_->cp2_watch = std::make_unique<Cp2Watch>(config.cp2.decision, config.robot_base_m - config.cp2.anchor_m);
 }

@@ -109,7 +109,7 @@ ScanResult request_scan(const std::string& host, unsigned port, const std::strin
     return r;
   }
   std::size_t n = 0;
-  if (l.rfind("OK ", 0) != 0 || !parse_count(l.substr(3), 20, &n) || n == 0) {
+  if (l.rfind("OK ", 0) != 0 || !parse_count(l.substr(3), kMaxFramesPerAnswer, &n) || n == 0) {
     r.error = where + ": malformed answer \"" + l.substr(0, 80) + "\"";
     return r;
   }

@@ -99,16 +99,25 @@ ControlPointConfig control_point(const Reader& r, const json& cp, const std::str
     r.fail(path + ".region_min_m", "must be below region_max_m in x, y and z");
   }
   c.anchor_m = r.vec3(cp, path, c.role == "bin" ? "bin_top_m" : "place_m");
-  const json& s = r.child(cp, path, "sensor");
-  const std::string sp = path + ".sensor";
-  c.sensor.position_m = r.vec3(s, sp, "position_m");
-  c.sensor.look_at_m = r.vec3(s, sp, "look_at_m");
-  if ((c.sensor.position_m - c.sensor.look_at_m).norm() < 0.1) r.fail(sp, "position_m and look_at_m coincide");
-  c.sensor.source = r.string_or(s, sp, "source", "scan_server");
-  if (c.sensor.source != "scan_server" && c.sensor.source != "openni2") {
-    r.fail(sp + ".source", "must be \"scan_server\" or \"openni2\", got \"" + c.sensor.source + "\"");
+  const bool many = cp.contains("sensors");
+  if (many == cp.contains("sensor")) r.fail(path + ".sensor", "give exactly one of \"sensor\" and \"sensors\"");
+  const json& list = many ? cp["sensors"] : json::array({r.child(cp, path, "sensor")});
+  if (!list.is_array() || list.empty() || list.size() > 4) r.fail(path + ".sensors", "must be an array of 1..4 sensors");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const json& s = list[i];
+    const std::string sp = path + (many ? ".sensors[" + std::to_string(i) + "]" : std::string(".sensor"));
+    if (!s.is_object()) r.fail(sp, "must be an object");
+    DepthSensorConfig d;
+    d.position_m = r.vec3(s, sp, "position_m");
+    d.look_at_m = r.vec3(s, sp, "look_at_m");
+    if ((d.position_m - d.look_at_m).norm() < 0.1) r.fail(sp, "position_m and look_at_m coincide");
+    d.source = r.string_or(s, sp, "source", "scan_server");
+    if (d.source != "scan_server" && d.source != "openni2") {
+      r.fail(sp + ".source", "must be \"scan_server\" or \"openni2\", got \"" + d.source + "\"");
+    }
+    if (d.source == "openni2") d.device = r.string_or(s, sp, "device", "");
+    c.sensors.push_back(d);
   }
-  if (c.sensor.source == "openni2") c.sensor.device = r.string_or(s, sp, "device", "");
   if (cp.contains("decision")) {
     const json& d = cp["decision"];
     const std::string dp = path + ".decision";

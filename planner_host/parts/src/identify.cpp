@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace hybridcell::parts {
@@ -68,6 +69,38 @@ std::vector<double> noise_weights(const Points& cluster, const Eigen::Vector3d& 
     for (auto& x : w) x *= static_cast<double>(w.size()) / sum;
   if (mean_variance_m2 != nullptr) *mean_variance_m2 = cluster.empty() ? 0 : var / static_cast<double>(cluster.size());
   return w;
+}
+
+double silhouette_coverage(const Points& cluster, const Eigen::Vector3d& sensor_origin, const Points& model,
+                           const Similarity& model_to_scan, double cell_m) {
+  if (cluster.empty() || model.empty() || !(cell_m > 0)) return 0.0;
+  const Eigen::Vector3d c = centroid(cluster);
+  Eigen::Vector3d d = c - sensor_origin;
+  if (!(d.norm() > 1e-9)) return 0.0;
+  d.normalize();
+  const Eigen::Vector3d u = d.unitOrthogonal(), v = d.cross(u);
+  // Cells hold 2-D keys packed in 64 bits; the cluster's cells, then the test with 8 neighbours.
+  const auto key = [&](const Eigen::Vector3d& p, long du, long dv) {
+    const auto iu = static_cast<long>(std::floor(u.dot(p - c) / cell_m)) + du;
+    const auto iv = static_cast<long>(std::floor(v.dot(p - c) / cell_m)) + dv;
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(iu)) << 32) | static_cast<std::uint32_t>(iv);
+  };
+  std::vector<std::uint64_t> cells;
+  cells.reserve(cluster.size());
+  for (const Eigen::Vector3d& p : cluster) cells.push_back(key(p, 0, 0));
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  const std::size_t stride = std::max<std::size_t>(1, model.size() / 2000);
+  std::size_t tested = 0, inside = 0;
+  for (std::size_t i = 0; i < model.size(); i += stride) {
+    const Eigen::Vector3d p = model_to_scan.apply(model[i]);
+    ++tested;
+    bool hit = false;
+    for (long du = -1; du <= 1 && !hit; ++du)
+      for (long dv = -1; dv <= 1 && !hit; ++dv) hit = std::binary_search(cells.begin(), cells.end(), key(p, du, dv));
+    if (hit) ++inside;
+  }
+  return static_cast<double>(inside) / static_cast<double>(tested);
 }
 
 Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d& sensor_origin,
@@ -179,24 +212,34 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
     s.misfit_m2 = std::max(0.0, rr.mse_m2 - expected);
     s.pose = rr.transform.inverse();
     s.scale_flag = std::abs(s.scale - 1.0) > config.scale_tolerance;
-    if (!s.scale_flag) best_mse = std::min(best_mse, s.mse_m2);
+    if (config.min_silhouette_coverage > 0) {
+      s.silhouette_coverage = silhouette_coverage(cluster_in, sensor_origin, m.cloud.tree.points(), s.pose,
+                                                  config.silhouette_cell_m);
+      s.silhouette_flag = s.silhouette_coverage < config.min_silhouette_coverage;
+    }
+    if (!s.scale_flag && !s.silhouette_flag) best_mse = std::min(best_mse, s.mse_m2);
     id.ranking.push_back(s);
   }
   // The paper's scale flag: a candidate that only fits after rescaling is a different part, so
   // scale-consistent candidates rank before flagged ones; within each group lower MSE first.
-  std::sort(id.ranking.begin(), id.ranking.end(), [](const CandidateScore& a, const CandidateScore& b) {
-    if (a.scale_flag != b.scale_flag) return !a.scale_flag;
+  // The silhouette flag is the same verdict for a part larger than the cluster.
+  const auto flagged = [](const CandidateScore& a) { return a.scale_flag || a.silhouette_flag; };
+  std::sort(id.ranking.begin(), id.ranking.end(), [&](const CandidateScore& a, const CandidateScore& b) {
+    if (flagged(a) != flagged(b)) return !flagged(a);
     return a.mse_m2 < b.mse_m2;
   });
   const CandidateScore& best = id.ranking.front();
   if (id.ranking.size() > 1) {
     const CandidateScore& second = id.ranking[1];
     // A flagged runner-up is no competitor: its MSE is not comparable, the margin is maximal.
-    id.margin = second.scale_flag ? 1.0 : (second.mse_m2 - best.mse_m2) / std::max(best.mse_m2, 1e-12);
+    id.margin = flagged(second) ? 1.0 : (second.mse_m2 - best.mse_m2) / std::max(best.mse_m2, 1e-12);
   }
   if (best.scale_flag) {
     id.reason = "every candidate needs a scale outside 1 +- tolerance (best " + best.name + ": " +
                 std::to_string(best.scale) + ")";
+  } else if (best.silhouette_flag) {
+    id.reason = "every candidate is larger than the cluster's silhouette (best " + best.name + ": " +
+                std::to_string(best.silhouette_coverage) + " of its points inside)";
   } else if (best.misfit_m2 > config.accept_mse_m2) {
     id.reason = "best candidate " + best.name + " misfit " + std::to_string(best.misfit_m2 * 1e4) +
                 " cm^2 above threshold";

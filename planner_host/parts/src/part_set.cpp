@@ -129,9 +129,17 @@ PartSet load_mesh_list(const std::vector<std::string>& paths, double unit_scale)
   return set;
 }
 
-ModelBuild build_models(const PartSet& set, const std::vector<std::string>& names, std::size_t samples) {
+ModelBuild build_models(const PartSet& set, const std::vector<std::string>& names, std::size_t samples,
+                        double max_spacing_m) {
   ModelBuild b;
-  auto add = [&](const PartSpec& s) { b.models.push_back(make_part_model(s.name, s.mesh, samples, s.symmetry)); };
+  auto add = [&](const PartSpec& s) {
+    std::size_t n = samples;
+    if (max_spacing_m > 0) {
+      const double by_area = surface_area(s.mesh) / (max_spacing_m * max_spacing_m);
+      n = std::max(n, static_cast<std::size_t>(std::min(by_area, 1e6)));
+    }
+    b.models.push_back(make_part_model(s.name, s.mesh, n, s.symmetry));
+  };
   if (names.empty()) {
     for (const auto& s : set.parts) add(s);
     return b;

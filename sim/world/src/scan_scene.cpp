@@ -92,11 +92,16 @@ std::vector<ScanFrame> ScanScene::render(const std::string& name, int frames, co
   std::vector<parts::TriangleMesh> scratch;
   const std::vector<scanner::SceneObject> objs = objects(parts, worker, &scratch);
   const scanner::VirtualKinect kinect{scanner::ScannerConfig{}};
-  const Eigen::Isometry3d camera = parts::look_at(c->sensor.position_m, c->sensor.look_at_m, Eigen::Vector3d::UnitZ());
   std::vector<ScanFrame> out;
   for (int f = 0; f < frames; ++f) {
-    const scanner::Scan scan = kinect.render(objs, camera, seed * 1000 + static_cast<std::uint64_t>(f));
-    out.push_back({scanner::pcd_bytes(scan.points, c->sensor.position_m), scan.points.size()});
+    // Sensor-major within a frame, each with its own noise: what a station of several Kinects
+    // triggered together delivers.
+    for (std::size_t k = 0; k < c->sensors.size(); ++k) {
+      const DepthSensorPose& s = c->sensors[k];
+      const Eigen::Isometry3d camera = parts::look_at(s.position_m, s.look_at_m, Eigen::Vector3d::UnitZ());
+      const scanner::Scan scan = kinect.render(objs, camera, (seed * 1000 + static_cast<std::uint64_t>(f)) * 8 + k);
+      out.push_back({scanner::pcd_bytes(scan.points, s.position_m), scan.points.size()});
+    }
   }
   return out;
 }
@@ -109,8 +114,18 @@ scanner::Scan ScanScene::render_ideal(const std::string& name, const std::vector
   const std::vector<scanner::SceneObject> objs = objects(parts, worker, &scratch);
   scanner::ScannerConfig cfg;
   cfg.add_noise = false;
-  const Eigen::Isometry3d camera = parts::look_at(c->sensor.position_m, c->sensor.look_at_m, Eigen::Vector3d::UnitZ());
-  return scanner::VirtualKinect(cfg).render(objs, camera, 1);
+  scanner::Scan merged;
+  for (const DepthSensorPose& s : c->sensors) {
+    const Eigen::Isometry3d camera = parts::look_at(s.position_m, s.look_at_m, Eigen::Vector3d::UnitZ());
+    scanner::Scan one = scanner::VirtualKinect(cfg).render(objs, camera, 1);
+    if (merged.points.empty()) {
+      merged = std::move(one);
+      continue;
+    }
+    merged.points.insert(merged.points.end(), one.points.begin(), one.points.end());
+    merged.point_labels.insert(merged.point_labels.end(), one.point_labels.begin(), one.point_labels.end());
+  }
+  return merged;
 }
 
 }  // namespace hybridcell::world

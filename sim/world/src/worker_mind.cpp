@@ -256,9 +256,9 @@ bool WorkerMind::decide(double now_s, const DisplayView& view) {
 }
 
 Eigen::Vector2d WorkerMind::behind_bin(const Eigen::Vector3d& target) const {
-  // The worker works the bin from its far side, as seen from the CP1 sensor, so the body does not
-  // stand between the sensor and the parts.
-  Eigen::Vector2d away = (target - world_.cp1.sensor.position_m).head<2>();
+  // The worker works the bin from its far side, as seen from the CP1 sensors, so the body does not
+  // stand between a sensor and the parts.
+  Eigen::Vector2d away = (target - world_.cp1.sensors_centre()).head<2>();
   away = away.norm() > 1e-6 ? away.normalized() : Eigen::Vector2d(0, 1);
   return target.head<2>() + config_.bin_far_side_m * away;
 }
@@ -271,7 +271,8 @@ Eigen::Vector2d WorkerMind::bin_detour(const Eigen::Vector3d& target) const {
 void WorkerMind::fetch(double now_s, const std::string& part) {
   const Eigen::Vector3d at = hand_target(part);
   // After the pick the worker steps back out of the bin sensor's view and waits for the screen.
-  const Eigen::Vector2d wait = 0.5 * (world_.cp1.surface_m.head<2>() + config_.standby_m);
+  const Eigen::Vector2d bin = world_.cp1.surface_m.head<2>();
+  const Eigen::Vector2d wait = bin + config_.bin_wait_fraction * (config_.standby_m - bin);
   std::vector<Effect> effects;
   effects.push_back({0, [this, part] {
                        std::string error;

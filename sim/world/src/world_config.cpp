@@ -60,12 +60,32 @@ ControlPointConfig control_point(const Reader& r, const json& cp, const std::str
   c.region_max_m = r.vec3(cp, "region_max_m", path);
   if (!(c.region_min_m.array() < c.region_max_m.array()).all()) r.fail(path + "region_max_m", "must exceed region_min_m");
   c.surface_m = r.vec3(cp, surface_key, path);
-  const json& s = r.at(cp, "sensor", path);
-  c.sensor.position_m = r.vec3(s, "position_m", path + "sensor.");
-  c.sensor.look_at_m = r.vec3(s, "look_at_m", path + "sensor.");
-  if ((c.sensor.look_at_m - c.sensor.position_m).norm() < 0.1) r.fail(path + "sensor.look_at_m", "too close to position_m");
+  const bool many = cp.is_object() && cp.contains("sensors");
+  if (many == (cp.is_object() && cp.contains("sensor"))) r.fail(path + "sensor", "give exactly one of \"sensor\" and \"sensors\"");
+  const json& list = many ? r.at(cp, "sensors", path) : json::array({r.at(cp, "sensor", path)});
+  if (!list.is_array() || list.empty() || list.size() > 4) r.fail(path + "sensors", "must be an array of 1..4 sensors");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string sp = path + (many ? "sensors[" + std::to_string(i) + "]." : std::string("sensor."));
+    DepthSensorPose d;
+    d.position_m = r.vec3(list[i], "position_m", sp);
+    d.look_at_m = r.vec3(list[i], "look_at_m", sp);
+    if ((d.look_at_m - d.position_m).norm() < 0.1) r.fail(sp + "look_at_m", "too close to position_m");
+    // look_at() takes +z as the image's up: a view straight along it has no image axes.
+    if ((d.look_at_m - d.position_m).normalized().head<2>().norm() < 0.02) r.fail(sp + "look_at_m", "straight below or above position_m (tilt it by at least 1 deg)");
+    c.sensors.push_back(d);
+  }
   return c;
 }
+
+}  // namespace
+
+Eigen::Vector3d ControlPointConfig::sensors_centre() const {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const DepthSensorPose& s : sensors) sum += s.position_m;
+  return sensors.empty() ? sum : sum / static_cast<double>(sensors.size());
+}
+
+namespace {
 
 std::vector<SkeletonSensorPose> skeleton_sensors(const std::string& path) {
   const Reader r{path};

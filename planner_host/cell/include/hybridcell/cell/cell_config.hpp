@@ -63,7 +63,9 @@ struct ControlPointConfig {
   std::string role;  // "bin" or "robot_intake"
   Eigen::Vector3d region_min_m = Eigen::Vector3d::Zero(), region_max_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d anchor_m = Eigen::Vector3d::Zero();  // cp1: bin_top_m; cp2: place_m (table top)
-  DepthSensorConfig sensor;
+  // "sensor" (one object) or "sensors" (an array of 1..4). A scan of the control point is one
+  // frame of each sensor, points in the cell frame, merged (parts_station.cpp).
+  std::vector<DepthSensorConfig> sensors;
   ControlPointDecisionConfig decision;
 };
 

@@ -53,6 +53,15 @@ struct IdentifyConfig {
   // rings, so it leaves the twist wherever the rings fit. Skipped for a candidate whose MSE is
   // above 1.5x the best so far. 0 disables.
   int twist_sweep_steps = 16;
+  // Silhouette check (0 disables; the bench's figures in docs/parts.md are without it): the
+  // misfit measures scan -> model only, so a cluster that is a patch of a larger part's surface
+  // fits that larger model well. The candidate's posed model is projected along the view ray
+  // onto the image plane; below this fraction of its points inside the cluster's own silhouette
+  // (cells of silhouette_cell_m, one cell of slack), the model is larger than what the sensor
+  // saw and it is flagged like a wrong scale. Occlusion (a worker's arm) can flag the right part:
+  // the answer is then "unknown" and the cell scans again.
+  double min_silhouette_coverage = 0.0;
+  double silhouette_cell_m = 0.01;
   KinectNoiseModel noise;
 };
 
@@ -74,6 +83,8 @@ struct CandidateScore {
   bool restarts_skipped = false;
   bool twist_corrected = false;  // the twist sweep found a better pose than the refinement
   double twist_gain = 1;         // MSE before / after the twist sweep (1: not run or no gain)
+  double silhouette_coverage = 1;  // see IdentifyConfig::min_silhouette_coverage (1: not checked)
+  bool silhouette_flag = false;    // coverage below the minimum: a larger part than the cluster
 };
 
 struct Identification {
@@ -84,8 +95,16 @@ struct Identification {
   std::string reason;                    // why "unknown" (threshold, margin, scale, empty cluster)
 };
 
+// Fraction of `model`'s points, mapped by `model_to_scan`, whose orthographic projection along
+// the ray from sensor_origin to the cluster's centroid falls in a cell (cell_m, 8-neighbourhood)
+// that a cluster point projects into. 1 = the model is no larger than the silhouette seen.
+// Cost O(|cluster| + |model| / stride) with at most 2000 model points tested; 0 for an empty
+// cluster or model.
+[[nodiscard]] double silhouette_coverage(const Points& cluster, const Eigen::Vector3d& sensor_origin,
+                                         const Points& model, const Similarity& model_to_scan, double cell_m);
+
 // Points in the scan frame (m); sensor_origin is the camera centre in that frame (for the noise
-// weights). Cost: |models| Iterative-WEOPA runs; never throws.
+// weights and the silhouette check). Cost: |models| Iterative-WEOPA runs; never throws.
 [[nodiscard]] Identification identify_cluster(const Points& cluster, const Eigen::Vector3d& sensor_origin,
                                               const std::vector<PartModel>& models, const IdentifyConfig& config);
 

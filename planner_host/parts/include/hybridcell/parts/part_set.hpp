@@ -30,12 +30,15 @@ struct PartSet {
 [[nodiscard]] PartSet load_mesh_list(const std::vector<std::string>& paths, double unit_scale);
 
 // Model clouds for the named parts (all when names is empty); unknown names are an error.
-// Cost: samples per part for the surface, plus the k-d tree.
+// max_spacing_m > 0: a part whose surface `samples` points would cover more sparsely than one
+// per max_spacing_m^2 gets area / max_spacing_m^2 samples instead (a big part's model must be as
+// dense as the scan, or its own sampling reads as misfit). Cost: the samples per part, plus the
+// k-d tree.
 struct ModelBuild {
   std::vector<PartModel> models;
   std::string error;
 };
 [[nodiscard]] ModelBuild build_models(const PartSet& set, const std::vector<std::string>& names,
-                                      std::size_t samples);
+                                      std::size_t samples, double max_spacing_m = 0.0);
 
 }  // namespace hybridcell::parts

@@ -25,10 +25,12 @@ class ScanScene {
   ScanScene(const WorldConfig& config, std::uint64_t seed);
 
   // Renders `frames` noisy frames of control point `cp` ("cp1" or "cp2") with the parts in
-  // `parts` and the worker in `worker` (nullptr: nobody in the cell). Empty on an unknown cp.
+  // `parts` and the worker in `worker` (nullptr: nobody in the cell): frames x sensors PCDs,
+  // frame-major, each with its sensor's VIEWPOINT. Empty on an unknown cp.
   [[nodiscard]] std::vector<ScanFrame> render(const std::string& cp, int frames, const std::vector<PartState>& parts,
                                               const humans::Pose* worker, std::uint64_t seed) const;
-  // The point cloud of one ideal frame (no sensor noise), for tests.
+  // The point cloud of one ideal frame (no sensor noise) of every sensor, merged; depth and
+  // labels are the first sensor's. For tests.
   [[nodiscard]] scanner::Scan render_ideal(const std::string& cp, const std::vector<PartState>& parts,
                                            const humans::Pose* worker) const;
 

@@ -48,6 +48,10 @@ struct MindConfig {
   double reaction_s = 1.0;                 // a changed screen is acted on after this long
   double bin_far_side_m = 0.7;             // the worker comes round to this far behind a bin part
   double bin_detour_m = 0.6;               // ... past the +x end of the CP1 region by this much
+  // After a pick the worker waits for the screen this far from the bin towards standby_m: at
+  // 0.5 the carrying hand came within 0.24 m of the CP1 region, inside its 0.3 m clearance; at
+  // 0.65 the carried part was inside what CP1 segments (the region + 0.5 m), a foreign cluster.
+  double bin_wait_fraction = 0.8;
   double correction_retry_s = 10.0;        // the same correction text is applied again after this
   double robot_moving_hold_s = 0.6;        // top-view change -> the robot counts as moving this long
   double grasp_radius_m = 0.06;            // robot tool this close (top view) to a CP2 part: grasping it

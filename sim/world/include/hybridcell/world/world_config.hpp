@@ -29,7 +29,11 @@ struct ControlPointConfig {
   std::string name;  // "cp1" (bin) or "cp2" (robot intake)
   Eigen::Vector3d region_min_m = Eigen::Vector3d::Zero(), region_max_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d surface_m = Eigen::Vector3d::Zero();  // cp1: bin top; cp2: the place point
-  DepthSensorPose sensor;
+  // One or more depth sensors ("sensor": one object, or "sensors": an array of 1..4); every
+  // scan of the control point renders each of them, points in the cell frame.
+  std::vector<DepthSensorPose> sensors;
+  // The sensors' mean position: where the worker keeps out of their way from.
+  [[nodiscard]] Eigen::Vector3d sensors_centre() const;
 };
 
 struct SkeletonSensorPose {
