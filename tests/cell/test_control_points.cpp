@@ -67,7 +67,8 @@ struct Clusters {
 
 // One rendered scan (a frame of each sensor) through the PCD bytes and planner_host's merge and
 // segmentation settings.
-Clusters segment(const std::vector<world::ScanFrame>& frames, const cell::ControlPointConfig& cp) {
+Clusters segment(const std::vector<world::ScanFrame>& frames, const cell::ControlPointConfig& cp,
+                 double part_radius_m = 0.0) {
   std::vector<parts::ScanFile> files;
   for (const world::ScanFrame& frame : frames) {
     const std::string path = "/tmp/hc-cp-test-" + std::to_string(getpid()) + ".pcd";
@@ -81,7 +82,7 @@ Clusters segment(const std::vector<world::ScanFrame>& frames, const cell::Contro
   }
   const cell::MergedScan m = cell::merge_sensor_frames(files, cp.sensors.size());
   CHECK_TRUE_TEXT(m.ok(), m.error.c_str());
-  const parts::Segmentation seg = parts::segment_scene(m.points, m.origin, cell::control_point_segmentation(cp));
+  const parts::Segmentation seg = parts::segment_scene(m.points, m.origin, cell::control_point_segmentation(cp, part_radius_m));
   CHECK_TRUE_TEXT(seg.ok(), seg.error.c_str());
   return {seg.clusters, m.origin};
 }
@@ -471,9 +472,9 @@ Cp2Run run_cp2(const std::string& name, const parts::Similarity* placed_offset, 
   Cp2Run out;
   for (int k = 0; k < frames; ++k) {
     const auto rendered = scene.render("cp2", 1, pw.snapshot(), nullptr, kSeed * 7919 + static_cast<std::uint64_t>(k));
-    const Clusters c = segment(rendered, s.cell.cp2);
+    const Clusters c = segment(rendered, s.cell.cp2, s.model(name).cloud.radius);
     CHECK_FALSE(c.clusters.empty());
-    const auto d = watch.scan(c.clusters.front(), c.origin, true, cell::cell_identify_config());
+    const auto d = watch.scan(c.clusters.front(), c.origin, true, cell::cell_pose_config());
     if (d) out.decisions.push_back(*d);
     const parts::Identification id = parts::identify_cluster(c.clusters.front(), c.origin, {s.model(name)}, {});
     parts::Cp2Config c2;
@@ -644,4 +645,23 @@ TEST(Cp1View, TheBinSensorsNeverNameTheWrongPartInTheFullBin) {
   LONGS_EQUAL(r.parts, r.seen);
   LONGS_EQUAL(0, r.wrong);
   CHECK(r.identified >= 9);
+}
+
+TEST(Cp2Watch, IdentifiesEachBigPartPlacedInItsIntakePose) {
+  // Parts larger than the 0.3 x 0.4 m intake region overhang it: CP2 looks as far beyond it as
+  // the awaited part needs, and their area-sampled models fit (6 000 samples on SHELL's
+  // 0.49 m^2 read as 0.23 cm^2 misfit, against the 0.09 cm^2 threshold).
+  for (const char* name : {"SHROUD", "MAIN FAN", "SHELL", "FRONT SHROUD SAFETY"}) {
+    const Shared& s = shared();
+    world::PartsWorld pw(s.world, kSeed);
+    const parts::Similarity required = intake(pw, name, s.world);
+    std::string error;
+    CHECK_TRUE(pw.take(name, &error));
+    CHECK_TRUE_TEXT(pw.put_at_cp2(name, required, &error), error.c_str());
+    const world::ScanScene scene(s.world, kSeed);
+    const Clusters c = segment(scene.render("cp2", 1, pw.snapshot(), nullptr, kSeed * 7919), s.cell.cp2, s.model(name).cloud.radius);
+    CHECK_FALSE_TEXT(c.clusters.empty(), name);
+    const parts::Identification id = parts::identify_cluster(c.clusters.front(), c.origin, {s.model(name)}, cell::cell_pose_config());
+    STRCMP_EQUAL_TEXT(name, id.part.c_str(), id.reason.c_str());
+  }
 }

@@ -42,7 +42,8 @@ struct PartsStation::Impl {
   std::string temp_dir;
   std::vector<parts::PartModel> models;       // CP1 identification (cell_models)
   std::vector<parts::PartModel> pose_models;  // CP2 pose check (cell_pose_models)
-  parts::IdentifyConfig id_config = cell_identify_config();
+  parts::IdentifyConfig id_config = cell_identify_config();  // CP1
+  parts::IdentifyConfig pose_config = cell_pose_config();    // CP2
   std::mutex mutex;
   StationTask task;
   std::vector<CellInput> inputs;
@@ -55,6 +56,7 @@ struct PartsStation::Impl {
   std::unique_ptr<Cp1Watch> cp1_watch;
   std::unique_ptr<Cp2Watch> cp2_watch;
   bool cp2_ready = false;  // the awaited part has a model
+  double cp2_radius_m = 0;  // its model radius: how far CP2 looks beyond its region
   int errors = 0;
   std::string last_verdict;
 
@@ -74,7 +76,8 @@ struct PartsStation::Impl {
   }
 
   // Scan + segmentation of one control point; false (logged) on any error.
-  bool clusters(const ControlPointConfig& cp, std::vector<parts::Points>* out, Eigen::Vector3d* origin) {
+  bool clusters(const ControlPointConfig& cp, std::vector<parts::Points>* out, Eigen::Vector3d* origin,
+                double part_radius_m = 0.0) {
     const ScanResult r = request_scan(config.endpoints.scan.host, config.endpoints.scan.port, cp.name,
                                       config.timings.scan_frames, 5000, temp_dir);
     ++scans;
@@ -87,7 +90,7 @@ struct PartsStation::Impl {
       log_error(cp.name + ": " + m.error);
       return false;
     }
-    const parts::Segmentation seg = parts::segment_scene(m.points, m.origin, control_point_segmentation(cp));
+    const parts::Segmentation seg = parts::segment_scene(m.points, m.origin, control_point_segmentation(cp, part_radius_m));
     if (!seg.ok()) {
       log_error(cp.name + ": " + seg.error);
       return false;
@@ -145,15 +148,16 @@ struct PartsStation::Impl {
         if (m.name == t.cp2_part) model = &m;
       }
       cp2_ready = model != nullptr;
+      cp2_radius_m = model != nullptr ? model->cloud.radius : 0.0;
       if (cp2_ready) cp2_watch->start(*model, to_similarity(t.cp2_required));
     }
     if (!cp2_ready) return;
     std::vector<parts::Points> now;
     Eigen::Vector3d origin;
-    if (!clusters(config.cp2, &now, &origin) || now.empty()) return;
+    if (!clusters(config.cp2, &now, &origin, cp2_radius_m) || now.empty()) return;
     const StationTask after = current();
     if (after.generation != t.generation) return;
-    const auto d = cp2_watch->scan(now.front(), origin, t.cp2_clear && after.cp2_clear, id_config);
+    const auto d = cp2_watch->scan(now.front(), origin, t.cp2_clear && after.cp2_clear, pose_config);
     log_verdict("cp2", cp2_watch->last_verdict());
     if (cp2_watch->last_verdict() == ScanVerdict::kUnrecognised) {
       log_error("cp2: " + t.cp2_part + " not recognised: " + cp2_watch->last_reason());

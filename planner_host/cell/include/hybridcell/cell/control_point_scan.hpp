@@ -28,13 +28,16 @@ struct MergedScan {
 [[nodiscard]] MergedScan merge_sensor_frames(const std::vector<parts::ScanFile>& frames, std::size_t sensors);
 
 // Points this far beyond the control point's region are still its scene: the bin's parts may lie
-// past the nominal region (sim_world widens the layout when they do not fit).
-[[nodiscard]] Eigen::Vector3d roi_margin(const ControlPointConfig& cp);
+// past the nominal region (sim_world widens the layout when they do not fit), and a big part
+// placed at the intake overhangs it (part_radius_m: the awaited part's model radius; 0.05 m
+// beyond what it needs, at least 0.05 m).
+[[nodiscard]] Eigen::Vector3d roi_margin(const ControlPointConfig& cp, double part_radius_m = 0.0);
 
 // segmentation_for_range() at the farthest sensor's range to the anchor, cropped to the region
-// plus roi_margin(), and the cell's cluster floor (200 points: noise fragments differ from scan
-// to scan, parts give > 500).
-[[nodiscard]] parts::SegmentationConfig control_point_segmentation(const ControlPointConfig& cp);
+// plus roi_margin(), the cell's cluster floor (200 points: noise fragments differ from scan
+// to scan, parts give > 500) and clusters up to 0.9 m across.
+[[nodiscard]] parts::SegmentationConfig control_point_segmentation(const ControlPointConfig& cp,
+                                                                   double part_radius_m = 0.0);
 
 // The control points' part models: identify_part's default density (6 000 samples, docs/parts.md)
 // and at most 3.5 mm apart on the big parts (FRONT SHROUD SAFETY 0.59 m^2 -> 48 000 samples),
@@ -47,5 +50,8 @@ struct MergedScan {
 // Identification at the control points: the library's defaults with the silhouette check on
 // (0.8), because the bin holds small parts beside big ones whose surfaces contain their shapes.
 [[nodiscard]] parts::IdentifyConfig cell_identify_config();
+// CP2's pose check (one candidate, the awaited part): the library's defaults. The silhouette is
+// no help there and the oblique intake view costs the right part coverage (MAIN FAN: 0.82).
+[[nodiscard]] parts::IdentifyConfig cell_pose_config();
 
 }  // namespace hybridcell::cell
