@@ -665,3 +665,37 @@ TEST(Cp2Watch, IdentifiesEachBigPartPlacedInItsIntakePose) {
     STRCMP_EQUAL_TEXT(name, id.part.c_str(), id.reason.c_str());
   }
 }
+
+TEST(Cp1View, SeesFrontShaftTakenThoughItsEndsSegmentApart) {
+  // The full run's stall after scenario 2: in the bin FRONT SHAFT is two clusters (its ends), so
+  // its take showed two reference clusters gone, which read as occlusion (foreign) for good.
+  const Shared& s = shared();
+  world::PartsWorld pw(s.world, kSeed);
+  std::string error;
+  for (const char* n : {"FRONT SHROUD SAFETY", "MAIN FAN", "SHROUD", "FIRST COMPRESSOR"}) {
+    CHECK_TRUE(pw.take(n, &error));
+    CHECK_TRUE(pw.put_at_cp2(n, *pw.cp2_default_pose(n), &error));
+    CHECK_TRUE(pw.robot_take(n, &error));
+  }
+  const world::ScanScene scene(s.world, kSeed);
+  Cp1Watch watch(s.cell.cp1.decision, cp1_bin(s.cell), s.models, cell::cell_identify_config());
+  const Eigen::Vector3d shaft = pw.centre_of(*pw.find("FRONT SHAFT"));
+  int shaft_clusters = 0;
+  for (std::uint64_t k = 0; k < 2; ++k) {
+    const Clusters c = segment(scene.render("cp1", 1, pw.snapshot(), nullptr, 500 + k), s.cell.cp1);
+    for (const parts::Points& p : c.clusters) shaft_clusters += (parts::centroid(p) - shaft).head<2>().norm() < 0.16 ? 1 : 0;
+    (void)watch.scan(c.clusters, c.origin, true);
+  }
+  CHECK_TRUE(watch.has_reference());
+  CHECK(shaft_clusters >= 3);  // two scans: the shaft is more than one cluster in at least one
+  watch.start_pick();
+  CHECK_TRUE(pw.take("FRONT SHAFT", &error));
+  std::vector<std::string> events;
+  for (std::uint64_t k = 0; k < 3; ++k) {
+    const Clusters c = segment(scene.render("cp1", 1, pw.snapshot(), nullptr, 600 + k), s.cell.cp1);
+    const auto e = watch.scan(c.clusters, c.origin, true);
+    if (e) events.push_back(e->part);
+  }
+  LONGS_EQUAL(1, events.size());
+  STRCMP_EQUAL("FRONT SHAFT", events.front().c_str());
+}

@@ -31,7 +31,7 @@ void Cp1Watch::start_pick() {
   carried_ = !reference_.empty();
   agreed_.clear();
   run_ = 0;
-  pending_gone_ = -1;
+  pending_gone_.clear();
 }
 
 void Cp1Watch::start_return() {
@@ -44,7 +44,7 @@ void Cp1Watch::idle() {
   mode_ = Mode::kIdle;
   agreed_.clear();
   run_ = 0;
-  pending_gone_ = -1;
+  pending_gone_.clear();
 }
 
 Cp1Watch::Scene Cp1Watch::make_scene(std::vector<parts::Points> clusters) {
@@ -168,8 +168,8 @@ std::optional<Cp1Watch::Event> Cp1Watch::scan(const std::vector<parts::Points>& 
     verdict_ = ScanVerdict::kReferenceReplaced;
     return std::nullopt;
   }
-  if (!m.clean || m.gone.size() > 1) {
-    // An arm or a body joined with the parts, a part moved, or several gone at once (occlusion).
+  if (!m.clean) {
+    // An arm or a body joined with the parts, or a part moved.
     verdict_ = ScanVerdict::kForeign;
     run_ = 0;
     return std::nullopt;
@@ -179,25 +179,31 @@ std::optional<Cp1Watch::Event> Cp1Watch::scan(const std::vector<parts::Points>& 
     run_ = 0;
     return std::nullopt;
   }
-  const int gone = static_cast<int>(m.gone.front());
-  run_ = continues && gone == pending_gone_ ? run_ + 1 : 1;
-  pending_gone_ = gone;
+  run_ = continues && m.gone == pending_gone_ ? run_ + 1 : 1;
+  pending_gone_ = m.gone;
   if (run_ < config_.agree_scans) {
     verdict_ = ScanVerdict::kSettling;
     return std::nullopt;
   }
-  // Identify the vanished cluster, then its counterpart in each other reference scan, until one
-  // is recognised: a frame's noise can push a true part past the threshold; no frame
+  // Identify the vanished clusters as one, then their counterparts in each other reference scan,
+  // until one is recognised: a frame's noise can push a true part past the threshold; no frame
   // recognising it means "unknown".
-  const parts::Points& vanished = ref.clusters[static_cast<std::size_t>(gone)];
+  parts::Points vanished;
+  for (const std::size_t i : m.gone) vanished.insert(vanished.end(), ref.clusters[i].begin(), ref.clusters[i].end());
   const parts::KdTree vanished_tree(vanished);
   parts::Identification id = parts::identify_cluster(vanished, ref_origin_, models_, id_config_);
   for (std::size_t k = 0; k + 1 < reference_.size() && !id.known; ++k) {
+    parts::Points counterpart;
     for (const parts::Points& c : reference_[k].clusters) {
-      if (covered(c, vanished_tree) < config_.cover_fraction) continue;
-      id = parts::identify_cluster(c, ref_origin_, models_, id_config_);
-      break;
+      if (covered(c, vanished_tree) >= config_.cover_fraction) counterpart.insert(counterpart.end(), c.begin(), c.end());
     }
+    if (!counterpart.empty()) id = parts::identify_cluster(counterpart, ref_origin_, models_, id_config_);
+  }
+  if (m.gone.size() > 1 && !id.known) {
+    // Not one part: two taken at once, or parts hidden (occlusion). No decision.
+    verdict_ = ScanVerdict::kForeign;
+    run_ = 0;
+    return std::nullopt;
   }
   const Eigen::Vector3d at = parts::centroid(vanished);
   char where[96];

@@ -54,7 +54,10 @@ enum class ScanVerdict : std::uint8_t {
 //   scans (kReferenceReplaced, last_note() says what), so a stale reference cannot hold the cell
 //   forever. A reference built within the pick is not replaced (a body joined with the parts
 //   stays kForeign), nor one contradicted while a cluster is gone (a part moved, an arm over a
-//   lifted part: kForeign), and two or more gone stays kForeign (occlusion), all as before.
+//   lifted part: kForeign), all as before;
+// - two or more reference clusters gone together (a part whose ends segment apart, FRONT SHAFT
+//   in the full bin) are identified as one: a known part is the take; otherwise (two parts, or
+//   occlusion) it stays kForeign.
 // Failure modes: a part taken while no scan saw the bin (the cell awaited CP2) is seen at the
 // next pick as that pick; a part taken while idle scans were clean (no tracked human near) is
 // learnt as the bin's new state and never reported; a body the tracker misses that stands still
@@ -109,7 +112,7 @@ class Cp1Watch {
   std::optional<Scene> before_wrong_;  // the bin before a wrong pick
   std::vector<Scene> agreed_;          // the last clean scans that agree in a row (<= agree_scans)
   int run_ = 0;                                        // clean scans in a row that agree on the decision
-  int pending_gone_ = -1;                              // the vanished reference cluster of the run
+  std::vector<std::size_t> pending_gone_;              // the vanished reference clusters of the run
   Eigen::Vector3d ref_origin_ = Eigen::Vector3d::Zero();
   ScanVerdict verdict_ = ScanVerdict::kSettling;
   std::string note_;
