@@ -4,6 +4,7 @@
 // CP1 reporting THIRD COMPRESSOR while the worker walked behind it to fetch COVER, and CP2's
 // corrections flipping from scan to scan for a COVER lying in the intake pose.
 // Seeds are fixed (world seed 1, the demo's; frame seeds 7919 * seed + n, as sim_world's).
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -645,6 +646,23 @@ TEST(Cp1View, TheBinSensorsNeverNameTheWrongPartInTheFullBin) {
   LONGS_EQUAL(r.parts, r.seen);
   LONGS_EQUAL(0, r.wrong);
   CHECK(r.identified >= 9);
+}
+
+TEST(Cp2Watch, AsksToTurnAnUpsideDownCoverOnlyAfterTwiceTheAgreeingScans) {
+  const Shared& s = shared();
+  world::PartsWorld pw(s.world, kSeed);
+  const parts::Similarity required = intake(pw, "COVER", s.world);
+  const Eigen::Vector3d c = required.apply(s.model("COVER").symmetry.center);
+  parts::Similarity flip;  // half a turn about the horizontal x axis through the centre
+  flip.rotation = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  flip.translation = c - flip.rotation * c;
+  LONGS_EQUAL(2, s.cell.cp2.decision.agree_scans);
+  LONGS_EQUAL(0, run_cp2("COVER", &flip, 3).decisions.size());  // 3 agreeing scans: not yet
+  const Cp2Run r = run_cp2("COVER", &flip, 6);
+  LONGS_EQUAL(1, r.decisions.size());
+  CHECK_FALSE(r.decisions.front().pose_ok);
+  const auto& k = r.decisions.front().corrections;
+  CHECK_TEXT(std::find(k.begin(), k.end(), std::string(parts::kTurnUpsideDown)) != k.end(), r.decisions.front().message.c_str());
 }
 
 TEST(Cp2Watch, IdentifiesEachBigPartPlacedInItsIntakePose) {

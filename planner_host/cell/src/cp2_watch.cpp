@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <cmath>
 
@@ -107,6 +108,11 @@ std::optional<Cp2Watch::Decision> Cp2Watch::scan(const parts::Points& cluster, c
     return std::nullopt;
   }
   Decision d = judge(id);
+  const bool flip = std::find(d.corrections.begin(), d.corrections.end(), std::string(parts::kTurnUpsideDown)) != d.corrections.end();
+  if (flip && run_ < 2 * config_.agree_scans) {
+    verdict_ = ScanVerdict::kSettling;
+    return std::nullopt;
+  }
   std::string key = d.pose_ok ? "ok" : "wait";
   for (const std::string& c : d.corrections) key += "|" + c;
   if (key == sent_) {

@@ -109,7 +109,7 @@ Cp2Decision check_placement(const Identification& placed, const std::string& exp
       d.corrections.push_back(fmt("rotate %.0f degrees about the vertical axis", deg) +
                               (along_up > 0 ? " (counter-clockwise seen from above)" : " (clockwise seen from above)"));
     } else if (fix.angle() > 150.0 / kDeg) {
-      d.corrections.push_back("turn the part upside down");
+      d.corrections.push_back(kTurnUpsideDown);
     } else {
       d.corrections.push_back(fmt("tilt the part by %.0f degrees so it lies flat as shown", deg));
     }

@@ -118,7 +118,10 @@ class Cp1Watch {
   std::string note_;
 };
 
-// Control point 2 (robot intake): is the awaited part in the intake pose?
+// Control point 2 (robot intake): is the awaited part in the intake pose? A decision needs
+// agree_scans agreeing clean scans; one that asks the worker to turn the part upside down needs
+// twice as many: the round COVER's estimate flipped in two scans in a row in both full runs of
+// 2026-12-14 (docs/operation.md), while a part really placed upside down stays so.
 class Cp2Watch {
  public:
   struct Decision {

@@ -28,6 +28,10 @@ struct Cp1Config {
   double hand_radius_m = 0.15;         // points within this of the hand belong to the hand region
 };
 
+// check_placement's correction for a part that lies upside down (the cell asks for more
+// evidence before it, cp2_watch.cpp).
+inline constexpr const char* kTurnUpsideDown = "turn the part upside down";
+
 enum class Cp1Kind { kPartTaken, kPartInHand, kNothingTaken, kSeveralTaken };
 
 struct Cp1Event {
