@@ -1,8 +1,9 @@
 // The control points' decisions (control_point_watch.hpp) on scans of the simulated cell
 // (sim/world renders the bin and the intake with sim/scanner's noisy Kinect, the worker's body
-// included) and on small synthetic clusters. The rendered cases reproduce what the demo showed:
-// CP1 reporting THIRD COMPRESSOR while the worker walked behind it to fetch COVER, and CP2's
-// corrections flipping from scan to scan for a COVER lying in the intake pose.
+// included) and on small synthetic clusters. The rendered cases reproduce what the demos showed:
+// CP1 reporting THIRD COMPRESSOR while the worker walked behind it to fetch COVER (the old
+// oblique bin sensor; now guarded against), CP2's corrections flipping from scan to scan for a
+// COVER lying in the intake pose, and the full bin's views and takes (Cp1View).
 // Seeds are fixed (world seed 1, the demo's; frame seeds 7919 * seed + n, as sim_world's).
 #include <algorithm>
 #include <cstdio>
