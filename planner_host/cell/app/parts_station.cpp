@@ -5,17 +5,16 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "hybridcell/cell/control_point_scan.hpp"
 #include "hybridcell/cell/control_point_watch.hpp"
 #include "hybridcell/parts/control_points.hpp"
 #include "hybridcell/parts/part_set.hpp"
-#include "hybridcell/cell/control_point_scan.hpp"
 #include "hybridcell/parts/segmentation.hpp"
 #include "hybridcell/tracking/live_tracker.hpp"
 #include "scan_client.hpp"
 
 namespace hybridcell::cell {
 namespace {
-
 
 parts::Similarity to_similarity(const display::Pose& p) {
   parts::Similarity s;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 
 namespace hybridcell::parts {
 namespace {
@@ -71,36 +72,58 @@ std::vector<double> noise_weights(const Points& cluster, const Eigen::Vector3d& 
   return w;
 }
 
+namespace {
+
+// The cluster's silhouette as sorted 2-D cell keys on the plane normal to the view ray through
+// its centroid; built once per cluster, tested against each candidate's posed model.
+class Silhouette {
+ public:
+  Silhouette(const Points& cluster, const Eigen::Vector3d& sensor_origin, double cell_m) : cell_m_(cell_m) {
+    if (cluster.empty() || !(cell_m > 0)) return;
+    c_ = centroid(cluster);
+    Eigen::Vector3d d = c_ - sensor_origin;
+    if (!(d.norm() > 1e-9)) return;
+    d.normalize();
+    u_ = d.unitOrthogonal();
+    v_ = d.cross(u_);
+    cells_.reserve(cluster.size());
+    for (const Eigen::Vector3d& p : cluster) cells_.push_back(key(p, 0, 0));
+    std::sort(cells_.begin(), cells_.end());
+    cells_.erase(std::unique(cells_.begin(), cells_.end()), cells_.end());
+  }
+  // At most 2000 model points tested, each against its cell and the 8 around it.
+  [[nodiscard]] double coverage(const Points& model, const Similarity& model_to_scan) const {
+    if (cells_.empty() || model.empty()) return 0.0;
+    const std::size_t stride = std::max<std::size_t>(1, model.size() / 2000);
+    std::size_t tested = 0, inside = 0;
+    for (std::size_t i = 0; i < model.size(); i += stride) {
+      const Eigen::Vector3d p = model_to_scan.apply(model[i]);
+      ++tested;
+      bool hit = false;
+      for (long du = -1; du <= 1 && !hit; ++du)
+        for (long dv = -1; dv <= 1 && !hit; ++dv) hit = std::binary_search(cells_.begin(), cells_.end(), key(p, du, dv));
+      if (hit) ++inside;
+    }
+    return static_cast<double>(inside) / static_cast<double>(tested);
+  }
+
+ private:
+  // 2-D cell indices packed in 64 bits.
+  [[nodiscard]] std::uint64_t key(const Eigen::Vector3d& p, long du, long dv) const {
+    const auto iu = static_cast<long>(std::floor(u_.dot(p - c_) / cell_m_)) + du;
+    const auto iv = static_cast<long>(std::floor(v_.dot(p - c_) / cell_m_)) + dv;
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(iu)) << 32) | static_cast<std::uint32_t>(iv);
+  }
+  double cell_m_;
+  Eigen::Vector3d c_ = Eigen::Vector3d::Zero(), u_ = Eigen::Vector3d::UnitX(), v_ = Eigen::Vector3d::UnitY();
+  std::vector<std::uint64_t> cells_;
+};
+
+}  // namespace
+
 double silhouette_coverage(const Points& cluster, const Eigen::Vector3d& sensor_origin, const Points& model,
                            const Similarity& model_to_scan, double cell_m) {
-  if (cluster.empty() || model.empty() || !(cell_m > 0)) return 0.0;
-  const Eigen::Vector3d c = centroid(cluster);
-  Eigen::Vector3d d = c - sensor_origin;
-  if (!(d.norm() > 1e-9)) return 0.0;
-  d.normalize();
-  const Eigen::Vector3d u = d.unitOrthogonal(), v = d.cross(u);
-  // Cells hold 2-D keys packed in 64 bits; the cluster's cells, then the test with 8 neighbours.
-  const auto key = [&](const Eigen::Vector3d& p, long du, long dv) {
-    const auto iu = static_cast<long>(std::floor(u.dot(p - c) / cell_m)) + du;
-    const auto iv = static_cast<long>(std::floor(v.dot(p - c) / cell_m)) + dv;
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(iu)) << 32) | static_cast<std::uint32_t>(iv);
-  };
-  std::vector<std::uint64_t> cells;
-  cells.reserve(cluster.size());
-  for (const Eigen::Vector3d& p : cluster) cells.push_back(key(p, 0, 0));
-  std::sort(cells.begin(), cells.end());
-  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-  const std::size_t stride = std::max<std::size_t>(1, model.size() / 2000);
-  std::size_t tested = 0, inside = 0;
-  for (std::size_t i = 0; i < model.size(); i += stride) {
-    const Eigen::Vector3d p = model_to_scan.apply(model[i]);
-    ++tested;
-    bool hit = false;
-    for (long du = -1; du <= 1 && !hit; ++du)
-      for (long dv = -1; dv <= 1 && !hit; ++dv) hit = std::binary_search(cells.begin(), cells.end(), key(p, du, dv));
-    if (hit) ++inside;
-  }
-  return static_cast<double>(inside) / static_cast<double>(tested);
+  return Silhouette(cluster, sensor_origin, cell_m).coverage(model, model_to_scan);
 }
 
 Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d& sensor_origin,
@@ -157,6 +180,8 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
     return coarse[x].best_error_m2 < coarse[y].best_error_m2;
   });
   const Eigen::Vector3d c = centroid(cluster);
+  std::optional<Silhouette> silhouette;  // of the whole cluster, not the strided one
+  if (config.min_silhouette_coverage > 0) silhouette.emplace(cluster_in, sensor_origin, config.silhouette_cell_m);
   double best_mse = std::numeric_limits<double>::infinity();  // best unflagged CAD-size MSE so far
   for (const std::size_t k : order) {
     const PartModel& m = models[k];
@@ -212,9 +237,8 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
     s.misfit_m2 = std::max(0.0, rr.mse_m2 - expected);
     s.pose = rr.transform.inverse();
     s.scale_flag = std::abs(s.scale - 1.0) > config.scale_tolerance;
-    if (config.min_silhouette_coverage > 0) {
-      s.silhouette_coverage = silhouette_coverage(cluster_in, sensor_origin, m.cloud.tree.points(), s.pose,
-                                                  config.silhouette_cell_m);
+    if (silhouette) {
+      s.silhouette_coverage = silhouette->coverage(m.cloud.tree.points(), s.pose);
       s.silhouette_flag = s.silhouette_coverage < config.min_silhouette_coverage;
     }
     if (!s.scale_flag && !s.silhouette_flag) best_mse = std::min(best_mse, s.mse_m2);

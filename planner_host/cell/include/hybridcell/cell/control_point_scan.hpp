@@ -43,8 +43,8 @@ struct MergedScan {
 // and at most 3.5 mm apart on the big parts (FRONT SHROUD SAFETY 0.59 m^2 -> 48 000 samples),
 // whose own sampling would otherwise read as misfit. Errors as build_models.
 [[nodiscard]] parts::ModelBuild cell_models(const parts::PartSet& set);
-// CP2's pose check keeps 6 000 samples per part: with the area-sampled COVER (14 000) its
-// estimate flipped upside down in 1 of 8 scans of a correct placement (Cp2Watch tests).
+// CP2's pose check: at most 4.5 mm apart (SHELL 24 000 samples), not 3.5 mm: with COVER at
+// 14 000 samples its estimate of a correct placement flipped upside down in 1 of 8 scans.
 [[nodiscard]] parts::ModelBuild cell_pose_models(const parts::PartSet& set);
 
 // Identification at the control points: the library's defaults with the silhouette check on
