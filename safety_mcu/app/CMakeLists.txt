@@ -4,6 +4,7 @@ add_library(hc_safety_app STATIC
   safety_cycle.cpp
   loop_stats.cpp
   realtime.cpp
+  log_ring.cpp
   link_factory.cpp)
 target_include_directories(hc_safety_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/hw_adapters/include)

@@ -21,6 +21,7 @@
 #include "app_config.hpp"
 #include "hybridcell/protocol/key_file.hpp"
 #include "link_factory.hpp"
+#include "log_ring.hpp"
 #include "loop_stats.hpp"
 #include "realtime.hpp"
 #include "safety_cycle.hpp"
@@ -172,6 +173,10 @@ int main(int argc, char** argv) {
   // receive buffer bounds them anyway.
   const std::uint32_t stale = cycle.discard_queued(4096);
   auto stats = std::make_unique<LoopStats>();
+  // The cycle's log lines go through the ring; its writer thread is created before SCHED_FIFO is
+  // asked for, so it runs at normal priority and only it can block in write().
+  auto log_ring = std::make_unique<LogRing>();
+  LogWriter log_writer(log_ring.get(), stdout);
   const std::string notes = apply_realtime({cfg.lock_memory, cfg.rt_priority, cfg.cpu});
   if (!notes.empty()) std::fprintf(stderr, "safety_mcu: notice: %s", notes.c_str());
   std::printf(
@@ -214,15 +219,14 @@ int main(int argc, char** argv) {
       ++stats->overruns;
       while (next < done) next += period;  // skip the missed deadlines, keep the phase
       // After the work, like the mode lines: the cycle that ran late, for timing analysis.
-      std::printf("safety_mcu: event=overrun late_us=%llu work_us=%llu t_us=%llu\n",
-                  static_cast<unsigned long long>(woke - std::min(woke, deadline_us)),
-                  static_cast<unsigned long long>(done - woke),
-                  static_cast<unsigned long long>(woke));
-      std::fflush(stdout);
+      log_ring->printf("safety_mcu: event=overrun late_us=%llu work_us=%llu t_us=%llu\n",
+                       static_cast<unsigned long long>(woke - std::min(woke, deadline_us)),
+                       static_cast<unsigned long long>(done - woke),
+                       static_cast<unsigned long long>(woke));
     }
     // Logging at the edge, on change only, after the cycle's work.
     if (r.mode != last_mode || r.reasons != last_reasons) {
-      std::printf(
+      log_ring->printf(
           "safety_mcu: event=mode mode=%s reasons=0x%x faults=0x%x gap_m=%.3f "
           "required_m=%.3f rollout=%s plan=%s horizon_s=%.3f nearest=h%zu.s%zu.link%zu.interval%zu "
           "cycle=%llu t_us=%llu\n",
@@ -234,7 +238,6 @@ int main(int argc, char** argv) {
           r.separation.human, r.separation.sphere, r.separation.link, r.separation.interval,
           static_cast<unsigned long long>(cycle.monitor().counters().cycles),
           static_cast<unsigned long long>(woke));
-      std::fflush(stdout);
       last_mode = r.mode;
       last_reasons = r.reasons;
     }
@@ -251,7 +254,7 @@ int main(int argc, char** argv) {
                                     used ? "," : "", protocol::to_string(static_cast<protocol::Verdict>(v)), by[v]);
         if (n > 0) used += static_cast<std::size_t>(n);
       }
-      std::printf(
+      log_ring->printf(
           "safety_mcu: event=report cycles=%llu overruns=%llu lateness_p99_us=%llu "
           "lateness_max_us=%llu spheres=%u plans=%u rejected=%u ignored=%u link_read_fail=%u "
           "link_write_fail=%u link_tolerated=%u link_run_max=%u last_link_error=%s rejected_by=\"%s\"\n",
@@ -263,9 +266,9 @@ int main(int argc, char** argv) {
           cycle.monitor().counters().tolerated_link_errors,
           cycle.monitor().counters().longest_link_error_run, link_status_name(c.last_link_error),
           used ? why.data() : "none");
-      std::fflush(stdout);
     }
   }
+  log_writer.stop();
   (void)link->deactivate();
   (void)link->finalize();
   std::printf("%s\n", stats->json().c_str());

@@ -1,14 +1,22 @@
 // The process's cycle over real loopback UDP with the protocol library, and the proof that
-// 10,000 cycles allocate nothing after start.
+// 10,000 cycles allocate nothing after start; the ring the cycle logs through (log_ring.hpp)
+// neither allocates nor waits for a writer that is stuck.
+#include <fcntl.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <array>
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <string>
+#include <thread>
 #include <variant>
 
 #include "hybridcell/protocol/frame.hpp"
 #include "hybridcell/protocol/udp.hpp"
+#include "log_ring.hpp"
 #include "safety_cycle.hpp"
 #include "test_support.hpp"
 
@@ -339,4 +347,100 @@ TEST(SafetyCycle, CountingAllocatorSeesAnAllocation) {
   std::free(q);
   CHECK_TRUE(news.count == 1);
   CHECK_TRUE(g_c_allocs.load() >= 1);
+}
+
+TEST_GROUP(LogRing){};
+
+TEST(LogRing, LogsALineOfEachFormatWithoutAllocating) {
+  safety::app::LogRing ring;
+  CountingAllocator news(getCurrentNewAllocator());
+  CountingAllocator mallocs(getCurrentMallocAllocator());
+  setCurrentNewAllocator(&news);
+  setCurrentMallocAllocator(&mallocs);
+  g_c_allocs.store(0);
+  g_armed.store(true);
+  for (int i = 0; i < 100; ++i) {
+    ring.printf("safety_mcu: event=mode mode=%s reasons=0x%x gap_m=%.3f cycle=%llu\n", "STOP", 0x41u, 0.25 + i,
+                static_cast<unsigned long long>(i));
+    ring.printf("safety_mcu: event=report rejected_by=\"%s\"\n", "none");
+  }
+  g_armed.store(false);
+  setCurrentNewAllocatorToDefault();
+  setCurrentMallocAllocatorToDefault();
+  LONGS_EQUAL(0, news.count);
+  LONGS_EQUAL(0, mallocs.count);
+  LONGS_EQUAL(0, g_c_allocs.load());
+  LONGS_EQUAL(0, static_cast<long>(ring.dropped()));
+}
+
+TEST(LogRing, WritesTheLinesInOrderAndCutsAnOverlongLineToAWholeLine) {
+  safety::app::LogRing ring;
+  std::FILE* out = std::tmpfile();
+  CHECK(out != nullptr);
+  ring.printf("first %d\n", 1);
+  ring.printf("%s\n", std::string(2000, 'x').c_str());
+  ring.printf("third\n");
+  LONGS_EQUAL(3, static_cast<long>(ring.drain(out)));
+  std::rewind(out);
+  char line[1024];
+  CHECK(std::fgets(line, sizeof line, out) != nullptr);
+  STRCMP_EQUAL("first 1\n", line);
+  CHECK(std::fgets(line, sizeof line, out) != nullptr);
+  LONGS_EQUAL(safety::app::LogRing::kLineBytes - 1, static_cast<long>(std::strlen(line)));
+  CHECK(line[std::strlen(line) - 1] == '\n');
+  CHECK(std::fgets(line, sizeof line, out) != nullptr);
+  STRCMP_EQUAL("third\n", line);
+  std::fclose(out);
+}
+
+TEST(LogRing, AWriterStuckInWriteNeverStopsTheCycleAndTheGapIsReportedAfterwards) {
+  // The log goes to a pipe nobody reads until the end: the writer thread blocks in write()
+  // as it would on a throttled disk, and the producer must keep returning, dropping lines.
+  int fds[2];
+  CHECK(pipe(fds) == 0);
+  std::FILE* out = fdopen(fds[1], "w");
+  CHECK(out != nullptr);
+  safety::app::LogRing ring;
+  long accepted = 0;
+  {
+    safety::app::LogWriter writer(&ring, out, 1);
+    const std::string filler(200, 'y');
+    for (int i = 0; i < 20'000; ++i) {
+      if (ring.printf("line %d %s\n", i, filler.c_str())) ++accepted;
+      if (i % 1000 == 0) {
+        const timespec pause{0, 2'000'000};  // the writer runs, fills the pipe and blocks
+        nanosleep(&pause, nullptr);
+      }
+    }
+    CHECK(ring.dropped() > 0);
+    // Unblock the writer: drain the pipe from here until the writer has stopped.
+    const int flags = fcntl(fds[0], F_GETFL);
+    fcntl(fds[0], F_SETFL, flags | O_NONBLOCK);
+    std::string got;
+    std::thread reader([&] {
+      char buf[65536];
+      for (;;) {
+        const ssize_t n = read(fds[0], buf, sizeof buf);
+        if (n > 0) got.append(buf, static_cast<std::size_t>(n));
+        else if (n == 0) break;
+        else {
+          const timespec p{0, 1'000'000};
+          nanosleep(&p, nullptr);
+        }
+      }
+    });
+    writer.stop();
+    std::fclose(out);  // EOF for the reader
+    reader.join();
+    close(fds[0]);
+    // Every accepted line arrived, and the drop is named with its count.
+    long lines = 0;
+    for (char c : got) lines += c == '\n';
+    const std::string notice = "safety_mcu: event=log_dropped lines=";
+    CHECK_TEXT(got.find(notice) != std::string::npos, got.substr(got.size() > 300 ? got.size() - 300 : 0).c_str());
+    long notices = 0;
+    for (std::size_t at = got.find(notice); at != std::string::npos; at = got.find(notice, at + 1)) ++notices;
+    LONGS_EQUAL(accepted + notices, lines);
+    LONGS_EQUAL(20'000, accepted + static_cast<long>(ring.dropped()));
+  }
 }

@@ -1,0 +1,70 @@
+// Log lines of the cyclic path, written by another thread. A write() to a log file can block for
+// milliseconds (the kernel throttles writers while another process fills the page cache), so the
+// cycle never writes itself: it formats a line into a slot of a ring preallocated at start-up,
+// and LogWriter's thread, at normal priority, writes the ready slots to the FILE and flushes.
+//
+// One producer (the cycle) and one consumer (the writer); lock-free, no allocation and no system
+// call on the producer side. A full ring drops the line and counts it; the writer reports the
+// count in a line of its own (`safety_mcu: event=log_dropped lines=N total=M`) once it catches up,
+// so a log with a gap says so. Lines longer than kLineBytes - 1 are cut (and still end in '\n').
+#pragma once
+
+#include <atomic>
+#include <cstdarg>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <thread>
+
+namespace hybridcell::safety::app {
+
+class LogRing {
+ public:
+  static constexpr std::size_t kSlots = 512;       // about 2 s of one line per 4 ms cycle
+  static constexpr std::size_t kLineBytes = 448;   // the longest line (report) is about 330
+
+  LogRing();  // allocates the slots (kSlots * kLineBytes, about 230 kB)
+
+  // Producer (the cyclic path): one line into the next free slot; false if the ring was full
+  // (the line is dropped and counted). Never blocks, never allocates.
+  bool printf(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+
+  // Consumer: writes every ready line to `out` in order, then the drop notice if lines were
+  // dropped since the last call, and flushes. Returns the number of lines written. May block in
+  // write(): only LogWriter's thread (or the main thread once the cycle has stopped) calls it.
+  std::size_t drain(std::FILE* out);
+
+  std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+
+ private:
+  struct Slot {
+    std::uint16_t length;
+    char text[kLineBytes];
+  };
+  std::unique_ptr<Slot[]> slots_;
+  std::atomic<std::uint64_t> head_{0};  // next slot the producer fills
+  std::atomic<std::uint64_t> tail_{0};  // next slot the consumer writes
+  std::atomic<std::uint64_t> dropped_{0};
+  std::uint64_t reported_dropped_ = 0;  // consumer only
+};
+
+// The thread that drains a LogRing into a FILE every `period_ms`. Start it before the process
+// asks for SCHED_FIFO (threads inherit the policy of their creator); stop() drains what is left.
+class LogWriter {
+ public:
+  LogWriter(LogRing* ring, std::FILE* out, unsigned period_ms = 5);
+  ~LogWriter();  // stop()
+  LogWriter(const LogWriter&) = delete;
+  LogWriter& operator=(const LogWriter&) = delete;
+
+  void stop();
+
+ private:
+  LogRing* ring_;
+  std::FILE* out_;
+  unsigned period_ms_;
+  std::atomic<bool> running_{true};
+  std::thread thread_;
+};
+
+}  // namespace hybridcell::safety::app
