@@ -98,7 +98,17 @@ TEST(Files, BadMeshesAndManifestsGiveErrorsThatNameTheFile) {
   STRCMP_CONTAINS("units", load_manifest("/tmp/hc_parts_units.json").error.c_str());
   STRCMP_CONTAINS("no such scan", load_scan("/nonexistent.pcd").error.c_str());
   std::ofstream("/tmp/hc_parts_bad.pcd") << "VERSION 0.7\nFIELDS x y z\nPOINTS banana\n";
-  CHECK_FALSE(load_scan("/tmp/hc_parts_bad.pcd").ok());
+  STRCMP_CONTAINS("hc_parts_bad.pcd: scan has no points", load_scan("/tmp/hc_parts_bad.pcd").error.c_str());
+}
+
+TEST(Files, ADepthFrameWithoutPointsIsRefusedBeforePclReadsIt) {
+  // A frame whose view the worker blocks: a well-formed header declaring no points. PCL's reader
+  // would index the empty cloud (UBSan); the scan is refused with the file's name instead.
+  std::ofstream("/tmp/hc_parts_empty.pcd") << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                                              "WIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 1.8 1 0 0 0\nPOINTS 0\nDATA binary\n";
+  STRCMP_CONTAINS("hc_parts_empty.pcd: scan has no points", load_scan("/tmp/hc_parts_empty.pcd").error.c_str());
+  std::ofstream("/tmp/hc_parts_nocount.pcd") << "VERSION 0.7\nFIELDS x y z\nDATA ascii\n1 2 3\n";
+  STRCMP_CONTAINS("no POINTS count", load_scan("/tmp/hc_parts_nocount.pcd").error.c_str());
 }
 
 TEST(Files, TheJetEngineManifestLoadsWithTheBladeSymmetries) {

@@ -170,6 +170,10 @@ TEST(VerifyTool, KukaSimTraceHasALineEveryControllerCycleOnTheMonotonicClock) {
       {HC_KUKA_SIM, "--modbus-port", "0", "--motion-port", "-1", "--log", "-", "--trace", trace},
       kDir + "/kuka_sim.out");
   CHECK(pid > 0);
+  // Counted from its "ready" line: start-up (much slower under a sanitizer) is not a cycle.
+  for (int i = 0; i < 1000 && slurp(kDir + "/kuka_sim.out").find("kuka_sim ready") == std::string::npos; ++i) {
+    hybridcell::test::sleep_ms(10);
+  }
   timespec before{};
   clock_gettime(CLOCK_MONOTONIC, &before);
   hybridcell::test::sleep_ms(1000);

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include "hybridcell/protocol/frame.hpp"
 #include "hybridcell/protocol/key_file.hpp"
 #include "hybridcell/protocol/udp.hpp"
+#include "process_util.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -69,7 +71,10 @@ TEST(TrackHumansProcess, PublishesAuthenticatedSpheresForTwoTrackedPeople) {
              std::to_string(rx.local_port()) + " --key " + key + " > " + out);
   });
   std::array<std::uint8_t, protocol::kMaxFrameSize> buf{};
-  int frames = 0, two_tracked = 0, bad = 0;
+  // Counted here and checked after the join: a failed check inside the loop would leave the
+  // tracker's thread joinable and abort the whole suite.
+  int frames = 0, two_tracked = 0, bad = 0, out_of_order = 0, stamp_before_capture = 0, wrong_spheres = 0;
+  std::uint64_t oldest_us = 0;
   std::uint32_t last_seq = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (std::chrono::steady_clock::now() < deadline) {
@@ -87,14 +92,14 @@ TEST(TrackHumansProcess, PublishesAuthenticatedSpheresForTwoTrackedPeople) {
       continue;
     }
     ++frames;
-    CHECK(f.header.sequence > last_seq);
+    out_of_order += f.header.sequence > last_seq ? 0 : 1;
     last_seq = f.header.sequence;
     const auto& msg = std::get<protocol::HumanSpheres>(f.payload);
-    CHECK(msg.capture_time_us <= f.header.timestamp_us);
-    CHECK(f.header.timestamp_us - msg.capture_time_us < 400'000);  // never older than 0.4 s
+    if (msg.capture_time_us > f.header.timestamp_us) ++stamp_before_capture;
+    else oldest_us = std::max(oldest_us, f.header.timestamp_us - msg.capture_time_us);
     int tracked = 0;
     for (std::size_t h = 0; h < msg.human_count; ++h) {
-      CHECK_EQUAL(22, msg.humans[h].sphere_count);
+      wrong_spheres += msg.humans[h].sphere_count == 22 ? 0 : 1;
       tracked += msg.humans[h].state == protocol::TrackingState::kTracked ||
                          msg.humans[h].state == protocol::TrackingState::kOccluded
                      ? 1 : 0;
@@ -104,6 +109,12 @@ TEST(TrackHumansProcess, PublishesAuthenticatedSpheresForTwoTrackedPeople) {
   tracker.join();
   CHECK_EQUAL(0, rc.load());
   CHECK_EQUAL(0, bad);
+  CHECK_EQUAL(0, out_of_order);
+  CHECK_EQUAL(0, stamp_before_capture);
+  CHECK_EQUAL(0, wrong_spheres);
+  // Never older than 0.4 s (times HC_TIMING_SLACK: a sanitized tracker replays more slowly).
+  CHECK_TEXT(oldest_us < static_cast<std::uint64_t>(400'000 * hybridcell::test::timing_slack()),
+             ("oldest frame " + std::to_string(oldest_us) + " us").c_str());
   CHECK(frames > 400);  // 4 s x 4 sensors x 30 Hz, less drops
   CHECK(two_tracked > frames * 8 / 10);
   CHECK(read_file(out).find("\"refused\":0") != std::string::npos);
@@ -130,9 +141,10 @@ TEST(TrackHumansProcess, TracksALiveUdpStreamAndLosesThePersonWhenTheStreamStops
   std::thread tracker([&] {
     rc_tracker = run_command(kBin + "/track_humans --calibration " + cal + " --listen 127.0.0.1:" +
                              std::to_string(listen) + " --publish 127.0.0.1:" + std::to_string(rx.local_port()) +
-                             " --no-auth --duration 4.5 > " + out);
+                             " --no-auth --duration " + std::to_string(4.5 * hybridcell::test::timing_slack()) + " > " + out);
   });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let it bind
+  // Let it bind (longer under a sanitizer, HC_TIMING_SLACK).
+  std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<long>(300 * hybridcell::test::timing_slack())));
   std::atomic<int> rc_sim{-1};
   std::thread sim([&] {
     rc_sim = run_command(kBin + "/sim_kinects --scenario boxer --sensors 4 --seconds 2.5 --send 127.0.0.1:" +
