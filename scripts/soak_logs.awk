@@ -1,4 +1,5 @@
-# Accounts for every line of the soak's logs (scripts/soak.sh): each line must match one of the
+# Accounts for every line of the soak's logs (scripts/soak.sh, scripts/soak_cell.sh): each line
+# must match one of the
 # known formats of the file it is in; anything else (an unknown, truncated or error line) is
 # printed with its file and line number and fails the run. Extra patterns for a replacement host
 # process (planner_host) come from the file named by -v host_patterns=FILE (one regex a line).
@@ -23,6 +24,7 @@ function known(   i) {
     return $0 ~ "^safety_mcu: event=start robot=\".*\" cycle_us=[0-9]+ fieldbus=(modbus|can) udp=[0-9.]+:[0-9]+ time_base=(monotonic|realtime) discarded=[0-9]+$" ||
            $0 ~ "^safety_mcu: event=mode mode=(RUN|SLOW|STOP|FAULT) reasons=0x[0-9a-f]+ faults=0x[0-9a-f]+ gap_m=(" num "|inf|-inf) required_m=" num " rollout=(plan|worst) plan=(used|absent|stale|position|velocity|speed|short) horizon_s=" num " nearest=h[0-9]+[.]s[0-9]+[.]link[0-9]+[.]interval[0-9]+ cycle=[0-9]+ t_us=[0-9]+$" ||
            $0 ~ "^safety_mcu: event=overrun late_us=[0-9]+ work_us=[0-9]+ t_us=[0-9]+$" ||
+           $0 ~ "^safety_mcu: event=log_dropped lines=[0-9]+ total=[0-9]+$" ||
            $0 ~ "^safety_mcu: event=report cycles=[0-9]+ overruns=[0-9]+ lateness_p99_us=[0-9]+ lateness_max_us=[0-9]+ spheres=[0-9]+ plans=[0-9]+ rejected=[0-9]+ ignored=[0-9]+ link_read_fail=[0-9]+ link_write_fail=[0-9]+ link_tolerated=[0-9]+ link_run_max=[0-9]+ last_link_error=[a-z_]+ rejected_by=\".*\"$" ||
            $0 ~ "^\\{\"cycles\": [0-9]+, \"overruns\": [0-9]+, .*\"work_max_us\": [0-9]+\\}$"
   if (name == "safety_mcu.err")
@@ -34,7 +36,8 @@ function known(   i) {
   if (name == "truth.log")
     return $0 ~ "^truth t=" num " person=[0-9]+ capsules=[-0-9.,;]+$"
   if (name == "rss.log") return $0 ~ "^rss t=" num " proc=[a-z_]+ kb=[0-9]+$"
-  if (name == "operator.log") return $0 ~ "^operator reset t=" num "$"
+  if (name == "operator.log")
+    return $0 ~ "^operator reset t=" num "$" || $0 ~ "^operator reset at [0-9][0-9]:[0-9][0-9]:[0-9][0-9]$"
   if (name == "motion_status.log")
     return $0 ~ "^<Status job=\"[0-9]+\" state=\"(queued|running|done|aborted|rejected)\" gripper=\"(open|closed)\" q=\"[-+0-9.eE ]+\" msg=\".*\"/>$"
   if (name == "verify.out")
@@ -44,12 +47,36 @@ function known(   i) {
     for (i = 1; i <= nextra; ++i) if ($0 ~ extra[i]) return 1
     return 0
   }
+  # The whole cell (scripts/demo_full_cell.sh run by soak_cell.sh).
+  if (name == "demo.out")
+    return $0 ~ "^(== hybridcell: |-- operator display: |cell t= *" num " |-- summary: |   operator resets |-- ground truth |   verify_safety (instants|check|result)=|   violation check=|-- replay of the event log$|   replay: |   the assembly did not complete |   verify_safety found a violation$)"
+  if (name == "planner_host.out")
+    return $0 ~ "^cell t= *" num " [a-z0-9_]+ +" ||
+           $0 ~ "^planner_host: display=http://[0-9.]+:[0-9]+/( \\(headless\\))?$" ||
+           $0 ~ "^planner_host: level=(info|warn) (config|cp1_reference|robot|scan_verdict|scan|t)=" ||
+           $0 ~ "^summary \\{.*\\}$"
+  # planner_host's stderr: the display server's one-line events, and the one diagnostic PCL
+  # prints itself: RANSAC's degenerate sample while fitting a plane (it draws again).
+  if (name == "planner_host.err")
+    return $0 ~ "^display level=(info|warn) event=[a-z_]+( |$)" ||
+           $0 == "[pcl::SampleConsensusModelPlane::isSampleGood] Sample points too similar or collinear!"
+  if (name == "sim_world.out")
+    return $0 ~ "^sim_world: scan_port=[0-9]+ skeleton_to=[0-9.]+:[0-9]+ display=ws://.* scenario=[a-z0-9]+ seed=[0-9]+$"
+  if (name == "world.log")
+    return $0 ~ "^world t=" num " (event=[a-z_]+ |scan cp=cp[12] frames=[0-9]+ points=[0-9]+$|task [a-z_]+ |scenario [0-9]: |display_(connected|disconnected|unreachable) )"
+  if (name == "cell.jsonl") return $0 ~ "^\\{.*\"type\":\"(header|input|decision)\"\\}$"
+  if (name == "replay.out") return $0 ~ "^replay: (same decisions|DIFFERS after) "
+  if (name == "result") return $0 ~ "^host=[0-9]+ verify=[0-9]+ replay=[0-9]+$"
   return 0
 }
 !known() { ++unknown; if (unknown <= 20) printf "unknown %s:%d: %s\n", name, FNR, substr($0, 1, 200) }
 # Known formats that still report something wrong.
 name == "host.out" && /level=warn/ { ++warn_host }
 name == "verify.out" && /^violation/ { ++bad }
+name == "safety_mcu.out" && /event=log_dropped/ { ++bad }
+name == "replay.out" && /DIFFERS/ { ++bad }
+name == "demo.out" && /^   (the assembly did not complete|verify_safety found a violation)/ { ++bad }
+name == "planner_host.out" && /level=warn/ { ++warn_host }
 END {
   for (f in count) printf "file=%s lines=%d\n", f, count[f]
   printf "lines=%d unknown=%d bad=%d host_warnings=%d\n", total, unknown + 0, bad + 0, warn_host + 0

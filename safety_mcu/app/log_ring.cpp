@@ -1,5 +1,6 @@
 #include "log_ring.hpp"
 
+#include <sched.h>
 #include <time.h>
 
 namespace hybridcell::safety::app {
@@ -50,20 +51,36 @@ std::size_t LogRing::drain(std::FILE* out) {
 
 LogWriter::LogWriter(LogRing* ring, std::FILE* out, unsigned period_ms)
     : ring_(ring), out_(out), period_ms_(period_ms) {
-  thread_ = std::thread([this] {
-    const timespec pause{0, static_cast<long>(period_ms_) * 1'000'000L};
-    while (running_.load(std::memory_order_acquire)) {
-      ring_->drain(out_);
-      nanosleep(&pause, nullptr);
-    }
-  });
+  pthread_attr_t attr;
+  if (pthread_attr_init(&attr) != 0) return;
+  sched_param normal{};
+  normal.sched_priority = 0;
+  const bool configured = pthread_attr_setstacksize(&attr, 256 * 1024) == 0 &&
+                          pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED) == 0 &&
+                          pthread_attr_setschedpolicy(&attr, SCHED_OTHER) == 0 &&
+                          pthread_attr_setschedparam(&attr, &normal) == 0;
+  started_ = configured && pthread_create(&thread_, &attr, &LogWriter::run, this) == 0;
+  pthread_attr_destroy(&attr);
+}
+
+void* LogWriter::run(void* self) {
+  auto* w = static_cast<LogWriter*>(self);
+  const timespec pause{0, static_cast<long>(w->period_ms_) * 1'000'000L};
+  while (w->running_.load(std::memory_order_acquire)) {
+    w->ring_->drain(w->out_);
+    nanosleep(&pause, nullptr);
+  }
+  return nullptr;
 }
 
 LogWriter::~LogWriter() { stop(); }
 
 void LogWriter::stop() {
   running_.store(false, std::memory_order_release);
-  if (thread_.joinable()) thread_.join();
+  if (started_) {
+    pthread_join(thread_, nullptr);
+    started_ = false;
+  }
   ring_->drain(out_);
 }
 

@@ -13,8 +13,9 @@
 #include <cstdarg>
 #include <cstdint>
 #include <cstdio>
+#include <pthread.h>
+
 #include <memory>
-#include <thread>
 
 namespace hybridcell::safety::app {
 
@@ -48,11 +49,14 @@ class LogRing {
   std::uint64_t reported_dropped_ = 0;  // consumer only
 };
 
-// The thread that drains a LogRing into a FILE every `period_ms`. Start it before the process
-// asks for SCHED_FIFO (threads inherit the policy of their creator); stop() drains what is left.
+// The thread that drains a LogRing into a FILE every `period_ms`, at SCHED_OTHER whatever its
+// creator runs at, on a 256 kB stack (mlockall makes a thread's whole stack resident: the default
+// 8 MB would be 8 MB of locked memory). stop() drains what is left. `started()` is false if the
+// thread could not be created; then nothing is written until stop().
 class LogWriter {
  public:
   LogWriter(LogRing* ring, std::FILE* out, unsigned period_ms = 5);
+  bool started() const { return started_; }
   ~LogWriter();  // stop()
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
@@ -64,7 +68,9 @@ class LogWriter {
   std::FILE* out_;
   unsigned period_ms_;
   std::atomic<bool> running_{true};
-  std::thread thread_;
+  pthread_t thread_{};
+  bool started_ = false;
+  static void* run(void* self);
 };
 
 }  // namespace hybridcell::safety::app

@@ -177,6 +177,7 @@ int main(int argc, char** argv) {
   // asked for, so it runs at normal priority and only it can block in write().
   auto log_ring = std::make_unique<LogRing>();
   LogWriter log_writer(log_ring.get(), stdout);
+  if (!log_writer.started()) return fail("cannot start the log writer thread");
   const std::string notes = apply_realtime({cfg.lock_memory, cfg.rt_priority, cfg.cpu});
   if (!notes.empty()) std::fprintf(stderr, "safety_mcu: notice: %s", notes.c_str());
   std::printf(

@@ -3,7 +3,7 @@
 find_package(nlohmann_json REQUIRED)
 # On by default (-DHC_CELL_SCENARIO_TESTS=OFF skips them): the CI failures that made them opt-in
 # (a port race, CP1 without a reference before the first pick, kuka_sim's path-step hang) are
-# fixed (docs/operation.md, "Status"). Scenario 3 is ignored until CP1 sees the whole bin.
+# fixed (docs/operation.md, "Status"). All four run since CP1 sees the whole bin.
 option(HC_CELL_SCENARIO_TESTS "Register the end-to-end cell scenario tests" ON)
 if(HC_CELL_SCENARIO_TESTS AND TARGET sim_world AND TARGET verify_safety AND TARGET planner_host)
   hc_add_suite(NAME cell_scenario_tests

@@ -27,3 +27,15 @@ foreach(chain IN ITEMS "test_safety_chain_truth;20;integration;180;5" "soak_safe
     target_compile_definitions(${name} PRIVATE HC_CHAIN_MISCALIBRATED=1)
   endif()
 endforeach()
+
+# The soak of the whole cell (scripts/soak_cell.sh): one complete assembly with planner_host,
+# about 4 min on 2 cores. It runs alone (RUN_SERIAL) so that its deadline check measures the
+# cell, not a neighbouring suite; -DHC_CELL_SOAK_TEST=OFF skips it.
+option(HC_CELL_SOAK_TEST "Register the soak of the whole cell" ON)
+if(HC_CELL_SOAK_TEST AND TARGET planner_host AND TARGET sim_world)
+  hc_add_suite(NAME soak_full_cell SOURCES test_cell_soak.cpp LABELS soak TIMEOUT 1200 NO_LEAK_CHECK)
+  target_compile_definitions(soak_full_cell PRIVATE HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    HC_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  add_dependencies(soak_full_cell kuka_sim safety_mcu planner_host sim_world verify_safety)
+  set_tests_properties(soak_full_cell PROPERTIES RUN_SERIAL TRUE)
+endif()
