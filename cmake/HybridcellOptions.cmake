@@ -1,3 +1,12 @@
+# Under -fsanitize=address Eigen stops trusting glibc's 16-byte malloc alignment and allocates
+# its aligned objects with an offset of its own; Debian's PCL, built without ASan, frees them with
+# plain free() ("attempting free on address which was not malloc()-ed", 16 bytes into the block,
+# in RandomSampleConsensus::computeModel). ASan's malloc is 16-byte aligned on x86-64 too, so the
+# sanitized build keeps the ABI the libraries were built with.
+function(hc_sanitized_eigen target)
+  target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endfunction()
+
 # Warnings and language level for the project's own targets only; third-party headers are
 # included as SYSTEM by their imported targets, so -Werror never trips on them.
 function(hc_target_options target)
@@ -11,6 +20,7 @@ function(hc_target_options target)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=all -Wno-error=maybe-uninitialized)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    hc_sanitized_eigen(${target})
   endif()
   if(HC_SANITIZE_THREAD)
     target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)
@@ -31,6 +41,7 @@ function(hc_target_options_relaxed target)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -Wno-error=maybe-uninitialized)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    hc_sanitized_eigen(${target})
   endif()
   if(HC_SANITIZE_THREAD)
     target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)

@@ -1,11 +1,16 @@
 #!/usr/bin/env bash
 # Builds the project with a sanitizer in its own build folder and runs suites there.
-# Usage: run_variant.sh SOURCE_DIR BUILD_DIR asan|tsan [safety|host]
+# Usage: run_variant.sh SOURCE_DIR BUILD_DIR asan|tsan [safety|host|integration]
 #   safety (default): the industrial PC's components (-DHC_SAFETY_ONLY=ON: protocol, safety_mcu,
 #                     fieldbus, kuka_sim, impairment proxy) and their unit and integration suites.
 #   host:             the full tree (planner_host with PCL, OMPL, FCL, Boost) and the `unit` suites
 #                     the safety scope does not run: planning, tracking, parts, motion, world, cell,
 #                     display, verify. docs/static-analysis.md "Sanitizers" lists the exclusions.
+#   integration:      the full tree and the planner_host side's `integration` suites, which start
+#                     real processes (planner_host, sim_world, track_humans, kuka_sim, safety_mcu)
+#                     over loopback: planning, tracking end to end, parts pipeline, world, display
+#                     in a browser, verify, the safety chain against the truth and the cell's
+#                     scenarios. The safety scope runs the rest of that label.
 set -euo pipefail
 src=$(cd "$1" && pwd) build=$2 kind=$3 scope=${4:-safety}
 # Under TSan (5-15x slower) the end-to-end run cannot hold safety_mcu's 4 ms cycle and 1.5 ms
@@ -26,17 +31,26 @@ case "$scope" in
   # stack the suppressions can match (lsan.supp).
   host) only=OFF labels='unit' unwind=':fast_unwind_on_malloc=0'
         skip="$skip|^(protocol_.*|safety_.*|test_fieldbus_map|test_controller_model)\$" ;;
-  *) echo "run_variant: unknown scope '$scope' (safety or host)" >&2; exit 2 ;;
+  # The cell's scenarios and the safety chain against the truth are timing-bound under ASan:
+  # the sanitized host's data arrives older than safety_mcu's bounds, so the robot never moves
+  # and the scenario never finishes (measured: docs/static-analysis.md). Their processes still run
+  # sanitized, in the process runs at the end of this script.
+  integration)
+        only=OFF labels='integration' unwind=':fast_unwind_on_malloc=0'
+        skip="$skip|^(protocol_.*|impairment_tests|test_modbus_.*|test_motion_channel|test_kuka_sim_mbpoll|test_e2e_safety_mcu|test_can_vcan|cell_scenario_tests|test_safety_chain_truth)\$"
+        export HC_TIMING_SLACK=${HC_TIMING_SLACK:-3} ;;
+  *) echo "run_variant: unknown scope '$scope' (safety, host or integration)" >&2; exit 2 ;;
 esac
 export CCACHE_BASEDIR="$src" CCACHE_NOHASHDIR=1
 mkdir -p "$build"
 cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DHC_SAFETY_ONLY=$only \
       -DHC_SANITIZER_TESTS=OFF "$flag" >/dev/null
-exclude='vm|slow|fuzz|sanitize|scenario'
+exclude='vm|slow|fuzz|sanitize'
+[ "$scope" = integration ] || exclude="$exclude|scenario"
 cd "$build"
 targets=()  # empty: everything
-if [ "$scope" = host ]; then
+if [ "$scope" != safety ]; then
   # Only the selected suites' executables (and what they depend on): the full tree also holds
   # fuzzers, benches and tools, a third more PCL-heavy compiles that no suite here runs.
   while read -r name; do
@@ -44,6 +58,14 @@ if [ "$scope" = host ]; then
           sed -E 's/^add_test\(\[=\[[^]]*\]=\] "([^"]*)".*/\1/' || true)
     case "$exe" in "$PWD"/bin/*) targets+=("$(basename "$exe")") ;; esac
   done < <(ctest -N -L "$labels" -LE "$exclude" -E "$skip" | sed -n 's/^ *Test *#[0-9]*: //p')
+  if [ "$scope" = integration ]; then
+    # Integration suites start the project's programs by path: every executable in bin/ but the
+    # benchmarks.
+    while read -r out; do
+      name=${out#bin/}
+      case "$name" in bench_*|*_bench) ;; *) targets+=("$name") ;; esac
+    done < <(ninja -t targets all | sed -n 's/^\(bin\/[^/:]*\): .*/\1/p')
+  fi
 fi
 cmake --build . --parallel 2 ${targets[@]:+--target "${targets[@]}"} >build.log 2>&1 || { tail -n 40 build.log; exit 1; }
 # Any sanitizer report fails the test: halt_on_error and a non-zero exit code. Suppressions hold
@@ -53,4 +75,32 @@ export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:abort_on_error=0$unwind
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
-ctest --output-on-failure -L "$labels" -LE "$exclude" -E "$skip" -j 2 --timeout 600
+status=0
+ctest --output-on-failure -L "$labels" -LE "$exclude" -E "$skip" -j 2 --timeout 600 || status=$?
+if [ "$scope" = integration ]; then
+  # The whole cell (planner_host, sim_world, safety_mcu, kuka_sim) and the safety chain
+  # (sim_kinects, track_humans, safety_mcu, kuka_sim) as sanitized processes with real traffic.
+  # How far they get is timing; what counts is that no process reports anything. Each ends on
+  # SIGTERM and exits normally, so LeakSanitizer runs in each.
+  report='ERROR: (Address|Leak)Sanitizer|runtime error:|SUMMARY: (Address|Leak|UndefinedBehavior)Sanitizer'
+  runs=$build/sanitized-processes
+  rm -rf "$runs"; mkdir -p "$runs/cell" "$runs/chain"
+  "$src/scripts/demo_full_cell.sh" --build "$build" --headless --scenario 4 --start-after SHELL \
+    --timeout 120 --work "$runs/cell" >"$runs/cell/demo.out" 2>&1 || true
+  "$src/scripts/soak.sh" --build "$build" --seconds 30 --keep --work "$runs/chain" \
+    >"$runs/chain/soak.out" 2>&1 || true
+  for run in cell chain; do
+    procs=$(ls "$runs/$run" | tr '\n' ' ')
+    if grep -lE "$report" "$runs/$run"/* >/dev/null 2>&1; then
+      echo "run_variant: sanitizer report in the $run run:"; grep -nE -A 20 "$report" "$runs/$run"/* | head -n 60
+      status=1
+    elif [ "$run" = cell ] && ! grep -q "^summary " "$runs/cell/planner_host.out" 2>/dev/null; then
+      echo "run_variant: the cell run ended without planner_host's summary (files in $runs/cell)"; status=1
+    elif [ "$run" = chain ] && ! grep -q "^soak check=logs" "$runs/chain/soak.out"; then
+      echo "run_variant: the chain run did not reach its checks (files in $runs/chain)"; status=1
+    else
+      echo "run_variant: $run run under the sanitizer: no report in $procs"
+    fi
+  done
+fi
+exit $status
