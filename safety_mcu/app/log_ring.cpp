@@ -7,6 +7,9 @@ namespace hybridcell::safety::app {
 
 LogRing::LogRing() : slots_(std::make_unique<Slot[]>(kSlots)) {}
 
+// printf-style on purpose: the format attribute in the header lets the compiler check every
+// call's arguments against its format, which a parameter pack would not.
+// NOLINTNEXTLINE(cert-dcl50-cpp)
 bool LogRing::printf(const char* fmt, ...) {
   const std::uint64_t head = head_.load(std::memory_order_relaxed);
   if (head - tail_.load(std::memory_order_acquire) >= kSlots) {
@@ -34,7 +37,7 @@ std::size_t LogRing::drain(std::FILE* out) {
   const std::size_t lines = static_cast<std::size_t>(head - tail);
   for (; tail != head; ++tail) {
     const Slot& s = slots_[tail % kSlots];
-    std::fwrite(s.text, 1, s.length, out);
+    if (std::fwrite(s.text, 1, s.length, out) != s.length) ++write_failures_;
     // Each slot goes back as soon as it is written, so a slow write frees the ring gradually.
     tail_.store(tail + 1, std::memory_order_release);
   }
@@ -55,7 +58,7 @@ LogWriter::LogWriter(LogRing* ring, std::FILE* out, unsigned period_ms)
   if (pthread_attr_init(&attr) != 0) return;
   sched_param normal{};
   normal.sched_priority = 0;
-  const bool configured = pthread_attr_setstacksize(&attr, 256 * 1024) == 0 &&
+  const bool configured = pthread_attr_setstacksize(&attr, std::size_t{256} * 1024) == 0 &&
                           pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED) == 0 &&
                           pthread_attr_setschedpolicy(&attr, SCHED_OTHER) == 0 &&
                           pthread_attr_setschedparam(&attr, &normal) == 0;

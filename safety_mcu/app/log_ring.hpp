@@ -36,6 +36,9 @@ class LogRing {
   std::size_t drain(std::FILE* out);
 
   std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+  // Lines the FILE refused (disk full, closed pipe), counted by the consumer; read it once the
+  // writer has stopped.
+  std::uint64_t write_failures() const { return write_failures_; }
 
  private:
   struct Slot {
@@ -47,6 +50,7 @@ class LogRing {
   std::atomic<std::uint64_t> tail_{0};  // next slot the consumer writes
   std::atomic<std::uint64_t> dropped_{0};
   std::uint64_t reported_dropped_ = 0;  // consumer only
+  std::uint64_t write_failures_ = 0;    // consumer only
 };
 
 // The thread that drains a LogRing into a FILE every `period_ms`, at SCHED_OTHER whatever its

@@ -270,6 +270,10 @@ int main(int argc, char** argv) {
     }
   }
   log_writer.stop();
+  if (log_ring->write_failures() != 0) {
+    std::fprintf(stderr, "safety_mcu: warning: %llu log lines could not be written\n",
+                 static_cast<unsigned long long>(log_ring->write_failures()));
+  }
   (void)link->deactivate();
   (void)link->finalize();
   std::printf("%s\n", stats->json().c_str());
