@@ -24,3 +24,11 @@ if(HC_SANITIZER_TESTS AND HC_SANITIZE_HOST_TEST AND NOT HC_SANITIZE AND NOT HC_S
                    ${CMAKE_BINARY_DIR}/variant-asan-host asan host)
   set_tests_properties(sanitize_asan_host PROPERTIES LABELS "sanitize;slow" TIMEOUT 7200 RUN_SERIAL ON)
 endif()
+# The same build folder, the planner_host side's integration suites and the whole cell and the
+# safety chain as sanitized processes (run_variant.sh ... asan integration).
+if(HC_SANITIZER_TESTS AND HC_SANITIZE_HOST_TEST AND NOT HC_SANITIZE AND NOT HC_SANITIZE_THREAD)
+  add_test(NAME sanitize_asan_integration
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_variant.sh ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR}/variant-asan-host asan integration)
+  set_tests_properties(sanitize_asan_integration PROPERTIES LABELS "sanitize;slow" TIMEOUT 7200 RUN_SERIAL ON)
+endif()
