@@ -19,5 +19,5 @@ target_compile_definitions(cell_live_tracker_tests PRIVATE HC_SOURCE_DIR="${hybr
 hc_add_suite(NAME cell_control_point_tests
   SOURCES test_control_points.cpp
   LIBS hc_cell_points hc_world hc_parts_pcl
-  LABELS unit TIMEOUT 120 NO_LEAK_CHECK)
+  LABELS unit TIMEOUT 600 NO_LEAK_CHECK)  # ~30 s; under ASan about 4x
 target_compile_definitions(cell_control_point_tests PRIVATE HC_SOURCE_DIR="${hybridcell_SOURCE_DIR}")
