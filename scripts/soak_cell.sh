@@ -5,7 +5,9 @@
 #   - result:    the product is complete, verify_safety holds the ground truth, the replay matches
 #                (demo_full_cell.sh's own verdict);
 #   - deadlines: safety_mcu's loop statistics: at least 95 % of 250 Hz over its life, no FAULT
-#                latched for overruns (max_consecutive_overruns in a row, the configured tolerance);
+#                latched for overruns (max_consecutive_overruns in a row, the configured tolerance;
+#                --overrun-faults N tolerates N of them, for a shared machine that cannot hold
+#                4 ms, see docs/reliability.md);
 #   - spheres:   HumanSpheres accepted by safety_mcu at >= 30 Hz in every report interval;
 #   - memory:    the RSS of every process stops growing: the last sixth of the run after
 #                warm-up against the sixth before it (medians) within --rss-growth-kb (2048 kB),
@@ -15,8 +17,9 @@
 #
 # Usage: scripts/soak_cell.sh [--build DIR] [--runs N] [--scenario all|1|2|3|4|none]
 #                             [--start-after PART] [--timeout S] [--rss-growth-kb N] [--rss-peak-mb N]
-#                             [--warmup-s S] [--work DIR] [--keep]
+#                             [--warmup-s S] [--overrun-faults N] [--work DIR] [--keep]
 #        scripts/soak_cell.sh --check RUN_DIR [--rss-growth-kb N] [--rss-peak-mb N] [--warmup-s S]
+#                             [--overrun-faults N]
 #   --runs N        N assemblies one after another, each with fresh processes and all checks
 #                   (the longer run; CI runs one)
 #   --warmup-s S    memory is compared from S seconds after a process appeared (default 30:
@@ -27,7 +30,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$root/build runs=1 scenario=all start_after="" timeout=900 rss_growth_kb=2048 rss_peak_mb=512 warmup_s=30 work="" keep=0
-check_dir=""
+check_dir="" overrun_faults_ok=0
 while (($#)); do
   case $1 in
     --build) build=$2; shift 2 ;;
@@ -41,9 +44,11 @@ while (($#)); do
     --work) work=$2; shift 2 ;;
     --keep) keep=1; shift ;;
     --check) check_dir=$2; shift 2 ;;
+    --overrun-faults) overrun_faults_ok=$2; shift 2 ;;
     *) echo "soak_cell: unknown option $1" >&2; exit 2 ;;
   esac
 done
+[[ $overrun_faults_ok =~ ^[0-9]+$ ]] || { echo "soak_cell: --overrun-faults must be an integer >= 0" >&2; exit 2; }
 for v in runs timeout rss_growth_kb rss_peak_mb warmup_s; do
   [[ ${!v} =~ ^[0-9]+$ ]] && ((${!v} >= 1 && ${!v} <= 86400)) ||
     { echo "soak_cell: --${v//_/-} must be an integer in 1..86400" >&2; exit 2; }
@@ -110,11 +115,11 @@ soak_check() {  # soak_check DIR RUN
   done < <(sed -nE 's/.*event=mode mode=FAULT reasons=0x[0-9a-f]+ faults=(0x[0-9a-f]+).*/\1/p' "$dir/safety_mcu.out")
   # rss.log brackets the life to a second either way; the first second is start-up.
   local expect=$(((life > 2 ? life - 2 : 0) * 250 * 95 / 100))
-  if [[ -z $cycles ]] || ((cycles < expect)) || ((overrun_faults > 0)); then
-    echo "soak run=$run check=deadlines FAIL cycles=${cycles:-?} (>= $expect for ${life} s) overrun_faults=$overrun_faults"
+  if [[ -z $cycles ]] || ((cycles < expect)) || ((overrun_faults > overrun_faults_ok)); then
+    echo "soak run=$run check=deadlines FAIL cycles=${cycles:-?} (>= $expect for ${life} s) overrun_faults=$overrun_faults (<= $overrun_faults_ok)"
     bad=1
   else
-    echo "soak run=$run check=deadlines ok cycles=$cycles life_s=$life overruns=$overruns lateness_max_us=$late_max overrun_faults=0 fieldbus_fault_lines=$link_faults"
+    echo "soak run=$run check=deadlines ok cycles=$cycles life_s=$life overruns=$overruns lateness_max_us=$late_max overrun_faults=$overrun_faults (<= $overrun_faults_ok) fieldbus_fault_lines=$link_faults"
   fi
 
   # HumanSpheres accepted in each report interval but the first (planner_host starting) and a

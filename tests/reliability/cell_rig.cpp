@@ -151,12 +151,33 @@ void end_process(pid_t pid) {
 CellRig::CellRig(const RigOptions& o) {
   char tmpl[] = "/tmp/hc_rel.XXXXXX";
   dir_ = mkdtemp(tmpl);
-  modbus_port_ = free_loopback_port(SOCK_STREAM);
-  motion_port_ = free_loopback_port(SOCK_STREAM);
   mcu_port_ = free_loopback_port(SOCK_DGRAM);
   host_port_ = free_loopback_port(SOCK_DGRAM);  // with a proxy: its downstream socket
   const int host_bind = o.proxy ? free_loopback_port(SOCK_DGRAM) : host_port_;
   proxy_port_ = o.proxy ? free_loopback_port(SOCK_DGRAM) : 0;
+
+  // A port that was free a moment ago can be taken meanwhile (an ephemeral port of another
+  // connection: seen once, "cannot listen for motion jobs ... Address already in use"), so
+  // kuka_sim gets new ports and another start when it exits instead of becoming ready.
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    modbus_port_ = free_loopback_port(SOCK_STREAM);
+    motion_port_ = free_loopback_port(SOCK_STREAM);
+    sim_ = spawn_to_file({HC_KUKA_SIM, "--robot", HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot",
+                          "--modbus-port", std::to_string(modbus_port_), "--motion-port",
+                          std::to_string(motion_port_), "--log", dir_ + "/kuka_sim.log"},
+                         dir_ + "/kuka_sim.out");
+    bool exited = false;
+    for (int i = 0; i < 500 && slurp(dir_ + "/kuka_sim.out").find("ready") == std::string::npos; ++i) {
+      int status = 0;
+      if (waitpid(sim_, &status, WNOHANG) == sim_) {
+        exited = true;
+        break;
+      }
+      sleep_ms(10);
+    }
+    if (!exited) break;
+    sim_ = -1;
+  }
 
   key_path_ = dir_ + "/key";
   std::ofstream(key_path_) << std::string(64, 'a') << "\n";
@@ -175,15 +196,6 @@ CellRig::CellRig(const RigOptions& o) {
   for (const auto& [k, v] : base) conf = set_key(conf, k, v);
   for (const auto& [k, v] : o.config) conf = set_key(conf, k, v);
   std::ofstream(dir_ + "/safety_mcu.conf") << conf;
-
-  sim_ = spawn_to_file({HC_KUKA_SIM, "--robot", HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot",
-                        "--modbus-port", std::to_string(modbus_port_), "--motion-port",
-                        std::to_string(motion_port_), "--log", dir_ + "/kuka_sim.log"},
-                       dir_ + "/kuka_sim.out");
-  for (int i = 0; i < 500 && slurp(dir_ + "/kuka_sim.out").find("ready") == std::string::npos;
-       ++i) {
-    sleep_ms(10);
-  }
   if (o.proxy) {
     std::vector<std::string> args = {HC_BIN_DIR "/udp_impair", "--listen",
                                      std::to_string(proxy_port_), "--forward",

@@ -31,7 +31,8 @@ case "$scope" in
   # stack the suppressions can match (lsan.supp).
   host) only=OFF labels='unit' unwind=':fast_unwind_on_malloc=0'
         skip="$skip|^(protocol_.*|safety_.*|test_fieldbus_map|test_controller_model)\$" ;;
-  # The cell's scenarios and the safety chain against the truth are timing-bound under ASan:
+  # The cell's scenarios and the safety chain against the truth are timing-bound under ASan
+  # (and more so under TSan):
   # the sanitized host's data arrives older than safety_mcu's bounds, so the robot never moves
   # and the scenario never finishes (measured: docs/static-analysis.md). Their processes still run
   # sanitized, in the process runs at the end of this script.
@@ -82,7 +83,7 @@ if [ "$scope" = integration ]; then
   # (sim_kinects, track_humans, safety_mcu, kuka_sim) as sanitized processes with real traffic.
   # How far they get is timing; what counts is that no process reports anything. Each ends on
   # SIGTERM and exits normally, so LeakSanitizer runs in each.
-  report='ERROR: (Address|Leak)Sanitizer|runtime error:|SUMMARY: (Address|Leak|UndefinedBehavior)Sanitizer'
+  report='ERROR: (Address|Leak)Sanitizer|runtime error:|SUMMARY: (Address|Leak|UndefinedBehavior|Thread)Sanitizer|WARNING: ThreadSanitizer'
   runs=$build/sanitized-processes
   rm -rf "$runs"; mkdir -p "$runs/cell" "$runs/chain"
   "$src/scripts/demo_full_cell.sh" --build "$build" --headless --scenario 4 --start-after SHELL \

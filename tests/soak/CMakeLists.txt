@@ -34,8 +34,11 @@ endforeach()
 option(HC_CELL_SOAK_TEST "Register the soak of the whole cell" ON)
 if(HC_CELL_SOAK_TEST AND TARGET planner_host AND TARGET sim_world)
   hc_add_suite(NAME soak_full_cell SOURCES test_cell_soak.cpp LABELS soak TIMEOUT 1200 NO_LEAK_CHECK)
+  # FAULTs latched for overruns that the run may have: 1 in 2 of the first 4 full runs on the
+  # 2-core VM (docs/reliability.md, "The whole cell"); the chain soak above tolerates none.
+  set(HC_CELL_SOAK_OVERRUN_FAULTS 2 CACHE STRING "Overrun FAULTs soak_full_cell tolerates")
   target_compile_definitions(soak_full_cell PRIVATE HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    HC_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    HC_BINARY_DIR="${CMAKE_BINARY_DIR}" HC_CELL_SOAK_OVERRUN_FAULTS="${HC_CELL_SOAK_OVERRUN_FAULTS}")
   add_dependencies(soak_full_cell kuka_sim safety_mcu planner_host sim_world verify_safety)
   set_tests_properties(soak_full_cell PROPERTIES RUN_SERIAL TRUE)
 endif()

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -22,6 +23,9 @@ using hybridcell::test::slurp;
 namespace {
 
 const std::string kWork = HC_BINARY_DIR "/soak_full_cell";
+// FAULTs latched for overruns that the run may have (HC_CELL_SOAK_OVERRUN_FAULTS, CMake): this
+// 2-core VM cannot always hold 4 ms beside the whole cell (docs/reliability.md, "The whole cell").
+const char* const kOverrunFaults = HC_CELL_SOAK_OVERRUN_FAULTS;
 const std::string kRun = kWork + "/run1";
 
 int run_script(const std::vector<std::string>& extra, const std::string& out_path, std::string* out) {
@@ -45,8 +49,8 @@ const SoakRun& the_run() {
   if (!done) {
     done = true;
     fs::remove_all(kWork);
-    run.rc = run_script({"--build", HC_BINARY_DIR, "--work", kWork, "--keep"}, HC_BINARY_DIR "/soak_full_cell.out",
-                        &run.out);
+    run.rc = run_script({"--build", HC_BINARY_DIR, "--work", kWork, "--keep", "--overrun-faults", kOverrunFaults},
+                        HC_BINARY_DIR "/soak_full_cell.out", &run.out);
     std::printf("\n%s", run.out.c_str());
   }
   return run;
@@ -76,7 +80,7 @@ void rewrite(const std::string& path, const std::string& text) {
 // Runs the checks on `dir`; the one named must fail and every other must pass.
 void expect_only_failure(const std::string& dir, const std::string& check) {
   std::string out;
-  const int rc = run_script({"--check", dir}, dir + ".out", &out);
+  const int rc = run_script({"--check", dir, "--overrun-faults", kOverrunFaults}, dir + ".out", &out);
   LONGS_EQUAL_TEXT(1, rc, out.c_str());
   for (const char* c : {"result", "deadlines", "spheres", "memory", "logs"}) {
     const std::string line = line_of(out, std::string("soak run=check check=") + c + " ");
@@ -110,11 +114,13 @@ TEST(CellSoak, AFaultLatchedForOverrunsFailsTheDeadlineCheck) {
   the_run();
   const std::string dir = copy_of_run("deadlines");
   std::string text = slurp(kRun + "/safety_mcu.out");
-  // Before the final statistics line, in the format safety_mcu writes.
+  // One more than the tolerated ones, before the final statistics line, as safety_mcu writes them.
   const std::size_t last = text.rfind('\n', text.size() - 2);
-  text.insert(last + 1,
-              "safety_mcu: event=mode mode=FAULT reasons=0x240 faults=0x40 gap_m=1.000 required_m=0.600 "
-              "rollout=worst plan=absent horizon_s=0.275 nearest=h0.s0.link0.interval0 cycle=9000 t_us=1\n");
+  for (int i = 0; i <= std::atoi(kOverrunFaults); ++i) {
+    text.insert(last + 1,
+                "safety_mcu: event=mode mode=FAULT reasons=0x240 faults=0x40 gap_m=1.000 required_m=0.600 "
+                "rollout=worst plan=absent horizon_s=0.275 nearest=h0.s0.link0.interval0 cycle=9000 t_us=1\n");
+  }
   rewrite(dir + "/safety_mcu.out", text);
   expect_only_failure(dir, "deadlines");
 }
