@@ -23,7 +23,9 @@ function(hc_target_options target)
     hc_sanitized_eigen(${target})
   endif()
   if(HC_SANITIZE_THREAD)
-    target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)
+    # GCC 12 warns (-Wtsan) that TSan does not model std::atomic_thread_fence, which Boost.Asio
+    # uses (the display server and client): a warning to know about, not an error in our code.
+    target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer -Wno-error=tsan)
     target_link_options(${target} PRIVATE -fsanitize=thread)
   endif()
 endfunction()
@@ -44,7 +46,9 @@ function(hc_target_options_relaxed target)
     hc_sanitized_eigen(${target})
   endif()
   if(HC_SANITIZE_THREAD)
-    target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)
+    # GCC 12 warns (-Wtsan) that TSan does not model std::atomic_thread_fence, which Boost.Asio
+    # uses (the display server and client): a warning to know about, not an error in our code.
+    target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer -Wno-error=tsan)
     target_link_options(${target} PRIVATE -fsanitize=thread)
   endif()
 endfunction()
