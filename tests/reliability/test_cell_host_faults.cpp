@@ -131,19 +131,26 @@ pid_t start_cell_in_run(pid_t* demo) {
   return -1;
 }
 
+// Starts the cell, sends `sig` to planner_host once safety_mcu holds RUN, and returns safety_mcu's
+// first mode line after the signal that is not RUN (t_us = 0 if none within 1.5 s).
+ModeEvent signal_in_run(int sig, pid_t* demo, pid_t* host, std::uint64_t* t0) {
+  *host = start_cell_in_run(demo);
+  CHECK(*demo > 0);
+  CHECK_TEXT(*host > 0, "the cell never held RUN for 0.2 s within 60 s (or no planner_host)");
+  *t0 = mono_us();
+  kill(*host, sig);
+  return wait_for(kDir + "/safety_mcu.out", *t0, [](const ModeEvent& e) { return e.mode != "RUN"; }, 1500);
+}
+
 }  // namespace
 
 TEST_GROUP(CellHostFaults){};
 
 TEST(CellHostFaults, PausingPlannerHostStopsTheCellWhichResumesWithoutAResetAndFinishesTheAssembly) {
-  pid_t demo = -1;
-  const pid_t host = start_cell_in_run(&demo);
-  CHECK(demo > 0);
-  CHECK_TEXT(host > 0, "the cell never held RUN for 0.2 s within 60 s (or no planner_host)");
+  pid_t demo = -1, host = -1;
+  std::uint64_t t0 = 0;
   const std::string log = kDir + "/safety_mcu.out";
-  const std::uint64_t t0 = mono_us();
-  kill(host, SIGSTOP);
-  const ModeEvent left = wait_for(log, t0, [](const ModeEvent& e) { return e.mode != "RUN"; }, 1500);
+  const ModeEvent left = signal_in_run(SIGSTOP, &demo, &host, &t0);
   const long paused_ms = static_cast<long>((mono_us() - t0) / 1000);
   if (paused_ms < 1000) sleep_ms(1000 - paused_ms);
   const std::uint64_t t1 = mono_us();
@@ -176,14 +183,10 @@ TEST(CellHostFaults, PausingPlannerHostStopsTheCellWhichResumesWithoutAResetAndF
 }
 
 TEST(CellHostFaults, KillingPlannerHostStopsTheCellAndTheRobotIsNeverReleasedAgain) {
-  pid_t demo = -1;
-  const pid_t host = start_cell_in_run(&demo);
-  CHECK(demo > 0);
-  CHECK_TEXT(host > 0, "the cell never held RUN for 0.2 s within 60 s (or no planner_host)");
+  pid_t demo = -1, host = -1;
+  std::uint64_t t0 = 0;
   const std::string log = kDir + "/safety_mcu.out";
-  const std::uint64_t t0 = mono_us();
-  kill(host, SIGKILL);
-  const ModeEvent left = wait_for(log, t0, [](const ModeEvent& e) { return e.mode != "RUN"; }, 1500);
+  const ModeEvent left = signal_in_run(SIGKILL, &demo, &host, &t0);
   sleep_ms(1500);  // nothing sends: the robot must stay stopped
   const std::uint64_t t_end = mono_us();
   const int rc = wait_exit(demo);  // the demo ends when its planner_host is gone
