@@ -32,3 +32,23 @@ if(HC_SANITIZER_TESTS AND HC_SANITIZE_HOST_TEST AND NOT HC_SANITIZE AND NOT HC_S
                    ${CMAKE_BINARY_DIR}/variant-asan-host asan integration)
   set_tests_properties(sanitize_asan_integration PROPERTIES LABELS "sanitize;slow" TIMEOUT 7200 RUN_SERIAL ON)
 endif()
+# ThreadSanitizer on the full tree, both host scopes in one build folder (run_variant.sh ... tsan
+# host|integration). Opt-in with both options: a third full build. 2026-12-23: 178 compiles in
+# 7 min cold on an idle 2-core machine, the unit scope 257 s, the integration scope 3.7 min.
+if(HC_SANITIZER_TESTS AND HC_TSAN_TEST AND HC_SANITIZE_HOST_TEST AND NOT HC_SANITIZE AND NOT HC_SANITIZE_THREAD)
+  add_test(NAME sanitize_tsan_host
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_variant.sh ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR}/variant-tsan-host tsan host)
+  add_test(NAME sanitize_tsan_integration
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_variant.sh ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR}/variant-tsan-host tsan integration)
+  set_tests_properties(sanitize_tsan_host sanitize_tsan_integration
+                       PROPERTIES LABELS "sanitize;slow" TIMEOUT 7200 RUN_SERIAL ON)
+endif()
+# The planted faults run_variant.sh checks each sanitized build against before its suites run.
+if(HC_SANITIZE OR HC_SANITIZE_THREAD)
+  find_package(Threads REQUIRED)
+  add_executable(sanitizer_canary sanitizer_canary.cpp)
+  hc_target_options(sanitizer_canary)
+  target_link_libraries(sanitizer_canary PRIVATE Threads::Threads)
+endif()

@@ -52,6 +52,7 @@ exclude='vm|slow|fuzz|sanitize'
 cd "$build"
 targets=()  # empty: everything
 if [ "$scope" != safety ]; then
+  targets+=(sanitizer_canary)
   # Only the selected suites' executables (and what they depend on): the full tree also holds
   # fuzzers, benches and tools, a third more PCL-heavy compiles that no suite here runs.
   while read -r name; do
@@ -76,6 +77,25 @@ export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:abort_on_error=0$unwind
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+# A clean run below only counts if this build, under these options, reports a planted fault of
+# each kind it is trusted with (sanitizer_canary.cpp).
+case "$kind" in
+  asan) planted='heap-overflow:AddressSanitizer: heap-buffer-overflow
+use-after-free:AddressSanitizer: heap-use-after-free
+undefined:runtime error: signed integer overflow
+leak:LeakSanitizer: detected memory leaks' ;;
+  tsan) planted='race:ThreadSanitizer: data race' ;;
+esac
+while IFS=: read -r fault expected; do
+  if out=$("$build/bin/sanitizer_canary" "$fault" </dev/null 2>&1); then
+    echo "run_variant: the $kind build ran a planted $fault without a report: its clean runs prove nothing"
+    exit 1
+  elif ! grep -qF "$expected" <<<"$out"; then
+    echo "run_variant: the planted $fault failed without the report '$expected':"; head -n 20 <<<"$out"
+    exit 1
+  fi
+  echo "run_variant: the $kind build reports a planted $fault ($expected)"
+done <<<"$planted"
 status=0
 ctest --output-on-failure -L "$labels" -LE "$exclude" -E "$skip" -j 2 --timeout 600 || status=$?
 if [ "$scope" = integration ]; then

@@ -56,14 +56,25 @@ struct PartsStation::Impl {
   std::unique_ptr<Cp2Watch> cp2_watch;
   bool cp2_ready = false;  // the awaited part has a model
   double cp2_radius_m = 0;  // its model radius: how far CP2 looks beyond its region
-  int errors = 0;
+  int errors = 0;          // scan errors since start
+  int unprinted = 0;       // of those, not printed since the last printed line
+  std::string last_error;  // the last printed error
   std::string last_verdict;
 
+  // A new error is printed at once; a repeat of the last one only every 20th time, because a
+  // blocked sensor repeats it at the scan rate. Each line says how many were not printed
+  // before it, so the count of every error stays in the log.
   void log_error(const std::string& what) {
-    if (errors++ % 20 == 0) {
-      std::printf("planner_host: level=warn scan=\"%s\" count=%d\n", what.c_str(), errors);
-      std::fflush(stdout);
+    ++errors;
+    if (what == last_error && unprinted < 19) {
+      ++unprinted;
+      return;
     }
+    std::printf("planner_host: level=warn scan=\"%s\" count=%d unprinted=%d\n", what.c_str(), errors,
+                unprinted);
+    std::fflush(stdout);
+    last_error = what;
+    unprinted = 0;
   }
   // One line per change of a watch's verdict: why the cell has not decided yet.
   void log_verdict(const std::string& cp, ScanVerdict v) {
