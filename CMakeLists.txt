@@ -8,7 +8,7 @@ option(HC_BUILD_TESTS "Build the CppUTest suites" ON)
 option(HC_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(HC_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 option(HC_SANITIZER_TESTS "Register the ASan+UBSan build variant as a ctest test (label sanitize)" ON)
-option(HC_TSAN_TEST "Also register the ThreadSanitizer variant (label sanitize;slow)" OFF)
+option(HC_TSAN_TEST "Also register the ThreadSanitizer variant of the safety components (label sanitize); with HC_SANITIZE_HOST_TEST also of the full tree" ON)
 option(HC_SANITIZE_HOST_TEST "Also register the ASan+UBSan variant of the full tree, planner_host's unit suites (label sanitize;slow)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)

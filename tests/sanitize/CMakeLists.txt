@@ -1,6 +1,6 @@
-# The safety-relevant components rebuilt under AddressSanitizer + UBSan (and, with
-# -DHC_TSAN_TEST=ON, ThreadSanitizer), with their suites run there. CI runs the ASan variant with
-# the rest; why TSan stays opt-in: docs/static-analysis.md "Sanitizers".
+# The safety-relevant components rebuilt under AddressSanitizer + UBSan and under ThreadSanitizer
+# (-DHC_TSAN_TEST=OFF leaves TSan out), with their suites run there; CI runs both with the rest.
+# Why TSan runs at HC_TIMING_SLACK=10: docs/static-analysis.md "ThreadSanitizer".
 # With -DHC_SANITIZE_HOST_TEST=ON also the full tree under ASan + UBSan and planner_host's unit
 # suites (run_variant.sh ... asan host). Costs and results: docs/static-analysis.md "Sanitizers".
 if(HC_SANITIZER_TESTS AND NOT HC_SANITIZE AND NOT HC_SANITIZE_THREAD)
@@ -13,8 +13,9 @@ if(HC_SANITIZER_TESTS AND HC_TSAN_TEST AND NOT HC_SANITIZE AND NOT HC_SANITIZE_T
   add_test(NAME sanitize_tsan_safety
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_variant.sh ${CMAKE_SOURCE_DIR}
                    ${CMAKE_BINARY_DIR}/variant-tsan tsan)
-  # A cold TSan build took 46 min on a loaded 2-core machine; warm runs take 1.5-2.6 min.
-  set_tests_properties(sanitize_tsan_safety PROPERTIES LABELS "sanitize;slow" TIMEOUT 3600 RUN_SERIAL ON)
+  # Cold: 99 s on an idle 2-core machine (46 min once beside other builds at load 11); warm 20-25 s.
+  set_tests_properties(sanitize_tsan_safety PROPERTIES LABELS "sanitize" TIMEOUT 2400 RUN_SERIAL ON
+                       ENVIRONMENT HC_TIMING_SLACK=10)
 endif()
 # The full tree (planner_host with PCL, OMPL, FCL) under ASan + UBSan, its unit suites run there.
 # Opt-in: a second full build (cold: hours on a shared 2-core machine) on top of CI's own.
