@@ -144,3 +144,27 @@ TEST(CellConfig, IgnoresKeysItDoesNotKnow) {
   j["world"] = {{"anything", 1}};
   STRCMP_EQUAL("", error_of(j).c_str());
 }
+
+// Found by the cell_config fuzz target's contract (fuzz/cell_config_fuzz.cpp): each of these
+// used to load, then either ran with a value the user did not write or stopped the robot driver
+// after the cell had started.
+TEST(CellConfig, RefusesMoreHomeAnglesThanTheRobotDriverCanHold) {
+  auto j = shipped();
+  for (int i = 0; i < 2; ++i) j["robot"]["home_q_rad"].push_back(0.0);  // 8 angles
+  STRCMP_CONTAINS("robot.home_q_rad: must be an array of 1..7 angles", error_of(j).c_str());
+}
+
+TEST(CellConfig, RefusesTimingsThatAreNotAnObject) {
+  auto j = shipped();
+  j["timings"] = 5;  // was ignored: every timing silently took its default
+  STRCMP_CONTAINS("timings: must be an object", error_of(j).c_str());
+}
+
+TEST(CellConfig, RefusesACountThatIsNotAWholeNumber) {
+  auto j = shipped();
+  j["timings"]["scan_frames"] = 2.5;  // was cut to 2
+  STRCMP_CONTAINS("timings.scan_frames: must be a whole number", error_of(j).c_str());
+  j = shipped();
+  j["control_points"][0]["decision"]["agree_scans"] = 1.5;
+  STRCMP_CONTAINS("control_points[0].decision.agree_scans: must be a whole number", error_of(j).c_str());
+}

@@ -68,6 +68,15 @@ if(NOT HC_SAFETY_ONLY)
               ARGS -I${hc_src}/planner_host/planning/include -I${hc_src}/planner_host/parts/include
                    ${eigen} -lassimp
               FLAGS -max_len=8192)
+  hc_add_fuzz(NAME cell_config
+              SOURCES ${hc_src}/planner_host/cell/src/cell_config.cpp
+                      ${hc_src}/planner_host/motion/src/cell_layout.cpp
+                      ${hc_src}/safety_mcu/core/src/robot_model.cpp
+                      ${hc_src}/safety_mcu/core/src/kv_text.cpp
+                      ${hc_src}/safety_mcu/core/src/kinematics.cpp
+              ARGS -I${hc_src}/planner_host/cell/include -I${hc_src}/planner_host/motion/include
+                   ${hw_inc} ${safety_inc} ${eigen} -DHC_FUZZ_SOURCE_DIR="${hc_src}"
+              FLAGS -max_len=8192)
   set(display_args -I${hc_src}/planner_host/display/src -I${hc_src}/planner_host/display/include
                    ${safety_inc} ${eigen})
   hc_add_fuzz(NAME display_ws SOURCES ${hc_src}/planner_host/display/src/client_message.cpp

@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "hybridcell/safety/robot_io.hpp"
+
 namespace hybridcell::cell {
 namespace {
 
@@ -42,6 +44,13 @@ class Reader {
   double number_or(const json& obj, const std::string& path, const std::string& key, double dflt, double lo,
                    double hi) const {
     return obj.contains(key) ? number(obj, path, key, lo, hi) : dflt;
+  }
+  // A count: a whole number within [lo, hi] (2.5 scans is a typo, not 2).
+  int whole_or(const json& obj, const std::string& path, const std::string& key, int dflt, int lo, int hi) const {
+    if (!obj.contains(key)) return dflt;
+    const double d = number(obj, path, key, lo, hi);
+    if (d != std::floor(d)) fail(join(path, key), "must be a whole number");
+    return static_cast<int>(d);
   }
   std::string string(const json& obj, const std::string& path, const std::string& key) const {
     const json& v = child(obj, path, key);
@@ -123,7 +132,7 @@ ControlPointConfig control_point(const Reader& r, const json& cp, const std::str
     const std::string dp = path + ".decision";
     if (!d.is_object()) r.fail(dp, "must be an object");
     ControlPointDecisionConfig& m = c.decision;
-    m.agree_scans = static_cast<int>(r.number_or(d, dp, "agree_scans", m.agree_scans, 1, 5));
+    m.agree_scans = r.whole_or(d, dp, "agree_scans", m.agree_scans, 1, 5);
     m.human_clearance_m = r.number_or(d, dp, "human_clearance_m", m.human_clearance_m, 0, 2);
     m.point_match_m = r.number_or(d, dp, "point_match_m", m.point_match_m, 0.001, 0.1);
     m.cover_fraction = r.number_or(d, dp, "cover_fraction", m.cover_fraction, 0.05, 1);
@@ -177,7 +186,10 @@ CellConfig parse_cell_config(const std::string& text, const std::string& origin)
     r.fail("robot.controller", "must be \"kuka_sim\" or \"kuka_krc4\", got \"" + c.robot_kind + "\"");
   }
   const json& home = r.child(robot, "robot", "home_q_rad");
-  if (!home.is_array() || home.empty() || home.size() > 8) r.fail("robot.home_q_rad", "must be an array of 1..8 angles");
+  // The robot driver's layout reader (motion::load_cell_layout) holds at most kMaxRobotJoints.
+  if (!home.is_array() || home.empty() || home.size() > safety::kMaxRobotJoints) {
+    r.fail("robot.home_q_rad", "must be an array of 1.." + std::to_string(safety::kMaxRobotJoints) + " angles");
+  }
   for (std::size_t i = 0; i < home.size(); ++i) {
     if (!home[i].is_number() || !std::isfinite(home[i].get<double>()) || std::abs(home[i].get<double>()) > 7) {
       r.fail("robot.home_q_rad[" + std::to_string(i) + "]", "must be an angle in rad within [-7, 7]");
@@ -232,9 +244,10 @@ CellConfig parse_cell_config(const std::string& text, const std::string& origin)
 
   if (j.contains("timings")) {
     const json& t = j["timings"];
+    if (!t.is_object()) r.fail("timings", "must be an object");
     CellTimings& m = c.timings;
     m.scan_period_s = r.number_or(t, "timings", "scan_period_s", m.scan_period_s, 0.05, 30);
-    m.scan_frames = static_cast<int>(r.number_or(t, "timings", "scan_frames", m.scan_frames, 1, 20));
+    m.scan_frames = r.whole_or(t, "timings", "scan_frames", m.scan_frames, 1, 20);
     m.human_step_confirm_s = r.number_or(t, "timings", "human_step_confirm_s", m.human_step_confirm_s, 0, 600);
     m.robot_plan_period_s = r.number_or(t, "timings", "robot_plan_period_s", m.robot_plan_period_s, 0.01, 0.2);
     m.controller_ramp_s = r.number_or(t, "timings", "controller_ramp_s", m.controller_ramp_s, 0.01, 5);
