@@ -30,8 +30,9 @@ using namespace hybridcell;
 namespace {
 
 std::string make_input_path() {
-  char dir[] = "/tmp/hc_cell_config_fuzz.XXXXXX";
+  static char dir[] = "/tmp/hc_cell_config_fuzz.XXXXXX";
   if (mkdtemp(dir) == nullptr) std::abort();
+  std::atexit([] { fs::remove_all(dir); });  // removes the links, not what they point to
   const fs::path root(dir), src(HC_FUZZ_SOURCE_DIR);
   fs::create_directories(root / "config" / "cell");
   fs::create_directory_symlink(src / "data", root / "data");

@@ -71,6 +71,21 @@ TEST(CellConfig, RefusesTextThatIsNotJson) {
   }
 }
 
+// Found by the cell_config fuzz target in its first ctest run: nlohmann throws out_of_range, not
+// parse_error, for a number beyond a double, and it escaped as an unnamed exception.
+TEST(CellConfig, RefusesANumberTooLargeForADoubleAsNotValidJson) {
+  auto j = shipped();
+  std::string text = j.dump();
+  text.replace(text.find("\"table\":{"), 9, "\"table\":{\"big\":1e99999,");
+  try {
+    (void)parse_cell_config(text, kSim);
+    FAIL("no error");
+  } catch (const CellConfigError& e) {
+    STRCMP_CONTAINS("not valid JSON", e.what());
+    STRCMP_CONTAINS("number overflow", e.what());
+  }
+}
+
 TEST(CellConfig, NamesTheKeyPathOfAMissingKey) {
   auto j = shipped();
   j["robot"].erase("base_position_m");

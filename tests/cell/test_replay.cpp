@@ -135,6 +135,24 @@ TEST(Replay, RefusesALogWithoutAHeader) {
   STRCMP_CONTAINS("header", r.error.c_str());
 }
 
+// Found while writing the event_log fuzz target: a blank line 1 skipped the header check and the
+// input on line 2 was fed to a flow that did not exist (a null dereference).
+TEST(Replay, RefusesAnInputBeforeTheHeaderEvenAfterBlankLines) {
+  write_lines(path, {"", "{\"type\":\"input\",\"t\":1,\"input\":{\"kind\":\"start\",\"t\":1}}"});
+  const ReplayResult r = replay_log(path);
+  CHECK(!r.same);
+  STRCMP_CONTAINS("line 2: the first record is not a hybridcell-cell-log/1 header", r.error.c_str());
+}
+
+TEST(Replay, AcceptsBlankLinesBeforeTheHeader) {
+  write_session(path);
+  auto lines = lines_of(path);
+  lines.insert(lines.begin(), "");
+  write_lines(path, lines);
+  const ReplayResult r = replay_log(path);
+  CHECK_TEXT(r.same, (r.error + r.first_difference).c_str());
+}
+
 TEST(Replay, NamesTheLineOfAMalformedRecord) {
   write_session(path);
   auto lines = lines_of(path);

@@ -77,6 +77,15 @@ if(NOT HC_SAFETY_ONLY)
               ARGS -I${hc_src}/planner_host/cell/include -I${hc_src}/planner_host/motion/include
                    ${hw_inc} ${safety_inc} ${eigen} -DHC_FUZZ_SOURCE_DIR="${hc_src}"
               FLAGS -max_len=8192)
+  hc_add_fuzz(NAME event_log
+              SOURCES ${hc_src}/planner_host/cell/src/event_log.cpp
+                      ${hc_src}/planner_host/cell/src/cell_plan.cpp
+                      ${hc_src}/planner_host/cell/src/cell_flow.cpp
+                      ${hc_src}/planner_host/planning/src/precedence.cpp
+                      ${hc_src}/planner_host/display/src/display_state.cpp
+              ARGS -I${hc_src}/planner_host/cell/include -I${hc_src}/planner_host/planning/include
+                   -I${hc_src}/planner_host/display/include ${safety_inc} ${eigen}
+              FLAGS -max_len=32768)
   set(display_args -I${hc_src}/planner_host/display/src -I${hc_src}/planner_host/display/include
                    ${safety_inc} ${eigen})
   hc_add_fuzz(NAME display_ws SOURCES ${hc_src}/planner_host/display/src/client_message.cpp

@@ -167,7 +167,7 @@ CellConfig parse_cell_config(const std::string& text, const std::string& origin)
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number beyond a double
     throw CellConfigError(origin + ": not valid JSON: " + e.what());
   }
   const Reader r(origin, std::filesystem::absolute(origin).parent_path());

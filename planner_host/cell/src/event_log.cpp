@@ -139,9 +139,11 @@ ReplayResult replay_log(const std::string& path) {
       if (text.empty()) continue;
       const json j = json::parse(text);
       const std::string type = j.at("type").get<std::string>();
-      if (line_no == 1) {
+      // The first record, not line 1: blank lines before it used to let an input reach a
+      // flow that did not exist yet (fuzz/regressions/event_log/input_before_header.jsonl).
+      if (!flow) {
         if (type != "header" || j.value("format", "") != "hybridcell-cell-log/1") {
-          r.error = path + ": line 1 is not a hybridcell-cell-log/1 header";
+          r.error = path + ": line " + std::to_string(line_no) + ": the first record is not a hybridcell-cell-log/1 header";
           return r;
         }
         FlowConfig fc;

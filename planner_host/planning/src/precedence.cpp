@@ -60,7 +60,9 @@ std::vector<std::pair<int, int>> transitive_reduction(
     nodes.insert(b);
   }
   std::vector<std::pair<int, int>> out;
-  for (const auto& [a, b] : before) {
+  for (const auto& edge : before) {
+    // Named copies, not a structured binding: clang 14 cannot capture bindings in a lambda.
+    const int a = edge.first, b = edge.second;
     const bool implied = std::any_of(nodes.begin(), nodes.end(), [&](int c) {
       return c != a && c != b && all.count({a, c}) != 0 && all.count({c, b}) != 0;
     });
