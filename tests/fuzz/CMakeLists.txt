@@ -49,6 +49,12 @@ if(NOT HC_SAFETY_ONLY)
               SOURCES ${hc_src}/hw_adapters/host/src/skeleton_json.cpp
                       ${hc_src}/hw_adapters/host/src/skeleton.cpp
               ARGS ${hw_inc} ${safety_inc} ${eigen})
+  hc_add_fuzz(NAME skeleton_recording
+              SOURCES ${hc_src}/hw_adapters/host/src/skeleton_recording.cpp
+                      ${hc_src}/hw_adapters/host/src/skeleton_json.cpp
+                      ${hc_src}/hw_adapters/host/src/skeleton.cpp
+              ARGS ${hw_inc} ${safety_inc} ${eigen}
+              FLAGS -max_len=16384)
   hc_add_fuzz(NAME tracking_config
               SOURCES ${hc_src}/planner_host/tracking/src/tracking_config.cpp
                       ${hc_src}/planner_host/tracking/src/calibration.cpp
