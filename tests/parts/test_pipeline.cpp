@@ -101,6 +101,19 @@ TEST(Files, BadMeshesAndManifestsGiveErrorsThatNameTheFile) {
   STRCMP_CONTAINS("hc_parts_bad.pcd: scan has no points", load_scan("/tmp/hc_parts_bad.pcd").error.c_str());
 }
 
+// Found reading the parsers while writing the fuzz targets of 2026-12-23: json::value() threw
+// on a key of the wrong type, out of a loader documented as never throwing.
+TEST(Files, AManifestKeyOfTheWrongTypeIsAnErrorNotAnException) {
+  std::ofstream("/tmp/hc_parts_units_type.json") << R"({"units": 5, "parts": [{"name": "X", "mesh": "x.stl"}]})";
+  STRCMP_CONTAINS("hc_parts_units_type.json: ", load_manifest("/tmp/hc_parts_units_type.json").error.c_str());
+  std::ofstream("/tmp/hc_parts_in_product.json")
+      << R"({"units": "m", "parts": [{"name": "X", "mesh": "x.stl", "in_product": "yes"}]})";
+  const PartSet set = load_manifest("/tmp/hc_parts_in_product.json");
+  STRCMP_CONTAINS("hc_parts_in_product.json: ", set.error.c_str());
+  STRCMP_CONTAINS("boolean", set.error.c_str());
+  CHECK(set.parts.empty());
+}
+
 TEST(Files, ADepthFrameWithoutPointsIsRefusedBeforePclReadsIt) {
   // A frame whose view the worker blocks: a well-formed header declaring no points. PCL's reader
   // would index the empty cloud (UBSan); the scan is refused with the file's name instead.

@@ -218,3 +218,18 @@ TEST(SkeletonRecording, RefusesAFileWithoutTheHeader) {
   STRCMP_EQUAL("cannot open recording /nonexistent/x.jsonl", error.c_str());
   std::remove(path.c_str());
 }
+
+// Found by the skeleton_recording fuzz target within seconds of its first measured run
+// (2026-12-23): json::value() threw on a "format" that is no string, out of open().
+TEST(SkeletonRecording, RefusesAHeaderWhoseFormatIsNotAString) {
+  const std::string path = temp_path("fmtnum.jsonl");
+  {
+    std::ofstream out(path);
+    out << "{\"format\":1,\"version\":1}\n";
+  }
+  SkeletonReplayer rep;
+  std::string error;
+  CHECK_FALSE(rep.open(path, &error));
+  STRCMP_EQUAL((path + ":1: not a hybridcell-skeleton-recording file").c_str(), error.c_str());
+  std::remove(path.c_str());
+}

@@ -39,7 +39,11 @@ bool SkeletonReplayer::open(const std::string& path, std::string* error) {
   }
   line_ = 1;
   const json h = json::parse(header, nullptr, false);
-  if (h.is_discarded() || !h.is_object() || h.value("format", "") != kRecordingFormat) {
+  // Type-checked before the comparison: json::value() throws on a "format" that is no string
+  // (fuzz/regressions/skeleton_recording/format_not_a_string).
+  const auto format = h.is_object() ? h.find("format") : h.end();
+  if (h.is_discarded() || !h.is_object() || format == h.end() || !format->is_string() ||
+      format->get<std::string>() != kRecordingFormat) {
     *error = path + ":1: not a " + std::string(kRecordingFormat) + " file";
     return false;
   }

@@ -55,9 +55,7 @@ void finish(PartSpec& spec, bool symmetry_given) {
   spec.symmetry = detect_symmetry(sample_surface(spec.mesh, 20000, 11), sample_surface(spec.mesh, 500, 12));
 }
 
-}  // namespace
-
-PartSet load_manifest(const std::string& path) {
+PartSet read_manifest(const std::string& path) {
   PartSet set;
   std::ifstream in(path);
   if (!in) {
@@ -108,6 +106,20 @@ PartSet load_manifest(const std::string& path) {
     set.parts.push_back(std::move(spec));
   }
   return set;
+}
+
+}  // namespace
+
+PartSet load_manifest(const std::string& path) {
+  // json::value() and get() throw on a key of the wrong type ("units": 5, "in_product": "yes");
+  // the contract is an error naming the file, never an exception.
+  try {
+    return read_manifest(path);
+  } catch (const nlohmann::json::exception& e) {
+    PartSet set;
+    set.error = path + ": " + e.what();
+    return set;
+  }
 }
 
 PartSet load_mesh_list(const std::vector<std::string>& paths, double unit_scale) {
