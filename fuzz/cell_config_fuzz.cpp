@@ -9,38 +9,32 @@
 // Each input is written to <tmp>/config/cell/fuzz.json, beside links to the repository's data,
 // robots and tracking files, so the seeds' relative paths resolve and the checks behind the
 // file-existence checks are reached.
-#include <unistd.h>
-
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include "hybridcell/cell/cell_config.hpp"
 #include "hybridcell/motion/cell_layout.hpp"
 #include "hybridcell/safety/robot_io.hpp"
+#include "input_file.hpp"
 
 namespace fs = std::filesystem;
 using namespace hybridcell;
 
 namespace {
 
-std::string make_input_path() {
-  static char dir[] = "/tmp/hc_cell_config_fuzz.XXXXXX";
-  if (mkdtemp(dir) == nullptr) std::abort();
-  std::atexit([] { fs::remove_all(dir); });  // removes the links, not what they point to
-  const fs::path root(dir), src(HC_FUZZ_SOURCE_DIR);
+// Once per process: the folders and links the seeds' relative paths need, around the input.
+void link_repository_files() {
+  const fs::path root(hc_fuzz::scratch_dir()), src(HC_FUZZ_SOURCE_DIR);
   fs::create_directories(root / "config" / "cell");
   fs::create_directory_symlink(src / "data", root / "data");
   fs::create_directory_symlink(src / "planner_host", root / "planner_host");
   fs::create_directory_symlink(src / "config" / "robots", root / "config" / "robots");
   fs::create_symlink(src / "config" / "cell" / "jet_engine_sim_sensors.json",
                      root / "config" / "cell" / "jet_engine_sim_sensors.json");
-  return (root / "config" / "cell" / "fuzz.json").string();
 }
 
 bool starts_with(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
@@ -83,12 +77,9 @@ void check_accepted(const cell::CellConfig& c) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::string path = make_input_path();
-  {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-    if (!out) std::abort();
-  }
+  static const bool linked = (link_repository_files(), true);
+  (void)linked;
+  const std::string path = hc_fuzz::write_input("config/cell/fuzz.json", data, size);
   const std::string text(reinterpret_cast<const char*>(data), size);
 
   bool accepted = false;

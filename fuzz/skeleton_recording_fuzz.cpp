@@ -5,37 +5,17 @@
 // replay ends within one call per line of the file.
 #include <cstddef>
 #include <cstdint>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <string>
 
-#include <unistd.h>
-
 #include "hybridcell/hw/skeleton_recording.hpp"
+#include "input_file.hpp"
 
 using namespace hybridcell::hw;
 
-namespace {
-
-std::string make_input_path() {
-  static char dir[] = "/tmp/hc_skeleton_recording_fuzz.XXXXXX";
-  if (mkdtemp(dir) == nullptr) std::abort();
-  std::atexit([] { std::filesystem::remove_all(dir); });
-  return std::string(dir) + "/humans.rec";
-}
-
-}  // namespace
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::string path = make_input_path();
+  const std::string path = hc_fuzz::write_input("humans.rec", data, size);
   std::size_t lines = 1;
-  {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-    if (!out) std::abort();
-    for (std::size_t i = 0; i < size; ++i) lines += data[i] == '\n' ? 1 : 0;
-  }
+  for (std::size_t i = 0; i < size; ++i) lines += data[i] == '\n' ? 1 : 0;
   SkeletonReplayer replay;
   std::string error;
   if (!replay.open(path, &error)) {
