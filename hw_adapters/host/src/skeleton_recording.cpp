@@ -41,8 +41,8 @@ bool SkeletonReplayer::open(const std::string& path, std::string* error) {
   const json h = json::parse(header, nullptr, false);
   // Type-checked before the comparison: json::value() throws on a "format" that is no string
   // (fuzz/regressions/skeleton_recording/format_not_a_string).
-  const auto format = h.is_object() ? h.find("format") : h.end();
-  if (h.is_discarded() || !h.is_object() || format == h.end() || !format->is_string() ||
+  const auto format = h.find("format");  // end() for anything but an object
+  if (!h.is_object() || format == h.end() || !format->is_string() ||
       format->get<std::string>() != kRecordingFormat) {
     *error = path + ":1: not a " + std::string(kRecordingFormat) + " file";
     return false;
