@@ -53,7 +53,7 @@ function known(   i) {
   if (name == "planner_host.out")
     return $0 ~ "^cell t= *" num " [a-z0-9_]+ +" ||
            $0 ~ "^planner_host: display=http://[0-9.]+:[0-9]+/( \\(headless\\))?$" ||
-           $0 ~ "^planner_host: level=(info|warn) (config|cp1_reference|robot|scan_verdict|scan|t)=" ||
+           $0 ~ "^planner_host: level=(info|warn) (config|cp1_reference|cp1_undecided|robot|scan_verdict|scan|t)=" ||
            $0 ~ "^summary \\{.*\\}$"
   # planner_host's stderr: the display server's one-line events, and the one diagnostic PCL
   # prints itself: RANSAC's degenerate sample while fitting a plane (it draws again).

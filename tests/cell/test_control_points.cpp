@@ -423,6 +423,59 @@ TEST(Cp1WatchRules, StillTreatsTwoPartsGoneFromACarriedReferenceAsOcclusion) {
   b.watch.start_pick();
   for (int i = 0; i < 4; ++i) CHECK_FALSE(b.scan(b.only(0)));
   CHECK(ScanVerdict::kForeign == b.watch.last_verdict());
+  const std::string& w = b.watch.last_warning();
+  CHECK_TRUE_TEXT(w.find("2 clusters gone (600+700 points) are not one known part") != std::string::npos, w.c_str());
+  CHECK_TRUE_TEXT(w.find("try 2 of 3") != std::string::npos, w.c_str());
+}
+
+namespace {
+// A carried reference of the full bin, then scans with parts 1 and 2 gone until two tries failed.
+void two_gone_twice(Bin& b) {
+  CHECK_FALSE(b.scan(b.parts_));
+  CHECK_FALSE(b.scan(b.parts_));
+  b.watch.start_pick();
+  for (int i = 0; i < 4; ++i) CHECK_FALSE(b.scan(b.only(0)));
+}
+}  // namespace
+
+TEST(Cp1WatchRules, ReportsTwoGoneClustersThatStayUnrecognisedAsAnUnknownTakeSoTheWorkerIsTold) {
+  Bin b;
+  two_gone_twice(b);
+  CHECK_FALSE(b.scan(b.only(0)));
+  CHECK(ScanVerdict::kSettling == b.watch.last_verdict());
+  const auto e = b.scan(b.only(0));
+  CHECK_TRUE(e.has_value());
+  CHECK(Cp1Watch::Event::Kind::kTaken == e->kind);
+  STRCMP_EQUAL("unknown", e->part.c_str());
+  CHECK_TRUE_TEXT(e->message.find("2 clusters gone") != std::string::npos, e->message.c_str());
+  CHECK_TRUE_TEXT(e->message.find("3 tries") != std::string::npos, e->message.c_str());
+  CHECK_TRUE(b.watch.last_warning().empty());
+  for (int i = 0; i < 4; ++i) CHECK_FALSE(b.scan(b.only(0)));  // one event per wait
+}
+
+TEST(Cp1WatchRules, CountsTheTriesAgainWhenOtherClustersAreGone) {
+  Bin b;
+  two_gone_twice(b);
+  for (int i = 0; i < 4; ++i) CHECK_FALSE(b.scan(b.only(1)));
+  CHECK(ScanVerdict::kForeign == b.watch.last_verdict());
+  CHECK_TRUE_TEXT(b.watch.last_warning().find("try 2 of 3") != std::string::npos, b.watch.last_warning().c_str());
+}
+
+TEST(Cp1WatchRules, CountsTheTriesAgainOnceTheWholeBinWasSeen) {
+  Bin b;
+  two_gone_twice(b);
+  CHECK_FALSE(b.scan(b.parts_));  // the occlusion ended
+  CHECK(ScanVerdict::kUnchanged == b.watch.last_verdict());
+  for (int i = 0; i < 4; ++i) CHECK_FALSE(b.scan(b.only(0)));
+  CHECK(ScanVerdict::kForeign == b.watch.last_verdict());
+}
+
+TEST(Cp1WatchRules, CountsTheTriesAgainInTheNextPick) {
+  Bin b;
+  two_gone_twice(b);
+  b.watch.start_pick();
+  for (int i = 0; i < 4; ++i) CHECK_FALSE(b.scan(b.only(0)));
+  CHECK(ScanVerdict::kForeign == b.watch.last_verdict());
 }
 
 TEST(Cp1WatchRules, TakesTheRestoredBinAsTheNextPicksReference) {
@@ -717,4 +770,48 @@ TEST(Cp1View, SeesFrontShaftTakenThoughItsEndsSegmentApart) {
   }
   LONGS_EQUAL(1, events.size());
   STRCMP_EQUAL("FRONT SHAFT", events.front().c_str());
+}
+
+TEST(Cp1View, ReportsFrontShaftUnknownWhenItsReferenceFitsNoModelAndKnowsItAfterItsReturn) {
+  // A reference of the bin (scans with seeds 23000, 23001) in which FRONT SHAFT's two clusters
+  // misfit its model (0.14 cm^2 against 0.09): identification of that reference fails on every
+  // scan, so once the tries are spent the worker must be told. Returned, the restored bin is
+  // the next reference, and the shaft is known in it. (The soak's 14-minute stall of 2026-12-23.)
+  const Shared& s = shared();
+  world::PartsWorld pw(s.world, kSeed);
+  std::string error;
+  for (const char* n : {"FRONT SHROUD SAFETY", "MAIN FAN", "SHROUD", "FIRST COMPRESSOR"}) {
+    CHECK_TRUE(pw.take(n, &error));
+    CHECK_TRUE(pw.put_at_cp2(n, *pw.cp2_default_pose(n), &error));
+    CHECK_TRUE(pw.robot_take(n, &error));
+  }
+  const world::ScanScene scene(s.world, kSeed);
+  Cp1Watch watch(s.cell.cp1.decision, cp1_bin(s.cell), s.models, cell::cell_identify_config());
+  std::uint64_t seed = 23000;
+  const auto scan_until = [&](int limit) -> std::optional<Cp1Watch::Event> {
+    for (int k = 0; k < limit; ++k) {
+      const Clusters c = segment(scene.render("cp1", 1, pw.snapshot(), nullptr, seed++), s.cell.cp1);
+      if (auto e = watch.scan(c.clusters, c.origin, true)) return e;
+    }
+    return std::nullopt;
+  };
+  CHECK_FALSE(scan_until(2));
+  CHECK_TRUE(watch.has_reference());
+  watch.start_pick();
+  CHECK_TRUE(pw.take("FRONT SHAFT", &error));
+  seed = 23100;
+  const auto taken = scan_until(40);
+  CHECK_TRUE(taken.has_value());
+  STRCMP_EQUAL_TEXT("unknown", taken->part.c_str(), taken->message.c_str());
+  CHECK_TRUE_TEXT(taken->message.find("2 clusters gone") != std::string::npos, taken->message.c_str());
+  watch.start_return();
+  CHECK_TRUE(pw.return_to_bin("FRONT SHAFT", &error));
+  const auto restored = scan_until(20);
+  CHECK_TRUE(restored.has_value());
+  CHECK(Cp1Watch::Event::Kind::kRestored == restored->kind);
+  watch.start_pick();
+  CHECK_TRUE(pw.take("FRONT SHAFT", &error));
+  const auto again = scan_until(20);
+  CHECK_TRUE(again.has_value());
+  STRCMP_EQUAL_TEXT("FRONT SHAFT", again->part.c_str(), again->message.c_str());
 }

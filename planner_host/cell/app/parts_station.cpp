@@ -141,6 +141,10 @@ struct PartsStation::Impl {
       std::printf("planner_host: level=info cp1_reference=\"%s\"\n", cp1_watch->last_note().c_str());
       std::fflush(stdout);
     }
+    if (!cp1_watch->last_warning().empty()) {
+      std::printf("planner_host: level=warn cp1_undecided=\"%s\"\n", cp1_watch->last_warning().c_str());
+      std::fflush(stdout);
+    }
     if (!e) return;
     CellInput in;
     in.kind = e->kind == Cp1Watch::Event::Kind::kTaken ? InputKind::kCp1Taken : InputKind::kCp1Restored;

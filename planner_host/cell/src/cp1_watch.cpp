@@ -32,12 +32,14 @@ void Cp1Watch::start_pick() {
   agreed_.clear();
   run_ = 0;
   pending_gone_.clear();
+  unresolved_ = 0;
 }
 
 void Cp1Watch::start_return() {
   mode_ = Mode::kReturn;
   agreed_.clear();
   run_ = 0;
+  unresolved_ = 0;
 }
 
 void Cp1Watch::idle() {
@@ -45,6 +47,7 @@ void Cp1Watch::idle() {
   agreed_.clear();
   run_ = 0;
   pending_gone_.clear();
+  unresolved_ = 0;
 }
 
 Cp1Watch::Scene Cp1Watch::make_scene(std::vector<parts::Points> clusters) {
@@ -85,6 +88,7 @@ bool Cp1Watch::same_scene(const Scene& a, const Scene& b) const {
 std::optional<Cp1Watch::Event> Cp1Watch::scan(const std::vector<parts::Points>& all, const Eigen::Vector3d& origin,
                                               bool human_clear) {
   note_.clear();
+  warning_.clear();
   if (!human_clear) {
     verdict_ = ScanVerdict::kHumanNear;
     run_ = 0;
@@ -177,8 +181,10 @@ std::optional<Cp1Watch::Event> Cp1Watch::scan(const std::vector<parts::Points>& 
   if (m.gone.empty()) {
     verdict_ = ScanVerdict::kUnchanged;
     run_ = 0;
+    unresolved_ = 0;
     return std::nullopt;
   }
+  if (m.gone != pending_gone_) unresolved_ = 0;
   run_ = continues && m.gone == pending_gone_ ? run_ + 1 : 1;
   pending_gone_ = m.gone;
   if (run_ < config_.agree_scans) {
@@ -199,17 +205,29 @@ std::optional<Cp1Watch::Event> Cp1Watch::scan(const std::vector<parts::Points>& 
     }
     if (!counterpart.empty()) id = parts::identify_cluster(counterpart, ref_origin_, models_, id_config_);
   }
-  if (m.gone.size() > 1 && !id.known) {
-    // Not one part: two taken at once, or parts hidden (occlusion). No decision.
-    verdict_ = ScanVerdict::kForeign;
-    run_ = 0;
-    return std::nullopt;
-  }
   const Eigen::Vector3d at = parts::centroid(vanished);
   char where[96];
   std::snprintf(where, sizeof where, " from %.3f,%.3f,%.3f", at.x(), at.y(), at.z());
+  std::string reason = id.reason;
+  if (m.gone.size() > 1 && !id.known) {
+    // Not one part: two taken at once, or parts hidden (occlusion) that may reappear. Wait, but
+    // only for a bounded number of tries of the same gone set: then the worker is told.
+    std::string sizes;
+    for (const std::size_t i : m.gone) sizes += (sizes.empty() ? "" : "+") + std::to_string(ref.clusters[i].size());
+    reason = std::to_string(m.gone.size()) + " clusters gone (" + sizes + " points) are not one known part: " +
+             id.reason;
+    ++unresolved_;
+    run_ = 0;
+    if (unresolved_ < kMaxUnresolvedTries) {
+      warning_ = "control point 1: " + reason + where + ", try " + std::to_string(unresolved_) + " of " +
+                 std::to_string(kMaxUnresolvedTries);
+      verdict_ = ScanVerdict::kForeign;
+      return std::nullopt;
+    }
+    reason += ", " + std::to_string(unresolved_) + " tries";
+  }
   Event e{Event::Kind::kTaken, id.known ? id.part : "unknown",
-          "control point 1: human took " + (id.known ? id.part : "an unrecognised part (" + id.reason + ")") + where +
+          "control point 1: human took " + (id.known ? id.part : "an unrecognised part (" + reason + ")") + where +
               " (" + std::to_string(config_.agree_scans) + " clean scans agree)"};
   before_wrong_ = ref;
   reference_ = agreed_;  // the bin without that part: the next pick's reference

@@ -56,8 +56,11 @@ enum class ScanVerdict : std::uint8_t {
 //   stays kForeign), nor one contradicted while a cluster is gone (a part moved, an arm over a
 //   lifted part: kForeign), all as before;
 // - two or more reference clusters gone together (a part whose ends segment apart, FRONT SHAFT
-//   in the full bin) are identified as one: a known part is the take; otherwise (two parts, or
-//   occlusion) it stays kForeign.
+//   in the full bin) are identified as one: a known part is the take. Otherwise (two parts, or
+//   occlusion) it stays kForeign, with last_warning() naming the clusters and the reason, for
+//   kMaxUnresolvedTries identifications of the same gone set; after that the take is reported as
+//   "unknown" (the cell then raises its not-recognised alarm), so a bin that never explains
+//   itself cannot hold the cell in silence.
 // Failure modes: a part taken while no scan saw the bin (the cell awaited CP2) is seen at the
 // next pick as that pick; a part taken while idle scans were clean (no tracked human near) is
 // learnt as the bin's new state and never reported; a body the tracker misses that stands still
@@ -85,6 +88,13 @@ class Cp1Watch {
   [[nodiscard]] ScanVerdict last_verdict() const { return verdict_; }
   // One line for kReferenceLearnt / kReferenceReplaced (cluster counts), else empty.
   [[nodiscard]] const std::string& last_note() const { return note_; }
+  // One line when the scan failed to identify several gone clusters as one part (their sizes,
+  // where, the identification's reason, the try count), else empty.
+  [[nodiscard]] const std::string& last_warning() const { return warning_; }
+  // Identifications of one unchanging set of gone clusters that fail before it is reported as an
+  // "unknown" take: each needs agree_scans agreeing clean scans, so 3 tries are 6 scans at the
+  // default (about 8 s in the demo cell), long enough for a passing occlusion to end.
+  static constexpr int kMaxUnresolvedTries = 3;
   [[nodiscard]] bool has_reference() const { return static_cast<int>(reference_.size()) >= config_.agree_scans; }
 
  private:
@@ -113,9 +123,11 @@ class Cp1Watch {
   std::vector<Scene> agreed_;          // the last clean scans that agree in a row (<= agree_scans)
   int run_ = 0;                                        // clean scans in a row that agree on the decision
   std::vector<std::size_t> pending_gone_;              // the vanished reference clusters of the run
+  int unresolved_ = 0;  // failed identifications of pending_gone_ in a row (several clusters)
   Eigen::Vector3d ref_origin_ = Eigen::Vector3d::Zero();
   ScanVerdict verdict_ = ScanVerdict::kSettling;
   std::string note_;
+  std::string warning_;
 };
 
 // Control point 2 (robot intake): is the awaited part in the intake pose? A decision needs
