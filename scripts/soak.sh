@@ -69,6 +69,7 @@ sed -e "s|^robot_file = .*|robot_file = $robot_file|" \
     -e "s|^robot_base.position_m = .*|robot_base.position_m = 1.9 0 0|" \
     -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|" \
     -e "s|^report_every_s = .*|report_every_s = 5|" \
+    -e "s|^cpu = .*|cpu = $("$root/scripts/quiet_cpu.sh")  # the core with the fewest device interrupts|" \
     "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
 if [[ -n $link_errors ]]; then
   sed -i -e "s|^max_consecutive_link_errors = .*|max_consecutive_link_errors = $link_errors|" "$work/safety_mcu.conf"
