@@ -31,7 +31,7 @@ sed -e "s|^robot_file = .*|robot_file = $root/config/robots/kr6r900sixx.robot|" 
     -e "s|^modbus.port = .*|modbus.port = $modbus|" \
     -e "s|^robot_base.position_m = .*|robot_base.position_m = 1.9 0 0|" \
     -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|" \
-    -e "s|^cpu = .*|cpu = $("$root/scripts/quiet_cpu.sh")  # the core with the fewest device interrupts|" \
+    -e "s|^cpu = .*|cpu = $("$root/scripts/quiet_cpu.sh")  # scripts/quiet_cpu.sh|" \
     "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
 
 echo "== hybridcell demo: safety chain of the simulated cell, ${seconds} s, work files in $work"

@@ -65,7 +65,7 @@ sed -e "s|^robot_file = .*|robot_file = $root/config/robots/kr6r900sixx.robot|" 
     -e "s|^robot_base.position_m = .*|robot_base.position_m = 1.9 0 0.8|" \
     -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|" \
     -e "s|^max_consecutive_link_errors = .*|max_consecutive_link_errors = $link_errors|" \
-    -e "s|^cpu = .*|cpu = $("$root/scripts/quiet_cpu.sh")  # the core with the fewest device interrupts|" \
+    -e "s|^cpu = .*|cpu = $("$root/scripts/quiet_cpu.sh")  # scripts/quiet_cpu.sh|" \
     "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
 config=$root/config/cell/jet_engine_sim.json
 after=()

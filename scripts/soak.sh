@@ -69,13 +69,14 @@ sed -e "s|^robot_file = .*|robot_file = $robot_file|" \
     -e "s|^robot_base.position_m = .*|robot_base.position_m = 1.9 0 0|" \
     -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|" \
     -e "s|^report_every_s = .*|report_every_s = 5|" \
-    -e "s|^cpu = .*|cpu = $("$root/scripts/quiet_cpu.sh")  # the core with the fewest device interrupts|" \
+    -e "s|^cpu = .*|cpu = $("$root/scripts/quiet_cpu.sh")  # scripts/quiet_cpu.sh|" \
     "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
 if [[ -n $link_errors ]]; then
   sed -i -e "s|^max_consecutive_link_errors = .*|max_consecutive_link_errors = $link_errors|" "$work/safety_mcu.conf"
 fi
 
 echo "soak: ${seconds} s, work files in $work"
+sync  # earlier work's dirty pages written back before, not during, the 250 Hz loop
 "$bin/kuka_sim" --robot "$robot_file" --modbus-port "$modbus" --motion-port "$motion" \
   --rt-priority 70 --log "$work/kuka_sim.log" --trace "$work/kuka_trace.log" \
   >"$work/kuka_sim.out" 2>&1 &

@@ -71,6 +71,9 @@ names=(kuka_sim safety_mcu planner_host sim_world)
 soak_run() {  # soak_run DIR
   local dir=$1 t0 demo now pid comm kb
   rm -rf "$dir"; mkdir -p "$dir"
+  # The build's and earlier tests' dirty pages are written back now, not as interrupt load
+  # during the run's 250 Hz loop.
+  sync
   t0=$(date +%s.%N)
   "$root/scripts/demo_full_cell.sh" --build "$build" --headless --scenario "$scenario" "${after[@]}" \
     --timeout "$timeout" --work "$dir" >"$dir/demo.out" 2>&1 &
