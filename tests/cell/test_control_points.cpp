@@ -738,34 +738,47 @@ TEST(Cp2Watch, IdentifiesEachBigPartPlacedInItsIntakePose) {
   }
 }
 
+namespace {
+// The bin when FRONT SHAFT is picked in the full run (the four parts before it assembled, FIRST
+// COMPRESSOR early: scenario 2), its scans, and a CP1 watch with the cell's models.
+struct FrontShaftBin {
+  const Shared& s = shared();
+  world::PartsWorld pw{s.world, kSeed};
+  const world::ScanScene scene{s.world, kSeed};
+  Cp1Watch watch{s.cell.cp1.decision, cp1_bin(s.cell), s.models, cell::cell_identify_config()};
+  std::string error;
+  FrontShaftBin() {
+    for (const char* n : {"FRONT SHROUD SAFETY", "MAIN FAN", "SHROUD", "FIRST COMPRESSOR"}) {
+      CHECK_TRUE(pw.take(n, &error));
+      CHECK_TRUE(pw.put_at_cp2(n, *pw.cp2_default_pose(n), &error));
+      CHECK_TRUE(pw.robot_take(n, &error));
+    }
+  }
+  Clusters scan(std::uint64_t seed) const {
+    return segment(scene.render("cp1", 1, pw.snapshot(), nullptr, seed), s.cell.cp1);
+  }
+};
+}  // namespace
+
 TEST(Cp1View, SeesFrontShaftTakenThoughItsEndsSegmentApart) {
   // The full run's stall after scenario 2: in the bin FRONT SHAFT is two clusters (its ends), so
   // its take showed two reference clusters gone, which read as occlusion (foreign) for good.
-  const Shared& s = shared();
-  world::PartsWorld pw(s.world, kSeed);
-  std::string error;
-  for (const char* n : {"FRONT SHROUD SAFETY", "MAIN FAN", "SHROUD", "FIRST COMPRESSOR"}) {
-    CHECK_TRUE(pw.take(n, &error));
-    CHECK_TRUE(pw.put_at_cp2(n, *pw.cp2_default_pose(n), &error));
-    CHECK_TRUE(pw.robot_take(n, &error));
-  }
-  const world::ScanScene scene(s.world, kSeed);
-  Cp1Watch watch(s.cell.cp1.decision, cp1_bin(s.cell), s.models, cell::cell_identify_config());
-  const Eigen::Vector3d shaft = pw.centre_of(*pw.find("FRONT SHAFT"));
+  FrontShaftBin b;
+  const Eigen::Vector3d shaft = b.pw.centre_of(*b.pw.find("FRONT SHAFT"));
   int shaft_clusters = 0;
   for (std::uint64_t k = 0; k < 2; ++k) {
-    const Clusters c = segment(scene.render("cp1", 1, pw.snapshot(), nullptr, 500 + k), s.cell.cp1);
+    const Clusters c = b.scan(500 + k);
     for (const parts::Points& p : c.clusters) shaft_clusters += (parts::centroid(p) - shaft).head<2>().norm() < 0.16 ? 1 : 0;
-    (void)watch.scan(c.clusters, c.origin, true);
+    (void)b.watch.scan(c.clusters, c.origin, true);
   }
-  CHECK_TRUE(watch.has_reference());
+  CHECK_TRUE(b.watch.has_reference());
   CHECK(shaft_clusters >= 3);  // two scans: the shaft is more than one cluster in at least one
-  watch.start_pick();
-  CHECK_TRUE(pw.take("FRONT SHAFT", &error));
+  b.watch.start_pick();
+  CHECK_TRUE(b.pw.take("FRONT SHAFT", &b.error));
   std::vector<std::string> events;
   for (std::uint64_t k = 0; k < 3; ++k) {
-    const Clusters c = segment(scene.render("cp1", 1, pw.snapshot(), nullptr, 600 + k), s.cell.cp1);
-    const auto e = watch.scan(c.clusters, c.origin, true);
+    const Clusters c = b.scan(600 + k);
+    const auto e = b.watch.scan(c.clusters, c.origin, true);
     if (e) events.push_back(e->part);
   }
   LONGS_EQUAL(1, events.size());
@@ -777,40 +790,31 @@ TEST(Cp1View, ReportsFrontShaftUnknownWhenItsReferenceFitsNoModelAndKnowsItAfter
   // misfit its model (0.14 cm^2 against 0.09): identification of that reference fails on every
   // scan, so once the tries are spent the worker must be told. Returned, the restored bin is
   // the next reference, and the shaft is known in it. (The soak's 14-minute stall of 2026-12-23.)
-  const Shared& s = shared();
-  world::PartsWorld pw(s.world, kSeed);
-  std::string error;
-  for (const char* n : {"FRONT SHROUD SAFETY", "MAIN FAN", "SHROUD", "FIRST COMPRESSOR"}) {
-    CHECK_TRUE(pw.take(n, &error));
-    CHECK_TRUE(pw.put_at_cp2(n, *pw.cp2_default_pose(n), &error));
-    CHECK_TRUE(pw.robot_take(n, &error));
-  }
-  const world::ScanScene scene(s.world, kSeed);
-  Cp1Watch watch(s.cell.cp1.decision, cp1_bin(s.cell), s.models, cell::cell_identify_config());
+  FrontShaftBin b;
   std::uint64_t seed = 23000;
   const auto scan_until = [&](int limit) -> std::optional<Cp1Watch::Event> {
     for (int k = 0; k < limit; ++k) {
-      const Clusters c = segment(scene.render("cp1", 1, pw.snapshot(), nullptr, seed++), s.cell.cp1);
-      if (auto e = watch.scan(c.clusters, c.origin, true)) return e;
+      const Clusters c = b.scan(seed++);
+      if (auto e = b.watch.scan(c.clusters, c.origin, true)) return e;
     }
     return std::nullopt;
   };
   CHECK_FALSE(scan_until(2));
-  CHECK_TRUE(watch.has_reference());
-  watch.start_pick();
-  CHECK_TRUE(pw.take("FRONT SHAFT", &error));
+  CHECK_TRUE(b.watch.has_reference());
+  b.watch.start_pick();
+  CHECK_TRUE(b.pw.take("FRONT SHAFT", &b.error));
   seed = 23100;
   const auto taken = scan_until(40);
   CHECK_TRUE(taken.has_value());
   STRCMP_EQUAL_TEXT("unknown", taken->part.c_str(), taken->message.c_str());
   CHECK_TRUE_TEXT(taken->message.find("2 clusters gone") != std::string::npos, taken->message.c_str());
-  watch.start_return();
-  CHECK_TRUE(pw.return_to_bin("FRONT SHAFT", &error));
+  b.watch.start_return();
+  CHECK_TRUE(b.pw.return_to_bin("FRONT SHAFT", &b.error));
   const auto restored = scan_until(20);
   CHECK_TRUE(restored.has_value());
   CHECK(Cp1Watch::Event::Kind::kRestored == restored->kind);
-  watch.start_pick();
-  CHECK_TRUE(pw.take("FRONT SHAFT", &error));
+  b.watch.start_pick();
+  CHECK_TRUE(b.pw.take("FRONT SHAFT", &b.error));
   const auto again = scan_until(20);
   CHECK_TRUE(again.has_value());
   STRCMP_EQUAL_TEXT("FRONT SHAFT", again->part.c_str(), again->message.c_str());
