@@ -158,10 +158,13 @@ stats=$(tail -n 1 "$work/safety_mcu.out")
 cycles=$(sed -nE 's/.*"cycles": ([0-9]+).*/\1/p' <<<"$stats")
 overruns=$(sed -nE 's/.*"overruns": ([0-9]+).*/\1/p' <<<"$stats")
 late_max=$(sed -nE 's/.*"lateness_max_us": ([0-9]+).*/\1/p' <<<"$stats")
-overrun_faults=0
+# An overrun FAULT is a mode line with the overrun flag whose previous mode line lacked it (a
+# latched FAULT writes a line each time its reasons change).
+overrun_faults=0 prev=0
 while read -r hex; do
-  ((hex & 64)) && overrun_faults=$((overrun_faults + 1))
-done < <(sed -nE 's/.*event=mode mode=FAULT reasons=0x[0-9a-f]+ faults=(0x[0-9a-f]+).*/\1/p' "$work/safety_mcu.out")
+  ((hex & 64)) && ! ((prev & 64)) && overrun_faults=$((overrun_faults + 1))
+  prev=$hex
+done < <(sed -nE 's/.*event=mode mode=[A-Z]+ reasons=0x[0-9a-f]+ faults=(0x[0-9a-f]+).*/\1/p' "$work/safety_mcu.out")
 link_faults=0
 while read -r hex; do
   ((hex & 32)) && link_faults=$((link_faults + 1))

@@ -10,7 +10,8 @@
 #                4 ms, see docs/reliability.md);
 #   - spheres:   HumanSpheres accepted by safety_mcu at >= 30 Hz in every report interval;
 #   - memory:    the RSS of every process stops growing: the last sixth of the run after
-#                warm-up against the sixth before it (medians) within --rss-growth-kb (2048 kB),
+#                warm-up against the highest of the sixths before it (medians) within
+#                --rss-growth-kb (2048 kB),
 #                and its peak under --rss-peak-mb (512 MB);
 #   - logs:      every line of every file of the run matches a known format of that file
 #                (scripts/soak_logs.awk); a file nobody knows fails too.
@@ -112,10 +113,15 @@ soak_check() {  # soak_check DIR RUN
   late_max=$(sed -nE 's/.*"lateness_max_us": ([0-9]+).*/\1/p' <<<"$stats")
   life=$(awk '$3 == "proc=safety_mcu" { split($2, t, "="); if (first == "") first = t[2]; last = t[2] }
               END { printf "%d", (last - first) }' "$dir/rss.log")
+  # A latched FAULT writes a mode line each time its reasons change (a person's distance comes
+  # and goes while it waits for the reset): an overrun FAULT is a mode line with the overrun
+  # flag whose previous mode line lacked it, not every such line.
+  local prev=0
   while read -r hex; do
-    ((hex & 0x40)) && overrun_faults=$((overrun_faults + 1))
+    ((hex & 0x40)) && ! ((prev & 0x40)) && overrun_faults=$((overrun_faults + 1))
     ((hex & 0x20)) && link_faults=$((link_faults + 1))
-  done < <(sed -nE 's/.*event=mode mode=FAULT reasons=0x[0-9a-f]+ faults=(0x[0-9a-f]+).*/\1/p' "$dir/safety_mcu.out")
+    prev=$hex
+  done < <(sed -nE 's/.*event=mode mode=[A-Z]+ reasons=0x[0-9a-f]+ faults=(0x[0-9a-f]+).*/\1/p' "$dir/safety_mcu.out")
   # rss.log brackets the life to a second either way; the first second is start-up.
   local expect=$(((life > 2 ? life - 2 : 0) * 250 * 95 / 100))
   if [[ -z $cycles ]] || ((cycles < expect)) || ((overrun_faults > overrun_faults_ok)); then
@@ -143,8 +149,10 @@ soak_check() {  # soak_check DIR RUN
 
   # Memory: a process may step up when the cell meets new work (sim_world by 23 MB when it first
   # renders a big part, planner_host by 2 MB), so the bound is on growth that goes on: the median
-  # of the last sixth of the samples after warm-up against the median of the sixth before it. A
-  # leak per frame or per scan grows there too; the peak must stay under --rss-peak-mb.
+  # of the last sixth of the samples after warm-up against the highest median of the five sixths
+  # before it. A leak per frame or per scan makes new highs there; memory that malloc gave back
+  # and took again (planner_host 206 -> 201 -> 206 MB) does not. The peak must stay under
+  # --rss-peak-mb.
   local mem
   mem=$(awk -v lim="$rss_growth_kb" -v cap="$rss_peak_mb" -v warm="$warmup_s" '
     function median(n, from, to,   i, j, m, v, a) {
@@ -161,7 +169,8 @@ soak_check() {  # soak_check DIR RUN
     END { bad = 0; for (n in peak) {
         if (cnt[n] < 6) { printf "%s:shorter_than_warmup ", n; bad = 1; continue }
         sixth = int(cnt[n] / 6)
-        m1 = median(n, cnt[n] - 2 * sixth + 1, cnt[n] - sixth); m2 = median(n, cnt[n] - sixth + 1, cnt[n])
+        m2 = median(n, cnt[n] - sixth + 1, cnt[n]); m1 = ""
+        for (b = 2; b <= 6; ++b) { v = median(n, cnt[n] - b * sixth + 1, cnt[n] - (b - 1) * sixth); if (m1 == "" || v > m1) m1 = v }
         g = m2 - m1; if (g > lim || peak[n] > cap * 1024) bad = 1
         printf "%s:peak=%dkB,end=%dkB,growth_at_end=%dkB ", n, peak[n], m2, g }
       printf "%s\n", bad ? "FAIL" : "ok" }' "$dir/rss.log")

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,14 @@ std::string line_of(const std::string& out, const std::string& prefix) {
   if (at == std::string::npos) return "";
   return out.substr(at, out.find('\n', at) - at);
 }
+
+// safety_mcu's mode lines for a FAULT latched for overruns, and for the STOP after its reset.
+const char* const kOverrunFault =
+    "safety_mcu: event=mode mode=FAULT reasons=0x240 faults=0x40 gap_m=1.000 required_m=0.600 "
+    "rollout=worst plan=absent horizon_s=0.275 nearest=h0.s0.link0.interval0 cycle=9000 t_us=1\n";
+const char* const kAfterReset =
+    "safety_mcu: event=mode mode=STOP reasons=0x100 faults=0x0 gap_m=1.000 required_m=0.600 "
+    "rollout=worst plan=absent horizon_s=0.275 nearest=h0.s0.link0.interval0 cycle=9002 t_us=3\n";
 
 // A copy of the run folder to break: hard links, so a 50 MB truth log costs nothing.
 std::string copy_of_run(const std::string& name) {
@@ -114,15 +123,40 @@ TEST(CellSoak, AFaultLatchedForOverrunsFailsTheDeadlineCheck) {
   the_run();
   const std::string dir = copy_of_run("deadlines");
   std::string text = slurp(kRun + "/safety_mcu.out");
-  // One more than the tolerated ones, before the final statistics line, as safety_mcu writes them.
+  // One more than the tolerated ones, each latched and reset, before the final statistics line,
+  // as safety_mcu writes them.
   const std::size_t last = text.rfind('\n', text.size() - 2);
-  for (int i = 0; i <= std::atoi(kOverrunFaults); ++i) {
-    text.insert(last + 1,
-                "safety_mcu: event=mode mode=FAULT reasons=0x240 faults=0x40 gap_m=1.000 required_m=0.600 "
-                "rollout=worst plan=absent horizon_s=0.275 nearest=h0.s0.link0.interval0 cycle=9000 t_us=1\n");
-  }
+  std::string planted = kAfterReset;
+  for (int i = 0; i <= std::atoi(kOverrunFaults); ++i) planted += std::string(kOverrunFault) + kAfterReset;
+  text.insert(last + 1, planted);
   rewrite(dir + "/safety_mcu.out", text);
   expect_only_failure(dir, "deadlines");
+}
+
+TEST(CellSoak, AnOverrunFaultWhoseReasonsChangeWhileLatchedCountsOnce) {
+  // A latched FAULT writes a mode line per change of its reasons (a person coming and going
+  // while it waits for the reset); the check counts the latch, not the lines.
+  const SoakRun& r = the_run();
+  const std::string dir = copy_of_run("latched");
+  std::string text = slurp(kRun + "/safety_mcu.out");
+  const std::size_t last = text.rfind('\n', text.size() - 2);
+  std::string latched = kAfterReset;
+  for (int i = 0; i <= std::atoi(kOverrunFaults) + 1; ++i) {
+    latched += i % 2 == 0 ? kOverrunFault
+                          : "safety_mcu: event=mode mode=FAULT reasons=0x241 faults=0x40 gap_m=0.500 required_m=0.600 "
+                            "rollout=worst plan=absent horizon_s=0.275 nearest=h0.s0.link0.interval0 cycle=9001 t_us=2\n";
+  }
+  text.insert(last + 1, latched + kAfterReset);
+  rewrite(dir + "/safety_mcu.out", text);
+  std::string out;
+  (void)run_script({"--check", dir, "--overrun-faults", "1000"}, dir + ".out", &out);
+  const auto count = [](const std::string& line) {
+    const std::size_t at = line.find("overrun_faults=");
+    return at == std::string::npos ? -1 : std::atoi(line.c_str() + at + 15);
+  };
+  const int before = count(line_of(r.out, "soak run=1 check=deadlines "));
+  CHECK_TEXT(before >= 0, r.out.c_str());
+  LONGS_EQUAL_TEXT(before + 1, count(line_of(out, "soak run=check check=deadlines ")), out.c_str());
 }
 
 TEST(CellSoak, HumanSpheresThatStopArrivingFailTheSphereRateCheck) {
@@ -153,6 +187,38 @@ TEST(CellSoak, AProcessWhoseMemoryKeepsGrowingFailsTheMemoryCheck) {
   }
   rewrite(dir + "/rss.log", text);
   expect_only_failure(dir, "memory");
+}
+
+TEST(CellSoak, MemoryGivenBackAndTakenAgainIsNoGrowth) {
+  // planner_host's RSS as seen on 2026-12-24: a plateau, malloc trimming 5 MB in the fifth sixth,
+  // the same 5 MB taken again in the last. Against the sixth before, that read as 5 MB growth.
+  the_run();
+  const std::string dir = copy_of_run("memory-dip");
+  const std::string text = slurp(kRun + "/rss.log");
+  const std::regex sample("rss t=([0-9.]+) proc=planner_host kb=([0-9]+)");
+  double t_first = -1, t_last = 0;
+  for (std::sregex_iterator it(text.begin(), text.end(), sample), end; it != end; ++it) {
+    t_last = std::stod((*it)[1]);
+    if (t_first < 0) t_first = t_last;
+  }
+  const double from = t_first + 30, span = t_last - from;  // the check's 30 s of warm-up
+  CHECK(span > 60);
+  std::string out_text;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    std::smatch m;
+    if (std::regex_match(line, m, sample)) {
+      const double f = (std::stod(m[1]) - from) / span;
+      const bool dip = f > 4.1 / 6 && f < 4.9 / 6;
+      line = "rss t=" + m[1].str() + " proc=planner_host kb=" + (dip ? "201000" : "206000");
+    }
+    out_text += line + "\n";
+  }
+  rewrite(dir + "/rss.log", out_text);
+  std::string out;
+  (void)run_script({"--check", dir, "--overrun-faults", "1000"}, dir + ".out", &out);
+  STRCMP_CONTAINS_TEXT("check=memory ok", line_of(out, "soak run=check check=memory ").c_str(), out.c_str());
+  STRCMP_CONTAINS_TEXT("planner_host:peak=206000kB,end=206000kB,growth_at_end=0kB", out.c_str(), out.c_str());
 }
 
 TEST(CellSoak, ALineInNoKnownFormatFailsTheLogCheck) {
