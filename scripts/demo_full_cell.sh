@@ -76,6 +76,12 @@ after=()
 home_q=$(tr -d ' \n' <"$config" | sed -n 's/.*"home_q_rad":\[\([^]]*\)\].*/\1/p')
 [[ -n "$home_q" ]] || { echo "demo_full_cell: no robot.home_q_rad in $config" >&2; exit 1; }
 
+# safety_mcu's core runs safety_mcu alone, as an isolated core would: planner_host and sim_world,
+# the cell's heavy non-real-time processes, run on the other cores (docs/reliability.md, "Soak":
+# on the 2-core VM, 3 overruns in a full run instead of 37 to 173). Not where taskset refuses.
+host_cpus=$("$root/scripts/quiet_cpu.sh" --others)
+confine=()
+if [[ -n $host_cpus ]] && taskset -c "$host_cpus" true 2>/dev/null; then confine=(taskset -c "$host_cpus"); fi
 echo "== hybridcell: the simulated jet-engine cell, scenario $scenario, work files in $work"
 "$bin/kuka_sim" --robot "$root/config/robots/kr6r900sixx.robot" --modbus-port "$modbus" \
   --initial-q "$home_q" \
@@ -96,7 +102,7 @@ alive "$sim_pid" kuka_sim "$work/kuka_sim.out"
 "$bin/safety_mcu" --config "$work/safety_mcu.conf" >"$work/safety_mcu.out" 2>"$work/safety_mcu.err" &
 mcu_pid=$!
 pids+=($mcu_pid)
-"$bin/planner_host" --config "$config" --key "$work/key" --log "$work/cell.jsonl" --scenario "$scenario" \
+"${confine[@]}" "$bin/planner_host" --config "$config" --key "$work/key" --log "$work/cell.jsonl" --scenario "$scenario" \
   --endpoint "safety_mcu=127.0.0.1:$mcu" --endpoint "host_bind=127.0.0.1:$host" \
   --endpoint "motion=127.0.0.1:$motion" --endpoint "scan=127.0.0.1:$scan" \
   --endpoint "skeleton_listen=127.0.0.1:$skel" --endpoint "display_bind=127.0.0.1:$display" \
@@ -112,7 +118,7 @@ alive "$mcu_pid" safety_mcu "$work/safety_mcu.err"
 url=$(sed -n 's/^planner_host: display=\([^ ]*\).*/\1/p' "$work/planner_host.out")
 echo "-- operator display: $url"
 if ((!headless)) && command -v xdg-open >/dev/null && [[ -n "${DISPLAY:-}" ]]; then xdg-open "$url" >/dev/null 2>&1 || true; fi
-"$bin/sim_world" --config "$config" --scenario "$scenario" --seed 1 --skeleton-to "127.0.0.1:$skel" \
+"${confine[@]}" "$bin/sim_world" --config "$config" --scenario "$scenario" --seed 1 --skeleton-to "127.0.0.1:$skel" \
   --scan-port "$scan" --display-url "ws://127.0.0.1:$display/ws" --truth "$work/truth.log" \
   --log "$work/world.log" "${after[@]}" >"$work/sim_world.out" 2>&1 &
 world_pid=$!

@@ -11,19 +11,29 @@
 # Counts the numbered lines of /proc/interrupts (devices; not the per-CPU timer, IPI or
 # rescheduling rows, which every CPU has); a tie goes to the lowest number. Prints 0 when the
 # file cannot be read or lists one CPU.
-# Usage: scripts/quiet_cpu.sh [INTERRUPTS_FILE]   (default /proc/interrupts; a file for tests)
-# HC_RT_CPU=N in the environment is printed instead (a chosen core, or an A/B comparison).
+# With --others: the other CPUs of the file's header instead, comma-separated (empty with one
+# CPU), for `taskset -c` of the cell's non-real-time processes, so that safety_mcu's core runs
+# only safety_mcu, as an isolated core would (docs/reliability.md, "Soak").
+# Usage: scripts/quiet_cpu.sh [--others] [INTERRUPTS_FILE]   (default /proc/interrupts)
+# HC_RT_CPU=N in the environment is taken as the chosen core (an A/B comparison).
 set -uo pipefail
-if [[ -n ${HC_RT_CPU:-} ]]; then
-  [[ $HC_RT_CPU =~ ^[0-9]+$ ]] || { echo "quiet_cpu: HC_RT_CPU must be a CPU number, not '$HC_RT_CPU'" >&2; exit 2; }
-  echo "$HC_RT_CPU"
-  exit 0
+others=0
+[[ ${1:-} == --others ]] && { others=1; shift; }
+file=${1:-/proc/interrupts}
+if [[ -n ${HC_RT_CPU:-} && ! $HC_RT_CPU =~ ^[0-9]+$ ]]; then
+  echo "quiet_cpu: HC_RT_CPU must be a CPU number, not '$HC_RT_CPU'" >&2
+  exit 2
 fi
-awk '
-  NR == 1 { ncpu = NF; next }
+awk -v chosen="${HC_RT_CPU:-}" -v others="$others" '
+  NR == 1 { ncpu = NF; for (i = 1; i <= NF; ++i) id[i - 1] = substr($i, 4) + 0; next }
   $1 ~ /^[0-9]+:$/ { for (i = 1; i <= ncpu; ++i) if ($(i + 1) ~ /^[0-9]+$/) n[i - 1] += $(i + 1) }
   END {
+    if (ncpu == 0) { ncpu = 1; id[0] = 0 }
     best = 0
     for (c = 1; c < ncpu; ++c) if (n[c] < n[best]) best = c
-    print best
-  }' "${1:-/proc/interrupts}" 2>/dev/null || echo 0
+    rt = chosen != "" ? chosen + 0 : id[best]
+    if (!others) { print rt; exit }
+    list = ""
+    for (c = 0; c < ncpu; ++c) if (id[c] != rt) list = list (list == "" ? "" : ",") id[c]
+    print list
+  }' "$file" 2>/dev/null || { ((others)) && echo "" || echo "${HC_RT_CPU:-0}"; }

@@ -34,4 +34,16 @@ expect "an unreadable file" 0 "$tmp/none"
 HC_RT_CPU=1 expect "a core chosen in the environment" 1 "$tmp/disk_on_1"
 if HC_RT_CPU=x "$root/scripts/quiet_cpu.sh" 2>/dev/null; then echo "FAIL a chosen core that is not a number is accepted"; failed=1
 else echo "ok   a chosen core that is not a number is refused"; fi
+others() {  # others NAME WANT FILE
+  local got
+  got=$("$root/scripts/quiet_cpu.sh" --others "$3")
+  if [[ $got == "$2" ]]; then echo "ok   $1"; else echo "FAIL $1: got '$got', want '$2'"; failed=1; fi
+}
+others "the other CPU of two, for the cell's other processes" 1 "$tmp/disk_on_1"
+others "the other CPUs of four" 0,1,2 "$tmp/disk_on_0"
+others "no other CPU on a machine with one" "" "$tmp/one"
+HC_RT_CPU=1 others "the others of a core chosen in the environment" 0 "$tmp/disk_on_1"
+printf '           CPU0       CPU2\n 36:   9   3  virtio\n' >"$tmp/gap"
+expect "the header's CPU numbers, not the column's" 2 "$tmp/gap"
+others "the others by the header's numbers" 0 "$tmp/gap"
 exit $failed
