@@ -62,6 +62,7 @@ modbus=$base motion=$((base + 1)) mcu=$((base + 2)) host=$((base + 3)) skel=$((b
 umask 077
 od -An -tx1 -N32 /dev/urandom | tr -d ' \n' >"$work/key"
 robot_file=$root/config/robots/kr6r900sixx.robot
+rt_cpu=$("$root/scripts/quiet_cpu.sh") || exit 2  # safety_mcu's core; the message is quiet_cpu's
 sed -e "s|^robot_file = .*|robot_file = $robot_file|" \
     -e "s|^key_file = .*|key_file = $work/key|" \
     -e "s|^bind_port = .*|bind_port = $mcu|" -e "s|^host_port = .*|host_port = $host|" \
@@ -69,7 +70,7 @@ sed -e "s|^robot_file = .*|robot_file = $robot_file|" \
     -e "s|^robot_base.position_m = .*|robot_base.position_m = 1.9 0 0|" \
     -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|" \
     -e "s|^report_every_s = .*|report_every_s = 5|" \
-    -e "s|^cpu = .*|cpu = $("$root/scripts/quiet_cpu.sh")  # scripts/quiet_cpu.sh|" \
+    -e "s|^cpu = .*|cpu = $rt_cpu  # scripts/quiet_cpu.sh|" \
     "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
 if [[ -n $link_errors ]]; then
   sed -i -e "s|^max_consecutive_link_errors = .*|max_consecutive_link_errors = $link_errors|" "$work/safety_mcu.conf"
