@@ -64,4 +64,21 @@ bool has_flag(int argc, char** argv, const std::string& name) {
   return false;
 }
 
+std::string unknown_option(int argc, char** argv, std::initializer_list<const char*> valued,
+                           std::initializer_list<const char*> flags) {
+  const auto in = [](std::initializer_list<const char*> names, const std::string& a) {
+    for (const char* n : names) {
+      if (a == n) return true;
+    }
+    return false;
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (in(flags, a)) continue;
+    if (!in(valued, a) || i + 1 >= argc) return a;
+    ++i;
+  }
+  return "";
+}
+
 }  // namespace hybridcell::protocol::tools

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <initializer_list>
 #include <string>
 
 #include "hybridcell/protocol/messages.hpp"
@@ -21,5 +22,10 @@ HumanSpheres sample_spheres(int humans, int spheres, std::uint32_t seed);
 std::string arg(int argc, char** argv, const std::string& name, const std::string& fallback);
 long arg_long(int argc, char** argv, const std::string& name, long fallback);
 bool has_flag(int argc, char** argv, const std::string& name);
+
+// The first argument that is neither one of `valued` (each followed by its value) nor one of
+// `flags`; "" when every argument is known. A valued option without its value is returned too.
+std::string unknown_option(int argc, char** argv, std::initializer_list<const char*> valued,
+                           std::initializer_list<const char*> flags);
 
 }  // namespace hybridcell::protocol::tools
