@@ -78,3 +78,7 @@ stop1.time_s    = 0.54 0.53 0.54 0.38 0.39 0.41
 stop1.angle_deg = 102 84 102 78 81 134
 stop2.time_s    = 0.59 0.58 0.59 0.42 0.42 0.44
 stop2.angle_deg = 111 91 111 85 87 145
+
+# ISO 10218-1 Annex B stopping data (A1-A3, STOP 0 and 1, at 33/66/100 % speed, payload and
+# extension), path relative to this file. The roll-out's braking time is never below it.
+stopping_data = kr6r900sixx.stopping

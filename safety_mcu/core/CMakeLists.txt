@@ -4,6 +4,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 # Eigen and protocol message types only; no sockets, clocks or buses.
 add_library(hc_safety_core STATIC
   src/kv_text.cpp
+  src/stopping_data.cpp
   src/robot_model.cpp
   src/kinematics.cpp
   src/geometry.cpp

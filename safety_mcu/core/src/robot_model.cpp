@@ -153,6 +153,7 @@ bool parse_robot_model(std::string_view text, RobotModel* out, std::string* erro
   for (std::size_t c = 0; c < kStopCategoryCount; ++c) {
     if (!parse_stop(doc, c, m.joint_count, &m.stop[c], error)) return false;
   }
+  if (!doc.opt_string("stopping_data", &m.stopping_file, error)) return false;
   if (const std::string unused = doc.first_unused(); !unused.empty()) {
     *error = unused;
     return false;
@@ -165,10 +166,19 @@ bool parse_robot_model(std::string_view text, RobotModel* out, std::string* erro
 bool load_robot_model(const std::string& path, RobotModel* out, std::string* error) {
   std::string text;
   if (!read_text_file(path, &text, error)) return false;
-  if (!parse_robot_model(text, out, error)) {
+  RobotModel m;
+  if (!parse_robot_model(text, &m, error)) {
     *error = path + ": " + *error;
     return false;
   }
+  if (!m.stopping_file.empty()) {
+    const std::size_t slash = path.find_last_of('/');
+    const std::string file = m.stopping_file.front() == '/' || slash == std::string::npos
+                                 ? m.stopping_file
+                                 : path.substr(0, slash + 1) + m.stopping_file;
+    if (!load_stopping_table(file, m.joint_count, &m.stopping, error)) return false;
+  }
+  *out = std::move(m);
   return true;
 }
 

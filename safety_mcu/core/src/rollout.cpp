@@ -7,9 +7,14 @@ namespace hybridcell::safety {
 namespace {
 
 // Highest position a joint can reach by time t: accelerate at +a (capped at the larger of vmax
-// and the current speed) during the reaction time tr, then brake at d. Braking of a joint that
-// still moves the other way is assumed instantaneous, which can only raise this bound.
-double reach_max(double q, double v0, double a, double vmax, double d, double tr, double t) {
+// and the current speed) during the reaction time tr, then brake to standstill at tr + tb, the
+// braking time all joints share (common_braking_s). A path-synchronous stop (KR C4 STOP 1 and 2)
+// slows every joint in proportion, so a joint at speed v brakes at v / tb, never harder than
+// its own d: the travel is max(v^2 / 2d, v tb / 2), the larger of independent and common-time
+// braking. Braking of a joint that still moves the other way is assumed instantaneous, which
+// can only raise this bound.
+double reach_max(double q, double v0, double a, double vmax, double d, double tr, double tb,
+                 double t) {
   const double vcap = std::max(vmax, v0);
   const auto accel_phase = [&](double tt, double* v) {
     const double t1 = std::clamp((vcap - v0) / a, 0.0, tt);
@@ -20,12 +25,38 @@ double reach_max(double q, double v0, double a, double vmax, double d, double tr
   if (t <= tr) return accel_phase(t, &v);
   const double xr = accel_phase(tr, &v);
   if (v <= 0) return xr;
-  const double tau = std::min(t - tr, v / d);
-  return xr + v * tau - 0.5 * d * tau * tau;
+  const double dec = tb > 0 ? std::min(d, v / tb) : d;
+  const double tau = std::min(t - tr, v / dec);
+  return xr + v * tau - 0.5 * dec * tau * tau;
 }
 
 double total_reaction_s(const RobotModel& m, const RolloutConfig& c) {
   return m.reaction_time_s + c.extra_reaction_s;
+}
+
+// Largest speed magnitude joint j can have when braking begins (after the reaction time).
+double speed_after_reaction(const JointModel& jm, double v0, double tr) {
+  return std::min(std::abs(v0) + jm.max_accel_rad_s2 * tr,
+                  std::max(jm.max_speed_rad_s, std::abs(v0)));
+}
+
+// Time from the start of braking to standstill, shared by all joints (s). A path-synchronous
+// stop ends when its slowest joint can: the largest over the joints of the independent time
+// v / max_decel (the STOP 2 ramp and the wrist axes) and, for the table's axes, the Annex B
+// stopping time at the joint's speed fraction (categories 0 and 1, every payload and extension)
+// less the controller reaction it contains, which the reaction phase already covers. STOP 0's
+// axis-wise braking ends each joint by the same time, so one bound serves categories 0, 1, 2.
+double common_braking_s(const RobotModel& m, const RobotState& s, double tr) {
+  double tb = 0;
+  for (std::size_t j = 0; j < m.joint_count; ++j) {
+    const JointModel& jm = m.joints[j];
+    const double v = speed_after_reaction(jm, s.qd[j], tr);
+    tb = std::max(tb, v / jm.max_decel_rad_s2);
+    const double table = table_stopping_time_s(m.stopping, j, v / jm.max_speed_rad_s,
+                                               m.reaction_time_s);
+    tb = std::max(tb, table - m.reaction_time_s);
+  }
+  return tb;
 }
 
 // Path times of the plan the measured state is consistent with. The controller drives the
@@ -176,7 +207,7 @@ const char* to_string(PlanVerdict v) {
 namespace {
 
 void worst_case_rollout(const RobotModel& m, const RolloutConfig& c, const RobotState& s,
-                        Rollout* out) {
+                        double tb, Rollout* out) {
   const double tr = total_reaction_s(m, c);
   const std::size_t n = m.joint_count;
   const std::size_t count = out->interval_count;
@@ -193,10 +224,10 @@ void worst_case_rollout(const RobotModel& m, const RolloutConfig& c, const Robot
       const double a = jm.max_accel_rad_s2, d = jm.max_decel_rad_s2, v = jm.max_speed_rad_s;
       // Reach extremes are monotone after the reaction time and have no interior maximum
       // before it, so the interval's extremes are at its end points.
-      const double hi = std::max(reach_max(s.q[j], s.qd[j], a, v, d, tr, t0),
-                                 reach_max(s.q[j], s.qd[j], a, v, d, tr, t1));
-      const double lo = -std::max(reach_max(-s.q[j], -s.qd[j], a, v, d, tr, t0),
-                                  reach_max(-s.q[j], -s.qd[j], a, v, d, tr, t1));
+      const double hi = std::max(reach_max(s.q[j], s.qd[j], a, v, d, tr, tb, t0),
+                                 reach_max(s.q[j], s.qd[j], a, v, d, tr, tb, t1));
+      const double lo = -std::max(reach_max(-s.q[j], -s.qd[j], a, v, d, tr, tb, t0),
+                                  reach_max(-s.q[j], -s.qd[j], a, v, d, tr, tb, t1));
       centre[j] = 0.5 * (hi + lo);
       iv.pad_rad[j] = 0.5 * (hi - lo);
     }
@@ -249,14 +280,7 @@ void plan_rollout(const RobotModel& m, const RolloutConfig& c, const PlanInput& 
 
 double stopping_horizon_s(const RobotModel& m, const RolloutConfig& c, const RobotState& s) {
   const double tr = total_reaction_s(m, c);
-  double t_stop = 0;
-  for (std::size_t j = 0; j < m.joint_count; ++j) {
-    const JointModel& jm = m.joints[j];
-    const double v = std::min(std::abs(s.qd[j]) + jm.max_accel_rad_s2 * tr,
-                              std::max(jm.max_speed_rad_s, std::abs(s.qd[j])));
-    t_stop = std::max(t_stop, v / jm.max_decel_rad_s2);
-  }
-  return std::max(tr + t_stop, c.min_horizon_s);
+  return std::max(tr + common_braking_s(m, s, tr), c.min_horizon_s);
 }
 
 bool sample_plan(const protocol::RobotPlan& p, std::size_t joint_count, std::uint64_t t_us,
@@ -293,7 +317,9 @@ bool sample_plan(const protocol::RobotPlan& p, std::size_t joint_count, std::uin
 
 void compute_rollout(const RobotModel& model, const RolloutConfig& config, const RobotState& s,
                      const PlanInput& plan, std::uint64_t now_us, Rollout* out) {
-  out->horizon_s = stopping_horizon_s(model, config, s);
+  const double tr = total_reaction_s(model, config);
+  const double tb = common_braking_s(model, s, tr);
+  out->horizon_s = std::max(tr + tb, config.min_horizon_s);
   out->interval_count = std::clamp<std::size_t>(config.intervals, 1, kMaxRolloutIntervals);
   double from_us = 0, to_us = 0;
   out->plan_verdict =
@@ -305,7 +331,7 @@ void compute_rollout(const RobotModel& model, const RolloutConfig& config, const
     plan_rollout(model, config, plan, from_us, to_us, out);
   } else {
     out->source = RolloutSource::kWorstCase;
-    worst_case_rollout(model, config, s, out);
+    worst_case_rollout(model, config, s, tb, out);
   }
 }
 

@@ -19,6 +19,7 @@
 #include <string_view>
 
 #include "hybridcell/safety/robot_io.hpp"
+#include "hybridcell/safety/stopping_data.hpp"
 
 namespace hybridcell::safety {
 
@@ -53,6 +54,11 @@ struct RobotModel {
   std::array<double, kMaxCapsules> link_radius_m{};       // joint_count + 1 used
   double reaction_time_s = 0;  // controller: stop request received -> braking begins
   std::array<StopData, kStopCategoryCount> stop{};
+  // ISO 10218-1 Annex B stopping data (stopping_data.hpp), named by the optional key
+  // `stopping_data` (a path relative to the robot file). parse_robot_model keeps the name only;
+  // load_robot_model reads the table. The roll-out's braking time is never below it.
+  std::string stopping_file;
+  StoppingTable stopping{};
   Eigen::Matrix3d base_rotation = Eigen::Matrix3d::Identity();  // base frame in the cell frame
   Eigen::Vector3d base_position = Eigen::Vector3d::Zero();      // m, cell frame
 
@@ -72,7 +78,8 @@ struct RobotModel {
 // message that names the bad key and line; `*out` is then unspecified. Allocates; config time.
 [[nodiscard]] bool parse_robot_model(std::string_view text, RobotModel* out, std::string* error);
 
-// Reads and parses a .robot file; errors are prefixed with the path.
+// Reads and parses a .robot file and the stopping data file it names (relative to the robot
+// file's folder); errors are prefixed with the path of the file at fault.
 [[nodiscard]] bool load_robot_model(const std::string& path, RobotModel* out, std::string* error);
 
 // Rotation matrix from roll, pitch, yaw (rad) about x, y, z, applied in that order (R = Rz Ry Rx).

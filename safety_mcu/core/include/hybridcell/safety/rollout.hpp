@@ -3,8 +3,14 @@
 // it lies within `pad_rad` (per joint) of the straight joint-space segment from posture `from`
 // to posture `to` (a box around one posture when from == to).
 //
-// Horizon = reaction time (controller + safety_mcu side) + stopping time at the current speed,
-// so S_r and S_s of ISO/TS 15066 are inside the geometry, not added to the threshold.
+// Horizon = reaction time (controller + safety_mcu side) + braking time T_b, so S_r and S_s of
+// ISO/TS 15066 are inside the geometry, not added to the threshold. T_b is the time all joints
+// share until standstill: a KR C4's STOP 1 and STOP 2 brake along the path, so every axis
+// stops when the slowest one can. It is the largest over the joints of v / max_decel and, for
+// the axes of the robot's Annex B table (RobotModel::stopping), the tabulated stopping time at
+// the joint's speed fraction less the controller reaction; v = the speed a joint can have when
+// braking begins. One T_b serves stop categories 0, 1 and 2 (docs/safety.md, "Path-synchronous
+// braking and stopping data").
 //   kPlan:      the host's RobotPlan, when fresh and consistent with the measured state: the
 //               posture is the plan's at some path time t within [now - plan_max_lag_s,
 //               now + plan_max_lead_s] (within plan_tolerance_rad per joint), the velocity is
@@ -15,11 +21,17 @@
 //               horizon. This relies on the controller driving the planned path at a path rate
 //               of at most 1 (override ramps, path-maintaining STOP 1/2 braking, no catching
 //               up), as a KUKA controller does; a robot that ramps up or brakes along the path
-//               therefore keeps its plan.
+//               therefore keeps its plan. The path stop ends within T_b, the common time, so
+//               the path time advances by at most the horizon.
 //   kWorstCase: per joint, the farthest the joint can get in either direction: full acceleration
-//               during the reaction time, then the slowest documented braking (robot_model.hpp).
+//               during the reaction time, then braking to standstill within T_b, at v / T_b
+//               (path-synchronous) or the joint's own max_decel, whichever is gentler: the
+//               travel is max(v^2 / 2 max_decel, v T_b / 2). Assumes braking reaches its
+//               deceleration at once (a brake's engage delay belongs to reaction_time_s) and
+//               does not speed a joint up (a straight path in joint space while stopping).
 //
-// Allocation-free, no exceptions; cost O((intervals + waypoints) x joints), a few µs at most.
+// Allocation-free, no exceptions; cost O((intervals + waypoints) x joints + joints x table
+// speed points), a few µs at most.
 #pragma once
 
 #include <array>
@@ -86,7 +98,8 @@ struct PlanInput {
   protocol::RobotPlan plan{};
 };
 
-// Time the robot needs from the stop request to standstill at state `s` (s).
+// Time the robot needs from the stop request to standstill at state `s` (s): the horizon,
+// reaction time + T_b (above), at least min_horizon_s.
 double stopping_horizon_s(const RobotModel& model, const RolloutConfig& config,
                           const RobotState& s);
 
