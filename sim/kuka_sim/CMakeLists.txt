@@ -7,6 +7,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
 
 add_library(hc_kuka_sim
+  src/braking_data.cpp
   src/controller_model.cpp
   src/kuka_sim.cpp
   src/modbus_server.cpp
@@ -17,6 +18,9 @@ target_include_directories(hc_kuka_sim PUBLIC
 target_link_libraries(hc_kuka_sim PUBLIC hc_fieldbus hc_motion_channel hc_safety_core
                                   PRIVATE PkgConfig::MODBUS)
 hc_target_options(hc_kuka_sim)
+# The simulated robot's own braking data (not safety_mcu's stopping data).
+target_compile_definitions(hc_kuka_sim PRIVATE
+  HC_KUKA_SIM_BRAKING_FILE="${CMAKE_CURRENT_SOURCE_DIR}/data/kr6r900sixx_braking.txt")
 
 add_executable(kuka_sim src/main.cpp)
 target_compile_definitions(kuka_sim PRIVATE

@@ -19,6 +19,18 @@ ControllerModel::ControllerModel(const safety::RobotModel& robot, const Controll
   if (robot_.joint_count < 1 || robot_.joint_count > safety::kMaxRobotJoints) {
     throw std::invalid_argument("kuka_sim: robot model has no joints");
   }
+  std::string error;
+  if (!load_braking_data(config_.braking_file, &braking_, &error)) {
+    throw std::invalid_argument("kuka_sim: " + error);
+  }
+  if (braking_.axis_count < robot_.joint_count) {
+    throw std::invalid_argument("kuka_sim: " + config_.braking_file + " has " +
+                                std::to_string(braking_.axis_count) + " axes, the robot " +
+                                std::to_string(robot_.joint_count));
+  }
+  if (!(config_.brake_wear > 0.0) || config_.brake_wear > 1.0) {
+    throw std::invalid_argument("kuka_sim: brake wear must be in (0, 1]");
+  }
   for (std::size_t j = 0; j < robot_.joint_count; ++j) {
     const safety::JointModel& jm = robot_.joints[j];
     if (!config_.has_initial_q) {
@@ -36,18 +48,24 @@ ControllerModel::ControllerModel(const safety::RobotModel& robot, const Controll
   last_status_.state = hw::JobState::kDone;
 }
 
-// The braking ramp must end within the robot file's stopping time (minus the controller
-// reaction it includes) and, at full joint speed, within its stopping angle: a linear ramp
-// from qd_max travels qd_max * T / 2, so T <= 2 * angle / qd_max.
+// A path-maintaining stop ends when the slowest axis can: the largest of the axes' times at
+// their speed fractions. Worn brakes decelerate brake_wear x as hard, so they take 1 / wear as
+// long. At least one cycle, so the ramp is never a jump.
 double ControllerModel::braking_time_s(int category) const {
-  const safety::StopData& d = robot_.stop[static_cast<std::size_t>(category)];
-  double t = 10.0;
+  double t = 0.0;
   for (std::size_t j = 0; j < robot_.joint_count; ++j) {
-    const double by_time = d.time_s[j] - robot_.reaction_time_s - config_.cycle_s;
-    const double by_angle = 2.0 * d.angle_rad[j] / robot_.joints[j].max_speed_rad_s;
-    t = std::min({t, by_time, by_angle});
+    t = std::max(t, axis_braking_time_s(braking_, category, j, 1.0));
   }
-  return std::max(t, config_.cycle_s);
+  return std::max(t / config_.brake_wear, config_.cycle_s);
+}
+
+double ControllerModel::path_braking_time_s(int category) const {
+  double t = 0.0;
+  for (std::size_t j = 0; j < robot_.joint_count; ++j) {
+    const double p = std::abs(qd_[j]) / robot_.joints[j].max_speed_rad_s;
+    t = std::max(t, axis_braking_time_s(braking_, category, j, p));
+  }
+  return std::max(t / config_.brake_wear, config_.cycle_s);
 }
 
 void ControllerModel::set_joints(const hw::JointArray& q) { q_ = q; }
@@ -153,14 +171,14 @@ void ControllerModel::update_stop_state(double now_s) {
   if (want1) {
     if (stop_ != StopState::kStop1Braking) {
       stop_ = StopState::kStop1Braking;
-      brake_rate_ = std::max(lambda_, 1e-3) / braking_time_s(1);
+      brake_rate_ = std::max(lambda_, 1e-3) / path_braking_time_s(1);
     }
     return;
   }
   if (want2) {
     if (stop_ == StopState::kNone || stop_ == StopState::kStop1Braking) {
       stop_ = StopState::kStop2Ramping;
-      brake_rate_ = std::max(lambda_, 1e-3) / braking_time_s(2);
+      brake_rate_ = std::max(lambda_, 1e-3) / path_braking_time_s(2);
     }
     return;
   }

@@ -3,6 +3,8 @@
 //                 [--can IFACE] [--motion-port N|-1] [--cycle-ms X] [--heartbeat-timeout-ms X]
 //                 [--rt-priority P] [--log FILE|-] [--trace FILE] [--command-peer ADDR|any]
 //                 [--unit-id N] [--initial-q Q1,Q2,...] (rad, the posture at power-on)
+//                 [--braking FILE] (how the simulated robot brakes; default: the shipped
+//                 sim/kuka_sim/data file) [--brake-wear W] ((0, 1]: 0.8 = brakes 20 % weaker)
 #include <array>
 #include <cmath>
 #include <csignal>
@@ -57,7 +59,8 @@ int usage(const char* why) {
                "kuka_sim: %s\nusage: kuka_sim [--robot FILE] [--bind ADDR] [--modbus-port N|-1] "
                "[--max-clients N] [--can IFACE] [--motion-port N|-1] [--cycle-ms X] "
                "[--heartbeat-timeout-ms X] [--rt-priority P] [--log FILE|-] [--trace FILE] "
-               "[--command-peer ADDR|any] [--unit-id N] [--initial-q Q1,Q2,... (rad)]\n",
+               "[--command-peer ADDR|any] [--unit-id N] [--initial-q Q1,Q2,... (rad)] "
+               "[--braking FILE] [--brake-wear W (0..1]]\n",
                why);
   return 2;
 }
@@ -100,6 +103,13 @@ int main(int argc, char** argv) {
       config.log_path = v;
     } else if (a == "--trace") {
       config.trace_path = v;
+    } else if (a == "--braking") {
+      config.controller.braking_file = v;
+    } else if (a == "--brake-wear") {
+      char* end = nullptr;
+      config.controller.brake_wear = std::strtod(v, &end);
+      ok = end != v && *end == '\0' && config.controller.brake_wear > 0.0 &&
+           config.controller.brake_wear <= 1.0;
     } else if (a == "--initial-q") {
       initial_q = v;
     } else {

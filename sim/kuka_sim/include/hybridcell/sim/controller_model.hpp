@@ -7,10 +7,12 @@
 // the last waypoint so the path ends at standstill.
 //
 // Safety (the KUKA stop categories, as the fieldbus bits map to them):
-//   stop 2 requested  -> lambda ramps linearly to 0 along the path within the robot file's
-//                        STOP 2 time and angle, then holds (kStop2Holding, drives on);
-//                        released -> motion resumes.
-//   stop 1 requested  -> the same ramp within the STOP 1 data, then drives off (kStop1Off);
+//   stop 2 requested  -> path-synchronous braking: lambda ramps linearly to 0, so every axis
+//                        decelerates along the path and all stop together, at the time the
+//                        slowest axis needs from its speed (kuka_sim's own braking data,
+//                        braking_data.hpp, stretched by 1 / brake_wear); then holds
+//                        (kStop2Holding, drives on); released -> motion resumes.
+//   stop 1 requested  -> the same ramp with the STOP 1 data, then drives off (kStop1Off);
 //                        leaving it needs stop 1 released and a reset edge (acknowledge).
 //   heartbeat frozen  -> the controller's own watchdog: stop 1, latched until reset.
 //   bad command block -> treated as both stops requested (fail-safe map).
@@ -26,6 +28,7 @@
 #include "hybridcell/hw/fieldbus_map.hpp"
 #include "hybridcell/hw/motion_job.hpp"
 #include "hybridcell/safety/robot_model.hpp"
+#include "hybridcell/sim/braking_data.hpp"
 
 namespace hybridcell::sim {
 
@@ -33,6 +36,10 @@ struct ControllerConfig {
   double cycle_s = 0.004;             // interpolation cycle
   double accel_time_s = 0.25;         // lambda ramp 0 -> 1 when starting or resuming
   double heartbeat_timeout_s = 0.05;  // safety loop heartbeat unchanged this long -> stop 1
+  // How the simulated robot brakes (kuka_sim's own file, never safety_mcu's stopping data) and
+  // how worn its brakes are: (0, 1], deceleration x brake_wear, braking time / brake_wear.
+  std::string braking_file = default_braking_file();
+  double brake_wear = 1.0;
   safety::ControllerMode mode = safety::ControllerMode::kExt;
   // Posture at power-on (rad), the first joint_count entries; a real controller starts where
   // the arm was left, usually its home posture. Default: zero, clamped into the limits.
@@ -70,8 +77,10 @@ class ControllerModel {
   // The stop category the controller is asked for as of the last step: 1 (stop 1 or the
   // watchdog), 2 (stop 2, no command yet, or a bad block), 0 (none). For kuka_sim's trace.
   int requested_stop_category() const;
-  // Braking time for stop category 1 or 2 derived from the robot file (see .cpp).
+  // Path-synchronous braking time (s) for stop category 1 or 2 with every axis at full speed,
+  // and from the current joint speeds (what a stop requested now takes), wear included.
   double braking_time_s(int category) const;
+  double path_braking_time_s(int category) const;
   void set_joints(const hw::JointArray& q);  // teleport (test setup only)
 
  private:
@@ -82,6 +91,7 @@ class ControllerModel {
 
   safety::RobotModel robot_;
   ControllerConfig config_;
+  BrakingData braking_;
   hw::JointArray q_{};
   hw::JointArray qd_{};
   double lambda_ = 0.0;
