@@ -57,8 +57,13 @@ class Reader {
   std::uint32_t u32() { return static_cast<std::uint32_t>(uint_le(4)); }
   std::uint64_t u64() { return uint_le(8); }
   float f32() { return std::bit_cast<float>(u32()); }
-  void skip(std::size_t n) {
+  // Reserved bytes: consumed, and the reader fails unless every one of them is zero, so a
+  // frame cannot carry unchecked data (or a future field an older receiver would misread).
+  void reserved(std::size_t n) {
     if (!room(n)) return;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (in_[pos_ + i] != 0) ok_ = false;
+    }
     pos_ += n;
   }
 

@@ -39,7 +39,7 @@ Verdict ReceiverChecker::check(std::span<const std::uint8_t> datagram, std::uint
     v = Verdict::kWrongType;
   } else {
     v = check_session(out->header, now_us);
-    if (v == Verdict::kAccept) v = check_values(out->payload);
+    if (v == Verdict::kAccept) v = check_values(out->header, out->payload);
   }
   ++counters_.by_verdict[static_cast<std::size_t>(v)];
   if (v != Verdict::kAccept) return v;
@@ -64,6 +64,11 @@ Verdict ReceiverChecker::check_session(const FrameHeader& h, std::uint64_t now_u
   if (h.source_id != config_.expected_source_id || h.destination_id != config_.own_id) {
     return Verdict::kForged;
   }
+  // Before the sequence checks: a frame of another boot may carry any sequence number, and must
+  // not be judged as a repetition or an insertion of the live session.
+  if (config_.own_connection_id != 0 && h.echo_connection_id != config_.own_connection_id) {
+    return Verdict::kWrongSession;
+  }
   if (h.sequence == 0) return Verdict::kOld;
   // Repetition before delay: a replayed frame of the live session is old whatever its age, so
   // the safety loop can drop it as harmless instead of counting it as a late frame.
@@ -87,12 +92,22 @@ Verdict ReceiverChecker::check_session(const FrameHeader& h, std::uint64_t now_u
   return Verdict::kAccept;
 }
 
-Verdict ReceiverChecker::check_values(const Payload& p) const {
+Verdict ReceiverChecker::check_values(const FrameHeader& fh, const Payload& p) const {
   const CheckerConfig& c = config_;
   if (const auto* hs = std::get_if<HumanSpheres>(&p)) {
+    // The capture precedes the send: one later than the send would be data from the future,
+    // which would look fresh for as long as the stamp lies ahead (issue 18, defect 1).
+    if (hs->capture_time_us > fh.timestamp_us + c.max_capture_lead_us ||
+        fh.timestamp_us > hs->capture_time_us + c.max_capture_latency_us) {
+      return Verdict::kOutOfRange;
+    }
     for (std::size_t h = 0; h < hs->human_count; ++h) {
       const Human& hu = hs->humans[h];
       if (static_cast<std::uint8_t>(hu.state) >= kTrackingStateCount) return Verdict::kOutOfRange;
+      // A person said to be seen but carried by no sphere would count as nobody.
+      const bool seen =
+          hu.state == TrackingState::kTracked || hu.state == TrackingState::kOccluded;
+      if (seen && hu.sphere_count == 0) return Verdict::kOutOfRange;
       for (std::size_t s = 0; s < hu.sphere_count; ++s) {
         const Sphere& sp = hu.spheres[s];
         if (!finite_within(sp.x, c.max_abs_coordinate_m) ||

@@ -69,14 +69,14 @@ bool get(Reader& r, Heartbeat* m) {
   m->counter = r.u32();
   m->echo_seq = r.u32();
   m->sender_state = r.u8();
-  r.skip(3);
+  r.reserved(3);
   return true;
 }
 
 bool get(Reader& r, HumanSpheres* m) {
   m->capture_time_us = r.u64();
   m->human_count = r.u8();
-  r.skip(3);
+  r.reserved(3);
   if (m->human_count > kMaxHumans) return false;
   for (std::size_t h = 0; h < m->human_count; ++h) {
     Human& hu = m->humans[h];
@@ -104,7 +104,7 @@ bool get(Reader& r, RobotPlan* m) {
   m->start_time_us = r.u64();
   m->joint_count = r.u8();
   m->waypoint_count = r.u8();
-  r.skip(2);
+  r.reserved(2);
   if (m->joint_count > kMaxJoints || m->waypoint_count > kMaxWaypoints) return false;
   if (r.remaining() < m->waypoint_count * (4 + 4 * std::size_t{m->joint_count})) return false;
   for (std::size_t i = 0; i < m->waypoint_count; ++i) {
@@ -117,7 +117,7 @@ bool get(Reader& r, RobotPlan* m) {
 bool get(Reader& r, SafetyStatus* m) {
   m->mode = static_cast<SafetyMode>(r.u8());
   m->speed_override_pct = r.u8();
-  r.skip(2);
+  r.reserved(2);
   m->reasons = r.u32();
   m->min_separation_m = r.f32();
   m->required_separation_m = r.f32();

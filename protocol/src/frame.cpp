@@ -46,6 +46,7 @@ DecodeStatus encode(const FrameHeader& header, const Payload& payload, const Key
   w.u16(static_cast<std::uint16_t>(payload_len));
   w.u8(key.present ? kFlagTag : 0);
   w.u8(0);
+  w.u64(header.echo_connection_id);
 
   const std::size_t crc_at = kHeaderSize + payload_len;
   const std::uint32_t crc = crc32c(out.first(crc_at));
@@ -91,6 +92,7 @@ DecodeStatus decode(std::span<const std::uint8_t> data, const Key& key, Frame* o
   h.payload_length = r.u16();
   h.flags = r.u8();
   if ((flags & ~kFlagTag) != 0 || r.u8() != 0) return DecodeStatus::kMalformedPayload;
+  h.echo_connection_id = r.u64();
 
   if (key.present && !has_tag) return DecodeStatus::kMissingTag;
   if (!key.present && has_tag) return DecodeStatus::kUnexpectedTag;

@@ -37,6 +37,7 @@ const char* to_string(Verdict v) {
     case Verdict::kOutOfRange: return "out of range";
     case Verdict::kWrongType: return "wrong type";
     case Verdict::kSequenceJump: return "sequence jump";
+    case Verdict::kWrongSession: return "wrong session";
   }
   return "?";
 }

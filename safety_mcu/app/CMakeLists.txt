@@ -5,7 +5,8 @@ add_library(hc_safety_app STATIC
   loop_stats.cpp
   realtime.cpp
   log_ring.cpp
-  link_factory.cpp)
+  link_factory.cpp
+  control_socket.cpp)
 target_include_directories(hc_safety_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/hw_adapters/include)
 target_link_libraries(hc_safety_app PUBLIC hc_safety_core hc_protocol)
@@ -26,3 +27,8 @@ function(hc_safety_app_link_fieldbus)
   endif()
 endfunction()
 cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL hc_safety_app_link_fieldbus)
+
+# The operator panel's reset and start buttons, as a command line (control_socket.hpp).
+add_executable(safety_ctl safety_ctl.cpp)
+target_link_libraries(safety_ctl PRIVATE hc_safety_app)
+hc_target_options(safety_ctl)

@@ -63,6 +63,7 @@ bool parse_monitor(KvDocument& doc, MonitorConfig* m, std::string* e) {
          get_int(doc, "max_consecutive_link_errors", 1, 25, &m->max_consecutive_link_errors, e) &&
          doc.opt_double("joint_limit_tolerance_rad", 0, 0.5, &m->joint_limit_tolerance_rad, e) &&
          doc.opt_double("human_speed_m_s", 1.6, 10, &s.human_speed_m_s, e) &&
+         doc.opt_double("human_speed_near_m_s", 2.0, 10, &s.human_speed_near_m_s, e) &&
          doc.opt_double("intrusion_m", 0, 2, &s.intrusion_m, e) &&
          doc.opt_double("tracking_uncertainty_m", 0, 1, &s.tracking_uncertainty_m, e) &&
          doc.opt_double("robot_uncertainty_m", 0, 1, &s.robot_uncertainty_m, e) &&
@@ -72,6 +73,36 @@ bool parse_monitor(KvDocument& doc, MonitorConfig* m, std::string* e) {
          doc.opt_double("plan_velocity_tolerance_rad_s", 0, 5, &r.plan_velocity_tolerance_rad_s, e) &&
          doc.opt_double("plan_max_lag_s", 0, 2, &r.plan_max_lag_s, e) &&
          doc.opt_double("plan_max_lead_s", 0, 2, &r.plan_max_lead_s, e);
+}
+
+// The human-data checks of issue 18: capture in the future, body plausibility, start.
+bool parse_human_checks(KvDocument& doc, MonitorConfig* m, std::string* e) {
+  BodyPlausibilityConfig& b = m->body;
+  bool start_at_startup = m->start_required_at_startup;
+  if (!get_seconds_us(doc, "max_capture_future_s", 0, 0.05, &m->max_capture_future_us, e) ||
+      !get_int(doc, "min_body_spheres", 1, protocol::kMaxSpheresPerHuman, &b.min_spheres, e) ||
+      !doc.opt_double("max_body_radius_m", 0.5, 3.0, &b.max_body_radius_m, e) ||
+      !doc.opt_double("max_human_speed_m_s", 2.0, 20, &b.max_speed_m_s, e) ||
+      !doc.opt_double("body_noise_m", 0, 1, &b.noise_m, e) ||
+      !get_choice(doc, "start_required_at_startup", "false", "true", &start_at_startup, e)) {
+    return false;
+  }
+  m->start_required_at_startup = start_at_startup;
+  return true;
+}
+
+bool parse_control(KvDocument& doc, const std::string& base_dir, AppConfig* c, std::string* e) {
+  std::string path;
+  if (!doc.opt_string("control_socket", &path, e) ||
+      !get_int(doc, "control_uid", -1, 4294967294.0, &c->control_uid, e)) {
+    return false;
+  }
+  c->control_socket = resolve(base_dir, path);
+  if (!c->control_socket.empty() && c->control_uid < 0) {
+    *e = "'control_socket' needs 'control_uid': the one user allowed to reset and start";
+    return false;
+  }
+  return true;
 }
 
 bool parse_network(KvDocument& doc, const std::string& base_dir, AppConfig* c, std::string* e) {
@@ -128,7 +159,8 @@ bool parse_app_config(const std::string& text, const std::string& base_dir, AppC
       !get_int(doc, "cycle_period_us", 500, 100000, &c.cycle_period_us, error) ||
       !get_choice(doc, "time_base", "monotonic", "realtime", &realtime, error) ||
       !parse_network(doc, base_dir, &c, error) || !parse_fieldbus(doc, &c, error) ||
-      !parse_monitor(doc, &c.monitor, error) ||
+      !parse_monitor(doc, &c.monitor, error) || !parse_human_checks(doc, &c.monitor, error) ||
+      !parse_control(doc, base_dir, &c, error) ||
       !get_int(doc, "rt_priority", 0, 99, &c.rt_priority, error) ||
       !get_int(doc, "cpu", -1, 1023, &c.cpu, error) ||
       !doc.opt_double("report_every_s", 0.1, 3600, &c.report_every_s, error) ||

@@ -38,6 +38,11 @@ struct AppConfig {
 
   MonitorConfig monitor;
 
+  // The local reset and start inputs (control_socket.hpp): a Unix datagram socket at this path
+  // (empty: none; then nothing can reset a FAULT), taking commands only from user control_uid.
+  std::string control_socket;
+  long long control_uid = -1;
+
   int rt_priority = 80;  // SCHED_FIFO priority; 0: do not ask
   int cpu = -1;          // CPU to pin the loop to; -1: do not pin
   bool lock_memory = true;

@@ -4,7 +4,9 @@
 //
 // Loads and validates the configuration (exit 2 with a message naming the problem), loads the
 // key, opens the socket and the robot link, then runs the fixed-period cycle on absolute
-// deadlines until SIGINT/SIGTERM (or --run-for). SIGUSR1 is the local reset input (one edge).
+// deadlines until SIGINT/SIGTERM (or --run-for). Reset and start come only through the control
+// socket (control_socket.hpp), from the configured user; signals such as SIGUSR1, which any
+// process of the same user can send, are ignored.
 // Logs structured `key=value` lines; prints the loop-timing JSON object as its last line.
 #include <array>
 #include <signal.h>
@@ -19,6 +21,7 @@
 #include <string>
 
 #include "app_config.hpp"
+#include "control_socket.hpp"
 #include "hybridcell/protocol/key_file.hpp"
 #include "link_factory.hpp"
 #include "log_ring.hpp"
@@ -34,15 +37,8 @@ namespace {
 constexpr std::uint64_t kLinkStartupTimeoutUs = 5'000'000;
 
 std::atomic<bool> g_stop{false};
-std::atomic<bool> g_reset{false};
 
-void on_signal(int sig) {
-  if (sig == SIGUSR1) {
-    g_reset.store(true);
-  } else {
-    g_stop.store(true);
-  }
-}
+void on_signal(int /*sig*/) { g_stop.store(true); }
 
 std::uint64_t clock_us(clockid_t id) {
   timespec ts{};
@@ -111,6 +107,7 @@ int main(int argc, char** argv) {
   io.heartbeat_every_cycles = cfg.heartbeat_every_cycles;
   std::random_device rd;
   io.connection_id = (static_cast<std::uint64_t>(rd()) << 32) | rd();
+  if (io.connection_id == 0) io.connection_id = 1;  // 0 means "none" in the echo field
   if (!cfg.key_file.empty()) {
     if (!protocol::load_key_file(cfg.key_file, &io.key, &error)) return fail(error);
   } else {
@@ -122,6 +119,15 @@ int main(int argc, char** argv) {
     std::printf("safety_mcu: config ok: robot '%s', %zu joints, cycle %u us\n",
                 cfg.robot.name.c_str(), cfg.robot.joint_count, cfg.cycle_period_us);
     return 0;
+  }
+
+  ControlSocket control;
+  if (!cfg.control_socket.empty() &&
+      !control.open(cfg.control_socket, static_cast<std::uint32_t>(cfg.control_uid), &error)) {
+    return fail(error);
+  }
+  if (!control.is_open()) {
+    std::fprintf(stderr, "safety_mcu: warning: no control_socket: a FAULT cannot be reset\n");
   }
 
   protocol::UdpEndpoint udp;
@@ -166,7 +172,10 @@ int main(int argc, char** argv) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGUSR1, &sa, nullptr);
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGUSR1, &ignore, nullptr);  // was the reset input: now refused, and not fatal
 
   SafetyCycle cycle(cfg.robot, cfg.monitor, io, link.get(), &udp);
   // 5 s of a 30 Hz host with plans and heartbeats is a few hundred datagrams; the kernel's
@@ -182,11 +191,11 @@ int main(int argc, char** argv) {
   if (!notes.empty()) std::fprintf(stderr, "safety_mcu: notice: %s", notes.c_str());
   std::printf(
       "safety_mcu: event=start robot=\"%s\" cycle_us=%u fieldbus=%s udp=%s:%u time_base=%s "
-      "discarded=%u\n",
+      "discarded=%u control=%s\n",
       cfg.robot.name.c_str(), cfg.cycle_period_us,
       cfg.fieldbus == Fieldbus::kModbus ? "modbus" : "can", cfg.udp.bind_address.c_str(),
       udp.local_port(), cfg.time_base == TimeBase::kMonotonic ? "monotonic" : "realtime",
-      stale);
+      stale, control.is_open() ? cfg.control_socket.c_str() : "none");
   std::fflush(stdout);
 
   const clockid_t proto_clock =
@@ -209,8 +218,16 @@ int main(int argc, char** argv) {
     const std::uint64_t woke = clock_us(CLOCK_MONOTONIC);
     const std::uint64_t deadline_us = next;
     stats->lateness.add(woke > next ? woke - next : 0);
-    const bool reset = g_reset.exchange(false);
-    const safety::CycleResult& r = cycle.run(clock_us(proto_clock), overrun, reset);
+    const ControlCommands local = control.poll();
+    const std::uint64_t now_mono = clock_us(CLOCK_MONOTONIC);
+    const std::uint64_t now_proto =
+        proto_clock == CLOCK_MONOTONIC ? safety::kSameClock : clock_us(proto_clock);
+    const safety::CycleResult& r =
+        cycle.run(now_mono, now_proto, overrun, local.reset, local.start);
+    if (local.reset || local.start) {
+      log_ring->printf("safety_mcu: event=control reset=%d start=%d t_us=%llu\n", local.reset ? 1 : 0,
+                       local.start ? 1 : 0, static_cast<unsigned long long>(now_mono));
+    }
     const std::uint64_t done = clock_us(CLOCK_MONOTONIC);
     stats->work.add(done - woke);
     ++stats->cycles;
@@ -258,7 +275,8 @@ int main(int argc, char** argv) {
       log_ring->printf(
           "safety_mcu: event=report cycles=%llu overruns=%llu lateness_p99_us=%llu "
           "lateness_max_us=%llu spheres=%u plans=%u rejected=%u ignored=%u link_read_fail=%u "
-          "link_write_fail=%u link_tolerated=%u link_run_max=%u last_link_error=%s rejected_by=\"%s\"\n",
+          "link_write_fail=%u link_tolerated=%u link_run_max=%u last_link_error=%s rejected_by=\"%s\" "
+          "control_refused=%u implausible_bodies=%u\n",
           static_cast<unsigned long long>(stats->cycles),
           static_cast<unsigned long long>(stats->overruns),
           static_cast<unsigned long long>(stats->lateness.quantile(0.99)),
@@ -266,7 +284,9 @@ int main(int argc, char** argv) {
           c.accepted_plans, c.rejected, c.ignored, c.link_read_failures, c.link_write_failures,
           cycle.monitor().counters().tolerated_link_errors,
           cycle.monitor().counters().longest_link_error_run, link_status_name(c.last_link_error),
-          used ? why.data() : "none");
+          used ? why.data() : "none",
+          control.counters().refused_user + control.counters().refused_command,
+          cycle.monitor().counters().implausible_bodies);
     }
   }
   log_writer.stop();

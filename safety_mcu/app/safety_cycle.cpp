@@ -11,6 +11,7 @@ protocol::CheckerConfig checker_config(const CycleIoConfig& io) {
   c.own_id = io.own_id;
   c.key = io.key;
   c.max_age_us = io.max_frame_age_us;
+  c.own_connection_id = io.connection_id;
   c.accepted_types = (1u << static_cast<unsigned>(protocol::MsgType::kHeartbeat)) |
                      (1u << static_cast<unsigned>(protocol::MsgType::kHumanSpheres)) |
                      (1u << static_cast<unsigned>(protocol::MsgType::kRobotPlan));
@@ -23,8 +24,12 @@ protocol::CheckerConfig checker_config(const CycleIoConfig& io) {
 // host: "a forged or replayed frame never changes the robot's mode" (issue 9). Missing genuine
 // data still stops the robot through the watchdog.
 bool changes_nothing(protocol::Verdict v) {
+  // A frame of another session (replayed from before a restart, or sent to another safety_mcu)
+  // is as harmless once refused, and after a restart the live host needs one status frame to
+  // learn the new id: its frames until then must not latch FAULT.
   return v == protocol::Verdict::kRepeated || v == protocol::Verdict::kOld ||
-         v == protocol::Verdict::kForged || v == protocol::Verdict::kWrongConnection;
+         v == protocol::Verdict::kForged || v == protocol::Verdict::kWrongConnection ||
+         v == protocol::Verdict::kWrongSession;
 }
 
 }  // namespace
@@ -49,7 +54,8 @@ std::uint32_t SafetyCycle::discard_queued(std::size_t max_datagrams) {
   return n;
 }
 
-std::uint32_t SafetyCycle::drain(std::uint64_t now_us) {
+std::uint32_t SafetyCycle::drain(std::uint64_t now_us, std::uint64_t protocol_now_us) {
+  const std::uint64_t pnow = protocol_now_us == kSameClock ? now_us : protocol_now_us;
   std::uint32_t rejected = 0;
   std::size_t n = 0;
   for (; n < kMaxDatagramsPerCycle; ++n) {
@@ -66,7 +72,7 @@ std::uint32_t SafetyCycle::drain(std::uint64_t now_us) {
     }
     ++counters_.datagrams;
     const protocol::Verdict v =
-        checker_.check(std::span<const std::uint8_t>(rx_buf_.data(), size), now_us, &rx_frame_);
+        checker_.check(std::span<const std::uint8_t>(rx_buf_.data(), size), pnow, &rx_frame_);
     if (v != protocol::Verdict::kAccept) {
       counters_.last_reject = v;
       if (changes_nothing(v)) {
@@ -77,7 +83,7 @@ std::uint32_t SafetyCycle::drain(std::uint64_t now_us) {
       continue;
     }
     if (const auto* s = std::get_if<protocol::HumanSpheres>(&rx_frame_.payload)) {
-      monitor_.accept_spheres(*s, now_us);
+      monitor_.accept_spheres(*s, now_us, protocol_now_us);
       last_spheres_seq_ = rx_frame_.header.sequence;
       ++counters_.accepted_spheres;
     } else if (const auto* p = std::get_if<protocol::RobotPlan>(&rx_frame_.payload)) {
@@ -93,7 +99,7 @@ std::uint32_t SafetyCycle::drain(std::uint64_t now_us) {
   return rejected;
 }
 
-void SafetyCycle::send_status(std::uint64_t now_us, const CycleResult& r) {
+void SafetyCycle::send_status(std::uint64_t protocol_now_us, const CycleResult& r) {
   const MonitorCounters& mc = monitor_.counters();
   status_.mode = r.mode;
   status_.reasons = r.reasons;
@@ -113,7 +119,8 @@ void SafetyCycle::send_status(std::uint64_t now_us, const CycleResult& r) {
   h.source_id = io_.own_id;
   h.destination_id = io_.host_id;
   h.connection_id = io_.connection_id;
-  h.timestamp_us = now_us;
+  h.echo_connection_id = checker_.has_connection() ? checker_.connection_id() : 0;
+  h.timestamp_us = protocol_now_us;
   const auto send_one = [&](const protocol::Payload& p) {
     h.sequence = ++send_seq_;
     std::size_t written = 0;
@@ -133,17 +140,20 @@ void SafetyCycle::send_status(std::uint64_t now_us, const CycleResult& r) {
   }
 }
 
-const CycleResult& SafetyCycle::run(std::uint64_t now_us, bool overrun, bool reset_input) {
+const CycleResult& SafetyCycle::run(std::uint64_t now_us, std::uint64_t protocol_now_us,
+                                    bool overrun, bool reset_input, bool start_input) {
   ++cycles_;
   CycleInputs in;
   in.now_us = now_us;
+  in.protocol_now_us = protocol_now_us;
   in.overrun = overrun;
   in.reset_input = reset_input;
+  in.start_input = start_input;
   in.robot_write_ok = last_write_ok_;
   // Frames first: now_us was sampled just before this call, and a frame that arrives while the
   // link read waits would otherwise carry a stamp later than now_us ("from the future" once a
   // slow read or a pre-emption there exceeds max_future_us).
-  in.rejected_frames = drain(now_us);
+  in.rejected_frames = drain(now_us, protocol_now_us);
   const hw::LinkStatus rs = link_->read(now_us, &robot_);
   in.robot_read_ok = rs == hw::LinkStatus::kOk;
   if (!in.robot_read_ok) {
@@ -158,7 +168,7 @@ const CycleResult& SafetyCycle::run(std::uint64_t now_us, bool overrun, bool res
     ++counters_.link_write_failures;
     counters_.last_link_error = ws;
   }
-  send_status(now_us, r);
+  send_status(protocol_now_us == kSameClock ? now_us : protocol_now_us, r);
   return r;
 }
 

@@ -28,7 +28,9 @@ struct CycleIoConfig {
   protocol::Key key;
   std::uint64_t max_frame_age_us = 50'000;
   std::uint32_t heartbeat_every_cycles = 25;
-  std::uint64_t connection_id = 1;  // random per process start
+  // Random per process start, never 0: the session nonce the host must echo in every frame
+  // (CheckerConfig::own_connection_id), so frames of another boot are refused.
+  std::uint64_t connection_id = 1;
 };
 
 struct CycleIoCounters {
@@ -52,9 +54,16 @@ class SafetyCycle {
   SafetyCycle(const RobotModel& model, const MonitorConfig& monitor, const CycleIoConfig& io,
               hw::RobotLink* link, protocol::UdpEndpoint* endpoint);
 
-  // `now_us`: this cycle's time in the protocol time base; `overrun`: the previous cycle
-  // missed its deadline; `reset_input`: level of the local reset input.
-  const CycleResult& run(std::uint64_t now_us, bool overrun, bool reset_input);
+  // `now_us`: this cycle's monotonic time (every internal timer); `protocol_now_us`: the same
+  // instant in the protocol time base (frame stamps, capture and plan times; kSameClock when
+  // that base is the monotonic clock); `overrun`: the previous cycle missed its deadline;
+  // `reset_input` / `start_input`: levels of the local, authorised reset and start inputs.
+  const CycleResult& run(std::uint64_t now_us, std::uint64_t protocol_now_us, bool overrun,
+                         bool reset_input, bool start_input);
+  // One clock for both (time_base = monotonic), no start input.
+  const CycleResult& run(std::uint64_t now_us, bool overrun, bool reset_input) {
+    return run(now_us, kSameClock, overrun, reset_input, false);
+  }
 
   // Drops, unchecked, up to `max_datagrams` datagrams that queued in the socket before the loop
   // started (while the robot link was coming up, up to 5 s): they are stale by then, and
@@ -67,8 +76,8 @@ class SafetyCycle {
   const protocol::ReceiverChecker& checker() const { return checker_; }
 
  private:
-  std::uint32_t drain(std::uint64_t now_us);
-  void send_status(std::uint64_t now_us, const CycleResult& r);
+  std::uint32_t drain(std::uint64_t now_us, std::uint64_t protocol_now_us);
+  void send_status(std::uint64_t protocol_now_us, const CycleResult& r);
 
   SafetyMonitor monitor_;
   CycleIoConfig io_;

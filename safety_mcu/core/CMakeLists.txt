@@ -10,6 +10,7 @@ add_library(hc_safety_core STATIC
   src/geometry.cpp
   src/rollout.cpp
   src/separation.cpp
+  src/body_plausibility.cpp
   src/safety_monitor.cpp)
 add_library(hybridcell::safety_core ALIAS hc_safety_core)
 target_include_directories(hc_safety_core PUBLIC

@@ -17,8 +17,16 @@ struct Channel {
   Key key;
   FrameHeader h = header(0, 0);
   std::vector<std::uint8_t> last;
+  // HumanSpheres get a capture 10 ms before the send, as a tracker's would be, unless a test
+  // sets the capture itself.
+  bool stamp_capture = true;
 
-  std::vector<std::uint8_t> frame(const Payload& p, std::uint64_t ts, FrameHeader* over = nullptr) {
+  std::vector<std::uint8_t> frame(const Payload& payload, std::uint64_t ts,
+                                  FrameHeader* over = nullptr) {
+    Payload p = payload;
+    if (auto* hs = std::get_if<HumanSpheres>(&p); hs != nullptr && stamp_capture) {
+      hs->capture_time_us = ts - 10'000;
+    }
     FrameHeader hh = h;
     hh.sequence = ++h.sequence;
     hh.timestamp_us = ts;
@@ -72,7 +80,7 @@ TEST(Checker, RejectsACorruptedFrameAsCorrupt) {
 
 TEST(Checker, RejectsAnotherProtocolVersion) {
   FrameHeader h = header(0, 0);
-  h.version = 2;
+  h.version = kVersion + 1;
   CHECK(feed(ch.frame(Heartbeat{}, kT0, &h), kT0) == Verdict::kWrongVersion);
 }
 
@@ -236,4 +244,71 @@ TEST(Checker, CountsEveryVerdict) {
   (void)feed(ch.last, kT0);
   LONGS_EQUAL(1, checker.counters().by_verdict[static_cast<int>(Verdict::kAccept)]);
   LONGS_EQUAL(2, checker.counters().by_verdict[static_cast<int>(Verdict::kRepeated)]);
+}
+
+// Issue 18, defect 1: the capture time is bounded by the frame's own send time.
+TEST(Checker, RejectsACaptureLaterThanTheSendTimePlusTheTolerance) {
+  ch.stamp_capture = false;
+  HumanSpheres m = spheres(1, 5);
+  m.capture_time_us = kT0 + 60'000'000;  // a host clock glitch: +60 s
+  CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kOutOfRange);
+  m.capture_time_us = kT0 + config().max_capture_lead_us + 1;
+  CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kOutOfRange);
+  m.capture_time_us = kT0 + config().max_capture_lead_us;  // inclusive
+  CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kAccept);
+}
+
+TEST(Checker, RejectsACaptureOlderThanTheMaximumSensorLatency) {
+  ch.stamp_capture = false;
+  HumanSpheres m = spheres(1, 5);
+  m.capture_time_us = kT0 - config().max_capture_latency_us - 1;
+  CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kOutOfRange);
+  m.capture_time_us = kT0 - config().max_capture_latency_us;  // inclusive
+  CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kAccept);
+}
+
+// Issue 18, defect 2: a person said to be seen must be carried by spheres.
+TEST(Checker, RejectsATrackedOrOccludedHumanWithoutSpheres) {
+  HumanSpheres m = spheres(2, 5);
+  m.humans[0].sphere_count = 0;
+  CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kOutOfRange);
+  m = spheres(2, 5);
+  m.humans[1].sphere_count = 0;  // human 1 is occluded
+  CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kOutOfRange);
+}
+
+TEST(Checker, AcceptsALostHumanWithoutSpheres) {
+  HumanSpheres m = spheres(1, 5);
+  m.humans[0].state = TrackingState::kLost;
+  m.humans[0].sphere_count = 0;
+  CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kAccept);
+}
+
+// Issue 18, defect 4: a receiver that binds its session takes only frames echoing its id.
+TEST(Checker, RejectsAFrameThatDoesNotEchoTheReceiversSession) {
+  CheckerConfig c = config();
+  c.own_connection_id = 0xB007'0002;
+  ReceiverChecker bound(c);
+  FrameHeader h = header(0, 0);
+  h.echo_connection_id = 0xB007'0001;  // the id of the receiver's previous boot
+  CHECK(bound.check(ch.frame(spheres(1, 5), kT0, &h), kT0, &out) == Verdict::kWrongSession);
+  h.echo_connection_id = 0;  // a host that has not heard from this receiver yet
+  CHECK(bound.check(ch.frame(spheres(1, 5), kT0, &h), kT0, &out) == Verdict::kWrongSession);
+  h.echo_connection_id = c.own_connection_id;
+  CHECK(bound.check(ch.frame(spheres(1, 5), kT0, &h), kT0, &out) == Verdict::kAccept);
+  STRCMP_EQUAL("wrong session", to_string(Verdict::kWrongSession));
+}
+
+TEST(Checker, AWrongSessionFrameDoesNotMoveTheSequenceWindow) {
+  CheckerConfig c = config();
+  c.own_connection_id = 77;
+  ReceiverChecker bound(c);
+  FrameHeader h = header(0, 0);
+  h.echo_connection_id = 77;
+  CHECK(bound.check(ch.frame(spheres(1, 5), kT0, &h), kT0, &out) == Verdict::kAccept);
+  FrameHeader old = header(0, 0);
+  old.echo_connection_id = 76;
+  ch.h.sequence += 500;  // a recording of a later point of an earlier session
+  CHECK(bound.check(ch.frame(spheres(1, 5), kT0, &old), kT0, &out) == Verdict::kWrongSession);
+  LONGS_EQUAL(1, bound.last_sequence());
 }

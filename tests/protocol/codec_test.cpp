@@ -279,3 +279,68 @@ TEST(Codec, EveryDecodeStatusHasAName) {
     CHECK(std::strcmp("?", to_string(static_cast<DecodeStatus>(i))) != 0);
   }
 }
+
+// Issue 18, defect 3: every reserved byte of every payload is checked, not only the header's.
+TEST(Codec, EveryNonZeroReservedPayloadByteIsMalformed) {
+  struct Case {
+    Payload payload;
+    std::size_t first, count;  // reserved bytes, offsets within the payload
+  };
+  const Case cases[] = {
+      {Heartbeat{}, 9, 3}, {spheres(1, 2), 9, 3}, {plan(6, 2), 14, 2}, {status(), 2, 2}};
+  for (const Case& c : cases) {
+    for (std::size_t i = c.first; i < c.first + c.count; ++i) {
+      auto buf = encoded(c.payload);
+      buf[kHeaderSize + i] = 0x01;
+      fix_crc(buf);
+      Frame f;
+      CHECK(decode(buf, Key{}, &f) == DecodeStatus::kMalformedPayload);
+    }
+  }
+}
+
+TEST(Codec, NonZeroFlagBitsBeyondTheTagBitAreMalformed) {
+  for (int bit = 1; bit < 8; ++bit) {
+    auto buf = encoded(Heartbeat{});
+    buf[30] = static_cast<std::uint8_t>(1u << bit);
+    fix_crc(buf);
+    Frame f;
+    CHECK(decode(buf, Key{}, &f) == DecodeStatus::kMalformedPayload);
+  }
+}
+
+TEST(Codec, EveryPayloadTypeHasItsExactLength) {
+  // A 12-byte payload is a Heartbeat only when the type says so; any other length never is.
+  const Payload samples[] = {Heartbeat{}, spheres(1, 2), plan(6, 2), status()};
+  for (const Payload& p : samples) {
+    const auto good = encoded(p);
+    const std::size_t len = good.size() - kHeaderSize - kCrcSize;
+    for (const int delta : {-1, +1, +4}) {
+      std::vector<std::uint8_t> buf(good.begin(), good.begin() + static_cast<long>(kHeaderSize));
+      const std::size_t bad_len = len + static_cast<std::size_t>(static_cast<long>(delta));
+      buf.resize(kHeaderSize + bad_len + kCrcSize, 0);
+      std::copy(good.begin() + static_cast<long>(kHeaderSize),
+                good.begin() + static_cast<long>(kHeaderSize + std::min(len, bad_len)),
+                buf.begin() + static_cast<long>(kHeaderSize));
+      buf[28] = static_cast<std::uint8_t>(bad_len & 0xFF);
+      buf[29] = static_cast<std::uint8_t>(bad_len >> 8);
+      fix_crc(buf);
+      Frame f;
+      CHECK(decode(buf, Key{}, &f) == DecodeStatus::kMalformedPayload);
+    }
+  }
+}
+
+TEST(Codec, TheEchoConnectionIdRoundTrips) {
+  FrameHeader h = header(3, 1000);
+  h.echo_connection_id = 0x0123'4567'89AB'CDEFull;
+  std::vector<std::uint8_t> buf(kMaxFrameSize);
+  std::size_t n = 0;
+  CHECK(encode(h, Heartbeat{}, Key{}, buf, &n) == DecodeStatus::kOk);
+  buf.resize(n);
+  LONGS_EQUAL(0xEF, buf[32]);  // little-endian at offset 32
+  LONGS_EQUAL(0x01, buf[39]);
+  Frame f;
+  CHECK(decode(buf, Key{}, &f) == DecodeStatus::kOk);
+  CHECK(f.header.echo_connection_id == h.echo_connection_id);
+}

@@ -1,5 +1,5 @@
 hc_add_suite(NAME safety_model_test
-  SOURCES test_robot_model.cpp test_kinematics.cpp
+  SOURCES test_robot_model.cpp test_kinematics.cpp test_stopping_data.cpp
   LIBS hc_safety_core
   LABELS unit)
 target_compile_definitions(safety_model_test PRIVATE HC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -19,7 +19,7 @@ target_compile_definitions(hc_safety_test_support PRIVATE HC_SOURCE_DIR="${CMAKE
 hc_target_options(hc_safety_test_support)
 
 hc_add_suite(NAME safety_monitor_test
-  SOURCES test_monitor.cpp
+  SOURCES test_monitor.cpp test_human_data.cpp
   LIBS hc_safety_test_support
   LABELS unit)
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 #include <variant>
+#include <vector>
 
 #include "hybridcell/protocol/frame.hpp"
 #include "hybridcell/protocol/udp.hpp"
@@ -106,6 +107,8 @@ struct HostPeer {
   protocol::UdpEndpoint udp;
   protocol::Key key = test_key();
   std::uint32_t seq = 0;
+  std::uint64_t echo = 77;  // safety_mcu's connection id, as the host learns it
+  std::vector<std::vector<std::uint8_t>>* recording = nullptr;  // every frame sent, when set
   std::array<std::uint8_t, protocol::kMaxFrameSize> buf{};
   protocol::Frame rx;
 
@@ -114,11 +117,13 @@ struct HostPeer {
     h.source_id = 1;
     h.destination_id = 2;
     h.connection_id = 0xC0FFEE;
+    h.echo_connection_id = echo;
     h.sequence = ++seq;
     h.timestamp_us = now;
     std::size_t n = 0;
     CHECK(protocol::encode(h, p, key, buf, &n) == protocol::DecodeStatus::kOk);
     CHECK(udp.send(std::span<const std::uint8_t>(buf.data(), n)) == protocol::UdpStatus::kOk);
+    if (recording != nullptr) recording->emplace_back(buf.begin(), buf.begin() + static_cast<long>(n));
   }
   // Drains what safety_mcu sent; returns the newest SafetyStatus seen (mode kFault if none).
   protocol::SafetyStatus last_status() {
@@ -159,9 +164,14 @@ struct Rig {
     CHECK(link.configure() == hw::LinkStatus::kOk);
     CHECK(link.activate() == hw::LinkStatus::kOk);
     link.robot = testing::state_at(model, JointVector{});
+    restart(77);
+  }
+  // A new safety_mcu process on the same sockets: a fresh cycle with connection id `id`.
+  void restart(std::uint64_t id) {
+    delete cycle;
     app::CycleIoConfig io;
     io.key = test_key();
-    io.connection_id = 77;
+    io.connection_id = id;
     MonitorConfig mc;
     mc.hold_time_us = 100'000;
     cycle = new app::SafetyCycle(model, mc, io, &link, &mcu);
@@ -231,6 +241,7 @@ TEST(SafetyCycle, DropsRepeatedReplayedAndForgedFramesWithoutFaulting) {
     h.source_id = 1;
     h.destination_id = 2;
     h.connection_id = 0xC0FFEE;
+    h.echo_connection_id = 77;
     h.sequence = seq;
     h.timestamp_us = mono_us();
     std::size_t n = 0;
@@ -244,6 +255,52 @@ TEST(SafetyCycle, DropsRepeatedReplayedAndForgedFramesWithoutFaulting) {
   LONGS_EQUAL(0, rig.cycle->io_counters().rejected);
   LONGS_EQUAL(3, rig.cycle->io_counters().ignored);
   LONGS_EQUAL(5, rig.cycle->io_counters().accepted_spheres);  // none of the three was taken
+}
+
+// Issue 18, defect 4. The monotonic clock starts again at every boot, so a stream recorded in
+// an earlier boot is "fresh" again once the new boot's clock reaches its stamps.
+TEST(SafetyCycle, AStreamRecordedBeforeARestartReplayedAfterItNeverChangesTheMode) {
+  Rig rig;
+  std::vector<std::vector<std::uint8_t>> recorded;
+  rig.host.recording = &recorded;
+  const std::uint64_t t0 = mono_us();
+  for (int i = 0; i < 60; ++i) {
+    const std::uint64_t t = t0 + static_cast<std::uint64_t>(i) * 4000;
+    rig.host.send(protocol::Payload{testing::human_at(3.0, 0, t)}, t);
+    rig.cycle->run(t, false, false);
+  }
+  CHECK(rig.cycle->run(t0 + 240'000, false, false).mode == protocol::SafetyMode::kRun);
+  rig.host.recording = nullptr;
+  rig.restart(78);  // a new boot: a new session id
+  std::uint32_t changes = 0;
+  for (std::size_t i = 0; i < recorded.size(); ++i) {
+    CHECK(rig.host.udp.send(recorded[i]) == protocol::UdpStatus::kOk);
+    const std::uint64_t t = t0 + static_cast<std::uint64_t>(i) * 4000;  // clocks line up
+    const CycleResult& r = rig.cycle->run(t, false, false);
+    if (r.mode != protocol::SafetyMode::kStop || !(r.reasons & protocol::kReasonNoHumanData)) {
+      ++changes;
+    }
+  }
+  LONGS_EQUAL(0, changes);
+  LONGS_EQUAL(0, rig.cycle->io_counters().accepted_spheres);
+  LONGS_EQUAL(0, rig.cycle->io_counters().rejected);  // refused, never held against the host
+  LONGS_EQUAL(recorded.size(), rig.cycle->checker().counters().by_verdict[static_cast<std::size_t>(
+                                   protocol::Verdict::kWrongSession)]);
+}
+
+TEST(SafetyCycle, TheStatusFramesAnnounceTheSessionAndEchoTheHosts) {
+  Rig rig;
+  rig.cycle_with_human(3.0);
+  std::size_t n = 0;
+  bool seen = false;
+  while (rig.host.udp.receive(rig.host.buf, &n) == protocol::UdpStatus::kOk) {
+    CHECK(protocol::decode(std::span<const std::uint8_t>(rig.host.buf.data(), n), rig.host.key,
+                           &rig.host.rx) == protocol::DecodeStatus::kOk);
+    LONGS_EQUAL(77, rig.host.rx.header.connection_id);
+    CHECK(rig.host.rx.header.echo_connection_id == 0xC0FFEE);
+    seen = true;
+  }
+  CHECK_TRUE(seen);
 }
 
 TEST(SafetyCycle, AcceptsAFrameThatArrivesWhileTheLinkReadIsSlow) {

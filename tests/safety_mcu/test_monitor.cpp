@@ -23,7 +23,7 @@ struct Bench {
   SafetyMonitor* monitor = nullptr;
   RobotState robot;
   std::uint64_t now = 1'000'000;
-  bool reset = false;
+  bool reset = false, start = false;
   bool read_ok = true, write_ok = true, overrun = false;
   std::uint32_t rejected = 0;
 
@@ -42,6 +42,7 @@ struct Bench {
     in.rejected_frames = rejected;
     in.overrun = overrun;
     in.reset_input = reset;
+    in.start_input = start;
     rejected = 0;
     return monitor->step(in);
   }
@@ -244,6 +245,8 @@ TEST(SafetyMonitor, ClearsAFaultOnAResetEdgeAndThenWaitsTheHoldTimeInStop) {
   CHECK_FALSE(r.command.safety_stop_1);
   LONGS_EQUAL(0, r.fault_flags);
   b->reset = false;
+  CHECK(b->run_with_human(kFar, 1.0).reasons & protocol::kReasonStartRequired);
+  b->start = true;  // the separate start (IEC 60204-1), then the hold time
   CHECK(b->run_with_human(kFar, 0.4).mode == SafetyMode::kStop);
   CHECK(b->run_with_human(kFar, 0.2).mode == SafetyMode::kRun);
 }
@@ -253,7 +256,8 @@ TEST(SafetyMonitor, ForwardsALocalResetEdgeToTheControllerWhenNothingIsLatched) 
   b->reset = true;
   const CycleResult& r = b->run_with_human(kFar, 0.004);
   CHECK_TRUE(r.command.reset_request);  // e.g. the controller dropped its drives on its own
-  CHECK(r.mode == SafetyMode::kRun);
+  CHECK(r.mode == SafetyMode::kStop);     // and motion then waits for a start
+  CHECK(r.reasons & protocol::kReasonStartRequired);
   LONGS_EQUAL(0, b->monitor->counters().resets);  // nothing here was latched
   // A pulse the controller's own sampling cannot miss, then off although the input stays high.
   CHECK_TRUE(b->run_with_human(kFar, 0.012).command.reset_request);
@@ -401,6 +405,7 @@ TEST(SafetyMonitor, FaultsWhenTheControllerStopsItselfToDrivesOffAndForwardsTheR
   b->reset = false;
   b->run_with_human(kFar, 0.1);  // the controller acknowledges within the grace
   b->robot.stop = StopState::kNone;
+  b->start = true;
   CHECK(b->run_with_human(kFar, 1.0).mode == SafetyMode::kRun);
 }
 

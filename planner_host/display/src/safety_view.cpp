@@ -9,9 +9,10 @@ namespace {
 namespace p = hybridcell::protocol;
 
 // Ordered by what the operator must act on first.
-constexpr std::array<std::pair<std::uint32_t, const char*>, 12> kReasonText{{
+constexpr std::array<std::pair<std::uint32_t, const char*>, 14> kReasonText{{
     {p::kReasonSeparation, "human inside the required separation"},
     {p::kReasonTrackingLost, "human tracking lost"},
+    {p::kReasonHumanImplausible, "human data implausible for a body"},
     {p::kReasonHumanDataStale, "human data too old"},
     {p::kReasonNoHumanData, "no human data yet"},
     {p::kReasonRejectedFrames, "repeated corrupt or forged frames"},
@@ -19,6 +20,7 @@ constexpr std::array<std::pair<std::uint32_t, const char*>, 12> kReasonText{{
     {p::kReasonRobotState, "robot state implausible"},
     {p::kReasonOverrun, "safety cycle overruns"},
     {p::kReasonResetRequired, "fault latched: reset required"},
+    {p::kReasonStartRequired, "reset done: press start"},
     {p::kReasonHoldTime, "clear, waiting for the hold time"},
     {p::kReasonStartup, "starting up"},
     {p::kReasonControllerStopped, "robot controller stopped on its own: reset required"},

@@ -12,25 +12,42 @@ bool controller_stopped_itself(StopState s) {
   return s == StopState::kStop1Braking || s == StopState::kStop1Off || s == StopState::kStop0;
 }
 
+std::uint64_t protocol_time(std::uint64_t now_us, std::uint64_t protocol_now_us) {
+  return protocol_now_us == kSameClock ? now_us : protocol_now_us;
+}
+
+// `event_us` (monotonic, not after `now_us`) expressed in the protocol time base.
+std::uint64_t to_protocol(std::uint64_t event_us, std::uint64_t now_us, std::uint64_t pnow) {
+  const std::uint64_t ago = now_us > event_us ? now_us - event_us : 0;
+  return pnow > ago ? pnow - ago : 0;
+}
+
 }  // namespace
 
 SafetyMonitor::SafetyMonitor(const RobotModel& model, const MonitorConfig& config)
-    : model_(model), config_(config) {}
+    : model_(model), config_(config), start_required_(config.start_required_at_startup) {}
 
-void SafetyMonitor::accept_spheres(const protocol::HumanSpheres& msg, std::uint64_t /*now_us*/) {
+void SafetyMonitor::accept_spheres(const protocol::HumanSpheres& msg, std::uint64_t now_us,
+                                   std::uint64_t protocol_now_us) {
+  const std::uint64_t pnow = protocol_time(now_us, protocol_now_us);
   // A frame can be fresh by sequence yet carry an older capture (a slower sensor path): never
-  // let it replace newer data, or stale positions would look current.
-  if (have_humans_ && msg.capture_time_us < humans_.capture_time_us) {
+  // let it replace newer data, or stale positions would look current. Held data stamped in the
+  // future is no reference: it would otherwise block every genuine frame until its stamp.
+  const bool held_from_future = humans_.capture_time_us > pnow + config_.max_capture_future_us;
+  if (have_humans_ && msg.capture_time_us < humans_.capture_time_us && !held_from_future) {
     ++counters_.stale_spheres_ignored;
     return;
   }
+  body_verdict_ = judge_bodies(msg, have_humans_ ? &humans_ : nullptr, config_.body);
+  if (body_verdict_ != BodyVerdict::kPlausible) ++counters_.implausible_bodies;
   make_snapshot(msg, &humans_);
   have_humans_ = true;
+  humans_received_us_ = now_us;
 }
 
 void SafetyMonitor::accept_plan(const protocol::RobotPlan& plan, std::uint64_t now_us) {
   plan_.present = true;
-  plan_.received_us = now_us;
+  plan_received_us_ = now_us;
   plan_.plan = plan;
 }
 
@@ -96,30 +113,54 @@ std::uint32_t SafetyMonitor::fault_causes(const CycleInputs& in) {
   return f;
 }
 
-std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, const RobotState* robot,
-                                         std::uint64_t robot_us, bool* slow) {
+std::uint32_t SafetyMonitor::human_data_causes(const CycleInputs& in, double* age_s) const {
   std::uint32_t s = 0;
-  *slow = false;
-  result_.separation_computed = false;
-  if (!have_humans_) return s | protocol::kReasonNoHumanData;
+  const std::uint64_t pnow = protocol_time(in.now_us, in.protocol_now_us);
+  // The age is signed: a capture ahead of this clock is no "age 0" but data that cannot be
+  // (issue 18, defect 1). The receive watchdog runs on the monotonic clock, so a step of the
+  // protocol clock cannot keep held data alive either.
   const std::uint64_t cap = humans_.capture_time_us;
-  const std::uint64_t age_us = in.now_us > cap ? in.now_us - cap : 0;
-  if (age_us > config_.human_watchdog_us) s |= protocol::kReasonHumanDataStale;
+  const bool ahead = cap > pnow;
+  const std::uint64_t magnitude = ahead ? cap - pnow : pnow - cap;
+  if ((ahead && magnitude > config_.max_capture_future_us) ||
+      (!ahead && magnitude > config_.human_watchdog_us) ||
+      in.now_us - humans_received_us_ > config_.human_watchdog_us) {
+    s |= protocol::kReasonHumanDataStale;
+  }
+  *age_s = ahead ? 0.0 : static_cast<double>(magnitude) * 1e-6;
   for (std::size_t h = 0; h < humans_.human_count; ++h) {
     if (humans_.state[h] == protocol::TrackingState::kLost ||
         humans_.state[h] == protocol::TrackingState::kImplausible) {
       s |= protocol::kReasonTrackingLost;
     }
   }
+  if (body_verdict_ != BodyVerdict::kPlausible) s |= protocol::kReasonHumanImplausible;
+  return s;
+}
+
+std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, const RobotState* robot,
+                                         std::uint64_t robot_us, bool* slow) {
+  std::uint32_t s = 0;
+  *slow = false;
+  result_.separation_computed = false;
+  if (!have_humans_) return s | protocol::kReasonNoHumanData;
+  double age_s = 0;
+  s |= human_data_causes(in, &age_s);
   if (robot == nullptr) return s;
   // A state measured earlier is rolled out from its own time, over a reaction time longer by
   // its age: the robot may have gone on moving under the last command since then.
   RolloutConfig rollout_config = config_.rollout;
   const std::uint64_t state_age_us = in.now_us > robot_us ? in.now_us - robot_us : 0;
   rollout_config.extra_reaction_s += static_cast<double>(state_age_us) * 1e-6;
-  compute_rollout(model_, rollout_config, *robot, plan_, robot_us, &rollout_);
-  compute_separation(model_, config_.separation, rollout_, humans_,
-                     static_cast<double>(age_us) * 1e-6, &workspace_, &result_.separation);
+  // The roll-out compares the plan's stamps (protocol time base) with the state's time, and the
+  // plan's age with its reception: both go into the protocol base here, the age measured on
+  // the monotonic clock.
+  const std::uint64_t pnow = protocol_time(in.now_us, in.protocol_now_us);
+  plan_.received_us = to_protocol(plan_received_us_, in.now_us, pnow);
+  compute_rollout(model_, rollout_config, *robot, plan_, to_protocol(robot_us, in.now_us, pnow),
+                  &rollout_);
+  compute_separation(model_, config_.separation, rollout_, humans_, age_s, &workspace_,
+                     &result_.separation);
   result_.separation_computed = true;
   result_.rollout_source = rollout_.source;
   result_.plan_verdict = rollout_.plan_verdict;
@@ -130,6 +171,43 @@ std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, const RobotState
   if (!(gap >= req)) s |= protocol::kReasonSeparation;
   if (config_.tri_modal && !(gap >= req + config_.slow_margin_m)) *slow = true;
   return s;
+}
+
+void SafetyMonitor::reset_and_start(const CycleInputs& in, std::uint32_t faults_now) {
+  const bool reset_edge = in.reset_input && !last_reset_input_;
+  last_reset_input_ = in.reset_input;
+  const bool start_edge = in.start_input && !last_start_input_;
+  last_start_input_ = in.start_input;
+  // The start is judged before this cycle's reset: a start in the same cycle as the reset (or
+  // before it, while FAULT is latched) is not the separate action IEC 60204-1 asks for.
+  if (start_edge && start_required_ && result_.fault_flags == 0 && faults_now == 0) {
+    start_required_ = false;
+    ++counters_.starts;
+  }
+  result_.command.reset_request = false;
+  // A local reset edge while no fault cause remains is forwarded to the controller even when
+  // nothing is latched here: the controller may have dropped its drives on its own (its
+  // heartbeat watchdog), and only an acknowledged reset brings them back. Either way motion
+  // then needs a start.
+  if (reset_edge && faults_now == 0) {
+    if (result_.fault_flags != 0) {
+      result_.fault_flags = 0;
+      last_stop_cause_us_ = in.now_us;
+      ++counters_.resets;
+    }
+    start_required_ = true;
+    reset_pulse_ = true;
+    reset_pulse_from_us_ = in.now_us;
+    have_reset_ = true;
+    last_reset_us_ = in.now_us;
+  }
+  // One pulse per edge, held for reset_pulse_us so the controller's sampling cannot miss it;
+  // a fault cause ends it at once.
+  if (reset_pulse_ &&
+      (faults_now != 0 || in.now_us - reset_pulse_from_us_ >= config_.reset_pulse_us)) {
+    reset_pulse_ = false;
+  }
+  result_.command.reset_request = reset_pulse_;
 }
 
 const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
@@ -155,30 +233,7 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
   std::uint32_t stops_now = stop_causes(in, judged, judged_us, &slow);
   if (robot_ok && judged == nullptr) stops_now |= protocol::kReasonFieldbus;
 
-  const bool reset_edge = in.reset_input && !last_reset_input_;
-  last_reset_input_ = in.reset_input;
-  result_.command.reset_request = false;
-  // A local reset edge while no fault cause remains is forwarded to the controller even when
-  // nothing is latched here: the controller may have dropped its drives on its own (its
-  // heartbeat watchdog), and only an acknowledged reset brings them back.
-  if (reset_edge && faults_now == 0) {
-    if (result_.fault_flags != 0) {
-      result_.fault_flags = 0;
-      last_stop_cause_us_ = in.now_us;
-      ++counters_.resets;
-    }
-    reset_pulse_ = true;
-    reset_pulse_from_us_ = in.now_us;
-    have_reset_ = true;
-    last_reset_us_ = in.now_us;
-  }
-  // One pulse per edge, held for reset_pulse_us so the controller's sampling cannot miss it;
-  // a fault cause ends it at once.
-  if (reset_pulse_ &&
-      (faults_now != 0 || in.now_us - reset_pulse_from_us_ >= config_.reset_pulse_us)) {
-    reset_pulse_ = false;
-  }
-  result_.command.reset_request = reset_pulse_;
+  reset_and_start(in, faults_now);
   result_.fault_flags |= faults_now;
   // Not a cause that blocks the reset (only the forwarded reset can bring the drives back), so
   // it is latched here rather than in fault_causes().
@@ -188,6 +243,7 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
     result_.fault_flags |= protocol::kReasonControllerStopped;
   }
 
+  if (start_required_) stops_now |= protocol::kReasonStartRequired;
   if (stops_now != 0 || result_.fault_flags != 0) last_stop_cause_us_ = in.now_us;
   if (slow) last_slow_cause_us_ = in.now_us;
   const bool holding = in.now_us - last_stop_cause_us_ < config_.hold_time_us;

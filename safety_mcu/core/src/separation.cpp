@@ -16,6 +16,7 @@ void make_snapshot(const protocol::HumanSpheres& msg, HumanSnapshot* out) {
     const protocol::Human& hm = msg.humans[h];
     const std::size_t n = std::min<std::size_t>(hm.sphere_count, protocol::kMaxSpheresPerHuman);
     out->state[h] = hm.state;
+    out->id[h] = hm.id;
     out->sphere_count[h] = n;
     for (std::size_t i = 0; i < n; ++i) {
       const protocol::Sphere& s = hm.spheres[i];
@@ -91,11 +92,17 @@ void build_pieces(const RobotModel& model, const Rollout& rollout, SeparationWor
 
 }  // namespace
 
+double approach_distance_m(const SeparationConfig& c, double t_s) {
+  const double near = c.human_speed_near_m_s * t_s + c.intrusion_m;
+  if (near <= c.approach_transition_m) return std::max(near, c.min_approach_m);
+  return std::max(c.human_speed_m_s * t_s + c.intrusion_m, c.approach_transition_m);
+}
+
 void compute_separation(const RobotModel& model, const SeparationConfig& config,
                         const Rollout& rollout, const HumanSnapshot& humans, double data_age_s,
                         SeparationWorkspace* ws, SeparationResult* out) {
-  out->required_m = config.human_speed_m_s * (std::max(data_age_s, 0.0) + rollout.horizon_s) +
-                    config.intrusion_m + config.tracking_uncertainty_m + config.robot_uncertainty_m;
+  out->required_m = approach_distance_m(config, std::max(data_age_s, 0.0) + rollout.horizon_s) +
+                    config.tracking_uncertainty_m + config.robot_uncertainty_m;
   for (std::size_t p = 0; p < rollout.posture_count; ++p) {
     forward_kinematics(model, rollout.postures[p], &ws->poses[p]);
   }

@@ -27,8 +27,10 @@ enum class Verdict : std::uint8_t {
   kOutOfRange,       // a value is non-finite or outside its plausible range
   kWrongType,        // a message type this receiver does not take
   kSequenceJump,     // sequence number ahead by more than max_sequence_gap (inserted frame)
+  kWrongSession,     // echo connection id is not this receiver's current one (replay across a
+                     // restart, or a frame meant for another receiver)
 };
-inline constexpr std::size_t kVerdictCount = 12;
+inline constexpr std::size_t kVerdictCount = 13;
 
 const char* to_string(Verdict v);
 
@@ -39,6 +41,15 @@ struct CheckerConfig {
   std::uint64_t max_age_us = 50'000;        // send-to-receive delay beyond this is "too old"
   std::uint64_t max_future_us = 5'000;      // tolerated clock skew into the future
   std::uint64_t reconnect_after_us = 500'000;  // silence after which a new connection id is adopted
+  // Session binding: non-zero, every frame must echo this id (this receiver's own random
+  // connection id of this process start) or it is kWrongSession. 0: not enforced (the host,
+  // which would otherwise deadlock with safety_mcu learning its id).
+  std::uint64_t own_connection_id = 0;
+  // HumanSpheres capture time against the frame's own timestamp (the send time): a capture
+  // later than the send by more than max_capture_lead_us, or earlier by more than
+  // max_capture_latency_us, is kOutOfRange. Both limits inclusive (equal is accepted).
+  std::uint64_t max_capture_lead_us = 1'000;
+  std::uint64_t max_capture_latency_us = 250'000;
   std::uint32_t max_sequence_gap = 1000;     // a larger forward jump is not a plausible loss
   std::uint32_t accepted_types = 0xFFFFFFFF;   // bit (1 << type) set: type is accepted
   float max_abs_coordinate_m = 20.0F;       // sphere centres beyond this are absurd
@@ -70,7 +81,7 @@ class ReceiverChecker {
 
  private:
   Verdict check_session(const FrameHeader& h, std::uint64_t now_us);
-  Verdict check_values(const Payload& p) const;
+  Verdict check_values(const FrameHeader& h, const Payload& p) const;
 
   CheckerConfig config_;
   CheckerCounters counters_;

@@ -16,8 +16,9 @@
 namespace hybridcell::protocol {
 
 inline constexpr std::uint16_t kMagic = 0x4348;  // "HC" on the wire
-inline constexpr std::uint8_t kVersion = 1;
-inline constexpr std::size_t kHeaderSize = 32;
+// Version 2 added the echo connection id (session binding against replay across a restart).
+inline constexpr std::uint8_t kVersion = 2;
+inline constexpr std::size_t kHeaderSize = 40;
 inline constexpr std::size_t kCrcSize = 4;
 inline constexpr std::size_t kTagSize = 32;
 inline constexpr std::uint8_t kFlagTag = 0x01;  // an HMAC-SHA256 tag follows the CRC
@@ -48,11 +49,16 @@ struct FrameHeader {
   MsgType type = MsgType::kHeartbeat;
   std::uint16_t source_id = 0;
   std::uint16_t destination_id = 0;
-  std::uint64_t connection_id = 0;  // random, chosen by the sender at session start
+  // The sender's session nonce: random, never 0, chosen afresh at every process start.
+  std::uint64_t connection_id = 0;
   std::uint32_t sequence = 0;       // strictly increasing per connection, starts at 1
   std::uint64_t timestamp_us = 0;   // sender's send time in the common time base
   std::uint16_t payload_length = 0; // filled in by encode
   std::uint8_t flags = 0;           // filled in by encode
+  // The connection id the sender last accepted from the receiver (0: none yet). A receiver
+  // that binds its session (CheckerConfig::own_connection_id) takes only frames echoing its
+  // own current id, so frames recorded before its restart, or sent to another receiver, fail.
+  std::uint64_t echo_connection_id = 0;
 };
 
 using Payload = std::variant<Heartbeat, HumanSpheres, RobotPlan, SafetyStatus>;

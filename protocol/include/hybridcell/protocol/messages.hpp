@@ -80,7 +80,9 @@ enum SafetyReason : std::uint32_t {
   kReasonNone = 0,
   kReasonSeparation = 1u << 0,       // a human is inside the required separation
   kReasonNoHumanData = 1u << 1,      // no HumanSpheres accepted yet
-  kReasonHumanDataStale = 1u << 2,   // HumanSpheres older than the watchdog
+  kReasonHumanDataStale = 1u << 2,   // HumanSpheres captured longer ago than the watchdog, or
+                                     // captured in the future of safety_mcu's clock, or none
+                                     // received for the watchdog (monotonic clock)
   kReasonTrackingLost = 1u << 3,     // host reports a lost or implausible track
   kReasonRejectedFrames = 1u << 4,   // repeated rejected frames (latched FAULT)
   kReasonFieldbus = 1u << 5,         // robot link read/write failed or timed out
@@ -91,6 +93,9 @@ enum SafetyReason : std::uint32_t {
   kReasonStartup = 1u << 10,         // not yet fully started
   kReasonControllerStopped = 1u << 11,  // the controller braked to drives-off on its own
                                         // (its watchdog, an emergency stop): latched FAULT
+  kReasonStartRequired = 1u << 12,   // reset done: waiting for the separate start command
+  kReasonHumanImplausible = 1u << 13,  // a tracked person is no plausible body (too few
+                                       // spheres, larger than a body, faster than a human)
 };
 
 // Counters are monotonic since safety_mcu start and wrap at 2^32.

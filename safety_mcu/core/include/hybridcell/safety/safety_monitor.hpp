@@ -1,14 +1,25 @@
 // The stop-go decision of one safety cycle: fail-safe rules, speed and separation monitoring,
-// hold time and the FAULT latch. Platform-free: time, robot state and link outcomes come in as
-// arguments; the command goes out as a value. docs/safety.md lists every rule.
+// hold time, the FAULT latch and the reset/start sequence. Platform-free: time, robot state and
+// link outcomes come in as arguments; the command goes out as a value. docs/safety.md lists
+// every rule.
 //
 // Modes (protocol::SafetyMode): RUN (override 100), SLOW (tri-modal only, reduced override),
 // STOP (stop category 2: safe operational stop, drives on), FAULT (stop category 1, latched).
-// STOP causes: no human data yet, human data older than the watchdog, a lost or implausible
-// track, separation below the required value, hold time not yet elapsed.
+// STOP causes: no human data yet, human data stale (captured longer ago than the watchdog,
+// captured in the future of this clock, or none received for the watchdog), a lost or
+// implausible track, a body that is no plausible human (body_plausibility.hpp), separation below
+// the required value, hold time not yet elapsed, start required after a reset.
 // FAULT causes: robot link read/write failed, robot state absurd, a second rejected frame within
-// the reject window, too many consecutive overruns, the controller stopped itself to drives-off. FAULT clears only on a rising reset edge
-// while no FAULT cause is present; the robot then still waits out the hold time in STOP.
+// the reject window, too many consecutive overruns, the controller stopped itself to
+// drives-off. FAULT clears only on a rising reset edge while no FAULT cause is present; the
+// robot then stays in STOP until a separate rising start edge (IEC 60204-1: a reset alone never
+// starts motion), and still waits out the hold time.
+//
+// Two clocks (issue 18, defect 6): `now_us` is monotonic and drives every internal timer (hold
+// time, watchdogs, windows, pulses); `protocol_now_us` is the protocol's common time base and
+// is compared only with stamps that come in that base (capture times, plan start times). On one
+// machine both are CLOCK_MONOTONIC; with time_base=realtime a clock step then changes data ages
+// only, never a timer.
 //
 // Construction copies the model and config and allocates nothing afterwards; step() neither
 // allocates, throws nor blocks; its cost is dominated by compute_separation. Not thread-safe.
@@ -17,6 +28,7 @@
 #include <cstdint>
 
 #include "hybridcell/protocol/messages.hpp"
+#include "hybridcell/safety/body_plausibility.hpp"
 #include "hybridcell/safety/robot_io.hpp"
 #include "hybridcell/safety/robot_model.hpp"
 #include "hybridcell/safety/rollout.hpp"
@@ -24,12 +36,22 @@
 
 namespace hybridcell::safety {
 
+// CycleInputs::protocol_now_us and accept_spheres' `protocol_now_us` default: the protocol's
+// time base is the monotonic clock itself.
+inline constexpr std::uint64_t kSameClock = UINT64_MAX;
+
 struct MonitorConfig {
   bool tri_modal = false;                      // false: the paper's bi-modal stop-go
   double slow_margin_m = 0.30;                 // SLOW while gap < required + this (tri-modal)
   std::uint8_t slow_override_pct = 30;         // override commanded in SLOW
   std::uint64_t hold_time_us = 500'000;        // clear this long before RUN resumes
   std::uint64_t human_watchdog_us = 100'000;   // older human data => STOP
+  // A capture time later than this cycle's protocol time by more than this is from the future
+  // (a host clock glitch): STOP. Exclusive: exactly this far ahead is accepted.
+  std::uint64_t max_capture_future_us = 1'000;
+  // IEC 60204-1 asks for a deliberate start after a reset; this also asks for one after the
+  // process started (a restarted safety_mcu then never resumes motion by itself).
+  bool start_required_at_startup = false;
   std::uint64_t reject_window_us = 1'000'000;  // second rejected frame within => FAULT
   std::uint32_t max_consecutive_overruns = 3;  // this many in a row => FAULT
   // How long a forwarded reset request stays asserted: the controller samples its inputs at its
@@ -53,16 +75,19 @@ struct MonitorConfig {
   double speed_tolerance = 1.10;             // |qd| above max speed x this => absurd
   RolloutConfig rollout;
   SeparationConfig separation;
+  BodyPlausibilityConfig body;
 };
 
 struct CycleInputs {
   std::uint64_t now_us = 0;           // monotonic time of this cycle
+  std::uint64_t protocol_now_us = kSameClock;  // the same instant in the protocol time base
   bool robot_read_ok = false;         // the link's read() returned kOk this cycle
   bool robot_write_ok = true;         // the previous cycle's write() returned kOk
   const RobotState* robot = nullptr;  // valid when robot_read_ok
   std::uint32_t rejected_frames = 0;  // frames the receiver checkers rejected since last cycle
   bool overrun = false;               // the previous cycle finished after its deadline
-  bool reset_input = false;           // level of the local reset button (edge-detected here)
+  bool reset_input = false;  // level of the local, authorised reset input (edge-detected here)
+  bool start_input = false;  // level of the local, authorised start input (edge-detected here)
 };
 
 struct CycleResult {
@@ -86,15 +111,22 @@ struct MonitorCounters {
   std::uint32_t longest_link_error_run = 0;  // most failed cycles in a row seen
   std::uint32_t absurd_robot_states = 0;
   std::uint32_t stale_spheres_ignored = 0;  // accepted frames older than the data we hold
+  std::uint32_t implausible_bodies = 0;     // accepted frames judged no plausible body
   std::uint32_t resets = 0;
+  std::uint32_t starts = 0;  // start edges that released a required start
 };
 
 class SafetyMonitor {
  public:
   SafetyMonitor(const RobotModel& model, const MonitorConfig& config);
 
-  // Frames accepted by the receiver checkers; `now_us` is the acceptance time.
-  void accept_spheres(const protocol::HumanSpheres& msg, std::uint64_t now_us);
+  // Frames accepted by the receiver checkers; `now_us` is the monotonic acceptance time,
+  // `protocol_now_us` the same instant in the protocol time base. A message whose capture is
+  // older than the held one is ignored (a slower sensor path must not make old positions look
+  // current), unless the held capture lies in the future of `protocol_now_us`: held data can
+  // never block newer data because of its stamp.
+  void accept_spheres(const protocol::HumanSpheres& msg, std::uint64_t now_us,
+                      std::uint64_t protocol_now_us = kSameClock);
   void accept_plan(const protocol::RobotPlan& plan, std::uint64_t now_us);
 
   // One cycle's decision. The reference stays valid until the next call.
@@ -111,12 +143,17 @@ class SafetyMonitor {
   // `robot_us`; a state older than `in.now_us` lengthens the roll-out by its age.
   std::uint32_t stop_causes(const CycleInputs& in, const RobotState* robot, std::uint64_t robot_us,
                             bool* slow);
+  std::uint32_t human_data_causes(const CycleInputs& in, double* age_s) const;
+  void reset_and_start(const CycleInputs& in, std::uint32_t faults_now);
 
   RobotModel model_;
   MonitorConfig config_;
   HumanSnapshot humans_;
   bool have_humans_ = false;
+  std::uint64_t humans_received_us_ = 0;  // monotonic
+  BodyVerdict body_verdict_ = BodyVerdict::kPlausible;
   PlanInput plan_;
+  std::uint64_t plan_received_us_ = 0;  // monotonic; plan_.received_us is set per cycle
   Rollout rollout_;
   SeparationWorkspace workspace_;
   CycleResult result_;
@@ -137,6 +174,8 @@ class SafetyMonitor {
   std::uint64_t reset_pulse_from_us_ = 0;
   bool have_reset_ = false;
   std::uint64_t last_reset_us_ = 0;
+  bool last_start_input_ = false;
+  bool start_required_ = false;
   std::uint16_t heartbeat_ = 0;
 };
 

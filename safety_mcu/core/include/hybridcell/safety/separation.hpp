@@ -3,8 +3,10 @@
 //
 //   S_p = S_h + S_r + S_s + C + Z_d + Z_r
 //   S_r + S_s: inside the geometry (the roll-out covers the reaction and stopping motion);
-//   S_h = human_speed x (data age + horizon): the human's travel while data ages and the robot
-//         reacts and stops; C, Z_d, Z_r: configured constants. docs/safety.md has the numbers.
+//   S_h + C = ISO 13855's S = K x T + C with T = data age + horizon (the human's travel while
+//         data ages and the robot reacts and stops) and the standard's rule for K: K = 2.0 m/s
+//         where that gives S <= 0.5 m (at least 0.1 m), else K = 1.6 m/s (at least 0.5 m);
+//   Z_d, Z_r: configured constants. docs/safety.md has the numbers and their sources.
 //
 // The gap is exact for the swept volume as the roll-out describes it (hull of link capsules
 // between samples, grown by the interval's joint pads through the link levers and by the
@@ -24,11 +26,18 @@
 namespace hybridcell::safety {
 
 struct SeparationConfig {
-  double human_speed_m_s = 1.6;          // K of ISO 13855
+  double human_speed_m_s = 1.6;          // K of ISO 13855 where S exceeds the transition
+  double human_speed_near_m_s = 2.0;     // K of ISO 13855 up to the transition
+  double approach_transition_m = 0.5;    // S up to which K = human_speed_near_m_s applies
+  double min_approach_m = 0.1;           // ISO 13855's smallest S
   double intrusion_m = 0.0;              // C; body spheres already cover hands and arms
   double tracking_uncertainty_m = 0.05;  // Z_d, on top of the tracker's own sphere padding
   double robot_uncertainty_m = 0.01;     // Z_r: encoder resolution, model and tool tolerance
 };
+
+// S_h + C of the header's formula for a total time `t_s` (data age + horizon), m. Continuous
+// and non-decreasing in t_s for the shipped values (K_near x T_transition >= the transition).
+double approach_distance_m(const SeparationConfig& config, double t_s);
 
 // Spheres are culled in groups of consecutive spheres (trackers send them limb by limb).
 inline constexpr std::size_t kSphereGroup = 6;
@@ -40,6 +49,7 @@ struct HumanSnapshot {
   std::uint64_t capture_time_us = 0;
   std::size_t human_count = 0;
   std::array<protocol::TrackingState, protocol::kMaxHumans> state{};
+  std::array<std::uint16_t, protocol::kMaxHumans> id{};  // tracker identity, for plausibility
   std::array<std::size_t, protocol::kMaxHumans> sphere_count{};
   std::array<std::array<Eigen::Vector3d, protocol::kMaxSpheresPerHuman>, protocol::kMaxHumans>
       centre{};
