@@ -313,3 +313,79 @@ TEST(Rollout, WidensAnIntervalByAPlanCornerInsideIt) {
     CHECK_TRUE(std::abs(q[0] - chord) <= iv.pad_rad[0] + 1e-6);
   }
 }
+
+// Issue 19's example: A1 at 360 deg/s, A2 at 50 deg/s. A path-synchronous stop (KR C4 STOP 1/2)
+// brakes A2 over A1's braking time, so A2 travels about 33 deg; braking A2 on its own at
+// max_decel gave a 14 deg bound.
+TEST(Rollout, BoundsASlowJointByThePathStopOfAFastOne) {
+  constexpr double kDeg = 3.141592653589793 / 180;
+  c.extra_reaction_s = 0.0095;  // the shipped configuration's share: T_r = 0.0395 s
+  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
+  s.qd[0] = 360 * kDeg;
+  s.qd[1] = 50 * kDeg;
+  Rollout r;
+  compute_rollout(m, c, s, PlanInput{}, kNow, &r);
+  double reach = 0;  // farthest A2 gets in its direction of motion
+  for (std::size_t k = 0; k < r.interval_count; ++k) {
+    const RolloutInterval& iv = r.intervals[k];
+    reach = std::max(reach, r.postures[iv.from][1] + iv.pad_rad[1] - s.q[1]);
+  }
+  const JointModel& a1 = m.joints[0];
+  const JointModel& a2 = m.joints[1];
+  const double tr = m.reaction_time_s + c.extra_reaction_s;
+  const double v2 = s.qd[1] + a2.max_accel_rad_s2 * tr;  // A2 when braking begins
+  const double during_reaction = s.qd[1] * tr + 0.5 * a2.max_accel_rad_s2 * tr * tr;
+  const double t_s = a1.max_speed_rad_s / a1.max_decel_rad_s2;  // A1 limits the common stop
+  const double path_stop = during_reaction + v2 * t_s / 2;
+  const double independent = during_reaction + v2 * v2 / (2 * a2.max_decel_rad_s2);
+  std::printf("\n[Rollout] A2 bound %.1f deg: path stop %.1f deg, independent braking %.1f deg\n",
+              reach / kDeg, path_stop / kDeg, independent / kDeg);
+  CHECK_TRUE(reach >= path_stop - 1e-9);
+  DOUBLES_EQUAL(33.4, path_stop / kDeg, 0.1);
+  DOUBLES_EQUAL(14.0, independent / kDeg, 0.1);
+  DOUBLES_EQUAL(tr + t_s, r.horizon_s, 1e-9);
+}
+
+// A joint braking path-synchronously decelerates at v / T_s, gentler than its own max_decel:
+// its reach at every instant of the horizon is at least that ramp's.
+TEST(Rollout, CoversAPathSynchronousStopAtEveryInstant) {
+  RobotState s = moving_a1();
+  s.qd[0] = m.joints[0].max_speed_rad_s;
+  s.qd[2] = -0.4;
+  Rollout r;
+  compute_rollout(m, c, s, PlanInput{}, kNow, &r);
+  const double tr = m.reaction_time_s + c.extra_reaction_s;
+  const double t_s = r.horizon_s - tr;
+  const double v = -0.4 - m.joints[2].max_accel_rad_s2 * tr;  // A3 speeding up away from 0
+  for (int i = 0; i <= 200; ++i) {
+    const double t = r.horizon_s * i / 200.0;
+    const double tau = std::max(t - tr, 0.0);
+    const double q = s.q[2] - 0.4 * std::min(t, tr) -
+                     0.5 * m.joints[2].max_accel_rad_s2 * std::pow(std::min(t, tr), 2) +
+                     v * tau - 0.5 * (v / t_s) * tau * tau;
+    const auto k = std::min<std::size_t>(static_cast<std::size_t>(t / r.horizon_s * c.intervals),
+                                         c.intervals - 1);
+    const RolloutInterval& iv = r.intervals[k];
+    CHECK_TRUE(std::abs(q - r.postures[iv.from][2]) <= iv.pad_rad[2] + 1e-9);
+  }
+}
+
+// The Annex B table raises the braking time where it is slower than max_decel says, at the
+// joint's speed fraction and never below the tabulated time.
+TEST(Rollout, NeverBrakesFasterThanTheStoppingDataTable) {
+  RobotState s = moving_a1();
+  const double before = stopping_horizon_s(m, c, s);
+  m.stopping.speed_count = 3;
+  m.stopping.speed_fraction = {0.33, 0.66, 1.0};
+  m.stopping.axis_count = 3;
+  m.stopping.time_s[0] = {0.4, 0.8, 1.2};  // A1: far slower than its max_decel
+  const double tr = m.reaction_time_s + c.extra_reaction_s;
+  const double v = std::min(1.0 + m.joints[0].max_accel_rad_s2 * tr, m.joints[0].max_speed_rad_s);
+  const double p = v / m.joints[0].max_speed_rad_s;
+  CHECK_TRUE(p > 0.33 && p < 0.66);
+  const double after = stopping_horizon_s(m, c, s);
+  CHECK_TRUE(after > before);
+  // At least the 33 % row, and A1's own braking part of the 66 % row scaled to its speed.
+  CHECK_TRUE(after >= tr + 0.4 - m.reaction_time_s - 1e-12);
+  DOUBLES_EQUAL(tr + (0.8 - m.reaction_time_s) * p / 0.66, after, 1e-9);
+}

@@ -16,3 +16,8 @@ if(TARGET safety_mcu)
     HC_KUKA_SIM="$<TARGET_FILE:kuka_sim>" HC_SAFETY_MCU="$<TARGET_FILE:safety_mcu>")
   add_dependencies(test_e2e_safety_mcu kuka_sim safety_mcu)
 endif()
+
+# kuka_sim's true stop (worn brakes) against safety_mcu's roll-out: both libraries in-process.
+hc_add_suite(NAME test_braking_property SOURCES test_braking_property.cpp
+  LIBS hc_kuka_sim LABELS unit NO_LEAK_CHECK)
+target_compile_definitions(test_braking_property PRIVATE HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

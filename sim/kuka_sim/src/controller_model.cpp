@@ -190,6 +190,7 @@ void ControllerModel::step(double now_s) {
   dt = std::clamp(dt, 0.0, 4.0 * config_.cycle_s);
   last_step_s_ = now_s;
   ++heartbeat_;
+  const double lambda_before = lambda_;
   update_stop_state(now_s);
   switch (stop_) {
     case StopState::kStop1Braking:
@@ -220,10 +221,10 @@ void ControllerModel::step(double now_s) {
       lambda_ = 0.0;
       if (aborting_) finish_job(hw::JobState::kAborted, abort_message_);
   }
-  advance(dt);
+  advance(dt, lambda_before);
 }
 
-void ControllerModel::advance(double dt) {
+void ControllerModel::advance(double dt, double lambda_before) {
   if (!job_active_ && !queue_.empty() && stop_ == StopState::kNone) {
     job_ = queue_.front();
     queue_.pop_front();
@@ -244,7 +245,10 @@ void ControllerModel::advance(double dt) {
     const double remaining = (1.0 - s_) * segment_time(seg_);
     lambda_ = std::min(lambda_, std::sqrt(2.0 * remaining / config_.accel_time_s) + 0.02);
   }
-  double budget = lambda_ * dt;  // path time at full speed to spend this cycle
+  // Path time at full speed to spend this cycle: lambda changes linearly over the cycle, so the
+  // joints' speeds are continuous and their accelerations finite (the mean of the two ends;
+  // lambda_ x dt would jump each cycle's speed at its start, an impulse no drive can give).
+  double budget = 0.5 * (lambda_before + lambda_) * dt;
   // Each pass either spends the whole budget inside the segment or ends the segment, so there are
   // at most as many passes as segments. (Subtracting the spent part instead left round-off
   // residues that shrank into denormals where budget / t_seg is 0: a pass that made no progress

@@ -85,7 +85,7 @@ class ControllerModel {
 
  private:
   void update_stop_state(double now_s);
-  void advance(double dt);
+  void advance(double dt, double lambda_before);
   void finish_job(hw::JobState state, const std::string& msg);
   double segment_time(std::size_t seg) const;
 
