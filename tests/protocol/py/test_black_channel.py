@@ -84,6 +84,7 @@ class Host:
         self.record = None         # list: every datagram sent is appended
         self.last_genuine = None   # (datagram, capture_us, sequence)
         self.statuses = []         # (receive t_us, connection id, SafetyStatus)
+        self.errors = []           # exceptions of the send loop (a broken case, reported)
         self.lock = threading.Lock()
         self.stop = False
         self.rx = threading.Thread(target=self._receive, daemon=True)
@@ -119,21 +120,29 @@ class Host:
         nxt = time.monotonic()
         n = 0
         while not self.stop:
+            try:
+                self._send_one(n)
+                n += 1
+            except Exception as e:
+                self.errors.append(repr(e))
+            nxt += PERIOD_S
+            time.sleep(max(0.0, nxt - time.monotonic()))
+
+    def _send_one(self, n):
+        if True:
             with self.lock:
                 if self.bad is not None:
                     for d in self.bad(self):
                         self.send(d)
                 elif self.scene != "silent":
                     d = self.spheres(INSIDE if self.scene == "inside" else CLEAR)
-                    self.last_genuine = (d, now_us(), self.seq)
+                    capture = hc.decode(d, KEY).payload.capture_time_us
+                    self.last_genuine = (d, capture, self.seq)
                     if self.scene_first_us is None:
                         self.scene_first_us = self.last_genuine[1]
                     self.send(d)
-                    n += 1
-                    if n % 10 == 0:  # an empty plan now and then: "no plan", worst case
+                    if n % 10 == 9:  # an empty plan now and then: "no plan", worst case
                         self.send(hc.encode(self.header(), hc.RobotPlan(1, now_us(), 6), KEY))
-            nxt += PERIOD_S
-            time.sleep(max(0.0, nxt - time.monotonic()))
 
     def _receive(self):
         while not self.stop:
@@ -332,11 +341,11 @@ def first_not_run_after(cell, since_us, timeout_s):
     return None
 
 
-def replace_stream(case, cell, host, make_bad, verdict, expect_mode, min_count=2):
+def replace_stream(case, cell, host, make_bad, verdict, expect_mode, min_count=2, running=False):
     """The genuine clear stream is replaced by bad frames carrying clear data: the robot must
     leave RUN within the watchdog + a cycle of the last genuine capture, in `expect_mode`, and
     safety_mcu must name the verdict."""
-    if not reach_run(case, host):
+    if not running and not reach_run(case, host):
         return
     with host.lock:
         last_capture = host.last_genuine[1]
@@ -355,8 +364,9 @@ def replace_stream(case, cell, host, make_bad, verdict, expect_mode, min_count=2
     st = host.latest()[2]
     case.see("after 0.6 s more: " + describe(st))
     case.check(st.mode_name == expect_mode, "mode %s" % expect_mode)
-    ok = cell.wait_rejected(verdict, min_count)
-    case.check(ok, "safety_mcu counts the frames as '%s'" % verdict)
+    if verdict:
+        ok = cell.wait_rejected(verdict, min_count)
+        case.check(ok, "safety_mcu counts the frames as '%s'" % verdict)
     case.see("verdicts: %s" % cell.rejected_by())
 
 
@@ -407,7 +417,7 @@ def case_incorrect_sequence(case, cell, host):
     def bad(h):
         state.setdefault("base", h.seq)
         state["k"] = state.get("k", 0) + 1
-        seq = state["base"] - 20 + state["k"] % 10  # below the last accepted, fresh otherwise
+        seq = 1 + state["k"] % (state["base"] - 1)  # below the last accepted, fresh otherwise
         return [h.spheres(CLEAR, sequence=seq)]
     replace_stream(case, cell, host, bad, "old sequence", "STOP")
 
@@ -427,7 +437,7 @@ def case_loss(case, cell, host):
 
     def bad(h):
         return []  # every frame lost
-    replace_stream(case, cell, host, bad, "", "STOP", min_count=0)
+    replace_stream(case, cell, host, bad, None, "STOP", running=True)
     st = host.latest()[2]
     case.check(st.reasons & 4 != 0, "reason: human data stale")
 
@@ -530,6 +540,7 @@ def case_tracked_without_spheres(case, cell, host):
     if not case.check(ev is not None, "leaves RUN"):
         case.see("still: " + describe(host.latest()[2]))
         return
+    cell.wait_rejected("out of range", 1)
     case.see("%s %.1f ms after the first such frame, reasons=%s faults=%s; verdicts %s" %
              (ev[1], (ev[0] - t_bad) / 1000, hc.reason_names(ev[2]), hc.reason_names(ev[3]),
               cell.rejected_by()))
@@ -543,19 +554,20 @@ def case_heartbeat_reserved(case, cell, host):
     """Defect 3: a Heartbeat with a non-zero reserved byte is refused (corrupt)."""
     if not reach_run(case, host):
         return
+    c0 = host.latest()[2].rejected_count
     with host.lock:
         host.send(hc.encode(host.header(), hc.Heartbeat(1, 0, 0), KEY))
-    time.sleep(0.5)
-    before = host.latest()[2].rejected_count
+    time.sleep(0.3)
+    c1 = host.latest()[2].rejected_count
     with host.lock:
         host.send(hc.encode(host.header(), hc.Heartbeat(2, 0, 0, reserved=b"\x01\0\0"), KEY))
     ok = cell.wait_rejected("corrupt", 1)
     time.sleep(0.1)
-    after = host.latest()[2].rejected_count
-    case.see("rejected count %d -> %d; verdicts %s; mode %s" %
-             (before, after, cell.rejected_by(), host.latest()[2].mode_name))
-    case.check(before == 0, "a valid Heartbeat is taken")
-    case.check(ok and after == before + 1, "the one with reserved byte 9 = 1 is rejected as corrupt")
+    c2 = host.latest()[2].rejected_count
+    case.see("rejected count %d -> %d (valid Heartbeat) -> %d (reserved byte set); verdicts %s; "
+             "mode %s" % (c0, c1, c2, cell.rejected_by(), host.latest()[2].mode_name))
+    case.check(c1 == c0, "a valid Heartbeat is taken")
+    case.check(ok and c2 == c1 + 1, "the one with reserved byte 9 = 1 is rejected as corrupt")
 
 
 def case_replay_after_restart(case, cell, host):
@@ -590,6 +602,8 @@ def case_replay_after_restart(case, cell, host):
         f = hc.decode(d, KEY)
         if shift is None:
             shift = now_us() - f.header.timestamp_us
+        due = f.header.timestamp_us + shift
+        time.sleep(max(0.0, (due - now_us()) / 1e6))  # the recording's own pace
         f.header.timestamp_us += shift
         if f.header.type == hc.HUMAN_SPHERES:
             f.payload.capture_time_us += shift
@@ -597,7 +611,6 @@ def case_replay_after_restart(case, cell, host):
             f.payload.start_time_us += shift
         f.header.flags = None
         host.send(hc.encode(f.header, f.payload, KEY))
-        time.sleep(max(0.0, (f.header.timestamp_us - now_us()) / 1e6))
     time.sleep(HOLD_MS / 1000 + 0.3)
     boot2 = [st for t, c, st in host.statuses if t >= t_boot and c == second[1]]
     modes = sorted({st.mode_name for st in boot2})
@@ -655,6 +668,8 @@ def main():
             cell = Cell(args, work + "/" + fn.__name__.replace("case_", ""))
             host = Host(cell.host_port, cell.mcu_port)
             fn(case, cell, host)
+            for e in host.errors:
+                case.failures.append("FAIL host send loop: " + e)
         except Exception as e:  # a broken case is a failed case, with the reason
             case.failures.append("FAIL exception: %r" % (e,))
         finally:
