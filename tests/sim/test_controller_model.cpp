@@ -173,7 +173,7 @@ TEST(ControllerModel, Stop1BrakesThenDropsTheDrives) {
   while (r.m.stop_state() == StopState::kStop1Braking && r.t - t0 < 2.0) r.cycles(1, true, true);
   CHECK(r.m.stop_state() == StopState::kStop1Off);
   CHECK_FALSE(r.m.drives_on());
-  CHECK_TRUE(r.t - t0 <= robot().stop[1].time_s[3]);
+  CHECK_TRUE(r.t - t0 <= robot().stop[1].time_s[0]);  // A1 is the joint that brakes
 }
 
 TEST(ControllerModel, DrivesStayOffAfterStop1UntilAResetEdge) {
