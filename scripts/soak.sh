@@ -132,7 +132,10 @@ while kill -0 "$kinects" 2>/dev/null; do
   last=$(grep "event=mode" "$work/safety_mcu.out" | tail -n 1 || true)
   if [[ "$last" == *"mode=FAULT"* && "$last" != *"reasons=0x"*"faults=0x0 "* ]]; then
     echo "operator reset t=$(since_start)" >>"$work/operator.log"
-    kill -USR1 "$mcu_pid" 2>/dev/null || true
+    # The operator: reset, then the separate start (a reset alone never starts motion).
+    "$bin/safety_ctl" --socket "$work/safety_mcu.ctl" reset 2>/dev/null || true
+    sleep 0.1
+    "$bin/safety_ctl" --socket "$work/safety_mcu.ctl" start 2>/dev/null || true
   fi
 done
 sleep 1

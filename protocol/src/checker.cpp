@@ -97,9 +97,9 @@ Verdict ReceiverChecker::check_values(const FrameHeader& fh, const Payload& p) c
   if (const auto* hs = std::get_if<HumanSpheres>(&p)) {
     // The capture precedes the send: one later than the send would be data from the future,
     // which would look fresh for as long as the stamp lies ahead (issue 18, defect 1).
-    if (hs->capture_time_us > fh.timestamp_us + c.max_capture_lead_us ||
-        fh.timestamp_us > hs->capture_time_us + c.max_capture_latency_us) {
-      return Verdict::kOutOfRange;
+    if (hs->capture_time_us > fh.timestamp_us + c.max_capture_lead_us) return Verdict::kOutOfRange;
+    if (fh.timestamp_us > hs->capture_time_us + c.max_capture_latency_us) {
+      return Verdict::kStaleCapture;
     }
     for (std::size_t h = 0; h < hs->human_count; ++h) {
       const Human& hu = hs->humans[h];

@@ -38,6 +38,7 @@ const char* to_string(Verdict v) {
     case Verdict::kWrongType: return "wrong type";
     case Verdict::kSequenceJump: return "sequence jump";
     case Verdict::kWrongSession: return "wrong session";
+    case Verdict::kStaleCapture: return "stale capture";
   }
   return "?";
 }

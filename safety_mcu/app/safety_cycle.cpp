@@ -27,9 +27,11 @@ bool changes_nothing(protocol::Verdict v) {
   // A frame of another session (replayed from before a restart, or sent to another safety_mcu)
   // is as harmless once refused, and after a restart the live host needs one status frame to
   // learn the new id: its frames until then must not latch FAULT.
+  // A capture older than the sensor latency allows is honest data of a stalled sensor path: it
+  // is not applied, and the watchdog stops the robot as for missing data.
   return v == protocol::Verdict::kRepeated || v == protocol::Verdict::kOld ||
          v == protocol::Verdict::kForged || v == protocol::Verdict::kWrongConnection ||
-         v == protocol::Verdict::kWrongSession;
+         v == protocol::Verdict::kWrongSession || v == protocol::Verdict::kStaleCapture;
 }
 
 }  // namespace

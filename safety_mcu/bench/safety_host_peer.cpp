@@ -126,6 +126,7 @@ int main(int argc, char** argv) {
       if (decode(std::span<const std::uint8_t>(buf.data(), got), key, &rx) != DecodeStatus::kOk) {
         continue;
       }
+      h.echo_connection_id = rx.header.connection_id;  // the session safety_mcu announces
       if (const auto* s = std::get_if<SafetyStatus>(&rx.payload)) {
         ++status_frames;
         ++modes[static_cast<std::size_t>(s->mode) % 4];

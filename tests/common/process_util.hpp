@@ -6,12 +6,14 @@
 #include <netinet/in.h>
 #include <spawn.h>
 #include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -80,6 +82,28 @@ inline double timing_slack() {
 inline void sleep_ms(long ms) {
   timespec ts{ms / 1000, (ms % 1000) * 1'000'000};
   nanosleep(&ts, nullptr);
+}
+
+// The operator panel, written from docs/safety.md "Reset and start" rather than with
+// safety_mcu's own client: one datagram with the word to safety_mcu's control socket.
+inline bool operator_command(const std::string& socket_path, const std::string& word) {
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  if (socket_path.size() >= sizeof(a.sun_path)) return false;
+  std::memcpy(a.sun_path, socket_path.c_str(), socket_path.size() + 1);
+  const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return false;
+  const ssize_t n = sendto(fd, word.data(), word.size(), 0, reinterpret_cast<sockaddr*>(&a),
+                           sizeof(a));
+  close(fd);
+  return n == static_cast<ssize_t>(word.size());
+}
+
+// An operator's reset and then, one loop period later, the separate start.
+inline void operator_reset_and_start(const std::string& socket_path) {
+  (void)operator_command(socket_path, "reset");
+  sleep_ms(50);
+  (void)operator_command(socket_path, "start");
 }
 
 }  // namespace hybridcell::test

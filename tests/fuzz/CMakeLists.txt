@@ -29,12 +29,14 @@ hc_add_fuzz(NAME protocol SOURCES ${hc_fuzz_protocol_sources}
 hc_add_fuzz(NAME robot_model
             SOURCES ${hc_src}/safety_mcu/core/src/kv_text.cpp
                     ${hc_src}/safety_mcu/core/src/robot_model.cpp
+                    ${hc_src}/safety_mcu/core/src/stopping_data.cpp
                     ${hc_src}/safety_mcu/core/src/kinematics.cpp
             ARGS ${safety_inc} ${eigen})
 hc_add_fuzz(NAME safety_config
             SOURCES ${hc_src}/safety_mcu/app/app_config.cpp
                     ${hc_src}/safety_mcu/core/src/kv_text.cpp
                     ${hc_src}/safety_mcu/core/src/robot_model.cpp
+                    ${hc_src}/safety_mcu/core/src/stopping_data.cpp
                     ${hc_src}/safety_mcu/core/src/kinematics.cpp
             ARGS ${safety_inc} -I${hc_src}/safety_mcu/app ${eigen}
                  -DHC_FUZZ_CONFIG_DIR="${hc_src}/config"
@@ -78,6 +80,8 @@ if(NOT HC_SAFETY_ONLY)
               SOURCES ${hc_src}/planner_host/cell/src/cell_config.cpp
                       ${hc_src}/planner_host/motion/src/cell_layout.cpp
                       ${hc_src}/safety_mcu/core/src/robot_model.cpp
+                      ${hc_src}/safety_mcu/core/src/stopping_data.cpp
+                    ${hc_src}/safety_mcu/core/src/stopping_data.cpp
                       ${hc_src}/safety_mcu/core/src/kv_text.cpp
                       ${hc_src}/safety_mcu/core/src/kinematics.cpp
               ARGS -I${hc_src}/planner_host/cell/include -I${hc_src}/planner_host/motion/include

@@ -262,7 +262,7 @@ TEST(Checker, RejectsACaptureOlderThanTheMaximumSensorLatency) {
   ch.stamp_capture = false;
   HumanSpheres m = spheres(1, 5);
   m.capture_time_us = kT0 - config().max_capture_latency_us - 1;
-  CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kOutOfRange);
+  CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kStaleCapture);
   m.capture_time_us = kT0 - config().max_capture_latency_us;  // inclusive
   CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kAccept);
 }

@@ -64,6 +64,7 @@ class Host {
     h.source_id = 1;
     h.destination_id = 2;
     h.connection_id = connection_;
+    h.echo_connection_id = peer_session_;
     h.sequence = ++seq_;
     h.timestamp_us = mono_us();
     std::size_t n = 0;
@@ -84,12 +85,22 @@ class Host {
       hs.human_count = 1;
       hs.humans[0].id = 1;
       hs.humans[0].state = protocol::TrackingState::kTracked;
-      hs.humans[0].sphere_count = 1;
-      hs.humans[0].spheres[0] = protocol::Sphere{6.0f, 6.0f, 0.4f, 0.2f, 255};
+      // A body (safety_mcu refuses fewer than 8 spheres): a column 6 m away.
+      hs.humans[0].sphere_count = 10;
+      for (std::size_t i = 0; i < 10; ++i) {
+        hs.humans[0].spheres[i] =
+            protocol::Sphere{6.0f, 6.0f, 0.4f + 0.15f * static_cast<float>(i), 0.2f, 255};
+      }
       send(hs);
       std::size_t n = 0;
+      protocol::Frame f;
       while (udp_.receive(buf_, &n) == protocol::UdpStatus::kOk) {
-      }  // status frames: drained; the tests read safety_mcu's own log
+        // Status frames: the tests read safety_mcu's own log; only the session id is kept.
+        if (protocol::decode(std::span<const std::uint8_t>(buf_.data(), n), key_, &f) ==
+            protocol::DecodeStatus::kOk) {
+          peer_session_ = f.header.connection_id;
+        }
+      }
       next += 33'333;
       const std::uint64_t now = mono_us();
       if (next > now) sleep_ms(static_cast<long>((next - now) / 1000));
@@ -100,6 +111,7 @@ class Host {
   protocol::UdpEndpoint udp_;
   std::array<std::uint8_t, protocol::kMaxFrameSize> buf_{};
   std::uint64_t connection_ = 0;
+  std::uint64_t peer_session_ = 0;  // safety_mcu's connection id, echoed (protocol v2)
   std::uint32_t seq_ = 0;
   std::atomic<bool> stop_{false};
   std::thread thread_;
@@ -223,7 +235,7 @@ void CellRig::toggle_impairment() const {
   if (proxy_ > 0) kill(proxy_, SIGUSR1);
 }
 
-void CellRig::local_reset() const { kill(mcu_, SIGUSR1); }
+void CellRig::local_reset() const { test::operator_reset_and_start(dir_ + "/safety_mcu.ctl"); }
 
 std::vector<ModeEvent> CellRig::modes() const {
   std::vector<ModeEvent> out;

@@ -81,7 +81,7 @@ class CellRig {
   pid_t mcu_pid() const { return mcu_; }
 
   void toggle_impairment() const;  // SIGUSR1 to udp_impair
-  void local_reset() const;        // SIGUSR1 to safety_mcu: the local reset input
+  void local_reset() const;        // the operator's reset, then start, on the control socket
 
   // Brings the cell to RUN with the robot released: waits for safety_mcu's RUN line and
   // kuka_sim's release, pressing the local reset as an operator would when a FAULT is latched

@@ -100,6 +100,7 @@ class Host {
     h.source_id = 1;
     h.destination_id = 2;
     h.connection_id = connection_;
+    h.echo_connection_id = peer_session_.load();
     h.sequence = ++seq_;
     h.timestamp_us = mono_us();
     std::array<std::uint8_t, protocol::kMaxFrameSize> buf{};
@@ -116,14 +117,17 @@ class Host {
       hs.human_count = 1;
       hs.humans[0].id = 1;
       hs.humans[0].state = protocol::TrackingState::kTracked;
-      hs.humans[0].sphere_count = 1;
-      protocol::Sphere& s = hs.humans[0].spheres[0];
+      // A body of 10 spheres in a column (safety_mcu refuses fewer than 8).
       // Near: beside the stretched arm (x 0.5 m); far: 6 m away.
-      s.x = near_.load() ? 0.5f : 6.0f;
-      s.y = near_.load() ? 0.3f : 6.0f;
-      s.z = 0.4f;
-      s.radius = 0.2f;
-      s.quality = 255;
+      hs.humans[0].sphere_count = 10;
+      for (std::size_t i = 0; i < 10; ++i) {
+        protocol::Sphere& s = hs.humans[0].spheres[i];
+        s.x = near_.load() ? 0.5f : 6.0f;
+        s.y = near_.load() ? 0.3f : 6.0f;
+        s.z = 0.4f + 0.15f * static_cast<float>(i);
+        s.radius = 0.2f;
+        s.quality = 255;
+      }
       send(hs);
       protocol::RobotPlan plan;
       plan.plan_id = 1;
@@ -138,6 +142,7 @@ class Host {
         if (protocol::decode(std::span<const std::uint8_t>(in.data(), n), key_, &f) ==
                 protocol::DecodeStatus::kOk &&
             std::holds_alternative<protocol::SafetyStatus>(f.payload)) {
+          peer_session_.store(f.header.connection_id);
           const auto& st = std::get<protocol::SafetyStatus>(f.payload);
           mode_.store(static_cast<int>(st.mode));
           if (st.mode == protocol::SafetyMode::kFault) faults_seen_.fetch_add(1);
@@ -152,6 +157,7 @@ class Host {
   protocol::Key key_;
   protocol::UdpEndpoint udp_;
   std::uint64_t connection_ = 0;
+  std::atomic<std::uint64_t> peer_session_{0};  // safety_mcu's connection id, echoed (protocol v2)
   std::uint32_t seq_ = 0;
   std::atomic<bool> near_{false};
   std::atomic<bool> stop_{false};
@@ -244,7 +250,9 @@ TEST_GROUP(SafetyMcuWithKukaSim) {
   bool start_cell(Host & host) {
     for (int i = 0; i < 70; ++i) {  // ~20 s: on a loaded 2-core machine glitches recur
       if (until(300, released) >= 0) return true;
-      if (host.mode() == protocol::SafetyMode::kFault) kill(mcu, SIGUSR1);
+      if (host.mode() == protocol::SafetyMode::kFault) {
+        test::operator_reset_and_start(dir + "/safety_mcu.ctl");
+      }
     }
     return false;
   }

@@ -44,6 +44,7 @@ bool SafetyLink::send(const protocol::Payload& payload, std::uint64_t now_us) {
   protocol::FrameHeader h = header_;
   h.sequence = ++header_.sequence;
   h.timestamp_us = now_us;
+  h.echo_connection_id = peer_session_.load();
   std::size_t n = 0;
   if (protocol::encode(h, payload, key_, buffer, &n) != protocol::DecodeStatus::kOk ||
       udp_.send(std::span<const std::uint8_t>(buffer.data(), n)) != protocol::UdpStatus::kOk) {
@@ -74,6 +75,7 @@ void SafetyLink::receive_loop() {
       ++bad_frames_;
       continue;
     }
+    peer_session_.store(f.header.connection_id);
     if (const auto* st = std::get_if<protocol::SafetyStatus>(&f.payload)) {
       std::lock_guard<std::mutex> lock(status_mutex_);
       latest_ = SafetyReading{*st, tracking::monotonic_us()};

@@ -1,7 +1,10 @@
 // planner_host's end of the black channel to safety_mcu: one UDP socket bound to the host address
 // safety_mcu expects (it accepts frames only from there), one connection id and one sequence for
 // everything the host sends (HumanSpheres from the tracking thread, RobotPlan from the robot
-// thread), and a receive thread that keeps safety_mcu's latest SafetyStatus.
+// thread), and a receive thread that keeps safety_mcu's latest SafetyStatus and its session id:
+// every frame sent echoes the connection id of the safety_mcu heard last (protocol v2 session
+// binding), so frames sent before the first status arrives, or to a restarted safety_mcu before
+// its new id is heard, are refused there and the robot stays stopped.
 // send() is thread-safe (a mutex around encode + sendto; never blocks on the network).
 // Frames that fail decoding or come from the wrong id are counted and dropped.
 #pragma once
@@ -58,6 +61,7 @@ class SafetyLink {
   mutable std::mutex status_mutex_;
   std::optional<SafetyReading> latest_;
   std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> peer_session_{0};
   std::atomic<std::uint64_t> send_failures_{0}, bad_frames_{0};
   std::thread thread_;
 };

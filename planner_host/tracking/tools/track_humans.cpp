@@ -125,6 +125,7 @@ class Publisher {
   }
   void send(const protocol::HumanSpheres& msg, std::uint64_t now_us) {
     if (!open_) return;
+    learn_session();
     protocol::FrameHeader h = header_;
     h.sequence = ++sequence_;
     h.timestamp_us = now_us;
@@ -140,12 +141,27 @@ class Publisher {
   std::uint64_t failures() const { return failures_; }
 
  private:
+  // safety_mcu answers every cycle to this socket: the newest authenticated frame from the
+  // peer names the session id every frame sent must echo (protocol v2).
+  void learn_session() {
+    std::size_t n = 0;
+    for (int i = 0; i < 256 && udp_.receive(rx_, &n) == protocol::UdpStatus::kOk; ++i) {
+      if (protocol::decode(std::span<const std::uint8_t>(rx_.data(), n), key_, &frame_) ==
+              protocol::DecodeStatus::kOk &&
+          frame_.header.source_id == header_.destination_id) {
+        header_.echo_connection_id = frame_.header.connection_id;
+      }
+    }
+  }
+
   bool open_ = false;
   protocol::UdpEndpoint udp_;
   protocol::Key key_;
   protocol::FrameHeader header_;
   std::uint32_t sequence_ = 0;
   std::array<std::uint8_t, protocol::kMaxFrameSize> buffer_{};
+  std::array<std::uint8_t, protocol::kMaxFrameSize> rx_{};
+  protocol::Frame frame_;
   std::uint64_t sent_ = 0, failures_ = 0;
 };
 

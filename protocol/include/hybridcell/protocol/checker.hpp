@@ -29,8 +29,10 @@ enum class Verdict : std::uint8_t {
   kSequenceJump,     // sequence number ahead by more than max_sequence_gap (inserted frame)
   kWrongSession,     // echo connection id is not this receiver's current one (replay across a
                      // restart, or a frame meant for another receiver)
+  kStaleCapture,     // HumanSpheres captured longer before the send than max_capture_latency_us:
+                     // honest but useless data (a stalled sensor path), not a channel fault
 };
-inline constexpr std::size_t kVerdictCount = 13;
+inline constexpr std::size_t kVerdictCount = 14;
 
 const char* to_string(Verdict v);
 
@@ -46,8 +48,8 @@ struct CheckerConfig {
   // which would otherwise deadlock with safety_mcu learning its id).
   std::uint64_t own_connection_id = 0;
   // HumanSpheres capture time against the frame's own timestamp (the send time): a capture
-  // later than the send by more than max_capture_lead_us, or earlier by more than
-  // max_capture_latency_us, is kOutOfRange. Both limits inclusive (equal is accepted).
+  // later than the send by more than max_capture_lead_us is kOutOfRange, one earlier by more
+  // than max_capture_latency_us is kStaleCapture. Both limits inclusive (equal is accepted).
   std::uint64_t max_capture_lead_us = 1'000;
   std::uint64_t max_capture_latency_us = 250'000;
   std::uint32_t max_sequence_gap = 1000;     // a larger forward jump is not a plausible loss
