@@ -76,7 +76,12 @@ for m in kernel/net/can/can.ko kernel/drivers/net/can/dev/can-dev.ko kernel/net/
   cp "$moddir/$m" "$stage/lib/modules/"
   mods+=("/lib/modules/$(basename "$m")")
 done
-[[ -n "$robot" ]] && cp "$robot" "$stage/robot/robot.robot"
+if [[ -n "$robot" ]]; then
+  cp "$robot" "$stage/robot/robot.robot"
+  # The stopping data file the robot description names (relative to it) goes along.
+  stopping=$(sed -nE 's/^stopping_data[[:space:]]*=[[:space:]]*([^[:space:]#]+).*/\1/p' "$robot")
+  if [[ -n "$stopping" ]]; then cp "$(dirname "$robot")/$stopping" "$stage/robot/$stopping"; fi
+fi
 args=""
 for a in "$@"; do args+=" '${a//\'/}'"; done
 cat > "$stage/init" <<INIT
