@@ -9,6 +9,7 @@ pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
 add_library(hc_kuka_sim
   src/braking_data.cpp
   src/controller_model.cpp
+  src/controller_report.cpp
   src/kuka_sim.cpp
   src/modbus_server.cpp
   src/can_port.cpp

@@ -21,3 +21,10 @@ endif()
 hc_add_suite(NAME test_braking_property SOURCES test_braking_property.cpp
   LIBS hc_kuka_sim LABELS unit NO_LEAK_CHECK)
 target_compile_definitions(test_braking_property PRIVATE HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# kuka_sim's controller behaviour faults (ignore_stop2, no_brake, slow_brake, qd_zero,
+# freeze_state), driven with injected time.
+hc_add_suite(NAME test_controller_behaviour_faults SOURCES test_controller_behaviour_faults.cpp
+  LIBS hc_kuka_sim LABELS unit NO_LEAK_CHECK)
+target_compile_definitions(test_controller_behaviour_faults PRIVATE
+  HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

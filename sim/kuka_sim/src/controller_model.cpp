@@ -31,6 +31,9 @@ ControllerModel::ControllerModel(const safety::RobotModel& robot, const Controll
   if (!(config_.brake_wear > 0.0) || config_.brake_wear > 1.0) {
     throw std::invalid_argument("kuka_sim: brake wear must be in (0, 1]");
   }
+  if (!(config_.slow_brake_factor >= 1.0) || !std::isfinite(config_.slow_brake_factor)) {
+    throw std::invalid_argument("kuka_sim: the slow-brake factor must be >= 1");
+  }
   for (std::size_t j = 0; j < robot_.joint_count; ++j) {
     const safety::JointModel& jm = robot_.joints[j];
     if (!config_.has_initial_q) {
@@ -152,7 +155,8 @@ void ControllerModel::update_stop_state(double now_s) {
       have_command_ && now_s - last_heartbeat_change_s_ > config_.heartbeat_timeout_s;
   if (watchdog_expired && !watchdog_tripped_) watchdog_tripped_ = true;
   const bool stop1 = bad_command_ || !have_command_ ? false : cmd_.safety_stop_1;
-  const bool want2 = !have_command_ || bad_command_ || cmd_.safety_stop_2;
+  const bool stop2_bit = cmd_.safety_stop_2 && fault_ != BehaviourFault::kIgnoreStop2;
+  const bool want2 = !have_command_ || bad_command_ || stop2_bit;
   const bool reset_edge = have_command_ && cmd_.reset_request && !last_reset_;
   last_reset_ = have_command_ && cmd_.reset_request;
 
@@ -190,12 +194,20 @@ void ControllerModel::step(double now_s) {
   dt = std::clamp(dt, 0.0, 4.0 * config_.cycle_s);
   last_step_s_ = now_s;
   ++heartbeat_;
+  if (fault_ends_ && now_s >= fault_until_s_) {
+    fault_ = BehaviourFault::kNone;
+    fault_ends_ = false;
+  }
   const double lambda_before = lambda_;
   update_stop_state(now_s);
   switch (stop_) {
     case StopState::kStop1Braking:
     case StopState::kStop2Ramping:
-      lambda_ = std::max(0.0, lambda_ - brake_rate_ * dt);
+      if (fault_ == BehaviourFault::kSlowBrake) {
+        lambda_ = std::max(0.0, lambda_ - brake_rate_ * dt / config_.slow_brake_factor);
+      } else if (fault_ != BehaviourFault::kNoBrake) {
+        lambda_ = std::max(0.0, lambda_ - brake_rate_ * dt);
+      }
       if (lambda_ <= 0.0) {
         if (stop_ == StopState::kStop1Braking) {
           drives_on_ = false;
@@ -239,7 +251,8 @@ void ControllerModel::advance(double dt, double lambda_before) {
   }
   qd_.fill(0.0);
   if (!job_active_) return;
-  if (seg_ + 1 == job_.points.size() && stop_ == StopState::kNone && !aborting_) {
+  const bool path_speed_kept = stop_ == StopState::kNone || fault_ == BehaviourFault::kNoBrake;
+  if (seg_ + 1 == job_.points.size() && path_speed_kept && !aborting_) {
     // Ahead of the last waypoint, cap lambda so the ramp ends at the waypoint: the remaining
     // path time at lambda = 1 must cover a ramp of accel_time_s * lambda / 2.
     const double remaining = (1.0 - s_) * segment_time(seg_);
@@ -282,44 +295,6 @@ int ControllerModel::requested_stop_category() const {
   if (stop1 || watchdog_tripped_) return 1;
   if (!have_command_ || bad_command_ || cmd_.safety_stop_2) return 2;
   return 0;
-}
-
-hw::ControllerReport ControllerModel::report() const {
-  hw::ControllerReport r;
-  r.robot.joint_count = static_cast<std::uint8_t>(robot_.joint_count);
-  r.robot.q = q_;
-  r.robot.qd = qd_;
-  r.robot.mode = config_.mode;
-  r.robot.program = !drives_on_   ? safety::ProgramState::kStopped
-                    : job_active_ ? (stop_ == StopState::kNone ? safety::ProgramState::kRunning
-                                                               : safety::ProgramState::kStopped)
-                                  : safety::ProgramState::kIdle;
-  r.robot.stop = stop_;
-  r.robot.controller_heartbeat = heartbeat_;
-  r.robot.override_pct = have_command_ ? cmd_.override_pct : 0;
-  r.command_echo = command_echo_;
-  r.flags = static_cast<std::uint16_t>((drives_on_ ? hw::kFlagDrivesOn : 0) |
-                                       (watchdog_tripped_ ? hw::kFlagWatchdogTripped : 0) |
-                                       (bad_command_ ? hw::kFlagCommandCrcError : 0));
-  return r;
-}
-
-hw::MotionStatus ControllerModel::job_status() const {
-  hw::MotionStatus s = last_status_;
-  if (job_active_) {
-    s.job_id = job_.id;
-    s.state = hw::JobState::kRunning;
-  }
-  s.joint_count = static_cast<std::uint8_t>(robot_.joint_count);
-  s.q = q_;
-  s.gripper_closed = gripper_closed_;
-  return s;
-}
-
-std::deque<hw::MotionStatus> ControllerModel::take_events() {
-  std::deque<hw::MotionStatus> out;
-  out.swap(events_);
-  return out;
 }
 
 }  // namespace hybridcell::sim

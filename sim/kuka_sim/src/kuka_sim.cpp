@@ -18,7 +18,38 @@ constexpr std::pair<const char*, Fault> kFaultNames[] = {{"none", Fault::kNone},
                                                          {"disconnect", Fault::kDisconnect},
                                                          {"freeze", Fault::kFreeze},
                                                          {"counter_jump", Fault::kCounterJump},
-                                                         {"bus_off", Fault::kBusOff}};
+                                                         {"bus_off", Fault::kBusOff},
+                                                         {"ignore_stop2", Fault::kIgnoreStop2},
+                                                         {"no_brake", Fault::kNoBrake},
+                                                         {"slow_brake", Fault::kSlowBrake},
+                                                         {"qd_zero", Fault::kQdZero},
+                                                         {"freeze_state", Fault::kFreezeState}};
+
+// The controller-behaviour faults go to the model; kNone clears the model's too.
+bool to_behaviour_fault(Fault f, BehaviourFault* out) {
+  switch (f) {
+    case Fault::kNone:
+      *out = BehaviourFault::kNone;
+      return true;
+    case Fault::kIgnoreStop2:
+      *out = BehaviourFault::kIgnoreStop2;
+      return true;
+    case Fault::kNoBrake:
+      *out = BehaviourFault::kNoBrake;
+      return true;
+    case Fault::kSlowBrake:
+      *out = BehaviourFault::kSlowBrake;
+      return true;
+    case Fault::kQdZero:
+      *out = BehaviourFault::kQdZero;
+      return true;
+    case Fault::kFreezeState:
+      *out = BehaviourFault::kFreezeState;
+      return true;
+    default:
+      return false;
+  }
+}
 
 const char* stop_name(safety::StopState s) {
   switch (s) {
@@ -109,6 +140,14 @@ bool KukaSim::start(std::string* error) {
 }
 
 void KukaSim::inject(Fault fault, std::uint32_t ms) {
+  if (BehaviourFault b{}; to_behaviour_fault(fault, &b)) {
+    // The model's time base (start() sets it); before start() the model has not stepped.
+    const double t =
+        running_.load() ? std::chrono::duration<double>(Clock::now() - start_time_).count() : 0.0;
+    std::lock_guard lock(model_mutex_);
+    model_.set_behaviour_fault(b, t, ms / 1000.0);
+    if (fault != Fault::kNone) return;
+  }
   if (fault == Fault::kCounterJump) {
     counter_jumps_pending_.fetch_add(1);
     return;
@@ -148,6 +187,11 @@ void KukaSim::accept_command(const safety::StopCommand& cmd, bool valid) {
 hw::ControllerReport KukaSim::report() const {
   std::lock_guard lock(model_mutex_);
   return model_.report();
+}
+
+BehaviourFault KukaSim::behaviour_fault() const {
+  std::lock_guard lock(model_mutex_);
+  return model_.behaviour_fault();
 }
 
 hw::MotionStatus KukaSim::submit(const hw::MotionJob& job) {
@@ -205,13 +249,15 @@ void KukaSim::cycle_loop() {
     const Clock::time_point now = Clock::now();
     if (now - next > 4 * period) next = now;  // overrun (suspended process): resynchronise
     const ActiveFault f = fault_now();
-    hw::ControllerReport r;
+    hw::ControllerReport r;      // as published
+    hw::ControllerReport truth;  // what the arm does: the trace and the log
     std::deque<hw::MotionStatus> events;
     int requested = 0;
     {
       std::lock_guard lock(model_mutex_);
       model_.step(std::chrono::duration<double>(now - start_time_).count());
       r = model_.report();
+      truth = model_.true_report();
       events = model_.take_events();
       requested = model_.requested_stop_category();
       if (now >= next_motion_status) {
@@ -220,14 +266,14 @@ void KukaSim::cycle_loop() {
         if (st.state == hw::JobState::kRunning) events.push_back(st);
       }
     }
-    if (trace_ != nullptr) trace_line(r, requested, now);
+    if (trace_ != nullptr) trace_line(truth, requested, now);
     if (!events.empty()) {
       std::lock_guard lock(events_mutex_);
       pending_events_.insert(pending_events_.end(), events.begin(), events.end());
     }
     const bool stop_changed = r.robot.stop != logged_stop_;
     if (stop_changed || now >= next_log) {
-      log_line(r, stop_changed ? "stop_state" : "periodic");
+      log_line(truth, stop_changed ? "stop_state" : "periodic");
       logged_stop_ = r.robot.stop;
       next_log = now + std::chrono::duration_cast<Clock::duration>(
                            std::chrono::duration<double>(config_.log_period_s));

@@ -17,6 +17,24 @@
 //   heartbeat frozen  -> the controller's own watchdog: stop 1, latched until reset.
 //   bad command block -> treated as both stops requested (fail-safe map).
 // Before the first valid command the robot holds (kStop2Holding).
+//
+// Behaviour faults (issue 19 §3: to prove safety_mcu's stop-effect monitor branch by branch),
+// one at a time, set with set_behaviour_fault(); the command echo and the heartbeat stay honest
+// under every one of them. Braking faults act on the safety stops (stop 1, stop 2, the watchdog,
+// a bad block); a job abort still ramps normally.
+//   kIgnoreStop2  the stop 2 bit is ignored: the job goes on at the commanded override and the
+//                 stop state reads kNone. Stop 1, the watchdog and a bad block still brake.
+//   kNoBrake      a stop is acknowledged (kStop2Ramping / kStop1Braking) but lambda stays: the
+//                 arm keeps its path speed, the drives stay on; only a job's last waypoint ends
+//                 the motion (the job's own end-of-path ramp), then the stop completes.
+//   kSlowBrake    the path-synchronous ramp runs slow_brake_factor x as long (default 3),
+//                 still along the path; the stop states are the normal ones.
+//   kQdZero       report() gives qd = 0 for every joint; q and the arm move normally.
+//   kFreezeState  report() holds q and qd at their values when the fault was set; heartbeat,
+//                 echo, stop state, program and flags stay live; the arm moves (and brakes
+//                 when asked) as without the fault.
+// true_report() is what the arm really does (kuka_sim's trace, the ground truth); it is report()
+// whenever no reporting fault is active.
 #pragma once
 
 #include <array>
@@ -45,6 +63,17 @@ struct ControllerConfig {
   // the arm was left, usually its home posture. Default: zero, clamped into the limits.
   bool has_initial_q = false;
   std::array<double, safety::kMaxRobotJoints> initial_q_rad{};
+  // kSlowBrake: braking time x this, >= 1 (the fault request carries only a duration).
+  double slow_brake_factor = 3.0;
+};
+
+enum class BehaviourFault : std::uint8_t {
+  kNone,
+  kIgnoreStop2,
+  kNoBrake,
+  kSlowBrake,
+  kQdZero,
+  kFreezeState
 };
 
 class ControllerModel {
@@ -63,7 +92,15 @@ class ControllerModel {
   // Advances one cycle to `now_s` (dt = now_s - previous call, capped at 4 cycles).
   void step(double now_s);
 
+  // Sets the behaviour fault at `now_s` for `duration_s` (<= 0: until replaced or cleared
+  // with kNone); replaces any active one. It ends at the first step() at or after its end.
+  void set_behaviour_fault(BehaviourFault fault, double now_s, double duration_s);
+  BehaviourFault behaviour_fault() const { return fault_; }
+
+  // The fieldbus state as the controller reports it (reporting faults applied).
   hw::ControllerReport report() const;
+  // The state as it really is: what the arm does, whatever it reports.
+  hw::ControllerReport true_report() const;
   // Status of the current (or last finished) job.
   hw::MotionStatus job_status() const;
   // Status updates produced since the last call (job state changes), oldest first.
@@ -107,6 +144,11 @@ class ControllerModel {
   double last_step_s_ = -1.0;
   std::uint16_t heartbeat_ = 0;
   std::uint16_t command_echo_ = 0;
+  BehaviourFault fault_ = BehaviourFault::kNone;
+  bool fault_ends_ = false;
+  double fault_until_s_ = 0.0;
+  hw::JointArray frozen_q_{};
+  hw::JointArray frozen_qd_{};
 
   std::deque<hw::MotionJob> queue_;
   bool job_active_ = false;

@@ -61,9 +61,16 @@ enum class Fault : std::uint8_t {
   kDisconnect,
   kFreeze,
   kCounterJump,
-  kBusOff
+  kBusOff,
+  // Controller behaviour (ControllerModel's BehaviourFault, controller_model.hpp).
+  kIgnoreStop2,
+  kNoBrake,
+  kSlowBrake,
+  kQdZero,
+  kFreezeState
 };
-// Parses "stall", "slow", ...; false for an unknown name.
+// Parses "stall", "slow", ..., "ignore_stop2", "no_brake", "slow_brake", "qd_zero",
+// "freeze_state", "none"; false for an unknown name.
 bool parse_fault(const std::string& name, Fault* out);
 const char* to_string(Fault f);
 
@@ -88,9 +95,13 @@ class KukaSim {
   int motion_port() const { return motion_port_; }
 
   // kSlow: `ms` is the added response delay, until kNone. Others: `ms` is how long the fault
-  // lasts (0 = until kNone); kCounterJump and kBusOff act once.
+  // lasts (0 = until kNone); kCounterJump and kBusOff act once. A bus fault and a behaviour
+  // fault (kIgnoreStop2 ... kFreezeState) can be active together, one of each kind at a time;
+  // kNone clears both.
   void inject(Fault fault, std::uint32_t ms);
+  // The state as published (behaviour faults applied; bus faults act on the wire only).
   hw::ControllerReport report() const;
+  BehaviourFault behaviour_fault() const;
   hw::MotionStatus submit(const hw::MotionJob& job);
   std::uint64_t commands_received() const { return commands_.load(); }
   std::uint64_t bad_commands() const { return bad_commands_.load(); }
