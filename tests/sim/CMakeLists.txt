@@ -28,3 +28,9 @@ hc_add_suite(NAME test_controller_behaviour_faults SOURCES test_controller_behav
   LIBS hc_kuka_sim LABELS unit NO_LEAK_CHECK)
 target_compile_definitions(test_controller_behaviour_faults PRIVATE
   HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The same faults requested over kuka_sim's motion channel (in-process KukaSim on loopback).
+hc_add_suite(NAME test_kuka_sim_behaviour_faults SOURCES test_kuka_sim_behaviour_faults.cpp
+  LIBS hc_kuka_sim LABELS integration TIMEOUT 60 NO_LEAK_CHECK)
+target_compile_definitions(test_kuka_sim_behaviour_faults PRIVATE
+  HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
