@@ -55,8 +55,10 @@ TEST_GROUP(KukaSimBehaviourFaults) {
 
 TEST(KukaSimBehaviourFaults, EachFaultRequestReachesTheControllerAndNoneClearsIt) {
   const std::pair<const char*, BehaviourFault> kinds[] = {
-      {"ignore_stop2", BehaviourFault::kIgnoreStop2}, {"no_brake", BehaviourFault::kNoBrake},
-      {"slow_brake", BehaviourFault::kSlowBrake},     {"qd_zero", BehaviourFault::kQdZero},
+      {"ignore_stop2", BehaviourFault::kIgnoreStop2},
+      {"no_brake", BehaviourFault::kNoBrake},
+      {"slow_brake", BehaviourFault::kSlowBrake},
+      {"qd_zero", BehaviourFault::kQdZero},
       {"freeze_state", BehaviourFault::kFreezeState}};
   for (const auto& [name, kind] : kinds) {
     CHECK_TRUE(request(name, 0));
