@@ -1,7 +1,10 @@
 // libFuzzer target: arbitrary bytes through the decoder and the receiver checker, keyed and
-// unkeyed. Whatever is accepted must re-encode to a frame that is accepted again.
+// unkeyed. Whatever is accepted must re-encode to exactly the bytes received: so no accepted
+// frame carries a byte the receiver did not check (a non-zero reserved byte, a payload longer
+// or shorter than its type, issue 18 defect 3), and the re-encoding is accepted again.
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "hybridcell/protocol/checker.hpp"
@@ -29,7 +32,7 @@ std::vector<std::uint8_t> with_valid_crc(const std::uint8_t* data, std::size_t s
   std::vector<std::uint8_t> f(data, data + size);
   if (f.size() < kHeaderSize + kCrcSize || f.size() - kHeaderSize - kCrcSize > 0xFFFF) return f;
   const std::size_t len = f.size() - kHeaderSize - kCrcSize;
-  f[28] = static_cast<std::uint8_t>(len);
+  f[28] = static_cast<std::uint8_t>(len);  // payload length, header offset 28
   f[29] = static_cast<std::uint8_t>(len >> 8);
   f[30] = 0;  // no tag
   const std::uint32_t c = crc32c({f.data(), kHeaderSize + len});
@@ -59,6 +62,7 @@ void check_one(const std::uint8_t* data, std::size_t size) {
     std::vector<std::uint8_t> out(kMaxFrameSize);
     std::size_t n = 0;
     if (encode(frame.header, frame.payload, cfg.key, out, &n) != DecodeStatus::kOk) __builtin_trap();
+    if (n != size || std::memcmp(out.data(), data, n) != 0) __builtin_trap();
     ReceiverChecker again(cfg);
     if (again.check({out.data(), n}, 1000, &frame) != Verdict::kAccept) __builtin_trap();
   }

@@ -188,6 +188,9 @@ LinkStatus CanLink::read(std::uint64_t now_us, safety::RobotState* state) {
   }
   ++counters_.reads;
   *state = report_.robot;
+  state->command_echo = report_.command_echo;
+  state->command_error = (report_.flags & kFlagCommandCrcError) != 0;
+  state->age_us = now_us - last_snapshot_us_;
   return LinkStatus::kOk;
 }
 

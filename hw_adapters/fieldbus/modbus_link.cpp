@@ -234,6 +234,9 @@ LinkStatus ModbusLink::read(std::uint64_t now_us, safety::RobotState* state) {
   ++counters_.reads;
   report_ = report;
   *state = report.robot;
+  state->command_echo = report.command_echo;
+  state->command_error = (report.flags & kFlagCommandCrcError) != 0;
+  state->age_us = now_us - last_heartbeat_change_us_;
   return LinkStatus::kOk;
 }
 

@@ -6,7 +6,8 @@ add_library(hc_safety_app STATIC
   realtime.cpp
   log_ring.cpp
   link_factory.cpp
-  control_socket.cpp)
+  control_socket.cpp
+  hardwired_stop.cpp)
 target_include_directories(hc_safety_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/hw_adapters/include)
 target_link_libraries(hc_safety_app PUBLIC hc_safety_core hc_protocol)

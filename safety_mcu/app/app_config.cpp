@@ -88,7 +88,12 @@ bool parse_human_checks(KvDocument& doc, MonitorConfig* m, std::string* e) {
     return false;
   }
   m->start_required_at_startup = start_at_startup;
-  return true;
+  RobotCheckConfig& r = m->robot_checks;
+  return doc.opt_double("speed_mismatch_rad_s", 0.01, 5, &r.speed_mismatch_rad_s, e) &&
+         get_int(doc, "speed_mismatch_cycles", 1, 100, &r.speed_mismatch_cycles, e) &&
+         get_int(doc, "max_echo_lag_cycles", 1, 50, &r.max_echo_lag_cycles, e) &&
+         doc.opt_double("envelope_tolerance_rad_s", 0, 1, &r.envelope_tolerance_rad_s, e) &&
+         doc.opt_double("envelope_tolerance_frac", 0, 1, &r.envelope_tolerance_frac, e);
 }
 
 bool parse_control(KvDocument& doc, const std::string& base_dir, AppConfig* c, std::string* e) {
@@ -98,6 +103,9 @@ bool parse_control(KvDocument& doc, const std::string& base_dir, AppConfig* c, s
     return false;
   }
   c->control_socket = resolve(base_dir, path);
+  std::string hardwired;
+  if (!doc.opt_string("hardwired_stop_file", &hardwired, e)) return false;
+  c->hardwired_stop_file = resolve(base_dir, hardwired);
   if (!c->control_socket.empty() && c->control_uid < 0) {
     *e = "'control_socket' needs 'control_uid': the one user allowed to reset and start";
     return false;

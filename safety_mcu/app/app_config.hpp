@@ -42,6 +42,8 @@ struct AppConfig {
   // (empty: none; then nothing can reset a FAULT), taking commands only from user control_uid.
   std::string control_socket;
   long long control_uid = -1;
+  // The separate stop output (hardwired_stop.hpp); empty: none (the fieldbus stop 1 only).
+  std::string hardwired_stop_file;
 
   int rt_priority = 80;  // SCHED_FIFO priority; 0: do not ask
   int cpu = -1;          // CPU to pin the loop to; -1: do not pin

@@ -22,6 +22,7 @@
 
 #include "app_config.hpp"
 #include "control_socket.hpp"
+#include "hardwired_stop.hpp"
 #include "hybridcell/protocol/key_file.hpp"
 #include "link_factory.hpp"
 #include "log_ring.hpp"
@@ -130,6 +131,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "safety_mcu: warning: no control_socket: a FAULT cannot be reset\n");
   }
 
+  HardwiredStop hardwired;
+  if (!cfg.hardwired_stop_file.empty() && !hardwired.open(cfg.hardwired_stop_file, &error)) {
+    return fail(error);
+  }
+
   protocol::UdpEndpoint udp;
   if (const auto st = udp.open(cfg.udp); st != protocol::UdpStatus::kOk) {
     return fail(std::string("cannot open UDP ") + cfg.udp.bind_address + ":" +
@@ -224,6 +230,7 @@ int main(int argc, char** argv) {
         proto_clock == CLOCK_MONOTONIC ? safety::kSameClock : clock_us(proto_clock);
     const safety::CycleResult& r =
         cycle.run(now_mono, now_proto, overrun, local.reset, local.start);
+    (void)hardwired.set(r.command.hardwired_stop);
     if (local.reset || local.start) {
       log_ring->printf("safety_mcu: event=control reset=%d start=%d t_us=%llu\n", local.reset ? 1 : 0,
                        local.start ? 1 : 0, static_cast<unsigned long long>(now_mono));

@@ -208,6 +208,13 @@ int main(int argc, char** argv) {
     const CycleResult& r = monitor.step(in);
     const std::uint64_t t1 = now_ns();
     ns[static_cast<std::size_t>(c)] = static_cast<std::uint32_t>(t1 - t0);
+    // The arm really moves (the speed cross-check compares qd with the motion of q) and swings
+    // back every second; the controller echoes every command (the stop-effect check).
+    s.command_echo = r.command.heartbeat;
+    for (std::size_t j = 0; j < 6; ++j) s.q[j] += s.qd[j] * 0.004;
+    if ((c + 1) % 250 == 0) {
+      for (std::size_t j = 0; j < 6; ++j) s.qd[j] = -s.qd[j];
+    }
     if (r.mode == protocol::SafetyMode::kRun) ++runs;
     if (r.mode == protocol::SafetyMode::kStop) ++stops;
     if (r.rollout_source == RolloutSource::kPlan) ++plan_cycles;

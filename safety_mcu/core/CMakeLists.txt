@@ -11,6 +11,7 @@ add_library(hc_safety_core STATIC
   src/rollout.cpp
   src/separation.cpp
   src/body_plausibility.cpp
+  src/robot_checks.cpp
   src/safety_monitor.cpp)
 add_library(hybridcell::safety_core ALIAS hc_safety_core)
 target_include_directories(hc_safety_core PUBLIC

@@ -19,7 +19,7 @@ target_compile_definitions(hc_safety_test_support PRIVATE HC_SOURCE_DIR="${CMAKE
 hc_target_options(hc_safety_test_support)
 
 hc_add_suite(NAME safety_monitor_test
-  SOURCES test_monitor.cpp test_human_data.cpp
+  SOURCES test_monitor.cpp test_human_data.cpp test_robot_checks.cpp
   LIBS hc_safety_test_support
   LABELS unit)
 
@@ -34,7 +34,7 @@ hc_add_suite(NAME safety_cycle_test
   LABELS unit)
 
 hc_add_suite(NAME safety_app_test
-  SOURCES test_app.cpp
+  SOURCES test_app.cpp test_control_socket.cpp
   LIBS hc_safety_app
   LABELS unit
   TIMEOUT 120)

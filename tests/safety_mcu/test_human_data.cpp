@@ -24,6 +24,7 @@ struct Cell {
   std::uint64_t now = 1'000'000;        // monotonic
   std::int64_t protocol_offset = 0;     // protocol clock minus monotonic, µs
   bool reset = false, start = false;
+  std::uint16_t last_heartbeat = 0;
 
   void make() {
     delete monitor;
@@ -38,10 +39,13 @@ struct Cell {
     in.now_us = now;
     in.protocol_now_us = pnow();
     in.robot_read_ok = true;
+    robot.command_echo = last_heartbeat;  // a controller that takes every command
     in.robot = &robot;
     in.reset_input = reset;
     in.start_input = start;
-    return monitor->step(in);
+    const CycleResult& r = monitor->step(in);
+    last_heartbeat = r.command.heartbeat;
+    return r;
   }
   void send(const protocol::HumanSpheres& m) { monitor->accept_spheres(m, now, pnow()); }
   void human(double x) { send(testing::human_at(x, 0, pnow())); }

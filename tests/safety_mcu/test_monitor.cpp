@@ -26,6 +26,7 @@ struct Bench {
   bool reset = false, start = false;
   bool read_ok = true, write_ok = true, overrun = false;
   std::uint32_t rejected = 0;
+  std::uint16_t last_heartbeat = 0;
 
   void make() {
     delete monitor;
@@ -38,13 +39,16 @@ struct Bench {
     in.now_us = now;
     in.robot_read_ok = read_ok;
     in.robot_write_ok = write_ok;
+    robot.command_echo = last_heartbeat;  // a controller that takes every command
     in.robot = &robot;
     in.rejected_frames = rejected;
     in.overrun = overrun;
     in.reset_input = reset;
     in.start_input = start;
     rejected = 0;
-    return monitor->step(in);
+    const CycleResult& r = monitor->step(in);
+    last_heartbeat = r.command.heartbeat;
+    return r;
   }
   void human(double x) { monitor->accept_spheres(testing::human_at(x, 0, now), now); }
   // Steps `seconds` of cycles with fresh human data at x every cycle.

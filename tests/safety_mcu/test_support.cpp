@@ -59,6 +59,7 @@ hw::LinkStatus FakeRobotLink::read(std::uint64_t /*now_us*/, RobotState* s) {
   if (during_read) during_read();
   if (fail_reads_with != hw::LinkStatus::kOk) return fail_reads_with;
   *s = robot;
+  s->command_echo = last_command.heartbeat;  // a controller that takes every command
   return hw::LinkStatus::kOk;
 }
 hw::LinkStatus FakeRobotLink::write(std::uint64_t /*now_us*/, const StopCommand& cmd) {

@@ -1,5 +1,6 @@
 #include "hybridcell/safety/safety_monitor.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hybridcell::safety {
@@ -25,7 +26,10 @@ std::uint64_t to_protocol(std::uint64_t event_us, std::uint64_t now_us, std::uin
 }  // namespace
 
 SafetyMonitor::SafetyMonitor(const RobotModel& model, const MonitorConfig& config)
-    : model_(model), config_(config), start_required_(config.start_required_at_startup) {}
+    : model_(model),
+      config_(config),
+      robot_checks_(model_, config_.rollout, config_.robot_checks),
+      start_required_(config.start_required_at_startup) {}
 
 void SafetyMonitor::accept_spheres(const protocol::HumanSpheres& msg, std::uint64_t now_us,
                                    std::uint64_t protocol_now_us) {
@@ -89,11 +93,25 @@ std::uint32_t SafetyMonitor::fault_causes(const CycleInputs& in) {
     f |= protocol::kReasonRobotState;
   }
   if (have_state && (f & protocol::kReasonRobotState) == 0) {
+    // The command written last cycle: what the controller must echo and obey now.
+    const bool written_stop = result_.command.safety_stop_1 || result_.command.safety_stop_2;
+    const RobotCheckFault rf =
+        robot_checks_.update(*in.robot, in.now_us, written_stop,
+                           counters_.cycles > 1 && in.robot_write_ok,
+                             heartbeat_, &checked_state_);
+    if (rf == RobotCheckFault::kSpeedMismatch) {
+      f |= protocol::kReasonSpeedMismatch;
+    } else if (rf != RobotCheckFault::kNone) {
+      f |= protocol::kReasonStopIneffective;
+    }
+    if (rf != RobotCheckFault::kNone) result_.robot_check = rf;
     have_good_state_ = true;
-    good_state_ = *in.robot;
-    good_state_us_ = in.now_us;
+    good_state_ = checked_state_;
+    // Measured when the controller's heartbeat last moved, not when it was read.
+    good_state_us_ = in.now_us - std::min(in.now_us, in.robot->age_us);
   } else if ((f & (protocol::kReasonFieldbus | protocol::kReasonRobotState)) != 0) {
     have_good_state_ = false;  // a FAULT: after the reset only a fresh state counts
+    robot_checks_.restart();
   }
   for (std::uint32_t i = 0; i < in.rejected_frames; ++i) {
     ++counters_.rejected_frames;
@@ -223,7 +241,8 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
   const RobotState* judged = nullptr;
   std::uint64_t judged_us = in.now_us;
   if (robot_ok && !link_error_now_) {
-    judged = in.robot;
+    judged = &good_state_;  // this cycle's state, speeds cross-checked, at its own time
+    judged_us = good_state_us_;
   } else if (robot_ok && have_good_state_) {
     ++counters_.tolerated_link_errors;
     judged = &good_state_;
@@ -237,7 +256,7 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
   result_.fault_flags |= faults_now;
   // Not a cause that blocks the reset (only the forwarded reset can bring the drives back), so
   // it is latched here rather than in fault_causes().
-  if (result_.fault_flags == 0 && have_good_state_ && good_state_us_ == in.now_us &&
+  if (result_.fault_flags == 0 && have_good_state_ && !link_error_now_ && robot_ok &&
       controller_stopped_itself(good_state_.stop) &&
       !(have_reset_ && in.now_us - last_reset_us_ < config_.controller_ack_grace_us)) {
     result_.fault_flags |= protocol::kReasonControllerStopped;
@@ -251,6 +270,7 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
       config_.tri_modal && in.now_us - last_slow_cause_us_ < config_.hold_time_us;
 
   StopCommand& cmd = result_.command;
+  cmd.hardwired_stop = (result_.fault_flags & protocol::kReasonStopIneffective) != 0;
   if (result_.fault_flags != 0) {
     result_.mode = SafetyMode::kFault;
     result_.reasons = result_.fault_flags | stops_now | protocol::kReasonResetRequired;

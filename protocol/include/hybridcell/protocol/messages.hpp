@@ -96,6 +96,11 @@ enum SafetyReason : std::uint32_t {
   kReasonStartRequired = 1u << 12,   // reset done: waiting for the separate start command
   kReasonHumanImplausible = 1u << 13,  // a tracked person is no plausible body (too few
                                        // spheres, larger than a body, faster than a human)
+  kReasonStopIneffective = 1u << 14,  // a commanded stop was not obeyed (no echo, no stop state,
+                                      // faster than the braking envelope): latched FAULT, and
+                                      // the hardwired stop output opens
+  kReasonSpeedMismatch = 1u << 15,    // reported joint speeds disagree with the motion of the
+                                      // positions: latched FAULT
 };
 
 // Counters are monotonic since safety_mcu start and wrap at 2^32.

@@ -46,6 +46,13 @@ struct RobotState {
   StopState stop = StopState::kNone;
   std::uint16_t controller_heartbeat = 0;  // increments every controller cycle
   std::uint8_t override_pct = 0;           // the controller's active override
+  // Filled by the link: the heartbeat of the last command the controller accepted (compared in
+  // its low 8 bits, all CAN carries), and whether it flags the last command block as bad.
+  std::uint16_t command_echo = 0;
+  bool command_error = false;
+  // How long the controller's heartbeat had stood still when this state was read (µs): the
+  // state describes the robot that long ago (issue 19 §2), filled by the link.
+  std::uint64_t age_us = 0;
 };
 
 // What safety_mcu commands this cycle. Stop bits are active-high requests; the fieldbus map
@@ -57,6 +64,9 @@ struct StopCommand {
   bool reset_request = false;     // a reset_pulse_us pulse per local reset edge, only while no
                                   // fault cause remains
   std::uint16_t heartbeat = 0;    // increments every safety cycle; the controller stops if frozen
+  // The separate, hardwired stop (on a KR C4: a safe input of X11, docs/safety.md), set when a
+  // commanded stop was not obeyed: the fieldbus alone is not trusted then.
+  bool hardwired_stop = false;
 };
 
 }  // namespace hybridcell::safety

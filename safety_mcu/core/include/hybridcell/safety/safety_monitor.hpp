@@ -11,7 +11,9 @@
 // the required value, hold time not yet elapsed, start required after a reset.
 // FAULT causes: robot link read/write failed, robot state absurd, a second rejected frame within
 // the reject window, too many consecutive overruns, the controller stopped itself to
-// drives-off. FAULT clears only on a rising reset edge while no FAULT cause is present; the
+// drives-off, reported speeds that disagree with the motion, a commanded stop not obeyed
+// (robot_checks.hpp; this one also sets StopCommand::hardwired_stop until the reset).
+// A state is judged at its own time: the read time minus its age (robot_io.hpp). FAULT clears only on a rising reset edge while no FAULT cause is present; the
 // robot then stays in STOP until a separate rising start edge (IEC 60204-1: a reset alone never
 // starts motion), and still waits out the hold time.
 //
@@ -29,6 +31,7 @@
 
 #include "hybridcell/protocol/messages.hpp"
 #include "hybridcell/safety/body_plausibility.hpp"
+#include "hybridcell/safety/robot_checks.hpp"
 #include "hybridcell/safety/robot_io.hpp"
 #include "hybridcell/safety/robot_model.hpp"
 #include "hybridcell/safety/rollout.hpp"
@@ -76,6 +79,7 @@ struct MonitorConfig {
   RolloutConfig rollout;
   SeparationConfig separation;
   BodyPlausibilityConfig body;
+  RobotCheckConfig robot_checks;
 };
 
 struct CycleInputs {
@@ -100,6 +104,7 @@ struct CycleResult {
   RolloutSource rollout_source = RolloutSource::kWorstCase;
   PlanVerdict plan_verdict = PlanVerdict::kAbsent;
   double horizon_s = 0;
+  RobotCheckFault robot_check = RobotCheckFault::kNone;  // the last robot-check fault found
 };
 
 struct MonitorCounters {
@@ -168,6 +173,8 @@ class SafetyMonitor {
   bool link_error_now_ = false;  // this cycle's link failed but is below the FAULT count
   bool have_good_state_ = false;  // last plausible state read, for tolerated link errors
   RobotState good_state_{};
+  RobotState checked_state_{};  // this cycle's state with the cross-checked speeds
+  RobotChecks robot_checks_;
   std::uint64_t good_state_us_ = 0;
   bool last_reset_input_ = false;
   bool reset_pulse_ = false;

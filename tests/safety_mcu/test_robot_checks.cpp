@@ -1,0 +1,207 @@
+// Issue 19 §2 and §3 on the safety loop's side: no single robot signal is trusted, and a
+// commanded stop is proven. Synthetic controller states, injected time.
+#include <cmath>
+
+#include "hybridcell/safety/robot_checks.hpp"
+#include "hybridcell/safety/safety_monitor.hpp"
+#include "test_support.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace hybridcell;
+using namespace hybridcell::safety;
+
+namespace {
+
+constexpr std::uint64_t kCycle = 4000;  // µs
+
+// A controller whose arm moves A1 at `speed` and reports `reported` as its speed.
+struct Arm {
+  RobotModel model = testing::load_shipped_robot();
+  RolloutConfig rollout;
+  RobotCheckConfig config;
+  RobotChecks* checks = nullptr;
+  RobotState s = testing::state_at(model, JointVector{});
+  std::uint64_t now = 1'000'000;
+  std::uint16_t hb = 0;
+  RobotState judged;
+
+  Arm() { checks = new RobotChecks(model, rollout, config); }
+  ~Arm() { delete checks; }
+  // One cycle: the arm moves by its true speed, the state is read, the check runs; the
+  // command written in the previous cycle asked for `stop`.
+  RobotCheckFault cycle(double true_speed, double reported, bool stop, bool echo = true) {
+    now += kCycle;
+    s.q[0] += true_speed * kCycle * 1e-6;
+    s.qd[0] = reported;
+    if (echo) s.command_echo = hb;
+    const RobotCheckFault f = checks->update(s, now, stop, true, hb, &judged);
+    ++hb;
+    return f;
+  }
+};
+
+}  // namespace
+
+TEST_GROUP(RobotChecks){};
+
+TEST(RobotChecks, AStateThatAgreesWithItsMotionPasses) {
+  Arm a;
+  for (int i = 0; i < 50; ++i) LONGS_EQUAL(0, static_cast<int>(a.cycle(2.0, 2.0, false)));
+  DOUBLES_EQUAL(2.0, a.judged.qd[0], 1e-9);
+}
+
+TEST(RobotChecks, AReportedSpeedOfZeroWhileTheArmMovesIsReplacedByTheObservedOne) {
+  Arm a;
+  a.cycle(2.0, 0.0, false);
+  a.cycle(2.0, 0.0, false);
+  DOUBLES_EQUAL(2.0, a.judged.qd[0], 1e-6);  // the roll-out sees the motion at once
+}
+
+TEST(RobotChecks, AReportedSpeedOfZeroWhileTheArmMovesFaultsAfterTheConfiguredCycles) {
+  Arm a;
+  RobotCheckFault f = RobotCheckFault::kNone;
+  int cycles = 0;
+  while (f == RobotCheckFault::kNone && cycles < 20) {
+    f = a.cycle(2.0, 0.0, false);
+    ++cycles;
+  }
+  CHECK(f == RobotCheckFault::kSpeedMismatch);
+  LONGS_EQUAL(1 + static_cast<int>(a.config.speed_mismatch_cycles), cycles);  // first: no reference
+}
+
+TEST(RobotChecks, AFrozenStateWithACountingHeartbeatFaultsWhileTheArmMoves) {
+  Arm a;
+  for (int i = 0; i < 5; ++i) a.cycle(2.0, 2.0, false);
+  RobotCheckFault f = RobotCheckFault::kNone;
+  for (int i = 0; i < 10 && f == RobotCheckFault::kNone; ++i) f = a.cycle(0.0, 2.0, false);
+  CHECK(f == RobotCheckFault::kSpeedMismatch);
+}
+
+TEST(RobotChecks, AControllerThatStopsEchoingOurCommandsFaults) {
+  Arm a;
+  for (int i = 0; i < 5; ++i) a.cycle(0.0, 0.0, false);
+  RobotCheckFault f = RobotCheckFault::kNone;
+  int cycles = 0;
+  while (f == RobotCheckFault::kNone && cycles < 20) {
+    f = a.cycle(0.0, 0.0, false, /*echo=*/false);
+    ++cycles;
+  }
+  CHECK(f == RobotCheckFault::kEchoMissing);
+  LONGS_EQUAL(static_cast<int>(a.config.max_echo_lag_cycles) + 1, cycles);  // lag > the limit
+}
+
+TEST(RobotChecks, AControllerThatFlagsTheCommandBlockAsBadFaults) {
+  Arm a;
+  a.cycle(0.0, 0.0, false);
+  a.s.command_error = true;
+  CHECK(a.cycle(0.0, 0.0, false) == RobotCheckFault::kCommandRejected);
+}
+
+TEST(RobotChecks, AStopThatIsNeverAcknowledgedFaultsAfterTheReactionTime) {
+  Arm a;
+  for (int i = 0; i < 5; ++i) a.cycle(2.0, 2.0, false);
+  a.s.stop = StopState::kNone;  // ignores stop 2 and keeps going
+  RobotCheckFault f = RobotCheckFault::kNone;
+  double t = 0;
+  while (f == RobotCheckFault::kNone && t < 1.0) {
+    f = a.cycle(2.0, 2.0, true);
+    t += kCycle * 1e-6;
+  }
+  CHECK(f == RobotCheckFault::kStopNotAcknowledged);
+  CHECK_TRUE(t <= a.model.reaction_time_s + a.config.stop_ack_slack_s + 2 * kCycle * 1e-6);
+}
+
+TEST(RobotChecks, AnAcknowledgedStopThatDoesNotBrakeLeavesTheEnvelope) {
+  Arm a;
+  for (int i = 0; i < 5; ++i) a.cycle(2.0, 2.0, false);
+  a.s.stop = StopState::kStop2Ramping;  // says it brakes, does not
+  RobotCheckFault f = RobotCheckFault::kNone;
+  for (int i = 0; i < 300 && f == RobotCheckFault::kNone; ++i) f = a.cycle(2.0, 2.0, true);
+  CHECK(f == RobotCheckFault::kOutsideEnvelope);
+}
+
+TEST(RobotChecks, APathStopWithinTheRollOutsBrakingTimeStaysInsideTheEnvelope) {
+  Arm a;
+  for (int i = 0; i < 5; ++i) a.cycle(2.0, 2.0, false);
+  a.s.stop = StopState::kStop2Ramping;
+  const double tr = a.model.reaction_time_s + a.rollout.extra_reaction_s;
+  const double tb = stopping_horizon_s(a.model, a.rollout, a.s) - tr;
+  double v = 2.0, t = 0;
+  for (int i = 0; i < 300; ++i) {
+    t += kCycle * 1e-6;
+    // Brakes from the controller's own reaction on, a linear ramp just inside T_b.
+    if (t > a.model.reaction_time_s) v = std::max(0.0, v - 2.0 / (0.95 * tb) * kCycle * 1e-6);
+    LONGS_EQUAL(0, static_cast<int>(a.cycle(v, v, true)));
+  }
+}
+
+TEST(RobotChecks, ABrakeThreeTimesSlowerThanTheRollOutAssumesLeavesTheEnvelope) {
+  Arm a;
+  for (int i = 0; i < 5; ++i) a.cycle(2.0, 2.0, false);
+  a.s.stop = StopState::kStop2Ramping;
+  const double tr = a.model.reaction_time_s + a.rollout.extra_reaction_s;
+  const double tb = stopping_horizon_s(a.model, a.rollout, a.s) - tr;
+  double v = 2.0, t = 0;
+  RobotCheckFault f = RobotCheckFault::kNone;
+  for (int i = 0; i < 500 && f == RobotCheckFault::kNone; ++i) {
+    t += kCycle * 1e-6;
+    if (t > a.model.reaction_time_s) v = std::max(0.0, v - 2.0 / (3.0 * tb) * kCycle * 1e-6);
+    f = a.cycle(v, v, true);
+  }
+  CHECK(f == RobotCheckFault::kOutsideEnvelope);
+  CHECK_TRUE(t < tr + tb + 0.05);  // caught before the bound's own standstill time
+}
+
+TEST_GROUP(StopEffectInTheMonitor){};
+
+TEST(StopEffectInTheMonitor, AnIneffectiveStopLatchesFaultAndOpensTheHardwiredStopUntilTheReset) {
+  const RobotModel model = testing::load_shipped_robot();
+  MonitorConfig config;
+  SafetyMonitor monitor(model, config);
+  RobotState s = testing::state_at(model, JointVector{});
+  s.q[0] = -1.0;
+  s.qd[0] = 2.0;
+  s.stop = StopState::kNone;  // a controller that ignores every stop
+  std::uint64_t now = 1'000'000;
+  std::uint16_t echo = 0;
+  const CycleResult* r = nullptr;
+  for (int i = 0; i < 100; ++i) {  // no human data: STOP commanded from the first cycle
+    now += kCycle;
+    s.q[0] += s.qd[0] * kCycle * 1e-6;
+    s.command_echo = echo;
+    CycleInputs in;
+    in.now_us = now;
+    in.robot_read_ok = true;
+    in.robot = &s;
+    r = &monitor.step(in);
+    echo = r->command.heartbeat;
+    if (r->mode == protocol::SafetyMode::kFault) break;
+  }
+  CHECK(r->mode == protocol::SafetyMode::kFault);
+  CHECK(r->fault_flags & protocol::kReasonStopIneffective);
+  CHECK_TRUE(r->command.hardwired_stop);
+  CHECK_TRUE(r->command.safety_stop_1);
+  CHECK(r->robot_check == RobotCheckFault::kStopNotAcknowledged);
+}
+
+TEST(StopEffectInTheMonitor, AStateIsRolledOutFromItsOwnTime) {
+  const RobotModel model = testing::load_shipped_robot();
+  MonitorConfig config;
+  SafetyMonitor fresh(model, config), aged(model, config);
+  RobotState s = testing::state_at(model, JointVector{});
+  s.qd[0] = 1.0;
+  s.q[0] = 0.0;
+  const protocol::HumanSpheres far = testing::human_at(3.0, 0, 1'000'000);
+  fresh.accept_spheres(far, 1'000'000);
+  aged.accept_spheres(far, 1'000'000);
+  CycleInputs in;
+  in.now_us = 1'000'000;
+  in.robot_read_ok = true;
+  in.robot = &s;
+  const double h_fresh = fresh.step(in).horizon_s;
+  s.age_us = 12'000;  // the controller's heartbeat had stood still for 12 ms
+  const double h_aged = aged.step(in).horizon_s;
+  // 12 ms more reaction, and the arm may have sped up meanwhile, so braking takes longer too.
+  CHECK_TRUE(h_aged >= h_fresh + 0.012 - 1e-9);
+}
