@@ -81,7 +81,6 @@ if(NOT HC_SAFETY_ONLY)
                       ${hc_src}/planner_host/motion/src/cell_layout.cpp
                       ${hc_src}/safety_mcu/core/src/robot_model.cpp
                       ${hc_src}/safety_mcu/core/src/stopping_data.cpp
-                    ${hc_src}/safety_mcu/core/src/stopping_data.cpp
                       ${hc_src}/safety_mcu/core/src/kv_text.cpp
                       ${hc_src}/safety_mcu/core/src/kinematics.cpp
               ARGS -I${hc_src}/planner_host/cell/include -I${hc_src}/planner_host/motion/include

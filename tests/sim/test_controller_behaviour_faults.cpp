@@ -261,3 +261,36 @@ TEST(ControllerBehaviourFaults, EveryBehaviourFaultNameParsesAndPrintsBack) {
     STRCMP_EQUAL(name, sim::to_string(f));
   }
 }
+
+// The hardwired safe stop (X11 on a KR C4): safety_mcu's separate output when the fieldbus
+// stop was not obeyed. It must stop the arm whatever the controller's software does.
+TEST(ControllerBehaviourFaults, AnOpenSafeStopInputStopsTheArmEvenWhenTheControllerDoesNotBrake) {
+  r.moving();
+  r.fault(BehaviourFault::kNoBrake);
+  r.m.set_safe_stop_input(true);
+  r.cycles(1, false, true);
+  CHECK(r.m.stop_state() == StopState::kStop0);
+  CHECK_FALSE(r.m.drives_on());
+  const double limit = r.m.braking_time_s(1) + 2 * kCycle;
+  double t = 0;
+  while (std::abs(r.m.true_report().robot.qd[0]) > 1e-6 && t < 3.0) {
+    r.cycles(1, false, true);
+    t += kCycle;
+  }
+  CHECK_TRUE(t <= limit);
+}
+
+TEST(ControllerBehaviourFaults, TheSafeStopStaysLatchedUntilTheInputClosesAndAResetArrives) {
+  r.m.set_safe_stop_input(true);
+  r.cycles(5, true, true);
+  r.m.set_safe_stop_input(false);
+  r.cycles(5, true, true);
+  CHECK(r.m.stop_state() == StopState::kStop0);  // closed, but no reset yet
+  safety::StopCommand reset = command(++r.hb, false, true, 0);
+  reset.reset_request = true;
+  r.t += kCycle;
+  r.m.on_command(reset, r.t);
+  r.m.step(r.t);
+  CHECK_TRUE(r.m.drives_on());
+  CHECK(r.m.stop_state() == StopState::kStop2Holding);
+}

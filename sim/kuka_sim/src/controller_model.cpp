@@ -160,6 +160,15 @@ void ControllerModel::update_stop_state(double now_s) {
   const bool reset_edge = have_command_ && cmd_.reset_request && !last_reset_;
   last_reset_ = have_command_ && cmd_.reset_request;
 
+  if (safe_stop_open_) {
+    if (stop_ != StopState::kStop0) {
+      stop_ = StopState::kStop0;
+      drives_on_ = false;
+      // Drives off at once; the holding brakes stop the arm, no faster than a STOP 1 would.
+      brake_rate_ = std::max(lambda_, 1e-3) / path_braking_time_s(1);
+    }
+    return;
+  }
   if (!drives_on_) {
     // Drives come back only on an acknowledge with stop 1 released and the heartbeat alive.
     if (reset_edge && !stop1 && !watchdog_expired && !bad_command_) {
@@ -229,6 +238,11 @@ void ControllerModel::step(double now_s) {
           lambda_ < target ? std::min(target, lambda_ + rate) : std::max(target, lambda_ - rate);
       break;
     }
+    case StopState::kStop0:
+      // The brakes act on the arm itself: no behaviour fault of the controller's software.
+      lambda_ = std::max(0.0, lambda_ - brake_rate_ * dt);
+      if (lambda_ <= 0.0 && aborting_) finish_job(hw::JobState::kAborted, abort_message_);
+      break;
     default:
       lambda_ = 0.0;
       if (aborting_) finish_job(hw::JobState::kAborted, abort_message_);

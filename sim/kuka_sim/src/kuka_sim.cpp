@@ -2,6 +2,9 @@
 // live in modbus_server.cpp, can_port.cpp and motion_server.cpp.
 #include "hybridcell/sim/kuka_sim.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <pthread.h>
 #include <sched.h>
 
@@ -235,6 +238,16 @@ void KukaSim::trace_line(const hw::ControllerReport& r, int requested, Clock::ti
   std::fputc('\n', trace_);
 }
 
+bool KukaSim::x11_input_open() const {
+  if (config_.x11_file.empty()) return false;
+  const int fd = ::open(config_.x11_file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;  // not there (yet): closed, see KukaSimConfig::x11_file
+  char c = '1';
+  const ssize_t n = ::pread(fd, &c, 1, 0);
+  ::close(fd);
+  return n == 1 && c == '0';
+}
+
 void KukaSim::cycle_loop() {
   const auto period = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(config_.controller.cycle_s));
@@ -253,8 +266,10 @@ void KukaSim::cycle_loop() {
     hw::ControllerReport truth;  // what the arm does: the trace and the log
     std::deque<hw::MotionStatus> events;
     int requested = 0;
+    const bool x11_open = x11_input_open();
     {
       std::lock_guard lock(model_mutex_);
+      model_.set_safe_stop_input(x11_open);
       model_.step(std::chrono::duration<double>(now - start_time_).count());
       r = model_.report();
       truth = model_.true_report();

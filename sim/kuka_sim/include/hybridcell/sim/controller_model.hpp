@@ -86,6 +86,11 @@ class ControllerModel {
   void on_command(const safety::StopCommand& cmd, double now_s);
   // A command block that failed its CRC or consistency check.
   void on_bad_command(double now_s);
+  // The hardwired safe stop input (a KR C4's X11 safe input, wired to safety_mcu's separate
+  // stop output): open => STOP 0, drives off at once and the arm stopped by its brakes, whatever
+  // the fieldbus says and whatever behaviour fault is active; latched until the input is closed
+  // again and a reset edge arrives.
+  void set_safe_stop_input(bool open) { safe_stop_open_ = open; }
 
   // Queues a job; returns its initial status (kQueued, or kRejected with a reason).
   hw::MotionStatus submit(const hw::MotionJob& job);
@@ -138,6 +143,7 @@ class ControllerModel {
   bool watchdog_tripped_ = false;
   bool have_command_ = false;
   bool bad_command_ = false;
+  bool safe_stop_open_ = false;
   safety::StopCommand cmd_;
   bool last_reset_ = false;
   double last_heartbeat_change_s_ = 0.0;

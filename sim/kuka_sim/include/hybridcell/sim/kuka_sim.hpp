@@ -45,6 +45,10 @@ struct KukaSimConfig {
   // the cycle makes a write() call about every 6000 cycles; closed (flushed) by stop().
   std::string trace_path;
   double log_period_s = 0.5;  // periodic state line (plus one on every stop-state change)
+  // The X11 safe stop input, simulated: a value file safety_mcu's hardwired_stop_file writes
+  // ("0" = open circuit = STOP 0, "1" = closed). Read every cycle; a file that does not exist
+  // (yet) counts as closed, a simulation shortcut (a real open circuit is a stop). Empty: none.
+  std::string x11_file;
   // While a job runs, its status with the measured joint positions goes to every motion client
   // this often (like a controller's cyclic position report), besides every state change: the
   // host follows the robot's progress along its plan from it.
@@ -117,6 +121,7 @@ class KukaSim {
   ActiveFault fault_now() const;
   void accept_command(const safety::StopCommand& cmd, bool valid);
   void cycle_loop();
+  bool x11_input_open() const;  // config_.x11_file reads "0"
   void log_line(const hw::ControllerReport& r, const char* why);
   void trace_line(const hw::ControllerReport& r, int requested, Clock::time_point now);
 
