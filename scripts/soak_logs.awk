@@ -23,7 +23,7 @@ function known(   i) {
   if (name == "safety_mcu.out")
     return $0 ~ "^safety_mcu: event=start robot=\".*\" cycle_us=[0-9]+ fieldbus=(modbus|can) udp=[0-9.]+:[0-9]+ time_base=(monotonic|realtime) discarded=[0-9]+ control=[^ ]+$" ||
            $0 ~ "^safety_mcu: event=control reset=[01] start=[01] t_us=[0-9]+$" ||
-           $0 ~ "^safety_mcu: event=mode mode=(RUN|SLOW|STOP|FAULT) reasons=0x[0-9a-f]+ faults=0x[0-9a-f]+ gap_m=(" num "|inf|-inf) required_m=" num " rollout=(plan|worst) plan=(used|absent|stale|position|velocity|speed|short) horizon_s=" num " nearest=h[0-9]+[.]s[0-9]+[.]link[0-9]+[.]interval[0-9]+ cycle=[0-9]+ t_us=[0-9]+$" ||
+           $0 ~ "^safety_mcu: event=mode mode=(RUN|SLOW|STOP|FAULT) reasons=0x[0-9a-f]+ faults=0x[0-9a-f]+ gap_m=(" num "|inf|-inf) required_m=" num " rollout=(plan|worst) plan=(used|absent|stale|position|velocity|speed|short|future) horizon_s=" num " nearest=h[0-9]+[.]s[0-9]+[.]link[0-9]+[.]interval[0-9]+ cycle=[0-9]+ t_us=[0-9]+$" ||
            $0 ~ "^safety_mcu: event=overrun late_us=[0-9]+ work_us=[0-9]+ t_us=[0-9]+$" ||
            $0 ~ "^safety_mcu: event=log_dropped lines=[0-9]+ total=[0-9]+$" ||
            $0 ~ "^safety_mcu: event=report cycles=[0-9]+ overruns=[0-9]+ lateness_p99_us=[0-9]+ lateness_max_us=[0-9]+ spheres=[0-9]+ plans=[0-9]+ rejected=[0-9]+ ignored=[0-9]+ link_read_fail=[0-9]+ link_write_fail=[0-9]+ link_tolerated=[0-9]+ link_run_max=[0-9]+ last_link_error=[a-z_]+ rejected_by=\".*\" control_refused=[0-9]+ implausible_bodies=[0-9]+$" ||

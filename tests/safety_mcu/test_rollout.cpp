@@ -389,3 +389,35 @@ TEST(Rollout, NeverBrakesFasterThanTheStoppingDataTable) {
   CHECK_TRUE(after >= tr + 0.4 - m.reaction_time_s - 1e-12);
   DOUBLES_EQUAL(tr + (0.8 - m.reaction_time_s) * p / 0.66, after, 1e-9);
 }
+
+// Issue 19 §2: a plan that starts later says nothing about the motion now.
+TEST(Rollout, APlanThatStartsLaterIsNoHoldStill) {
+  RobotState s = testing::state_at(m, JointVector{0.1, -1.2, 1.0, 0, 0.5, 0});
+  PlanInput plan = constant_velocity_plan(m, s, /*t0_s=*/2.0);  // first waypoint in 2 s
+  Rollout r;
+  compute_rollout(m, c, s, plan, kNow, &r);
+  CHECK(r.plan_verdict == PlanVerdict::kFuture);
+  CHECK(r.source == RolloutSource::kWorstCase);
+  STRCMP_EQUAL("future", to_string(PlanVerdict::kFuture));
+}
+
+// Issue 19 §2: until the stop takes effect the robot may leave its plan with full
+// acceleration; the plan's intervals must cover that. A robot following the plan's velocity
+// within its tolerance, then accelerating A1 at full rate for the reaction time and braking the
+// gained speed along with the stop, stays inside every interval's pad.
+TEST(Rollout, CoversARobotThatLeavesThePlanWithFullAccelerationUntilTheStop) {
+  RobotState s = moving_a1();
+  const PlanInput plan = constant_velocity_plan(m, s);
+  Rollout r;
+  compute_rollout(m, c, s, plan, kNow, &r);
+  CHECK(r.source == RolloutSource::kPlan);
+  const double a = m.joints[0].max_accel_rad_s2;
+  const double tr = m.reaction_time_s + c.extra_reaction_s;
+  const double tb = r.horizon_s - tr;
+  const double dev = 0.5 * a * tr * tr + 0.5 * a * tr * tb;  // at standstill
+  for (std::size_t k = 0; k < r.interval_count; ++k) {
+    CHECK_TRUE(r.intervals[k].pad_rad[0] >= c.plan_tolerance_rad + dev - 1e-9);
+  }
+  // On today's code the pad was the position tolerance alone: 0.03 rad against this deviation.
+  CHECK_TRUE(dev > 3 * c.plan_tolerance_rad);
+}

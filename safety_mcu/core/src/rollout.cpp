@@ -162,6 +162,8 @@ PlanVerdict plan_verdict(const RobotModel& m, const RolloutConfig& c, const Robo
       static_cast<double>(now_us - in.received_us) > c.plan_max_age_s * 1e6) {
     return PlanVerdict::kStale;
   }
+  const double first_us = static_cast<double>(p.start_time_us + p.waypoints[0].t_offset_us);
+  if (first_us > static_cast<double>(now_us) + c.plan_max_lead_s * 1e6) return PlanVerdict::kFuture;
   const PlanMatch match = match_plan(m, c, s, p, now_us);
   if (!match.position) return PlanVerdict::kPosition;
   if (!match.found) return PlanVerdict::kVelocity;
@@ -200,6 +202,7 @@ const char* to_string(PlanVerdict v) {
     case PlanVerdict::kVelocity: return "velocity";
     case PlanVerdict::kSpeed: return "speed";
     case PlanVerdict::kShort: return "short";
+    case PlanVerdict::kFuture: return "future";
   }
   return "?";
 }
@@ -257,7 +260,19 @@ void plan_rollout(const RobotModel& m, const RolloutConfig& c, const PlanInput& 
     iv.from = static_cast<std::uint8_t>(k);
     iv.to = static_cast<std::uint8_t>(k + 1);
     iv.pad_rad = JointVector{};
-    for (std::size_t j = 0; j < n; ++j) iv.pad_rad[j] = c.plan_tolerance_rad;
+    // The robot follows the plan within plan_tolerance_rad now, at a speed within
+    // plan_velocity_tolerance_rad_s of lambda x the planned one; until the stop request takes
+    // effect (T_r) it may leave the plan with full acceleration, and the speed it gained then
+    // decays to zero over the braking time T_b (path-synchronous), travelling half as far as at
+    // constant speed. A posture of any interval may be reached as late as the horizon (a
+    // robot slower than planned), so every interval gets the deviation at the horizon.
+    const double tr = total_reaction_s(m, c);
+    const double tb = std::max(out->horizon_s - tr, 0.0);
+    for (std::size_t j = 0; j < n; ++j) {
+      const double a = m.joints[j].max_accel_rad_s2;
+      iv.pad_rad[j] = c.plan_tolerance_rad + c.plan_velocity_tolerance_rad_s * out->horizon_s +
+                      0.5 * a * tr * tr + 0.5 * a * tr * tb;
+    }
     // A waypoint inside the interval bends the joint path away from the straight segment; on
     // a piecewise-linear path the largest deviation is at a waypoint, so widening the pad by
     // it keeps every planned posture of the interval covered.

@@ -68,6 +68,8 @@ enum class PlanVerdict : std::uint8_t {
   kPosition,   // no planned posture of the lag/lead window is within plan_tolerance_rad
   kVelocity,   // postures match, but the velocity is not lambda x the planned one there
   kSpeed,      // a segment within the horizon is faster than the robot can drive
+  kFuture,     // the plan's first waypoint lies beyond now + plan_max_lead_s: it says nothing
+               // about the motion now (a plan that starts later is no "hold still")
   kShort,      // the plan ends before the roll-out does (a hold must be explicit: a last
                // waypoint at or after the roll-out's end)
 };
