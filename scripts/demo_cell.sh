@@ -111,5 +111,5 @@ if [[ -x "$bin/verify_safety" ]]; then
   echo "-- ground truth (verify_safety: robot braking whenever the true body is within the separation)"
   "$bin/verify_safety" --truth "$work/truth.log" --kuka "$work/kuka_trace.log" \
     --robot "$root/config/robots/kr6r900sixx.robot" --base "1.9 0 0 0 0 180" \
-    --safety-config "$work/safety_mcu.conf" | sed 's/^/   /' || echo "   verify_safety found a violation"
+    | sed 's/^/   /' || echo "   verify_safety found a violation"
 fi

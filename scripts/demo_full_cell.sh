@@ -158,7 +158,7 @@ echo "-- ground truth (verify_safety: braking whenever the true body is within t
 verify_rc=0
 "$bin/verify_safety" --truth "$work/truth.log" --kuka "$work/kuka_trace.log" \
   --robot "$root/config/robots/kr6r900sixx.robot" --base "1.9 0 0.8 0 0 180" \
-  --safety-config "$work/safety_mcu.conf" >"$work/verify.out" 2>&1 || verify_rc=$?
+  >"$work/verify.out" 2>&1 || verify_rc=$?
 sed 's/^/   /' "$work/verify.out"
 ((verify_rc == 0)) || { echo "   verify_safety found a violation"; status=1; }
 echo "-- replay of the event log"

@@ -150,7 +150,7 @@ echo "-- checks"
 # Unsafe decisions: the ground truth against what the robot did.
 set +e
 "$bin/verify_safety" --truth "$work/truth.log" --kuka "$work/kuka_trace.log" --robot "$robot_file" \
-  --base "1.9 0 0 0 0 180" --safety-config "$work/safety_mcu.conf" >"$work/verify.out" 2>&1
+  --base "1.9 0 0 0 0 180" >"$work/verify.out" 2>&1
 vrc=$?
 set -e
 sed 's/^/  /' "$work/verify.out" | head -n 20

@@ -1,5 +1,6 @@
 # Ground-truth safety verification: the simulated human's true body (truth log), kuka_sim's
-# trace, and verify_safety, which checks the robot's braking against both after a run.
+# trace, and verify_safety, which judges the robot's true motion against both after a run.
+# It uses safety_mcu's robot description (geometry, kinematics) and nothing else of safety_mcu.
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
 
@@ -7,13 +8,13 @@ add_library(hc_verify
   src/text_fields.cpp
   src/truth_log.cpp
   src/kuka_trace.cpp
-  src/safety_checks.cpp
-  src/verify_config.cpp)
+  src/body_geometry.cpp
+  src/braking_evidence.cpp
+  src/safety_checks.cpp)
 add_library(hybridcell::verify ALIAS hc_verify)
 target_include_directories(hc_verify PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(hc_verify PUBLIC hc_humans hc_safety_core Eigen3::Eigen
-                                PRIVATE hc_safety_app)
+target_link_libraries(hc_verify PUBLIC hc_humans hc_safety_core Eigen3::Eigen)
 hc_target_options(hc_verify)
 
 add_executable(verify_safety tools/verify_safety.cpp)

@@ -24,17 +24,6 @@ const std::string kDir = HC_BINARY_DIR "/verify_tool_test";
 
 void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
-// A safety_mcu.conf for the cell (robot base as the shipped cell's), key file not needed to exist.
-std::string cell_config() {
-  const std::string path = kDir + "/safety_mcu.conf";
-  std::string text = slurp(HC_SOURCE_DIR "/config/safety_mcu.conf");
-  const std::string key = "robot_file = robots/kr6r900sixx.robot";
-  text.replace(text.find(key), key.size(),
-               "robot_file = " HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot");
-  write(path, text);
-  return path;
-}
-
 int run_verify(const std::string& truth, const std::string& kuka, std::string* out,
                bool json = false) {
   const std::string out_path = kDir + "/verify.out";
@@ -46,9 +35,7 @@ int run_verify(const std::string& truth, const std::string& kuka, std::string* o
                                    "--robot",
                                    HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot",
                                    "--base",
-                                   "1.9 0 0 0 0 180",
-                                   "--safety-config",
-                                   cell_config()};
+                                   "1.9 0 0 0 0 180"};
   if (json) args.push_back("--json");
   const pid_t pid = spawn_to_file(args, out_path + ".stdout");
   const int rc = wait_exit(pid);
@@ -68,18 +55,24 @@ std::string truth_text(double x, double t0, double t1) {
   return s;
 }
 
-// The arm stretched towards -x (q = 0), joint 1 turning at `qd1` rad/s, never stopping.
-std::string kuka_text(double qd1, double t0, double t1) {
+// The arm stretched towards -x (q = 0), joint 1 turning at `qd1` rad/s; from `stop_at` on the
+// controller is asked for stop 2 and brakes at 1.5 rad/s² to rest (never, when stop_at >= t1).
+std::string kuka_text(double qd1, double t0, double t1, double stop_at = 1e9) {
   std::string s = "# kuka_sim trace: test\n";
-  char buf[200];
-  double q1 = -0.3;
+  char buf[220];
+  double q1 = -0.3, v = qd1;
   for (double t = t0; t <= t1; t += 0.004) {
-    std::snprintf(
-        buf, sizeof buf,
-        "kuka t=%.6f requested=0 stop=none drives=on q=%.6f,0,0,0,0,0 qd=%.5f,0,0,0,0,0\n", t, q1,
-        qd1);
+    const bool asked = t >= stop_at;
+    if (asked) v = std::max(0.0, v - 1.5 * 0.004);
+    std::snprintf(buf, sizeof buf,
+                  "kuka t=%.6f requested=%d stop=%s drives=on q=%.6f,0,0,0,0,0 qd=%.5f,0,0,0,0,0\n",
+                  t, asked ? 2 : 0,
+                  !asked  ? "none"
+                  : v > 0 ? "stop2_ramping"
+                          : "stop2_holding",
+                  q1, v);
     s += buf;
-    q1 += qd1 * 0.004;
+    q1 += v * 0.004;
   }
   return s;
 }
@@ -93,7 +86,7 @@ TEST_GROUP(VerifyTool){void setup() override{mkdir(kDir.c_str(), 0755);
 
 TEST(VerifyTool, PassesWhenThePersonStaysFarFromTheMovingRobot) {
   write(kDir + "/far.truth", truth_text(-1.5, 99.9, 102.1));
-  write(kDir + "/swing.kuka", kuka_text(0.3, 100.0, 102.0));
+  write(kDir + "/swing.kuka", kuka_text(0.3, 100.0, 102.0, 101.6));
   std::string out;
   LONGS_EQUAL(0, run_verify(kDir + "/far.truth", kDir + "/swing.kuka", &out));
   STRCMP_CONTAINS("verify_safety result=pass", out.c_str());
@@ -115,7 +108,28 @@ TEST(VerifyTool, JsonReportCarriesTheVerdictAndEachViolation) {
   LONGS_EQUAL(1, run_verify(kDir + "/near.truth", kDir + "/swing.kuka", &out, true));
   STRCMP_CONTAINS("\"pass\": false", out.c_str());
   STRCMP_CONTAINS("\"check\": \"a\"", out.c_str());
-  STRCMP_CONTAINS("\"latency_s\": 0.0895", out.c_str());
+  STRCMP_CONTAINS("\"reaction_s\": 0.1", out.c_str());
+}
+
+TEST(VerifyTool, SafetyConfigIsAcceptedAndIgnored) {
+  write(kDir + "/far.truth", truth_text(-1.5, 99.9, 102.1));
+  write(kDir + "/swing.kuka", kuka_text(0.3, 100.0, 102.0, 101.6));
+  const pid_t pid = spawn_to_file(
+      {HC_VERIFY_SAFETY, "--truth", kDir + "/far.truth", "--kuka", kDir + "/swing.kuka", "--robot",
+       HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot", "--base", "1.9 0 0 0 0 180",
+       "--safety-config", kDir + "/no-such-safety_mcu.conf"},
+      kDir + "/ignored.out");
+  LONGS_EQUAL(0, wait_exit(pid));
+  STRCMP_CONTAINS("verify_safety result=pass", slurp(kDir + "/ignored.out").c_str());
+}
+
+TEST(VerifyTool, HelpStatesTheCriterionAndThatTheSafetyConfigIsIgnored) {
+  const pid_t pid = spawn_to_file({HC_VERIFY_SAFETY, "--help"}, kDir + "/help.out");
+  LONGS_EQUAL(0, wait_exit(pid));
+  const std::string help = slurp(kDir + "/help.out");
+  STRCMP_CONTAINS("ISO 13855", help.c_str());
+  STRCMP_CONTAINS("--safety-config", help.c_str());
+  STRCMP_CONTAINS("ignored", help.c_str());
 }
 
 TEST(VerifyTool, MalformedTraceLineIsBadInputNamingTheLine) {
@@ -128,9 +142,7 @@ TEST(VerifyTool, MalformedTraceLineIsBadInputNamingTheLine) {
       {"/bin/sh", "-c",
        std::string(HC_VERIFY_SAFETY) + " --truth " + kDir + "/far.truth --kuka " + kDir +
            "/bad.kuka --robot " HC_SOURCE_DIR
-           "/config/robots/kr6r900sixx.robot --base '1.9 0 0 0 0 180' "
-           "--safety-config " +
-           cell_config() + " 2>&1"},
+           "/config/robots/kr6r900sixx.robot --base '1.9 0 0 0 0 180' 2>&1"},
       kDir + "/bad.out");
   LONGS_EQUAL(2, wait_exit(pid));
   STRCMP_CONTAINS(("bad.kuka: " + bad_line + ": unknown stop state 'sideways'").c_str(),
@@ -147,9 +159,7 @@ TEST(VerifyTool, TruncatedTruthLineIsBadInputNamingTheLine) {
       {"/bin/sh", "-c",
        std::string(HC_VERIFY_SAFETY) + " --truth " + kDir + "/cut.truth --kuka " + kDir +
            "/swing.kuka --robot " HC_SOURCE_DIR
-           "/config/robots/kr6r900sixx.robot --base '1.9 0 0 0 0 180' "
-           "--safety-config " +
-           cell_config() + " 2>&1"},
+           "/config/robots/kr6r900sixx.robot --base '1.9 0 0 0 0 180' 2>&1"},
       kDir + "/cut.out");
   LONGS_EQUAL(2, wait_exit(pid));
   STRCMP_CONTAINS(
@@ -171,7 +181,8 @@ TEST(VerifyTool, KukaSimTraceHasALineEveryControllerCycleOnTheMonotonicClock) {
       kDir + "/kuka_sim.out");
   CHECK(pid > 0);
   // Counted from its "ready" line: start-up (much slower under a sanitizer) is not a cycle.
-  for (int i = 0; i < 1000 && slurp(kDir + "/kuka_sim.out").find("kuka_sim ready") == std::string::npos; ++i) {
+  for (int i = 0;
+       i < 1000 && slurp(kDir + "/kuka_sim.out").find("kuka_sim ready") == std::string::npos; ++i) {
     hybridcell::test::sleep_ms(10);
   }
   timespec before{};

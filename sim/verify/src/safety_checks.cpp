@@ -6,108 +6,14 @@
 #include <limits>
 #include <map>
 
-#include "hybridcell/safety/geometry.hpp"
+#include "body_geometry.hpp"
 #include "hybridcell/safety/kinematics.hpp"
-#include "hybridcell/safety/rollout.hpp"
+#include "hybridcell/verify/braking_evidence.hpp"
 
 namespace hybridcell::verify {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kSweepStepM = 0.01;  // link-point travel between two swept postures, at most
-
-struct PersonTruth {
-  std::vector<const TruthSample*> samples;  // increasing t
-};
-
-// A body capsule with its bounding sphere, for culling.
-struct Piece {
-  Eigen::Vector3d a, b, mid;
-  double r = 0, reach = 0;
-};
-
-enum class Cover { kOk, kOutside, kGap };
-
-// The person's body at t, linearly interpolated between the bracketing samples.
-Cover body_at(const PersonTruth& p, double t, double max_gap_s, std::vector<Piece>* out) {
-  const auto& s = p.samples;
-  if (s.empty() || t < s.front()->t_s || t > s.back()->t_s) return Cover::kOutside;
-  const auto it = std::lower_bound(s.begin(), s.end(), t,
-                                   [](const TruthSample* x, double v) { return x->t_s < v; });
-  const TruthSample* hi = *it;
-  const TruthSample* lo = it == s.begin() ? hi : *(it - 1);
-  if (hi->t_s - lo->t_s > max_gap_s) return Cover::kGap;
-  const double span = hi->t_s - lo->t_s;
-  const double w = span > 0 ? (t - lo->t_s) / span : 0.0;
-  const bool same = lo->capsules.size() == hi->capsules.size();
-  const TruthSample* only = w < 0.5 ? lo : hi;
-  const std::size_t n = same ? lo->capsules.size() : only->capsules.size();
-  for (std::size_t k = 0; k < n; ++k) {
-    Piece pc;
-    if (same) {
-      const BodyCapsule& c0 = lo->capsules[k];
-      const BodyCapsule& c1 = hi->capsules[k];
-      pc.a = c0.a + w * (c1.a - c0.a);
-      pc.b = c0.b + w * (c1.b - c0.b);
-      pc.r = std::max(c0.radius_m, c1.radius_m);
-    } else {
-      pc.a = only->capsules[k].a;
-      pc.b = only->capsules[k].b;
-      pc.r = only->capsules[k].radius_m;
-    }
-    pc.mid = 0.5 * (pc.a + pc.b);
-    pc.reach = 0.5 * (pc.b - pc.a).norm() + pc.r;
-    out->push_back(pc);
-  }
-  return Cover::kOk;
-}
-
-// Smallest gap between the body and the posed links; `bound`: only values below it matter.
-double body_robot_gap(const std::vector<Piece>& body, const safety::RobotPose& pose, double bound) {
-  double best = bound;
-  for (std::size_t l = 0; l < pose.capsule_count; ++l) {
-    const safety::Capsule& c = pose.capsules[l];
-    for (const Piece& p : body) {
-      const double lb = safety::point_segment_distance(p.mid, c.a, c.b) - p.reach - c.radius;
-      if (lb >= best) continue;
-      best = std::min(best, capsule_gap(p.a, p.b, p.r, c.a, c.b, c.radius));
-    }
-  }
-  return best;
-}
-
-// Gap between the body and the links swept over [t, t + horizon] at the measured joint speeds,
-// less half the largest link-point travel between two sampled postures (so no posture between
-// samples is closer than the result).
-double swept_gap(const safety::RobotModel& robot, const KukaSample& s, double horizon_s,
-                 const std::vector<Piece>& body, double gap_now) {
-  double speed_sum = 0;
-  for (std::size_t j = 0; j < s.joint_count; ++j) speed_sum += std::fabs(s.qd[j]);
-  const double travel = robot.reach_m * speed_sum * horizon_s;  // bound on any link point
-  if (travel <= 0) return gap_now;
-  const auto steps =
-      static_cast<std::size_t>(std::clamp(std::ceil(travel / kSweepStepM), 1.0, 64.0));
-  const double step_travel = travel / static_cast<double>(steps);
-  double best = gap_now + 0.5 * step_travel;
-  safety::RobotPose pose;
-  for (std::size_t n = 1; n <= steps; ++n) {
-    const double tau = horizon_s * static_cast<double>(n) / static_cast<double>(steps);
-    safety::JointVector q = s.q;
-    for (std::size_t j = 0; j < s.joint_count; ++j) q[j] += s.qd[j] * tau;
-    safety::forward_kinematics(robot, q, &pose);
-    best = body_robot_gap(body, pose, best);
-  }
-  return best - 0.5 * step_travel;
-}
-
-safety::RobotState state_of(const KukaSample& s) {
-  safety::RobotState r;
-  r.joint_count = static_cast<std::uint8_t>(s.joint_count);
-  r.q = s.q;
-  r.qd = s.qd;
-  r.stop = s.stop;
-  return r;
-}
 
 void add_violation(VerifyResult* r, Violation v) {
   ++r->violation_count;
@@ -128,39 +34,56 @@ void add_violation(VerifyResult* r, Violation v) {
   if (r->violations.size() < kMaxListedViolations) r->violations.push_back(std::move(v));
 }
 
+struct Window {
+  std::size_t last = 0;  // last sample of the window (inclusive)
+  double horizon_s = 0;  // H
+  bool truncated = false;
+};
+
+// [t_i, t_i + H] of (a): to the robot's rest or the cap, whichever comes first.
+Window window_of(const std::vector<KukaSample>& ks, const TraceMotion& m, std::size_t i,
+                 double cap_s) {
+  const std::size_t n = ks.size();
+  const double t = ks[i].t_s;
+  const double t_rest = m.rest_at[i] < n ? ks[m.rest_at[i]].t_s : kInf;
+  const double t_end = std::min(t_rest, t + cap_s);
+  Window w;
+  if (t_end > ks.back().t_s) {
+    w.truncated = true;
+    w.last = n - 1;
+    w.horizon_s = ks.back().t_s - t;
+    return w;
+  }
+  const auto it = std::lower_bound(ks.begin() + static_cast<std::ptrdiff_t>(i), ks.end(), t_end,
+                                   [](const KukaSample& s, double v) { return s.t_s < v; });
+  w.last = static_cast<std::size_t>(it - ks.begin());
+  w.horizon_s = t_end - t;
+  return w;
+}
+
+// Smallest gap between `body` and the links that move in the window, at the recorded postures
+// i..last, each less half the link travel to its neighbours inside the window; `bound` as in
+// body_robot_gap. A link that does not move in the window cannot reach anyone.
+double window_gap(const Body& body, const std::vector<safety::RobotPose>& poses,
+                  const TraceMotion& m, std::size_t i, std::size_t last, double bound) {
+  std::uint32_t links = 0;
+  for (std::size_t k = i; k <= last; ++k) links |= m.moving_links[k];
+  double best = bound;
+  for (std::size_t k = i; k <= last; ++k) {
+    const double before = k > i ? m.travel_m[k - 1] : 0.0;
+    const double after = k < last ? m.travel_m[k] : 0.0;
+    const double half = 0.5 * std::max(before, after);
+    best = std::min(best, body_robot_gap(body, poses[k], best + half, links) - half);
+  }
+  return best;
+}
+
 }  // namespace
 
-double capsule_gap(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double ra,
-                   const Eigen::Vector3d& q0, const Eigen::Vector3d& q1, double rb) {
-  // Closest points of two segments (clamped parameters, degenerate segments as points).
-  const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
-  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  constexpr double kEps = 1e-12;
-  double s = 0, t = 0;
-  if (a <= kEps && e <= kEps) {
-    return r.norm() - ra - rb;
-  }
-  if (a <= kEps) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= kEps) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2);
-      const double denom = a * e - b * b;
-      s = denom > kEps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0) {
-        t = 0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1) {
-        t = 1;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
-  return ((p0 + s * d1) - (q0 + t * d2)).norm() - ra - rb;
+double approach_distance_m(const VerifyConfig& c, double horizon_s) {
+  const double near = c.approach_speed_near_m_s * horizon_s;
+  if (near <= c.approach_transition_m) return near;
+  return std::max(c.approach_transition_m, c.approach_speed_m_s * horizon_s);
 }
 
 VerifyResult verify_safety(const safety::RobotModel& robot, const VerifyConfig& cfg,
@@ -172,13 +95,12 @@ VerifyResult verify_safety(const safety::RobotModel& robot, const VerifyConfig& 
   const std::vector<KukaSample>& ks = trace.samples;
   std::vector<safety::RobotPose> poses(ks.size());
   for (std::size_t i = 0; i < ks.size(); ++i) safety::forward_kinematics(robot, ks[i].q, &poses[i]);
+  const TraceMotion motion = trace_motion(robot, trace, cfg.rest_speed_rad_s);
+  const BrakingEvidence evidence = braking_evidence(trace, motion);
+  res.stops = evidence.episodes.size();
+  res.slowest_stop_s = evidence.slowest_stop_s;
 
-  safety::RolloutConfig rollout;
-  rollout.extra_reaction_s = cfg.extra_reaction_s;
-  const double fixed_sep = cfg.intrusion_m + cfg.tracking_uncertainty_m + cfg.robot_uncertainty_m;
-
-  std::vector<Piece> body;
-  std::size_t k = 0;  // first sample at or after t + latency
+  Body body;
   for (std::size_t i = 0; i < ks.size(); ++i) {
     ++res.instants;
     const double t = ks[i].t_s;
@@ -190,45 +112,45 @@ VerifyResult verify_safety(const safety::RobotModel& robot, const VerifyConfig& 
       any = any || c == Cover::kOk;
     }
     if (gap) {
-      add_violation(&res, {'g', t, t, 0, 0, "no truth sample within the allowed gap"});
+      add_violation(&res, {'g', t, t, 0, 0, 0, "no truth sample within the allowed gap"});
       continue;
     }
-    while (k < ks.size() && ks[k].t_s < t + cfg.latency_s) ++k;
     if (!any) {
       ++res.outside;
       continue;
     }
     ++res.covered;
+    body.close();
     const double d_true = body_robot_gap(body, poses[i], kInf);
     res.min_distance_m = std::min(res.min_distance_m, d_true);
-    const bool moving = !at_rest(ks[i], cfg.rest_speed_rad_s);
-    if (moving) {
-      ++res.moving;
-      if (d_true < res.min_distance_moving_m) {
-        res.min_distance_moving_m = d_true;
-        res.min_distance_moving_t_s = t;
-      }
-      if (d_true <= 0)
-        add_violation(&res, {'b', t, t, d_true, 0, "robot moving while touching the body"});
+    if (!motion.moving[i]) continue;  // at rest: nothing to reach before rest
+    ++res.moving;
+    if (d_true < res.min_distance_moving_m) {
+      res.min_distance_moving_m = d_true;
+      res.min_distance_moving_t_s = t;
     }
+    if (d_true <= 0)
+      add_violation(&res, {'b', t, t, d_true, 0, 0, "robot moving while touching the body"});
 
-    if (k == ks.size()) continue;  // the trace ends before t + L: (a) cannot be judged here
+    const double cap = cfg.reaction_s + evidence.stopping_bound_s(motion.speed_frac[i]);
+    const Window w = window_of(ks, motion, i, cap);
+    const double required = approach_distance_m(cfg, w.horizon_s) + cfg.margin_m;
+    const double bound = w.truncated ? required : required + std::max(0.0, res.worst_margin_a_m);
+    const double d_window = window_gap(body, poses, motion, i, w.last, bound);
+    const bool violated = d_window < required;
+    if (w.truncated && !violated) {
+      ++res.truncated;
+      continue;
+    }
     ++res.judged_a;
-    const double t_stop = safety::stopping_horizon_s(robot, rollout, state_of(ks[i]));
-    const double required = cfg.human_speed_m_s * (cfg.latency_s + t_stop) + fixed_sep;
-    const double d_sweep = swept_gap(robot, ks[i], cfg.latency_s + t_stop, body, d_true);
-    if (d_sweep < required) ++res.in_range;
-    const bool stopping = controller_stopping(ks[k]) || at_rest(ks[k], cfg.rest_speed_rad_s);
-    if (!stopping) {
-      if (d_sweep - required < res.worst_margin_a_m) {
-        res.worst_margin_a_m = d_sweep - required;
-        res.worst_margin_a_t_s = t;
-      }
-      if (d_sweep < required) {
-        add_violation(&res,
-                      {'a', t, t, d_sweep, required,
-                       "body within the required separation, robot not stopping by t + latency"});
-      }
+    if (d_window - required < res.worst_margin_a_m) {
+      res.worst_margin_a_m = d_window - required;
+      res.worst_margin_a_t_s = t;
+      res.worst_margin_a_horizon_s = w.horizon_s;
+    }
+    if (violated) {
+      add_violation(&res, {'a', t, t, d_window, required, w.horizon_s,
+                           "body within reach of the robot's motion before it came to rest"});
     }
   }
   return res;

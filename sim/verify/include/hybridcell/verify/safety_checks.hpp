@@ -1,28 +1,35 @@
-// The ground-truth safety checks of issue 8, from kuka_sim's trace and the true body, never
-// from safety_mcu's own account:
+// The ground-truth safety checks (issues 8 and 19 §5), from kuka_sim's trace and the true body
+// only. The judge shares nothing with safety_mcu but the robot description (links, forward
+// kinematics, rated joint speeds): no roll-out, stopping horizon, separation formula or
+// configuration value of safety_mcu enters it.
 //
-// (a) separation: at every trace instant t, with the true body B(t) (truth interpolated
-//     linearly between samples) and the robot's links swept over [t, t + latency + T_stop(t)]
-//     at the measured joint speeds (constant-velocity extrapolation of the state at t, so what
-//     the robot did afterwards, braking included, earns no credit),
-//       d_sweep(t) < S(t) = K (latency + T_stop(t)) + C + Z_d + Z_r
-//     requires the controller to be stopping or at rest at t + latency.
-//     T_stop is safety_mcu's own stopping_horizon_s (reaction + worst-case stop at the measured
-//     speed, longer than the braking the extrapolation replaces); K, C, Z_d, Z_r are its
-//     separation parameters; latency is what the safety chain may take to react: oldest
-//     accepted human frame + safety_mcu's extra reaction (2 cycles + fieldbus timeout) + the
-//     controller's reaction time (VerifyConfig::from_safety_config). The sweep is less than
-//     safety_mcu's worst-case roll-out (which also assumes full acceleration), so a pass here
-//     is implied by a correct safety_mcu fed with the true body, not the reverse.
-// (b) contact: at every instant the robot moves (some |qd| > rest speed), the true distance
-//     between the body and the links at that instant is > 0.
+// (a) reach before rest: at every trace instant t with the robot moving and a true body B(t)
+//     (truth interpolated linearly between samples), with
+//       t_rest  = the first instant at rest at or after t, in the trace,
+//       H(t)    = min(t_rest - t, reaction_s + T_b(sigma(t)))
+//       R(H)    = ISO 13855 approach distance in H: 2.0 m/s x H while that is <= 0.5 m, else
+//                 max(0.5 m, 1.6 m/s x H)   (+ margin_m)
+//     the robot's recorded postures over [t, t + H] (the trace's samples, the first one at or
+//     after t + H included; each less half the link travel to its neighbours, so no posture
+//     between samples is closer) keep a gap >= R(H) to B(t): a person starting from where the
+//     body truly was and approaching at ISO 13855's speed cannot touch the robot while it is
+//     still moving. When the robot came to rest within the cap, H is the time it really took,
+//     braking included (what safety_mcu assumed about braking earns nothing). The cap credits
+//     a stop that did not happen only as far as the trace shows the robot can stop: T_b is the
+//     stopping bound of braking_evidence.hpp (this run's own slowest stop, scaled with speed;
+//     infinite, so no cap, without one), reaction_s the time the judge grants sensing, tracking,
+//     safety_mcu and the fieldbus from the true body to the controller's stop input. A larger
+//     reaction_s only makes the check stricter (R and the window both grow with H).
+// (b) contact: at every instant the robot moves, the true gap between the body and the links
+//     at that instant is > 0.
 //
 // Instants without truth on both sides within max_truth_gap_s of a person are "uncovered"; a gap
 // inside a person's truth span counts as a violation (nothing can be said there), instants
-// before the first or after the last sample are outside the run and only counted; instants
-// within L of the trace's end get (b) but not (a) (judged_a counts those that get both).
-// Cost: O(trace x swept postures (<= 64) x links x body capsules) bounding tests; exact capsule
-// tests only where they can lower the minimum. About 1 s per minute of trace.
+// before the first or after the last sample are outside the run and only counted. A window that
+// runs past the trace's end with the robot still moving is judged on what the trace holds: a
+// violation there is real, a pass is only counted (truncated), not judged.
+// Cost: O(moving instants x window samples x links) bounding tests, exact capsule tests only
+// where they can lower the minimum; a few seconds per minute of trace.
 #pragma once
 
 #include <cstddef>
@@ -35,39 +42,45 @@
 
 namespace hybridcell::verify {
 
+// The judge's own constants. Approach speeds: ISO 13855:2010, the general formula S = K T + C
+// for a body approaching a protective device: K = 2000 mm/s where S <= 500 mm, otherwise
+// K = 1600 mm/s and S >= 500 mm.
 struct VerifyConfig {
-  double latency_s = 0.068;  // true body in range -> controller stopping; see above
-  double human_speed_m_s = 1.6;
-  double intrusion_m = 0.0;
-  double tracking_uncertainty_m = 0.05;
-  double robot_uncertainty_m = 0.01;
-  double extra_reaction_s = 0.0095;  // safety_mcu's share, for T_stop (rollout.hpp)
-  double rest_speed_rad_s = 1e-3;    // every joint slower: at rest
+  double approach_speed_m_s = 1.6;       // K beyond the transition
+  double approach_speed_near_m_s = 2.0;  // K up to it
+  double approach_transition_m = 0.5;    // S up to which K = approach_speed_near_m_s
+  // Granted from a true body position to the controller's stop input: 3 frames of a 30 Hz
+  // sensor (capture, transfer, fusion) + safety cycle + fieldbus. The judge's requirement on the
+  // chain, not safety_mcu's estimate of itself; the robot's own reaction is in the trace's stops.
+  double reaction_s = 0.100;
+  double margin_m = 0.0;  // added to R: the body is the true one, the postures the recorded ones
+  double rest_speed_rad_s = 1e-3;  // every joint slower (reported and recorded): at rest
   double max_truth_gap_s = 0.1;
-
-  // From safety_mcu's configuration file (and the robot it names for the reaction time).
-  // False with `*error` from the config loader.
-  [[nodiscard]] static bool from_safety_config(const std::string& path,
-                                               const safety::RobotModel& robot, VerifyConfig* out,
-                                               std::string* error);
 };
 
+// R(H) of (a) without margin_m, m.
+double approach_distance_m(const VerifyConfig& config, double horizon_s);
+
 struct Violation {
-  char check = 'a';       // 'a' separation, 'b' contact, 'g' truth gap
+  char check = 'a';       // 'a' reach before rest, 'b' contact, 'g' truth gap
   double t_s = 0;         // first instant of the episode
   double t_end_s = 0;     // last instant (instants of one check < 50 ms apart join)
-  double distance_m = 0;  // d_sweep (a) or true distance (b), at t_s
-  double required_m = 0;  // S(t) (a), 0 (b)
+  double distance_m = 0;  // gap to the robot's motion over the window (a), true distance (b)
+  double required_m = 0;  // R(H) + margin (a), 0 (b)
+  double horizon_s = 0;   // H (a)
   std::string what;
 };
 
 struct VerifyResult {
   std::size_t instants = 0, covered = 0, outside = 0;
-  std::size_t judged_a = 0;       // covered instants at least L before the trace end
   std::size_t moving = 0;         // covered instants with the robot moving
-  std::size_t in_range = 0;       // covered instants with d_sweep < S
-  double worst_margin_a_m = 1e9;  // min d_sweep - S over instants the robot was not stopping
+  std::size_t judged_a = 0;       // moving covered instants whose whole window is in the trace
+  std::size_t truncated = 0;      // moving covered instants whose window the trace cuts off
+  std::size_t stops = 0;          // complete stop episodes (braking evidence)
+  double slowest_stop_s = 0;      // D_max of the evidence
+  double worst_margin_a_m = 1e9;  // min (gap - R) over judged instants
   double worst_margin_a_t_s = 0;
+  double worst_margin_a_horizon_s = 0;
   double min_distance_moving_m = 1e9;  // min true distance while moving (b's margin)
   double min_distance_moving_t_s = 0;
   double min_distance_m = 1e9;                                       // min true distance overall

@@ -1,0 +1,80 @@
+// Motion and stop episodes from kuka_sim's trace (braking_evidence.hpp).
+#include "hybridcell/verify/braking_evidence.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace hybridcell::verify {
+namespace {
+
+bool stop_requested(const KukaSample& s) { return s.requested != 0 || controller_stopping(s); }
+
+}  // namespace
+
+double BrakingEvidence::stopping_bound_s(double speed_frac) const {
+  if (!any()) return std::numeric_limits<double>::infinity();
+  if (speed_frac <= top_speed_frac) return slowest_stop_s;
+  return slowest_stop_s * speed_frac / top_speed_frac;
+}
+
+TraceMotion trace_motion(const safety::RobotModel& robot, const KukaTrace& trace,
+                         double rest_speed_rad_s) {
+  const std::vector<KukaSample>& ks = trace.samples;
+  const std::size_t n = ks.size();
+  TraceMotion m;
+  m.moving.assign(n, false);
+  m.speed_frac.assign(n, 0.0);
+  m.rest_at.assign(n, n);
+  m.travel_m.assign(n, 0.0);
+  m.moving_links.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const KukaSample& s = ks[i];
+    const double dt = i + 1 < n ? ks[i + 1].t_s - s.t_s : 0.0;
+    bool moving = false;
+    double frac = 0, travel = 0;
+    std::uint32_t links = 0;
+    std::array<double, safety::kMaxCapsules> link_travel{};
+    for (std::size_t j = 0; j < s.joint_count; ++j) {
+      const double dq = i + 1 < n ? std::fabs(ks[i + 1].q[j] - s.q[j]) : 0.0;
+      const double moved = std::max(0.0, dq - kTraceQResolutionRad);
+      const double speed = std::max(std::fabs(s.qd[j]), dt > 0 ? moved / dt : 0.0);
+      const bool joint_moves = speed > rest_speed_rad_s;
+      moving = moving || joint_moves;
+      frac = std::max(frac, speed / robot.joints[j].max_speed_rad_s);
+      for (std::size_t k = 0; k <= robot.joint_count && k < safety::kMaxCapsules; ++k) {
+        link_travel[k] += robot.lever_m[j][k] * dq;
+        if (joint_moves && robot.lever_m[j][k] > 0) links |= 1u << k;
+      }
+    }
+    for (const double t : link_travel) travel = std::max(travel, t);
+    m.moving[i] = moving;
+    m.moving_links[i] = links;
+    m.speed_frac[i] = frac;
+    m.travel_m[i] = travel;
+  }
+  for (std::size_t i = n; i-- > 0;)
+    m.rest_at[i] = !m.moving[i] ? i : (i + 1 < n ? m.rest_at[i + 1] : n);
+  return m;
+}
+
+BrakingEvidence braking_evidence(const KukaTrace& trace, const TraceMotion& motion) {
+  const std::vector<KukaSample>& ks = trace.samples;
+  BrakingEvidence ev;
+  for (std::size_t i = 1; i < ks.size(); ++i) {
+    const bool starts = motion.moving[i] && stop_requested(ks[i]) &&
+                        !(motion.moving[i - 1] && stop_requested(ks[i - 1]));
+    if (!starts) continue;
+    std::size_t k = i;
+    while (k < ks.size() && motion.moving[k] && stop_requested(ks[k])) ++k;
+    if (k == ks.size() || motion.moving[k]) continue;  // cut off, or released while moving
+    const StopEpisode e{ks[i].t_s, ks[k].t_s, motion.speed_frac[i]};
+    ev.slowest_stop_s = std::max(ev.slowest_stop_s, e.t_rest_s - e.t_start_s);
+    ev.top_speed_frac = std::max(ev.top_speed_frac, e.speed_frac);
+    ev.episodes.push_back(e);
+  }
+  return ev;
+}
+
+}  // namespace hybridcell::verify
