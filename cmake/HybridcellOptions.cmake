@@ -16,9 +16,12 @@ function(hc_target_options target)
     -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wnull-dereference -Wdouble-promotion)
   if(HC_SANITIZE)
     # -Wmaybe-uninitialized stays a warning, as in hc_target_options_relaxed below: here it fired
-    # in libstdc++'s std::regex (sim/world) and Boost.Beast's parser (display tests).
+    # in libstdc++'s std::regex (sim/world) and Boost.Beast's parser (display tests). So does
+    # -Wrestrict: with the sanitizers GCC 12 reports an impossible overlap inside libstdc++'s
+    # char_traits when a short literal is assigned to a std::string (GCC bug 105329).
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                             -fno-sanitize-recover=all -Wno-error=maybe-uninitialized)
+                                             -fno-sanitize-recover=all -Wno-error=maybe-uninitialized
+                                             -Wno-error=restrict)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
     hc_sanitized_eigen(${target})
   endif()
@@ -41,7 +44,7 @@ function(hc_target_options_relaxed target)
     # warns of for -Werror with sanitizers; it stays a warning here, the unsanitized build keeps it
     # an error.
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                             -Wno-error=maybe-uninitialized)
+                                             -Wno-error=maybe-uninitialized -Wno-error=restrict)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
     hc_sanitized_eigen(${target})
   endif()

@@ -1,5 +1,6 @@
 #include "app_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "hybridcell/safety/kv_text.hpp"
@@ -189,13 +190,24 @@ bool parse_app_config(const std::string& text, const std::string& base_dir, AppC
   // decision takes up to one cycle, and the command then needs the fieldbus transaction. Each
   // tolerated link error (max_consecutive_link_errors - 1 in a row) can hold a command back
   // by one more cycle.
+  // The controller's own heartbeat watchdog (issue 19 §4): when safety_mcu dies right after
+  // writing RUN, the controller keeps that command until its watchdog expires, so the budget
+  // is also at least the watchdog plus the cycle in which the last decision was taken.
   const double cycle_s = static_cast<double>(c.cycle_period_us) * 1e-6;
+  double watchdog_s = 0.008;
+  if (!doc.opt_double("controller_watchdog_s", 0.001, 1.0, &watchdog_s, error)) return false;
   const double derived_extra =
-      2.0 * cycle_s + static_cast<double>(c.fieldbus_timeout_us) * 1e-6 +
-      static_cast<double>(c.monitor.max_consecutive_link_errors - 1) * cycle_s;
+      std::max(2.0 * cycle_s + static_cast<double>(c.fieldbus_timeout_us) * 1e-6 +
+                   static_cast<double>(c.monitor.max_consecutive_link_errors - 1) * cycle_s,
+               watchdog_s + cycle_s);
   double extra = derived_extra;
   if (!doc.opt_double("extra_reaction_s", derived_extra, 1.0, &extra, error)) return false;
   c.monitor.rollout.extra_reaction_s = extra;
+  // The command in force may be at most T_r's share old: a measurement a cycle old, decided and
+  // written, then no good write for longer than this => FAULT.
+  c.monitor.cycle_period_us = c.cycle_period_us;
+  c.monitor.max_write_gap_us =
+      static_cast<std::uint64_t>(std::llround(extra * 1e6)) - c.cycle_period_us;
   if (const std::string unused = doc.first_unused(); !unused.empty()) {
     *error = unused;
     return false;

@@ -20,7 +20,7 @@ namespace {
 
 constexpr double kStaleAfterMs = 12.0;        // ModbusLink: heartbeat unchanged this long
 constexpr double kFieldbusTimeoutMs = 1.5;    // fieldbus_timeout_us
-constexpr double kControllerWatchdogMs = 50;  // kuka_sim --heartbeat-timeout-ms default
+constexpr double kControllerWatchdogMs = 8;   // kuka_sim --heartbeat-timeout-ms default (2 cycles)
 
 struct RobotRow {
   const char* row;

@@ -99,8 +99,10 @@ TEST(AppConfig, LoadsTheShippedConfigurationWithItsRobot) {
   LONGS_EQUAL(6, c.robot.joint_count);
   CHECK_FALSE(c.monitor.tri_modal);
   LONGS_EQUAL(500'000, c.monitor.hold_time_us);
-  // safety_mcu's share of the reaction time: two cycles plus the fieldbus transaction.
-  DOUBLES_EQUAL(2 * 0.004 + 0.0015, c.monitor.rollout.extra_reaction_s, 1e-12);
+  // safety_mcu's share of the reaction time: the larger of two cycles plus the fieldbus
+  // transaction (9.5 ms) and the controller's 8 ms watchdog plus a cycle (12 ms).
+  DOUBLES_EQUAL(0.008 + 0.004, c.monitor.rollout.extra_reaction_s, 1e-12);
+  LONGS_EQUAL(8'000, c.monitor.max_write_gap_us);  // the command in force at most T_r's share old
 }
 
 TEST(AppConfig, AddsACyclePerToleratedLinkErrorToTheReactionTime) {

@@ -174,6 +174,11 @@ struct Rig {
     io.connection_id = id;
     MonitorConfig mc;
     mc.hold_time_us = 100'000;
+    // These tests are about the cycle's I/O and run on the real clock of a shared machine; the
+    // timing rules (overruns counted by length, the write-gap budget) are tested with injected
+    // time in safety_monitor_test, so here they are switched off.
+    mc.cycle_period_us = 0;
+    mc.max_write_gap_us = 60'000'000;
     cycle = new app::SafetyCycle(model, mc, io, &link, &mcu);
   }
   ~Rig() { delete cycle; }

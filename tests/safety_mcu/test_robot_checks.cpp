@@ -205,3 +205,65 @@ TEST(StopEffectInTheMonitor, AStateIsRolledOutFromItsOwnTime) {
   // 12 ms more reaction, and the arm may have sped up meanwhile, so braking takes longer too.
   CHECK_TRUE(h_aged >= h_fresh + 0.012 - 1e-9);
 }
+
+// Issue 19 §4: the reaction-time budget is enforced, not assumed.
+TEST_GROUP(ReactionBudget){};
+
+namespace {
+
+struct Loop {
+  RobotModel model = testing::load_shipped_robot();
+  MonitorConfig config;
+  SafetyMonitor* monitor = nullptr;
+  RobotState s = testing::state_at(model, JointVector{});
+  std::uint64_t now = 1'000'000;
+  std::uint16_t echo = 0;
+  Loop() { monitor = new SafetyMonitor(model, config); }
+  ~Loop() { delete monitor; }
+  const CycleResult& step(std::uint64_t dt_us, bool write_ok = true) {
+    now += dt_us;
+    s.command_echo = echo;
+    monitor->accept_spheres(testing::human_at(3.0, 0, now), now);
+    CycleInputs in;
+    in.now_us = now;
+    in.robot_read_ok = true;
+    in.robot_write_ok = write_ok;
+    in.robot = &s;
+    const CycleResult& r = monitor->step(in);
+    echo = r.command.heartbeat;
+    return r;
+  }
+};
+
+}  // namespace
+
+TEST(ReactionBudget, AStallIsCountedByTheCyclesItSwallowed) {
+  Loop l;
+  for (int i = 0; i < 10; ++i) l.step(kCycle);
+  const CycleResult& r = l.step(100'000);  // one 100 ms stall: 24 cycles missed, not 1
+  CHECK(r.mode == protocol::SafetyMode::kFault);
+  CHECK(r.fault_flags & protocol::kReasonOverrun);
+  LONGS_EQUAL(24, l.monitor->counters().missed_cycles);
+}
+
+TEST(ReactionBudget, ALateCycleWithinTheBudgetIsNoFault) {
+  Loop l;
+  for (int i = 0; i < 10; ++i) l.step(kCycle);
+  // 7 ms: one cycle missed, the command in force 7 ms old (budget 8 ms).
+  CHECK(l.step(7'000).mode != protocol::SafetyMode::kFault);
+  for (int i = 0; i < 10; ++i) CHECK(l.step(kCycle).mode != protocol::SafetyMode::kFault);
+}
+
+TEST(ReactionBudget, NoGoodWriteForLongerThanTheBudgetFaults) {
+  Loop l;
+  l.config.max_consecutive_link_errors = 5;  // tolerated write failures...
+  delete l.monitor;
+  l.monitor = new SafetyMonitor(l.model, l.config);
+  for (int i = 0; i < 10; ++i) l.step(kCycle);
+  // The last cycle's write failed: the command in force was written 8 ms ago, at the budget.
+  const CycleResult& first = l.step(kCycle, false);
+  CHECK_EQUAL_TEXT(0u, first.fault_flags, "a write failure within the budget");
+  const CycleResult& r = l.step(kCycle, false);  // ...but then 12 ms: beyond it
+  CHECK(r.mode == protocol::SafetyMode::kFault);
+  CHECK(r.fault_flags & protocol::kReasonOverrun);
+}

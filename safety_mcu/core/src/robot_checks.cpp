@@ -71,16 +71,16 @@ RobotCheckFault RobotChecks::check_speed(const RobotState& s, std::uint64_t t_us
 
 RobotCheckFault RobotChecks::check_echo(const RobotState& s, bool written_ok, std::uint16_t hb) {
   if (s.command_error) return RobotCheckFault::kCommandRejected;
-  if (written_ok) {
-    have_written_ = true;
-    last_written_hb_ = hb;
-  }
-  if (!have_written_) return RobotCheckFault::kNone;
+  if (!written_ok && !have_written_) return RobotCheckFault::kNone;  // nothing written yet
+  have_written_ = true;
+  // A failed write may still have reached the controller, or not: the echo may lag the latest
+  // command by the failed cycles more.
+  since_good_ = written_ok ? 0 : since_good_ + 1;
   // Low 8 bits: all the CAN map carries. Heartbeats count one per cycle.
-  const auto lag = static_cast<std::uint8_t>(static_cast<std::uint8_t>(last_written_hb_) -
-                                             static_cast<std::uint8_t>(s.command_echo));
-  return lag > config_.max_echo_lag_cycles ? RobotCheckFault::kEchoMissing
-                                           : RobotCheckFault::kNone;
+  const auto lag =
+      static_cast<std::uint8_t>(static_cast<std::uint8_t>(hb) - static_cast<std::uint8_t>(s.command_echo));
+  return lag > config_.max_echo_lag_cycles + since_good_ ? RobotCheckFault::kEchoMissing
+                                                        : RobotCheckFault::kNone;
 }
 
 RobotCheckFault RobotChecks::check_stop(const RobotState& judged, std::uint64_t now_us,

@@ -121,13 +121,31 @@ std::uint32_t SafetyMonitor::fault_causes(const CycleInputs& in) {
     have_reject_ = true;
     last_reject_us_ = in.now_us;
   }
-  if (in.overrun) {
+  // A stall counts by its length: the cycles it swallowed, not as one overrun.
+  const std::uint64_t step_gap = have_prev_step_ ? in.now_us - prev_step_us_ : 0;
+  const std::uint64_t period = config_.cycle_period_us;
+  const std::uint64_t missed =
+      period > 0 && step_gap > period ? (step_gap - period / 2) / period : 0;
+  if (in.overrun || missed > 0) {
     ++counters_.overruns;
-    ++consecutive_overruns_;
+    counters_.missed_cycles += static_cast<std::uint32_t>(missed);
+    consecutive_overruns_ += static_cast<std::uint32_t>(std::max<std::uint64_t>(missed, 1));
   } else {
     consecutive_overruns_ = 0;
   }
   if (consecutive_overruns_ >= config_.max_consecutive_overruns) f |= protocol::kReasonOverrun;
+  // The reaction-time budget: the previous cycle's write, when it succeeded, happened at the
+  // previous step; a command older than the budget may be a RUN the roll-out no longer covers.
+  if (!have_prev_step_) {
+    last_good_write_us_ = in.now_us;
+  } else if (in.robot_write_ok) {
+    last_good_write_us_ = prev_step_us_;
+  }
+  const std::uint64_t write_gap = in.now_us - last_good_write_us_;
+  counters_.longest_write_gap_us = std::max(counters_.longest_write_gap_us, write_gap);
+  if (write_gap > config_.max_write_gap_us) f |= protocol::kReasonOverrun;
+  have_prev_step_ = true;
+  prev_step_us_ = in.now_us;
   return f;
 }
 

@@ -9,8 +9,9 @@
 //
 // Stop effect: from the first cycle whose written command asked for a stop (category 1 or 2),
 //   - the controller must echo a recent command: the low 8 bits of its command echo at most
-//     max_echo_lag_cycles behind the last command written (checked in every cycle, stop or not),
-//     and it must not flag the command block as bad;
+//     max_echo_lag_cycles (plus the failed writes since the last good one) behind the last
+//     command sent (checked in every cycle, stop or not), and it must not flag the command
+//     block as bad;
 //   - it must report a stop state (anything but kNone) within the reaction time + one cycle;
 //   - every joint speed must stay inside the braking envelope until standstill: up to the
 //     reaction time |qd| <= v0 + a t, then the path-synchronous ramp from the roll-out's braking
@@ -82,7 +83,7 @@ class RobotChecks {
   std::size_t count_ = 0, head_ = 0;
   std::uint32_t mismatch_run_ = 0;
   bool have_written_ = false;
-  std::uint16_t last_written_hb_ = 0;
+  std::uint32_t since_good_ = 0;  // cycles since the last write that succeeded
   bool stopping_ = false;
   std::uint64_t stop_from_us_ = 0;
   JointVector v_after_{};  // per joint, speed bound when braking begins

@@ -56,7 +56,14 @@ struct MonitorConfig {
   // process started (a restarted safety_mcu then never resumes motion by itself).
   bool start_required_at_startup = false;
   std::uint64_t reject_window_us = 1'000'000;  // second rejected frame within => FAULT
-  std::uint32_t max_consecutive_overruns = 3;  // this many in a row => FAULT
+  // Overruns are counted by their length (issue 19 §4): a step that comes k periods late counts
+  // k missed cycles; this many in a row => FAULT.
+  std::uint32_t max_consecutive_overruns = 3;
+  std::uint64_t cycle_period_us = 4'000;  // the loop's period, to count missed cycles
+  // The reaction-time budget: the command in force at the controller may be older than
+  // T_r's safety_mcu share allows only if no good write happened for longer than this; then
+  // FAULT (the configuration derives it: extra_reaction_s - one cycle, app_config.cpp).
+  std::uint64_t max_write_gap_us = 8'000;
   // How long a forwarded reset request stays asserted: the controller samples its inputs at its
   // own cycle (4 ms in kuka_sim, 12 ms on a KR C4 PLC task), so a one-cycle pulse can fall
   // between two samples and the acknowledge is lost.
@@ -110,6 +117,8 @@ struct CycleResult {
 struct MonitorCounters {
   std::uint64_t cycles = 0;
   std::uint32_t overruns = 0;
+  std::uint32_t missed_cycles = 0;       // cycles lost to overruns, counted by length
+  std::uint64_t longest_write_gap_us = 0;  // most time seen between two good writes
   std::uint32_t rejected_frames = 0;
   std::uint32_t link_errors = 0;
   std::uint32_t tolerated_link_errors = 0;  // judged from the last good state, not FAULT
@@ -169,6 +178,9 @@ class SafetyMonitor {
   bool have_reject_ = false;
   std::uint64_t last_reject_us_ = 0;
   std::uint32_t consecutive_overruns_ = 0;
+  bool have_prev_step_ = false;
+  std::uint64_t prev_step_us_ = 0;
+  std::uint64_t last_good_write_us_ = 0;
   std::uint32_t consecutive_link_errors_ = 0;
   bool link_error_now_ = false;  // this cycle's link failed but is below the FAULT count
   bool have_good_state_ = false;  // last plausible state read, for tolerated link errors

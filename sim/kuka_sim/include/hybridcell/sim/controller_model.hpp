@@ -53,7 +53,9 @@ namespace hybridcell::sim {
 struct ControllerConfig {
   double cycle_s = 0.004;             // interpolation cycle
   double accel_time_s = 0.25;         // lambda ramp 0 -> 1 when starting or resuming
-  double heartbeat_timeout_s = 0.05;  // safety loop heartbeat unchanged this long -> stop 1
+  // Safety loop heartbeat unchanged this long -> stop 1. Two of safety_mcu's 4 ms cycles: the
+  // reaction-time budget counts it (issue 19 §4, safety_mcu's controller_watchdog_s).
+  double heartbeat_timeout_s = 0.008;
   // How the simulated robot brakes (kuka_sim's own file, never safety_mcu's stopping data) and
   // how worn its brakes are: (0, 1], deceleration x brake_wear, braking time / brake_wear.
   std::string braking_file = default_braking_file();
