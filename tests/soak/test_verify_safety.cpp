@@ -354,3 +354,30 @@ TEST(VerifySafety, GapInTheTruthIsAViolationAndInstantsOutsideItAreOnlyCounted) 
   CHECK_EQUAL('g', r.violations.front().check);
   CHECK(r.outside > 200);  // the first 0.5 s and the last 0.5 s
 }
+
+// Joint 1 at 0.5 rad/s for `samples` cycles, still over [pause_from, pause_to).
+verify::KukaTrace pausing(std::size_t samples, std::size_t pause_from, std::size_t pause_to) {
+  verify::KukaTrace tr;
+  double q1 = kQ1Start;
+  for (std::size_t i = 0; i < samples; ++i) {
+    verify::KukaSample s;
+    s.t_s = kT0 + static_cast<double>(i) * kDt;
+    s.joint_count = 6;
+    s.drives_on = true;
+    const double v = i >= pause_from && i < pause_to ? 0.0 : 0.5;
+    s.q[0] = q1;
+    s.qd[0] = v;
+    tr.samples.push_back(s);
+    q1 += v * kDt;
+  }
+  return tr;
+}
+
+TEST(VerifySafety, AStillnessOfACycleOrTwoDoesNotEndTheWindowButATenthOfASecondDoes) {
+  const verify::KukaTrace blip = pausing(500, 250, 252);
+  const verify::TraceMotion m = verify::trace_motion(robot, blip, config.rest_speed_rad_s);
+  CHECK_FALSE(m.moving[250]);
+  LONGS_EQUAL(blip.samples.size(), m.rest_at[10]);         // moving on to the trace's end
+  const verify::KukaTrace pause = pausing(500, 250, 280);  // 0.12 s still
+  LONGS_EQUAL(250, verify::trace_motion(robot, pause, config.rest_speed_rad_s).rest_at[10]);
+}

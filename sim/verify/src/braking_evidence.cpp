@@ -20,7 +20,7 @@ double BrakingEvidence::stopping_bound_s(double speed_frac) const {
 }
 
 TraceMotion trace_motion(const safety::RobotModel& robot, const KukaTrace& trace,
-                         double rest_speed_rad_s) {
+                         double rest_speed_rad_s, double min_rest_s) {
   const std::vector<KukaSample>& ks = trace.samples;
   const std::size_t n = ks.size();
   TraceMotion m;
@@ -54,8 +54,18 @@ TraceMotion trace_motion(const safety::RobotModel& robot, const KukaTrace& trace
     m.speed_frac[i] = frac;
     m.travel_m[i] = travel;
   }
-  for (std::size_t i = n; i-- > 0;)
-    m.rest_at[i] = !m.moving[i] ? i : (i + 1 < n ? m.rest_at[i + 1] : n);
+  // A rest run [k, e] is sustained when t_e - t_k >= min_rest_s or e is the trace's last sample.
+  std::size_t run_end = n;  // last sample of the rest run containing i (n: none)
+  for (std::size_t i = n; i-- > 0;) {
+    if (m.moving[i]) {
+      run_end = n;
+      m.rest_at[i] = i + 1 < n ? m.rest_at[i + 1] : n;
+      continue;
+    }
+    if (run_end == n) run_end = i;
+    const bool sustained = run_end == n - 1 || ks[run_end].t_s - ks[i].t_s >= min_rest_s;
+    m.rest_at[i] = sustained ? i : (i + 1 < n ? m.rest_at[i + 1] : n);
+  }
   return m;
 }
 
@@ -66,9 +76,11 @@ BrakingEvidence braking_evidence(const KukaTrace& trace, const TraceMotion& moti
     const bool starts = motion.moving[i] && stop_requested(ks[i]) &&
                         !(motion.moving[i - 1] && stop_requested(ks[i - 1]));
     if (!starts) continue;
-    std::size_t k = i;
-    while (k < ks.size() && motion.moving[k] && stop_requested(ks[k])) ++k;
-    if (k == ks.size() || motion.moving[k]) continue;  // cut off, or released while moving
+    const std::size_t k = motion.rest_at[i];
+    if (k == ks.size()) continue;  // cut off by the trace's end
+    bool held = true;              // released before rest: no evidence
+    for (std::size_t j = i; j < k && held; ++j) held = stop_requested(ks[j]);
+    if (!held) continue;
     const StopEpisode e{ks[i].t_s, ks[k].t_s, motion.speed_frac[i]};
     ev.slowest_stop_s = std::max(ev.slowest_stop_s, e.t_rest_s - e.t_start_s);
     ev.top_speed_frac = std::max(ev.top_speed_frac, e.speed_frac);

@@ -5,13 +5,16 @@
 // sample (over its time step, less the trace's print resolution) exceeds the rest speed, so a
 // controller that reports qd = 0 while its joints move is still moving. At rest otherwise.
 // A link moves at a sample when a joint that carries it does (the base column never does).
+// Rest, for the windows and the episodes, is a sustained one: the robot stays at rest for at
+// least min_rest_s (or until the trace ends), so a joint reversing or a waypoint passed through
+// for a cycle or two does not end a window.
 //
 // Stop episodes: a run of samples, starting at a moving sample where the controller was asked to
 // stop (requested != 0 or its stop state is not none) after a sample that was not, and ending at
-// the first sample at rest. Duration D_e = t_rest - t_start: the controller's reaction and its
-// braking, as recorded. An episode whose request is withdrawn before rest, or that the trace
-// cuts off, is no evidence. Speed fraction sigma = max_j |speed_j| / max_speed_j (the robot
-// description's rated speeds).
+// the first sample of a sustained rest, the request held throughout. Duration D_e = t_rest -
+// t_start: the controller's reaction and its braking, as recorded. An episode whose request is
+// withdrawn before rest, or that the trace cuts off, is no evidence. Speed fraction sigma = max_j
+// |speed_j| / max_speed_j (the robot description's rated speeds).
 //
 // Stopping bound T_b(sigma) = D_max * max(1, sigma / sigma_top), D_max the longest episode and
 // sigma_top the highest speed fraction an episode started from. It bounds the stopping time of
@@ -61,8 +64,10 @@ struct BrakingEvidence {
   double stopping_bound_s(double speed_frac) const;
 };
 
+inline constexpr double kDefaultMinRestS = 0.1;  // 25 cycles of a 250 Hz controller
+
 TraceMotion trace_motion(const safety::RobotModel& robot, const KukaTrace& trace,
-                         double rest_speed_rad_s);
+                         double rest_speed_rad_s, double min_rest_s = kDefaultMinRestS);
 BrakingEvidence braking_evidence(const KukaTrace& trace, const TraceMotion& motion);
 
 }  // namespace hybridcell::verify
