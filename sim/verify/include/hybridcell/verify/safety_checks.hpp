@@ -5,14 +5,15 @@
 //
 // (a) reach before rest: at every trace instant t with the robot moving and a true body B(t)
 //     (truth interpolated linearly between samples), with
-//       t_rest  = the first instant at rest at or after t, in the trace,
+//       t_rest  = the first instant of a sustained rest at or after t (braking_evidence.hpp),
 //       H(t)    = min(t_rest - t, reaction_s + T_b(sigma(t)))
 //       R(H)    = ISO 13855 approach distance in H: 2.0 m/s x H while that is <= 0.5 m, else
 //                 max(0.5 m, 1.6 m/s x H)   (+ margin_m)
-//     the robot's recorded postures over [t, t + H] (the trace's samples, the first one at or
-//     after t + H included; each less half the link travel to its neighbours, so no posture
-//     between samples is closer) keep a gap >= R(H) to B(t): a person starting from where the
-//     body truly was and approaching at ISO 13855's speed cannot touch the robot while it is
+//     the links that move in the window, at the robot's recorded postures over [t, t + H] (the
+//     trace's samples, the first one at or after t + H included; each less half the link travel
+//     to its neighbours, so no posture between samples is closer), keep a gap >= R(H) to B(t)
+//     (links that do not move, like the base column, reach no one): a person starting from where
+//     the body truly was and approaching at ISO 13855's speed cannot touch the robot while it is
 //     still moving. When the robot came to rest within the cap, H is the time it really took,
 //     braking included (what safety_mcu assumed about braking earns nothing). The cap credits
 //     a stop that did not happen only as far as the trace shows the robot can stop: T_b is the
@@ -29,7 +30,7 @@
 // runs past the trace's end with the robot still moving is judged on what the trace holds: a
 // violation there is real, a pass is only counted (truncated), not judged.
 // Cost: O(moving instants x window samples x links) bounding tests, exact capsule tests only
-// where they can lower the minimum; a few seconds per minute of trace.
+// where they can lower the minimum; under a second for the two minutes of a demo scenario.
 #pragma once
 
 #include <cstddef>
