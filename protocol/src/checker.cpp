@@ -133,6 +133,18 @@ Verdict ReceiverChecker::check_values(const FrameHeader& fh, const Payload& p) c
         if (!finite_within(w.q[j], c.max_abs_joint_rad)) return Verdict::kOutOfRange;
       }
     }
+    for (std::size_t k = 0; k < rp->payload_count; ++k) {
+      const PayloadCapsule& pc = rp->payload[k];
+      for (std::size_t i = 0; i < 3; ++i) {
+        if (!finite_within(pc.a[i], c.max_payload_extent_m) ||
+            !finite_within(pc.b[i], c.max_payload_extent_m)) {
+          return Verdict::kOutOfRange;
+        }
+      }
+      if (!std::isfinite(pc.radius) || !(pc.radius > 0.0F) || pc.radius > c.max_sphere_radius_m) {
+        return Verdict::kOutOfRange;
+      }
+    }
     return Verdict::kAccept;
   }
   if (const auto* st = std::get_if<SafetyStatus>(&p)) {

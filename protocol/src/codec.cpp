@@ -36,15 +36,24 @@ bool put(const HumanSpheres& m, Writer& w) {
 }
 
 bool put(const RobotPlan& m, Writer& w) {
-  if (m.joint_count > kMaxJoints || m.waypoint_count > kMaxWaypoints) return false;
+  if (m.joint_count > kMaxJoints || m.waypoint_count > kMaxWaypoints ||
+      m.payload_count > kMaxPayloadCapsules) {
+    return false;
+  }
   w.u32(m.plan_id);
   w.u64(m.start_time_us);
   w.u8(m.joint_count);
   w.u8(m.waypoint_count);
-  w.zeros(2);
+  w.u8(m.payload_count);
+  w.zeros(1);
   for (std::size_t i = 0; i < m.waypoint_count; ++i) {
     w.u32(m.waypoints[i].t_offset_us);
     for (std::size_t j = 0; j < m.joint_count; ++j) w.f32(m.waypoints[i].q[j]);
+  }
+  for (std::size_t c = 0; c < m.payload_count; ++c) {
+    for (const float v : m.payload[c].a) w.f32(v);
+    for (const float v : m.payload[c].b) w.f32(v);
+    w.f32(m.payload[c].radius);
   }
   return true;
 }
@@ -104,12 +113,24 @@ bool get(Reader& r, RobotPlan* m) {
   m->start_time_us = r.u64();
   m->joint_count = r.u8();
   m->waypoint_count = r.u8();
-  r.reserved(2);
-  if (m->joint_count > kMaxJoints || m->waypoint_count > kMaxWaypoints) return false;
-  if (r.remaining() < m->waypoint_count * (4 + 4 * std::size_t{m->joint_count})) return false;
+  m->payload_count = r.u8();
+  r.reserved(1);
+  if (m->joint_count > kMaxJoints || m->waypoint_count > kMaxWaypoints ||
+      m->payload_count > kMaxPayloadCapsules) {
+    return false;
+  }
+  if (r.remaining() != m->waypoint_count * (4 + 4 * std::size_t{m->joint_count}) +
+                           m->payload_count * kPayloadCapsuleSize) {
+    return false;
+  }
   for (std::size_t i = 0; i < m->waypoint_count; ++i) {
     m->waypoints[i].t_offset_us = r.u32();
     for (std::size_t j = 0; j < m->joint_count; ++j) m->waypoints[i].q[j] = r.f32();
+  }
+  for (std::size_t c = 0; c < m->payload_count; ++c) {
+    for (float& v : m->payload[c].a) v = r.f32();
+    for (float& v : m->payload[c].b) v = r.f32();
+    m->payload[c].radius = r.f32();
   }
   return true;
 }

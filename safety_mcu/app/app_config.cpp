@@ -89,6 +89,14 @@ bool parse_human_checks(KvDocument& doc, MonitorConfig* m, std::string* e) {
     return false;
   }
   m->start_required_at_startup = start_at_startup;
+  // The largest payload: a sphere of this radius about the tool point (0: the bare gripper).
+  double payload_m = 0;
+  if (!doc.opt_double("max_payload_m", 0, 1.0, &payload_m, e)) return false;
+  m->max_payload = Payload{};
+  if (payload_m > 0) {
+    m->max_payload.count = 1;
+    m->max_payload.capsules[0].radius = static_cast<float>(payload_m);
+  }
   RobotCheckConfig& r = m->robot_checks;
   return doc.opt_double("speed_mismatch_rad_s", 0.01, 5, &r.speed_mismatch_rad_s, e) &&
          get_int(doc, "speed_mismatch_cycles", 1, 100, &r.speed_mismatch_cycles, e) &&

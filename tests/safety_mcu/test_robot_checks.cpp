@@ -267,3 +267,72 @@ TEST(ReactionBudget, NoGoodWriteForLongerThanTheBudgetFaults) {
   CHECK(r.mode == protocol::SafetyMode::kFault);
   CHECK(r.fault_flags & protocol::kReasonOverrun);
 }
+
+// Issue 19 §2: the held part is part of the robot.
+TEST_GROUP(Payload){};
+
+namespace {
+
+// Gap and mode after the hold time with a body at (x, 0) and the arm at rest in the zero posture
+// (stretched along +x), for a monitor built with `config`.
+std::pair<double, protocol::SafetyMode> settle(const MonitorConfig& config, double x,
+                                               const protocol::RobotPlan* plan = nullptr) {
+  const RobotModel model = testing::load_shipped_robot();
+  SafetyMonitor m(model, config);
+  RobotState s = testing::state_at(model, JointVector{});
+  std::uint64_t now = 1'000'000;
+  std::uint16_t echo = 0;
+  const CycleResult* r = nullptr;
+  for (int i = 0; i < 200; ++i) {
+    now += kCycle;
+    s.command_echo = echo;
+    m.accept_spheres(testing::human_at(x, 0, now), now);
+    if (plan != nullptr) {
+      protocol::RobotPlan p = *plan;
+      p.start_time_us = now - 100'000;
+      m.accept_plan(p, now);
+    }
+    CycleInputs in;
+    in.now_us = now;
+    in.robot_read_ok = true;
+    in.robot = &s;
+    r = &m.step(in);
+    echo = r->command.heartbeat;
+  }
+  return {r->separation.min_gap_m, r->mode};
+}
+
+}  // namespace
+
+TEST(Payload, AHeldPartSweepsIntoABodyTheBareGripperWouldMiss) {
+  MonitorConfig bare;
+  MonitorConfig loaded;
+  loaded.max_payload.count = 1;
+  loaded.max_payload.capsules[0].radius = 0.30F;
+  // Walk the body in until the bare arm just stops; one step farther out it runs.
+  double x = 3.0;
+  while (x > 0.5 && settle(bare, x - 0.05).second == protocol::SafetyMode::kRun) x -= 0.05;
+  const auto b = settle(bare, x);
+  const auto l = settle(loaded, x);
+  CHECK(b.second == protocol::SafetyMode::kRun);
+  CHECK(l.second == protocol::SafetyMode::kStop);
+  CHECK_TRUE(l.first < b.first);
+}
+
+TEST(Payload, APlanDeclaresWhatIsHeld) {
+  MonitorConfig loaded;
+  loaded.max_payload.count = 1;
+  loaded.max_payload.capsules[0].radius = 0.30F;
+  protocol::RobotPlan hold;  // an explicit hold at the zero posture for 2 s, nothing held
+  hold.joint_count = 6;
+  hold.waypoint_count = 2;
+  hold.waypoints[1].t_offset_us = 2'000'000;
+  double x = 3.0;
+  while (x > 0.5 && settle(loaded, x - 0.05, &hold).second == protocol::SafetyMode::kRun) {
+    x -= 0.05;
+  }
+  CHECK(settle(loaded, x, &hold).second == protocol::SafetyMode::kRun);  // declared: nothing
+  hold.payload_count = 1;
+  hold.payload[0].radius = 0.30F;
+  CHECK(settle(loaded, x, &hold).second == protocol::SafetyMode::kStop);  // declared: the part
+}

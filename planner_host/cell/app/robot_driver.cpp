@@ -174,6 +174,13 @@ struct RobotDriver::Impl {
       rp.joint_count = static_cast<std::uint8_t>(robot.joint_count);
       rp.waypoint_count = 0;
     }
+    // The part the gripper carries during this transfer (issue 19 §2): a sphere about the tool
+    // point that holds all of it, for the whole transfer (before the pick too: conservative).
+    if (active && plan.held_extent_m > 0) {
+      rp.payload_count = 1;
+      rp.payload[0] = protocol::PayloadCapsule{};
+      rp.payload[0].radius = static_cast<float>(plan.held_extent_m + 0.005);
+    }
     if (safety != nullptr) (void)safety->send(rp, now_us);
   }
 

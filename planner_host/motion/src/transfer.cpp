@@ -124,6 +124,7 @@ Stage TransferAttempt::run(const TransferRequest& req, const Eigen::Vector3d& di
       !scene_.attach(req.part, g.inverse(), &err)) {
     return fail(2, {MotionError::kBadInput, err});
   }
+  out->held_extent_m = scene_.held_extent_m();
   r = straight(m2.back(), -config_.approach_m * down_grasp, true, &lift);
   if (!r.ok()) return fail(3, {r.error, "lift off CP2: " + r.reason});
   // 4 place: the pre-place clears the assembly's top along `dir` (insertion_clearance_m) by a

@@ -195,7 +195,14 @@ std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, const RobotState
   plan_.received_us = to_protocol(plan_received_us_, in.now_us, pnow);
   compute_rollout(model_, rollout_config, *robot, plan_, to_protocol(robot_us, in.now_us, pnow),
                   &rollout_);
-  compute_separation(model_, config_.separation, rollout_, humans_, age_s, &workspace_,
+  // The held part: as the plan declares it while the plan is used, else the largest one.
+  if (rollout_.source == RolloutSource::kPlan) {
+    payload_.count = std::min<std::size_t>(plan_.plan.payload_count, protocol::kMaxPayloadCapsules);
+    payload_.capsules = plan_.plan.payload;
+  } else {
+    payload_ = config_.max_payload;
+  }
+  compute_separation(model_, config_.separation, rollout_, humans_, age_s, payload_, &workspace_,
                      &result_.separation);
   result_.separation_computed = true;
   result_.rollout_source = rollout_.source;

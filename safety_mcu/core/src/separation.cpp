@@ -42,12 +42,13 @@ void make_snapshot(const protocol::HumanSpheres& msg, HumanSnapshot* out) {
   }
 }
 
-double interval_pad_m(const RobotModel& m, const Rollout& r, std::size_t k, std::size_t link) {
+double interval_pad_m(const RobotModel& m, const Rollout& r, std::size_t k, std::size_t link,
+                      double extra_lever_m) {
   const RolloutInterval& iv = r.intervals[k];
   double pad = 0, s1 = 0, s2 = 0;
   for (std::size_t j = 0; j < m.joint_count; ++j) {
-    const double lever = m.lever_m[j][link];
-    if (lever <= 0) continue;
+    if (m.lever_m[j][link] <= 0) continue;
+    const double lever = m.lever_m[j][link] + extra_lever_m;
     pad += iv.pad_rad[j] * lever;
     const double dq = std::abs(r.postures[iv.to][j] - r.postures[iv.from][j]);
     s1 += dq;
@@ -67,8 +68,23 @@ inline bool cannot_beat(double d2, double reach, double r, double best) {
   return need > 0 && d2 >= need * need;
 }
 
-void build_pieces(const RobotModel& model, const Rollout& rollout, SeparationWorkspace* ws) {
+void finish_piece(SweptPiece* p) {
+  p->mid = 0.25 * (p->a0 + p->b0 + p->a1 + p->b1);
+  p->reach = std::sqrt(std::max({(p->a0 - p->mid).squaredNorm(), (p->b0 - p->mid).squaredNorm(),
+                                 (p->a1 - p->mid).squaredNorm(), (p->b1 - p->mid).squaredNorm()})) +
+             p->grow;
+}
+
+Eigen::Vector3d in_cell(const RobotPose& pose, std::size_t last_joint,
+                        const std::array<float, 3>& v) {
+  return pose.joint_rotation[last_joint] * Eigen::Vector3d(v[0], v[1], v[2]) + pose.tool_point;
+}
+
+void build_pieces(const RobotModel& model, const Rollout& rollout, const Payload& payload,
+                  SeparationWorkspace* ws) {
   const std::size_t links = model.joint_count + 1;
+  const std::size_t tool = model.joint_count;  // the tool link's capsule index
+  const std::size_t last_joint = model.joint_count - 1;
   ws->piece_count = 0;
   for (std::size_t k = 0; k < rollout.interval_count; ++k) {
     const RolloutInterval& iv = rollout.intervals[k];
@@ -82,10 +98,22 @@ void build_pieces(const RobotModel& model, const Rollout& rollout, SeparationWor
       p.b1 = pb.capsules[l].b;
       p.still = iv.from == iv.to;
       p.grow = pa.capsules[l].radius + interval_pad_m(model, rollout, k, l);
-      p.mid = 0.25 * (p.a0 + p.b0 + p.a1 + p.b1);
-      p.reach = std::sqrt(std::max({(p.a0 - p.mid).squaredNorm(), (p.b0 - p.mid).squaredNorm(),
-                                    (p.a1 - p.mid).squaredNorm(), (p.b1 - p.mid).squaredNorm()})) +
-                p.grow;
+      finish_piece(&p);
+    }
+    // The held part moves with the flange: its points are at most their distance from the tool
+    // point farther from every joint axis than the tool point is.
+    for (std::size_t c = 0; c < payload.count; ++c) {
+      const protocol::PayloadCapsule& pc = payload.capsules[c];
+      const double reach = std::max(Eigen::Vector3d(pc.a[0], pc.a[1], pc.a[2]).norm(),
+                                    Eigen::Vector3d(pc.b[0], pc.b[1], pc.b[2]).norm());
+      SweptPiece& p = ws->pieces[ws->piece_count++];
+      p.a0 = in_cell(pa, last_joint, pc.a);
+      p.b0 = in_cell(pa, last_joint, pc.b);
+      p.a1 = in_cell(pb, last_joint, pc.a);
+      p.b1 = in_cell(pb, last_joint, pc.b);
+      p.still = iv.from == iv.to;
+      p.grow = static_cast<double>(pc.radius) + interval_pad_m(model, rollout, k, tool, reach);
+      finish_piece(&p);
     }
   }
 }
@@ -100,14 +128,17 @@ double approach_distance_m(const SeparationConfig& c, double t_s) {
 
 void compute_separation(const RobotModel& model, const SeparationConfig& config,
                         const Rollout& rollout, const HumanSnapshot& humans, double data_age_s,
-                        SeparationWorkspace* ws, SeparationResult* out) {
+                        const Payload& payload_in, SeparationWorkspace* ws,
+                        SeparationResult* out) {
+  Payload payload = payload_in;
+  payload.count = std::min(payload.count, protocol::kMaxPayloadCapsules);
   out->required_m = approach_distance_m(config, std::max(data_age_s, 0.0) + rollout.horizon_s) +
                     config.tracking_uncertainty_m + config.robot_uncertainty_m;
   for (std::size_t p = 0; p < rollout.posture_count; ++p) {
     forward_kinematics(model, rollout.postures[p], &ws->poses[p]);
   }
-  build_pieces(model, rollout, ws);
-  const std::size_t links = model.joint_count + 1;
+  build_pieces(model, rollout, payload, ws);
+  const std::size_t links = model.joint_count + 1 + payload.count;
   double best = std::numeric_limits<double>::infinity();
   out->any_sphere = false;
   out->human = out->sphere = out->interval = out->link = 0;

@@ -58,6 +58,7 @@ struct CheckerConfig {
   float max_sphere_radius_m = 1.0F;         // a single body sphere larger than this is absurd
   float max_abs_joint_rad = 4.0F * 3.14159265F;
   std::uint32_t max_plan_duration_us = 30'000'000;
+  float max_payload_extent_m = 2.0F;  // payload capsule points beyond this from the flange: absurd
 };
 
 struct CheckerCounters {

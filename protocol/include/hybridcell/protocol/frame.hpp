@@ -31,7 +31,9 @@ inline constexpr std::size_t kSphereSize = 17;
 inline constexpr std::size_t kPlanHeaderSize = 16;
 inline constexpr std::size_t kMaxSpheresPayload =
     kSpheresHeaderSize + kMaxHumans * (kHumanHeaderSize + kMaxSpheresPerHuman * kSphereSize);
-inline constexpr std::size_t kMaxPlanPayload = kPlanHeaderSize + kMaxWaypoints * (4 + 4 * kMaxJoints);
+inline constexpr std::size_t kPayloadCapsuleSize = 28;  // 7 float32
+inline constexpr std::size_t kMaxPlanPayload = kPlanHeaderSize + kMaxWaypoints * (4 + 4 * kMaxJoints) +
+                                               kMaxPayloadCapsules * kPayloadCapsuleSize;
 // Largest payload of any message at full capacity (HumanSpheres: 2204 bytes), and the largest frame.
 inline constexpr std::size_t kMaxPayloadSize =
     kMaxSpheresPayload > kMaxPlanPayload ? kMaxSpheresPayload : kMaxPlanPayload;

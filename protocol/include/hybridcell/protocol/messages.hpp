@@ -14,6 +14,7 @@ inline constexpr std::size_t kMaxHumans = 4;
 inline constexpr std::size_t kMaxSpheresPerHuman = 32;
 inline constexpr std::size_t kMaxWaypoints = 64;
 inline constexpr std::size_t kMaxJoints = 7;
+inline constexpr std::size_t kMaxPayloadCapsules = 2;
 
 enum class MsgType : std::uint8_t {
   kHeartbeat = 1,
@@ -64,12 +65,22 @@ struct Waypoint {
   std::array<float, kMaxJoints> q{};  // joint positions, rad
 };
 
+// A capsule the robot carries (the held part's envelope), in the flange frame: the last joint's
+// frame moved to the tool point. Metres.
+struct PayloadCapsule {
+  std::array<float, 3> a{}, b{};  // segment end points
+  float radius = 0;               // > 0
+};
+
 struct RobotPlan {
   std::uint32_t plan_id = 0;         // changes whenever the motion changes
   std::uint64_t start_time_us = 0;   // time of waypoint 0 in the common time base
   std::uint8_t joint_count = 0;      // 1..kMaxJoints
-  std::uint8_t waypoint_count = 0;   // 0..kMaxWaypoints; 0 means "robot holds still"
+  std::uint8_t waypoint_count = 0;   // 0..kMaxWaypoints; 0: no plan (worst-case roll-out)
   std::array<Waypoint, kMaxWaypoints> waypoints{};
+  // What the gripper holds during this plan (0: nothing); safety_mcu sweeps it with the tool.
+  std::uint8_t payload_count = 0;  // 0..kMaxPayloadCapsules
+  std::array<PayloadCapsule, kMaxPayloadCapsules> payload{};
 };
 
 enum class SafetyMode : std::uint8_t { kRun = 0, kSlow = 1, kStop = 2, kFault = 3 };

@@ -90,6 +90,9 @@ struct TransferPlan {
   Eigen::Isometry3d grasp_tool = Eigen::Isometry3d::Identity();  // tool pose at the grasp
   Eigen::Isometry3d place_tool = Eigen::Isometry3d::Identity();  // tool pose at the place
   double planning_time_s = 0;                                    // wall time spent in plan_transfer
+  // Largest distance from the tool point to any point of the part while held (m): the
+  // envelope the RobotPlan carries to safety_mcu (a sphere about the tool point).
+  double held_extent_m = 0;
 };
 
 class MotionPlanner {

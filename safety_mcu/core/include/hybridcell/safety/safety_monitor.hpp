@@ -87,6 +87,8 @@ struct MonitorConfig {
   SeparationConfig separation;
   BodyPlausibilityConfig body;
   RobotCheckConfig robot_checks;
+  // The largest thing the gripper may carry, swept when no plan (with its own payload) is used.
+  Payload max_payload;
 };
 
 struct CycleInputs {
@@ -169,6 +171,7 @@ class SafetyMonitor {
   PlanInput plan_;
   std::uint64_t plan_received_us_ = 0;  // monotonic; plan_.received_us is set per cycle
   Rollout rollout_;
+  Payload payload_;  // what this cycle sweeps with the tool
   SeparationWorkspace workspace_;
   CycleResult result_;
   MonitorCounters counters_;

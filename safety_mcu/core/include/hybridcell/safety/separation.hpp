@@ -82,20 +82,37 @@ struct SweptPiece {
   bool still = false;              // a0/b0 == a1/b1: a capsule, not a hull
 };
 
+// What the gripper carries (issue 19 §2): capsules in the flange frame (the last joint's frame
+// moved to the tool point), swept with the tool like one more link. From the plan while it is
+// used, else the configured largest payload envelope.
+struct Payload {
+  std::size_t count = 0;  // 0..protocol::kMaxPayloadCapsules
+  std::array<protocol::PayloadCapsule, protocol::kMaxPayloadCapsules> capsules{};
+};
+
 // Preallocated scratch for one robot: posed capsules for every roll-out posture.
 struct SeparationWorkspace {
   std::array<RobotPose, kMaxRolloutIntervals + 1> poses{};
   std::size_t piece_count = 0;
-  std::array<SweptPiece, kMaxRolloutIntervals * kMaxCapsules> pieces{};
+  std::array<SweptPiece, kMaxRolloutIntervals * (kMaxCapsules + protocol::kMaxPayloadCapsules)>
+      pieces{};
 };
 
+// `payload`: what the tool carries (nothing: the bare gripper). SeparationResult::link is then
+// joint_count + 1 + c for payload capsule c.
 void compute_separation(const RobotModel& model, const SeparationConfig& config,
                         const Rollout& rollout, const HumanSnapshot& humans, double data_age_s,
-                        SeparationWorkspace* ws, SeparationResult* out);
+                        const Payload& payload, SeparationWorkspace* ws, SeparationResult* out);
+inline void compute_separation(const RobotModel& model, const SeparationConfig& config,
+                               const Rollout& rollout, const HumanSnapshot& humans,
+                               double data_age_s, SeparationWorkspace* ws, SeparationResult* out) {
+  compute_separation(model, config, rollout, humans, data_age_s, Payload{}, ws, out);
+}
 
 // Distance growth for one interval and link (m): joint pads through the levers plus the chord
 // error of the straight joint-space segment between the interval's postures.
+// `extra_lever_m` lengthens every lever (a payload point's distance from the tool point).
 double interval_pad_m(const RobotModel& model, const Rollout& rollout, std::size_t interval,
-                      std::size_t link);
+                      std::size_t link, double extra_lever_m = 0.0);
 
 }  // namespace hybridcell::safety
