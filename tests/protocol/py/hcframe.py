@@ -32,7 +32,11 @@ REASONS = {
 
 
 def reason_names(bits):
-    return ",".join(n for b, n in REASONS.items() if bits & b) or "none"
+    """The names of the set bits; a bit the doc does not name as "bitN" (a receiver treats
+    it as "below RUN")."""
+    names = [n for b, n in REASONS.items() if bits & b]
+    names += ["bit%d" % i for i in range(32) if bits & (1 << i) and (1 << i) not in REASONS]
+    return ",".join(names) or "none"
 
 
 # CRC-32C: Castagnoli polynomial 0x1EDC6F41, reflected (0x82F63B78), init and xorout 0xFFFFFFFF.
