@@ -19,6 +19,8 @@ endfunction()
 
 hc_reliability_suite(reliability_channel test_channel_faults.cpp)
 hc_reliability_suite(reliability_robot test_robot_faults.cpp)
+# kuka_sim's behaviour faults against safety_mcu's stop-effect monitor and speed cross-check.
+hc_reliability_suite(reliability_stop_effect test_stop_effect.cpp)
 if(TARGET track_humans AND TARGET sim_kinects)
   hc_reliability_suite(reliability_host test_host_faults.cpp)
   add_dependencies(reliability_host track_humans sim_kinects)

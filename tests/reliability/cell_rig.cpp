@@ -56,6 +56,7 @@ class Host {
   }
   Host(const Host&) = delete;
   Host& operator=(const Host&) = delete;
+  void pause(bool paused) { paused_.store(paused); }
 
  private:
   void send(const protocol::Payload& p) {
@@ -75,6 +76,11 @@ class Host {
   void loop() {
     std::uint64_t next = mono_us();
     while (!stop_.load()) {
+      if (paused_.load()) {
+        sleep_ms(5);
+        next = mono_us();
+        continue;
+      }
       protocol::RobotPlan plan;
       plan.plan_id = 1;
       plan.start_time_us = mono_us();
@@ -114,6 +120,7 @@ class Host {
   std::uint64_t peer_session_ = 0;  // safety_mcu's connection id, echoed (protocol v2)
   std::uint32_t seq_ = 0;
   std::atomic<bool> stop_{false};
+  std::atomic<bool> paused_{false};
   std::thread thread_;
 };
 
@@ -160,7 +167,7 @@ void end_process(pid_t pid) {
 
 }  // namespace
 
-CellRig::CellRig(const RigOptions& o) {
+CellRig::CellRig(const RigOptions& o, const RobotRigOptions& ro) {
   char tmpl[] = "/tmp/hc_rel.XXXXXX";
   dir_ = mkdtemp(tmpl);
   mcu_port_ = free_loopback_port(SOCK_DGRAM);
@@ -174,10 +181,21 @@ CellRig::CellRig(const RigOptions& o) {
   for (int attempt = 0; attempt < 5; ++attempt) {
     modbus_port_ = free_loopback_port(SOCK_STREAM);
     motion_port_ = free_loopback_port(SOCK_STREAM);
-    sim_ = spawn_to_file({HC_KUKA_SIM, "--robot", HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot",
-                          "--modbus-port", std::to_string(modbus_port_), "--motion-port",
-                          std::to_string(motion_port_), "--log", dir_ + "/kuka_sim.log"},
-                         dir_ + "/kuka_sim.out");
+    std::vector<std::string> sim_args = {HC_KUKA_SIM, "--robot",
+                                         HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot"};
+    sim_args.insert(sim_args.end(),
+                    {"--modbus-port", std::to_string(modbus_port_), "--motion-port",
+                     std::to_string(motion_port_), "--log", dir_ + "/kuka_sim.log"});
+    if (ro.hardwired_stop) {
+      sim_args.push_back("--x11-file");
+      sim_args.push_back(dir_ + "/x11");
+    }
+    if (ro.sim_trace) {
+      sim_args.push_back("--trace");
+      sim_args.push_back(dir_ + "/kuka_trace");
+    }
+    sim_args.insert(sim_args.end(), ro.sim_args.begin(), ro.sim_args.end());
+    sim_ = spawn_to_file(sim_args, dir_ + "/kuka_sim.out");
     bool exited = false;
     for (int i = 0; i < 500 && slurp(dir_ + "/kuka_sim.out").find("ready") == std::string::npos; ++i) {
       int status = 0;
@@ -206,6 +224,7 @@ CellRig::CellRig(const RigOptions& o) {
       {"lock_memory", "false"},
       {"report_every_s", "0.5"}};
   for (const auto& [k, v] : base) conf = set_key(conf, k, v);
+  if (ro.hardwired_stop) conf = set_key(conf, "hardwired_stop_file", dir_ + "/x11");
   for (const auto& [k, v] : o.config) conf = set_key(conf, k, v);
   std::ofstream(dir_ + "/safety_mcu.conf") << conf;
   if (o.proxy) {
@@ -375,6 +394,15 @@ bool CellRig::inject_robot_fault(const std::string& kind, std::uint32_t ms) cons
   f.kind = kind;
   f.ms = ms;
   return c.send_fault(f) == hw::MotionStatusCode::kOk;
+}
+
+void CellRig::pause_host(bool paused) const {
+  if (host_) host_->pause(paused);
+}
+
+void CellRig::end_sim() {
+  end_process(sim_);
+  sim_ = -1;
 }
 
 RobotEvent first_robot_stop(const std::vector<RobotEvent>& events, std::uint64_t since_us) {

@@ -62,11 +62,21 @@ struct RigOptions {
   std::vector<std::pair<std::string, std::string>> config;  // safety_mcu.conf overrides
 };
 
+// The robot side of the rig, beyond RigOptions (a separate struct: the suites brace-initialise
+// RigOptions field by field). Defaults: as before.
+struct RobotRigOptions {
+  // The hardwired stop wired up (issue 19 §3): kuka_sim --x11-file <dir>/x11 and safety_mcu's
+  // hardwired_stop_file = <dir>/x11. Off: neither (the fieldbus stop only).
+  bool hardwired_stop = false;
+  bool sim_trace = false;             // kuka_sim --trace <dir>/kuka_trace (complete after end_sim)
+  std::vector<std::string> sim_args;  // more kuka_sim options (--initial-q ...)
+};
+
 class Host;
 
 class CellRig {
  public:
-  explicit CellRig(const RigOptions& options);
+  explicit CellRig(const RigOptions& options, const RobotRigOptions& robot = {});
   ~CellRig();
   CellRig(const CellRig&) = delete;
   CellRig& operator=(const CellRig&) = delete;
@@ -107,6 +117,11 @@ class CellRig {
   std::string mcu_log() const;
   // Sends a kuka_sim fault request over the motion channel (kind as in docs/fieldbus.md).
   bool inject_robot_fault(const std::string& kind, std::uint32_t ms) const;
+  // The host thread stops sending (true) or sends again (false): safety_mcu's data go stale.
+  // No effect without the host thread.
+  void pause_host(bool paused) const;
+  // Ends kuka_sim now (SIGTERM, it closes its --trace file); safety_mcu then loses its link.
+  void end_sim();
 
  private:
   std::string dir_, key_path_;
