@@ -149,30 +149,6 @@ int main(int argc, char** argv) {
     return fail(std::string("robot link activate failed: ") + link_status_name(st));
   }
 
-  // The link may connect in the background: wait, bounded, for its first good read, commanding
-  // stop all the while, so a slow connect is a start-up delay and not a latched FAULT. The stop
-  // is category 2 (drives stay on): a category 1 stop here would switch a healthy robot's
-  // drives off at every start and need an operator reset for no fault at all.
-  {
-    safety::StopCommand startup_command;
-    startup_command.safety_stop_1 = false;
-    startup_command.safety_stop_2 = true;
-    const std::uint64_t give_up = clock_us(CLOCK_MONOTONIC) + kLinkStartupTimeoutUs;
-    safety::RobotState probe;
-    hw::LinkStatus st = hw::LinkStatus::kDisconnected;
-    while (clock_us(CLOCK_MONOTONIC) < give_up) {
-      (void)link->write(clock_us(CLOCK_MONOTONIC), startup_command);
-      st = link->read(clock_us(CLOCK_MONOTONIC), &probe);
-      if (st == hw::LinkStatus::kOk) break;
-      timespec pause{0, static_cast<long>(cfg.cycle_period_us) * 1000L};
-      nanosleep(&pause, nullptr);
-    }
-    if (st != hw::LinkStatus::kOk) {
-      return fail(std::string("robot link gave no valid state within 5 s: ") +
-                  link_status_name(st));
-    }
-  }
-
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
@@ -184,9 +160,6 @@ int main(int argc, char** argv) {
   sigaction(SIGUSR1, &ignore, nullptr);  // was the reset input: now refused, and not fatal
 
   SafetyCycle cycle(cfg.robot, cfg.monitor, io, link.get(), &udp);
-  // 5 s of a 30 Hz host with plans and heartbeats is a few hundred datagrams; the kernel's
-  // receive buffer bounds them anyway.
-  const std::uint32_t stale = cycle.discard_queued(4096);
   auto stats = std::make_unique<LoopStats>();
   // The cycle's log lines go through the ring; its writer thread is created before SCHED_FIFO is
   // asked for, so it runs at normal priority and only it can block in write().
@@ -195,6 +168,37 @@ int main(int argc, char** argv) {
   if (!log_writer.started()) return fail("cannot start the log writer thread");
   const std::string notes = apply_realtime({cfg.lock_memory, cfg.rt_priority, cfg.cpu});
   if (!notes.empty()) std::fprintf(stderr, "safety_mcu: notice: %s", notes.c_str());
+  // The link may connect in the background: wait, bounded, for its first good read, commanding
+  // stop all the while, so a slow connect is a start-up delay and not a latched FAULT. The stop
+  // is category 2 (drives stay on): a category 1 stop here would switch a healthy robot's
+  // drives off at every start and need an operator reset for no fault at all. The heartbeat
+  // counts, and this comes after all other set-up, right before the loop: the controller's
+  // watchdog is two cycles (8 ms) and must not trip between these writes and the loop's.
+  {
+    safety::StopCommand startup_command;
+    startup_command.safety_stop_1 = false;
+    startup_command.safety_stop_2 = true;
+    const std::uint64_t give_up = clock_us(CLOCK_MONOTONIC) + kLinkStartupTimeoutUs;
+    safety::RobotState probe;
+    hw::LinkStatus st = hw::LinkStatus::kDisconnected;
+    while (clock_us(CLOCK_MONOTONIC) < give_up) {
+      ++startup_command.heartbeat;
+      (void)link->write(clock_us(CLOCK_MONOTONIC), startup_command);
+      st = link->read(clock_us(CLOCK_MONOTONIC), &probe);
+      if (st == hw::LinkStatus::kOk) break;
+      timespec pause{0, static_cast<long>(cfg.cycle_period_us) * 1000L};
+      nanosleep(&pause, nullptr);
+    }
+    if (st != hw::LinkStatus::kOk) {
+      return fail(std::string("robot link gave no valid state within 5 s: ") +
+                  link_status_name(st));
+    }
+    cycle.continue_heartbeat(startup_command.heartbeat);
+  }
+
+  // 5 s of a 30 Hz host with plans and heartbeats is a few hundred datagrams; the kernel's
+  // receive buffer bounds them anyway.
+  const std::uint32_t stale = cycle.discard_queued(4096);
   std::printf(
       "safety_mcu: event=start robot=\"%s\" cycle_us=%u fieldbus=%s udp=%s:%u time_base=%s "
       "discarded=%u control=%s\n",

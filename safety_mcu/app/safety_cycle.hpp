@@ -64,6 +64,8 @@ class SafetyCycle {
   const CycleResult& run(std::uint64_t now_us, bool overrun, bool reset_input) {
     return run(now_us, kSameClock, overrun, reset_input, false);
   }
+  // Before the first run(): the heartbeat of the last start-up command written to the link.
+  void continue_heartbeat(std::uint16_t last_sent) { monitor_.continue_heartbeat(last_sent); }
 
   // Drops, unchecked, up to `max_datagrams` datagrams that queued in the socket before the loop
   // started (while the robot link was coming up, up to 5 s): they are stale by then, and

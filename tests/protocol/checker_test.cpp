@@ -312,3 +312,17 @@ TEST(Checker, AWrongSessionFrameDoesNotMoveTheSequenceWindow) {
   CHECK(bound.check(ch.frame(spheres(1, 5), kT0, &old), kT0, &out) == Verdict::kWrongSession);
   LONGS_EQUAL(1, bound.last_sequence());
 }
+
+TEST(Checker, RejectsAnAbsurdPayloadCapsule) {
+  RobotPlan p = plan(6, 3);
+  p.payload_count = 1;
+  p.payload[0].radius = 0.2F;
+  CHECK(feed(ch.frame(p, kT0), kT0) == Verdict::kAccept);
+  p.payload[0].radius = 0.0F;
+  CHECK(feed(ch.frame(p, kT0), kT0) == Verdict::kOutOfRange);
+  p.payload[0].radius = 0.2F;
+  p.payload[0].b[1] = std::nanf("");
+  CHECK(feed(ch.frame(p, kT0), kT0) == Verdict::kOutOfRange);
+  p.payload[0].b[1] = 3.0F;  // 3 m from the flange
+  CHECK(feed(ch.frame(p, kT0), kT0) == Verdict::kOutOfRange);
+}

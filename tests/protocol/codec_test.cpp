@@ -287,7 +287,7 @@ TEST(Codec, EveryNonZeroReservedPayloadByteIsMalformed) {
     std::size_t first, count;  // reserved bytes, offsets within the payload
   };
   const Case cases[] = {
-      {Heartbeat{}, 9, 3}, {spheres(1, 2), 9, 3}, {plan(6, 2), 14, 2}, {status(), 2, 2}};
+      {Heartbeat{}, 9, 3}, {spheres(1, 2), 9, 3}, {plan(6, 2), 15, 1}, {status(), 2, 2}};
   for (const Case& c : cases) {
     for (std::size_t i = c.first; i < c.first + c.count; ++i) {
       auto buf = encoded(c.payload);
@@ -343,4 +343,27 @@ TEST(Codec, TheEchoConnectionIdRoundTrips) {
   Frame f;
   CHECK(decode(buf, Key{}, &f) == DecodeStatus::kOk);
   CHECK(f.header.echo_connection_id == h.echo_connection_id);
+}
+
+TEST(Codec, APlanCarriesThePayloadCapsulesOfTheHeldPart) {
+  RobotPlan p = plan(6, 3);
+  p.payload_count = 2;
+  p.payload[0] = PayloadCapsule{{0.0F, 0.0F, 0.05F}, {0.0F, 0.0F, 0.25F}, 0.12F};
+  p.payload[1] = PayloadCapsule{{0.1F, 0.0F, 0.0F}, {-0.1F, 0.0F, 0.0F}, 0.03F};
+  const auto buf = encoded(p);
+  LONGS_EQUAL(kHeaderSize + 16 + 3 * (4 + 24) + 2 * kPayloadCapsuleSize + kCrcSize, buf.size());
+  Frame f;
+  CHECK(decode(buf, Key{}, &f) == DecodeStatus::kOk);
+  const auto& back = std::get<RobotPlan>(f.payload);
+  LONGS_EQUAL(2, back.payload_count);
+  DOUBLES_EQUAL(0.25, back.payload[0].b[2], 1e-7);
+  DOUBLES_EQUAL(0.03, back.payload[1].radius, 1e-7);
+}
+
+TEST(Codec, APayloadCountBeyondCapacityIsRefused) {
+  RobotPlan p = plan(6, 1);
+  p.payload_count = kMaxPayloadCapsules + 1;
+  std::vector<std::uint8_t> buf(kMaxFrameSize);
+  std::size_t n = 0;
+  CHECK(encode(header(1, 1), p, Key{}, buf, &n) == DecodeStatus::kInvalidMessage);
 }

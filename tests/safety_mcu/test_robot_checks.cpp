@@ -185,6 +185,33 @@ TEST(StopEffectInTheMonitor, AnIneffectiveStopLatchesFaultAndOpensTheHardwiredSt
   CHECK(r->robot_check == RobotCheckFault::kStopNotAcknowledged);
 }
 
+TEST(StopEffectInTheMonitor, SpeedsThatDisagreeWithTheMotionAlsoOpenTheHardwiredStop) {
+  // A frozen or lying state hides whether the arm brakes: the fieldbus alone is not trusted.
+  const RobotModel model = testing::load_shipped_robot();
+  MonitorConfig config;
+  SafetyMonitor monitor(model, config);
+  RobotState s = testing::state_at(model, JointVector{});
+  s.q[0] = -1.0;
+  s.stop = StopState::kStop2Ramping;
+  std::uint64_t now = 1'000'000;
+  std::uint16_t echo = 0;
+  const CycleResult* r = nullptr;
+  for (int i = 0; i < 50; ++i) {
+    now += kCycle;
+    s.q[0] += 2.0 * kCycle * 1e-6;  // moves at 2 rad/s, reports qd = 0
+    s.command_echo = echo;
+    CycleInputs in;
+    in.now_us = now;
+    in.robot_read_ok = true;
+    in.robot = &s;
+    r = &monitor.step(in);
+    echo = r->command.heartbeat;
+    if (r->mode == protocol::SafetyMode::kFault) break;
+  }
+  CHECK(r->fault_flags & protocol::kReasonSpeedMismatch);
+  CHECK_TRUE(r->command.hardwired_stop);
+}
+
 TEST(StopEffectInTheMonitor, AStateIsRolledOutFromItsOwnTime) {
   const RobotModel model = testing::load_shipped_robot();
   MonitorConfig config;

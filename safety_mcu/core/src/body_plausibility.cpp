@@ -33,7 +33,7 @@ const char* to_string(BodyVerdict v) {
 }
 
 BodyVerdict judge_bodies(const protocol::HumanSpheres& msg, const HumanSnapshot* previous,
-                         const BodyPlausibilityConfig& config) {
+                         double received_interval_s, const BodyPlausibilityConfig& config) {
   const std::size_t humans = std::min<std::size_t>(msg.human_count, protocol::kMaxHumans);
   for (std::size_t h = 0; h < humans; ++h) {
     const protocol::Human& hu = msg.humans[h];
@@ -52,11 +52,11 @@ BodyVerdict judge_bodies(const protocol::HumanSpheres& msg, const HumanSnapshot*
     if (previous == nullptr) continue;
     const int p = previous_index(*previous, hu.id);
     if (p < 0 || !judged(previous->state[static_cast<std::size_t>(p)])) continue;
-    // Older or equal capture: the interval is 0 and only the noise is tolerated.
-    const double dt_s =
+    const double capture_dt_s =
         msg.capture_time_us > previous->capture_time_us
             ? static_cast<double>(msg.capture_time_us - previous->capture_time_us) * 1e-6
             : 0.0;
+    const double dt_s = std::max(capture_dt_s, std::max(received_interval_s, 0.0));
     const double reach = config.max_speed_m_s * dt_s + config.noise_m;
     const std::size_t common =
         std::min(n, previous->sphere_count[static_cast<std::size_t>(p)]);

@@ -42,7 +42,9 @@ void SafetyMonitor::accept_spheres(const protocol::HumanSpheres& msg, std::uint6
     ++counters_.stale_spheres_ignored;
     return;
   }
-  body_verdict_ = judge_bodies(msg, have_humans_ ? &humans_ : nullptr, config_.body);
+  const double received_s =
+      have_humans_ ? static_cast<double>(now_us - humans_received_us_) * 1e-6 : 0.0;
+  body_verdict_ = judge_bodies(msg, have_humans_ ? &humans_ : nullptr, received_s, config_.body);
   if (body_verdict_ != BodyVerdict::kPlausible) ++counters_.implausible_bodies;
   make_snapshot(msg, &humans_);
   have_humans_ = true;
@@ -143,7 +145,10 @@ std::uint32_t SafetyMonitor::fault_causes(const CycleInputs& in) {
   }
   const std::uint64_t write_gap = in.now_us - last_good_write_us_;
   counters_.longest_write_gap_us = std::max(counters_.longest_write_gap_us, write_gap);
-  if (write_gap > config_.max_write_gap_us) f |= protocol::kReasonOverrun;
+  // A write that failed because the link did is that fault already, not a stall of the loop.
+  if (write_gap > config_.max_write_gap_us && (f & protocol::kReasonFieldbus) == 0) {
+    f |= protocol::kReasonOverrun;
+  }
   have_prev_step_ = true;
   prev_step_us_ = in.now_us;
   return f;
@@ -295,7 +300,10 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
       config_.tri_modal && in.now_us - last_slow_cause_us_ < config_.hold_time_us;
 
   StopCommand& cmd = result_.command;
-  cmd.hardwired_stop = (result_.fault_flags & protocol::kReasonStopIneffective) != 0;
+  // Once the controller's stop or its speed signals are proven wrong, the fieldbus alone is not
+  // trusted to stop it (a frozen state hides whether it brakes).
+  cmd.hardwired_stop =
+      (result_.fault_flags & (protocol::kReasonStopIneffective | protocol::kReasonSpeedMismatch)) != 0;
   if (result_.fault_flags != 0) {
     result_.mode = SafetyMode::kFault;
     result_.reasons = result_.fault_flags | stops_now | protocol::kReasonResetRequired;

@@ -4,7 +4,10 @@
 //   - be carried by at least `min_spheres` spheres (a body is never one point);
 //   - fit a body: every sphere centre within `max_body_radius_m` of the centres' mean;
 //   - not move faster than a human can: a sphere present in the previous message of the same
-//     tracker id moved at most max_speed_m_s x (capture interval) + noise_m since then.
+//     tracker id moved at most max_speed_m_s x interval + noise_m since then, the interval being
+//     the larger of the two capture times' difference and the caller's receive interval (a
+//     tracker's capture time is that of its oldest measurement, which may stay put while newer
+//     sensors move the body).
 // Lost and implausible people are not judged here: the safety loop stops for them anyway.
 //
 // Pure, allocation-free, no exceptions; cost O(humans x spheres) (about 0.3 µs at capacity).
@@ -35,10 +38,11 @@ enum class BodyVerdict : std::uint8_t {
 };
 const char* to_string(BodyVerdict v);
 
-// `previous`: the snapshot held before `msg` (nullptr: none, so no speed check). The first
-// implausible person decides the verdict.
+// `previous`: the snapshot held before `msg` (nullptr: none, so no speed check);
+// `received_interval_s`: time between the two messages' arrival. The first implausible person
+// decides the verdict.
 [[nodiscard]] BodyVerdict judge_bodies(const protocol::HumanSpheres& msg,
-                                       const HumanSnapshot* previous,
+                                       const HumanSnapshot* previous, double received_interval_s,
                                        const BodyPlausibilityConfig& config);
 
 }  // namespace hybridcell::safety

@@ -148,6 +148,10 @@ class SafetyMonitor {
   // One cycle's decision. The reference stays valid until the next call.
   const CycleResult& step(const CycleInputs& in);
 
+  // Before the first step: the heartbeat the caller last sent the controller itself (start-up
+  // writes), so the commands' heartbeats, and the echo check, continue from it.
+  void continue_heartbeat(std::uint16_t last_sent) { heartbeat_ = last_sent; }
+
   const MonitorCounters& counters() const { return counters_; }
   const MonitorConfig& config() const { return config_; }
   const RobotModel& model() const { return model_; }
