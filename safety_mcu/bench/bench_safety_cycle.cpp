@@ -76,14 +76,17 @@ std::uint64_t now_ns() {
          static_cast<std::uint64_t>(ts.tv_nsec);
 }
 
-// Two humans standing at the arm's side within reach of the roll-out, each 24 spheres.
-protocol::HumanSpheres scene(std::mt19937& rng, std::uint64_t capture_us) {
+// Two humans standing at the arm's side within reach of the roll-out, each 24 spheres; `shift_m`
+// moves them away along y (--shift): where their gap is just above the required separation the
+// search cannot stop at the first violation and culls least, the longest path.
+protocol::HumanSpheres scene(std::mt19937& rng, std::uint64_t capture_us, double shift_m) {
   std::uniform_real_distribution<double> u(-1, 1);
   protocol::HumanSpheres hs;
   hs.capture_time_us = capture_us;
   hs.human_count = 2;
   for (std::size_t h = 0; h < 2; ++h) {
-    const double cx = 0.6 + 0.4 * u(rng), cy = (h == 0 ? 0.9 : -0.9) + 0.2 * u(rng);
+    const double side = h == 0 ? 1.0 : -1.0;
+    const double cx = 0.6 + 0.4 * u(rng), cy = side * (0.9 + shift_m) + 0.2 * u(rng);
     protocol::Human& hm = hs.humans[h];
     hm.state = protocol::TrackingState::kTracked;
     hm.sphere_count = 24;
@@ -121,6 +124,7 @@ int main(int argc, char** argv) {
   long cycles = 1'000'000;
   bool json = false, worst = false, rt = false;
   long waypoints = 2;
+  double shift_m = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--cycles") == 0 && i + 1 < argc) {
       cycles = std::strtol(argv[++i], nullptr, 10);
@@ -136,11 +140,17 @@ int main(int argc, char** argv) {
       }
     } else if (std::strcmp(argv[i], "--rt") == 0) {
       rt = true;
+    } else if (std::strcmp(argv[i], "--shift") == 0 && i + 1 < argc) {
+      shift_m = std::strtod(argv[++i], nullptr);
+      if (!(shift_m >= 0 && shift_m <= 5)) {
+        std::fprintf(stderr, "bench_safety_cycle: --shift must be 0..5 m\n");
+        return 2;
+      }
     } else {
       std::fprintf(
           stderr,
           "usage: bench_safety_cycle [--cycles N] [--worst-case-rollout] [--waypoints N] [--rt] "
-          "[--json]\n");
+          "[--shift M] [--json]\n");
       return 2;
     }
   }
@@ -155,6 +165,14 @@ int main(int argc, char** argv) {
   MonitorConfig cfg;
   cfg.rollout.min_horizon_s = 0.5;
   cfg.hold_time_us = 0;
+  // The bench's arm keeps swinging while STOP is commanded: the stop-effect checks run every
+  // cycle (their cost is measured) but their tolerances are opened so the monitor stays out of
+  // a latched FAULT, as a controller that obeys would keep it.
+  cfg.robot_checks.stop_ack_slack_s = 1e6;
+  cfg.robot_checks.envelope_tolerance_rad_s = 1e6;
+  // The 64 scenes rotate every cycle, so their bodies "jump": judged (the cost is in), not held
+  // against them.
+  cfg.body.max_speed_m_s = 1e6;
   SafetyMonitor monitor(model, cfg);
 
   // The arm swings A1 at 2 rad/s with the elbow bent, following a plan (unless
@@ -175,7 +193,7 @@ int main(int argc, char** argv) {
   constexpr int kScenes = 64;
   std::vector<protocol::HumanSpheres> scenes;
   scenes.reserve(kScenes);
-  for (int i = 0; i < kScenes; ++i) scenes.push_back(scene(rng, 0));
+  for (int i = 0; i < kScenes; ++i) scenes.push_back(scene(rng, 0, shift_m));
 
   std::vector<std::uint32_t> ns(static_cast<std::size_t>(cycles));
   if (rt) {
@@ -183,7 +201,7 @@ int main(int argc, char** argv) {
     if (!notes.empty()) std::fprintf(stderr, "bench_safety_cycle: notice: %s", notes.c_str());
   }
   std::uint64_t t_us = 1'000'000;
-  int runs = 0, stops = 0, plan_cycles = 0;
+  int runs = 0, stops = 0, faults = 0, plan_cycles = 0;
   const long long steal0 = steal_jiffies();
   g_allocs.store(0);
   g_armed.store(true);
@@ -217,6 +235,7 @@ int main(int argc, char** argv) {
     }
     if (r.mode == protocol::SafetyMode::kRun) ++runs;
     if (r.mode == protocol::SafetyMode::kStop) ++stops;
+    if (r.mode == protocol::SafetyMode::kFault) ++faults;
     if (r.rollout_source == RolloutSource::kPlan) ++plan_cycles;
     // A SCHED_FIFO task that never sleeps is throttled by the kernel (sched_rt_runtime_us,
     // 950 ms per second), which would show up as a 50 ms "cycle". The real loop sleeps every
@@ -265,9 +284,11 @@ int main(int argc, char** argv) {
         "{\"cycles\": %ld, \"rollout\": \"%s\", \"intervals\": %zu, \"horizon_s\": 0.5, "
         "\"spheres\": 48, \"mean_us\": %.3f, \"median_us\": %.3f, \"p99_us\": %.3f, "
         "\"p9999_us\": %.3f, \"max_us\": %.3f, \"allocations\": %ld, \"run_cycles\": %d, "
-        "\"stop_cycles\": %d, \"rt\": %s, \"scene_worst_us\": %.3f, \"steal_jiffies\": %lld}\n",
+        "\"stop_cycles\": %d, \"fault_cycles\": %d, \"plan_cycles\": %d, \"shift_m\": %.2f, "
+        "\"rt\": %s, \"scene_worst_us\": %.3f, \"steal_jiffies\": %lld}\n",
         cycles, worst ? "worst_case" : "plan", cfg.rollout.intervals, mean, median, p99, p9999, max,
-        allocations, runs, stops, rt ? "true" : "false", scene_max_us, steal);
+        allocations, runs, stops, faults, plan_cycles, shift_m, rt ? "true" : "false",
+        scene_max_us, steal);
   }
   return allocations == 0 ? 0 : 1;
 }

@@ -142,8 +142,14 @@ TEST(SeparationProperty, NeverRunsWhenTheTrueSweptDistanceIsBelowTheRequiredSepa
       }
     }
     // The computed gap must never be larger than any distance actually reachable.
-    worst_slack = std::min(worst_slack, true_gap - r.separation.min_gap_m);
-    CHECK_TRUE(r.separation.min_gap_m <= true_gap + 1e-3);
+    // The computed gap never exceeds any distance actually reachable, where it is exact; below
+    // the required separation the search stops at the first such gap (separation.hpp).
+    if (r.separation.exact) {
+      worst_slack = std::min(worst_slack, true_gap - r.separation.min_gap_m);
+      CHECK_TRUE(r.separation.min_gap_m <= true_gap + 1e-3);
+    } else {
+      CHECK_TRUE(r.separation.min_gap_m < r.separation.required_m);
+    }
     if (true_gap < r.separation.required_m) {
       ++violations;
       CHECK_TEXT(r.mode != protocol::SafetyMode::kRun, "RUN although a sphere is too close");

@@ -270,7 +270,9 @@ void plan_rollout(const RobotModel& m, const RolloutConfig& c, const PlanInput& 
     const double tb = std::max(out->horizon_s - tr, 0.0);
     for (std::size_t j = 0; j < n; ++j) {
       const double a = m.joints[j].max_accel_rad_s2;
-      iv.pad_rad[j] = c.plan_tolerance_rad + c.plan_velocity_tolerance_rad_s * out->horizon_s +
+      // Both speed errors (the tolerated one and the one gained in T_r) act fully during T_r
+      // and decay to zero with the path-synchronous stop over T_b.
+      iv.pad_rad[j] = c.plan_tolerance_rad + c.plan_velocity_tolerance_rad_s * (tr + 0.5 * tb) +
                       0.5 * a * tr * tr + 0.5 * a * tr * tb;
     }
     // A waypoint inside the interval bends the joint path away from the straight segment; on

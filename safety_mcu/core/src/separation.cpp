@@ -141,6 +141,7 @@ void compute_separation(const RobotModel& model, const SeparationConfig& config,
   const std::size_t links = model.joint_count + 1 + payload.count;
   double best = std::numeric_limits<double>::infinity();
   out->any_sphere = false;
+  out->exact = true;
   out->human = out->sphere = out->interval = out->link = 0;
   for (std::size_t pi = 0; pi < ws->piece_count; ++pi) {
     const SweptPiece& p = ws->pieces[pi];
@@ -172,6 +173,14 @@ void compute_separation(const RobotModel& model, const SeparationConfig& config,
           out->sphere = i;
           out->interval = pi / links;
           out->link = pi % links;
+          // The decision is made: a gap below the required separation is a STOP whatever the
+          // rest of the swept volume holds, so the search ends here (SeparationResult).
+          if (!(best >= out->required_m)) {
+            out->exact = false;
+            out->min_gap_m = best;
+            out->any_sphere = true;
+            return;
+          }
         }
       }
     }

@@ -67,7 +67,11 @@ struct HumanSnapshot {
 void make_snapshot(const protocol::HumanSpheres& msg, HumanSnapshot* out);
 
 struct SeparationResult {
-  double min_gap_m = 0;     // smallest surface gap over spheres x swept volume (<0: overlap)
+  // Smallest surface gap over spheres x swept volume (<0: overlap), exact when it is at least
+  // required_m; below that, the first gap found below required_m (the search stops there, the
+  // decision being made; `exact` is then false) - an upper bound of the smallest.
+  double min_gap_m = 0;
+  bool exact = true;
   double required_m = 0;    // S_h + C + Z_d + Z_r for this cycle
   bool any_sphere = false;  // false when nobody is tracked: min_gap_m is then +inf
   std::size_t human = 0, sphere = 0, interval = 0, link = 0;  // where the minimum is
