@@ -4,8 +4,8 @@
 //   - ignore_stop2, no_brake, slow_brake: the fault, then a commanded STOP (the host falls
 //     silent: its data go stale). safety_mcu must FAULT with kReasonStopIneffective and open the
 //     hardwired stop; kuka_sim must log stop0 with the drives off and its trace reach standstill;
-//   - qd_zero, freeze_state: the fault in RUN. safety_mcu must FAULT with kReasonSpeedMismatch;
-//     the fieldbus stop 1 (which the controller still obeys) must brake the arm to standstill;
+//   - qd_zero, freeze_state: the fault in RUN. safety_mcu must FAULT with kReasonSpeedMismatch
+//     and open the hardwired stop too (the state cannot show whether the arm brakes): stop0;
 //   - no fault: a commanded STOP brakes inside the braking envelope and safety_mcu does not FAULT.
 // Every time comes from the processes' own logs (CLOCK_MONOTONIC) and kuka_sim's --trace (the
 // true motion). No sample is voided: each one meets its bound or the test fails. A FAULT of a
@@ -58,7 +58,7 @@ constexpr double kBrakingS = kVAfter / (650 * kDeg);
 // included: what the integrator's data sheet promises.
 constexpr double kAt50 = (0.50 - 0.33) / (0.66 - 0.33);
 constexpr double kStop0TimeMs = 1000 * (0.19 + (0.34 - 0.19) * kAt50);  // 267 ms
-constexpr double kStop1TimeMs = 1000 * (0.20 + (0.37 - 0.20) * kAt50);  // 288 ms
+// (STOP 1 data: 0.20 + (0.37 - 0.20) x 0.5 = 288 ms; every row now ends in STOP 0.)
 
 // Bounds, ms. A stop decided in cycle k is written in k and monitored from cycle k + 1.
 // No stop state: FAULT in the first cycle after reaction_time_s + stop_ack_slack_s.
@@ -322,10 +322,12 @@ std::string run_once(const Row& r) {
   }
   CHECK_TRUE(fault_ms <= r.fault_bound_ms + scheduling_allowance_ms());
 
-  const std::string via = r.after == Trigger::kStop ? "stop0" : "stop1_braking";
+  // Every row's FAULT opens the hardwired stop: an ineffective stop (bit 14) and speeds that
+  // disagree with the motion (bit 15, a frozen or lying state hides whether the arm brakes).
+  const std::string via = "stop0";
   const RobotEvent braked = robot_event(rig, fault.t_us, via);
   CHECK_TRUE_TEXT(braked.t_us != 0, ("kuka_sim logged no " + via).c_str());
-  if (r.after == Trigger::kStop) CHECK_FALSE(braked.drives_on);
+  CHECK_FALSE(braked.drives_on);
   const std::uint64_t rest = rest_after(trace, fault.t_us);
   CHECK_TRUE_TEXT(rest != 0, "the trace never reached standstill");
   const RobotEvent stop0 = robot_event(rig, fault.t_us, "stop0");
@@ -333,7 +335,7 @@ std::string run_once(const Row& r) {
     std::printf("  the hardwired stop followed %.1f ms after the FAULT (stop0 in kuka_sim's log)\n",
                 ms_between(fault.t_us, stop0.t_us));
   }
-  const double stop_data_ms = r.after == Trigger::kStop ? kStop0TimeMs : kStop1TimeMs;
+  const double stop_data_ms = kStop0TimeMs;
   row_line(r.row, "FAULT -> kuka_sim " + via + " (log)", ms_between(fault.t_us, braked.t_us),
            kRobotReactsMs, 1, 0);
   row_line(r.row, "FAULT -> standstill (trace)", ms_between(fault.t_us, rest), stop_data_ms, 1, 0);
@@ -370,12 +372,12 @@ TEST(StopEffect, AControllerBrakingTooSlowlyFaultsOutsideTheEnvelopeAndTheHardwi
                    kEnvelopeBoundMs});
 }
 
-TEST(StopEffect, AControllerReportingZeroSpeedWhileMovingFaultsAndStop1BrakesTheArm) {
+TEST(StopEffect, AControllerReportingZeroSpeedWhileMovingFaultsAndTheHardwiredStopHaltsIt) {
   stop_effect_row(
       {"qd_zero", "qd_zero", Trigger::kNone, protocol::kReasonSpeedMismatch, kMismatchBoundMs});
 }
 
-TEST(StopEffect, AControllerFreezingItsStateFaultsAndStop1BrakesTheArm) {
+TEST(StopEffect, AControllerFreezingItsStateFaultsAndTheHardwiredStopHaltsIt) {
   stop_effect_row({"freeze_state", "freeze_state", Trigger::kNone, protocol::kReasonSpeedMismatch,
                    kMismatchBoundMs + kCycleMs});
 }

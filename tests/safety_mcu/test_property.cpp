@@ -161,9 +161,6 @@ TEST(SeparationProperty, NeverRunsWhenTheTrueSweptDistanceIsBelowTheRequiredSepa
       "roll-outs, smallest (true - computed) gap %.4f m\n",
       kScenes, violations, runs, plans, worst_slack);
   CHECK_TRUE(violations > kScenes / 10);  // the property is exercised
-  // And the monitor is not simply always stopping. Since the plan roll-out covers a robot that
-  // leaves the plan with full acceleration until the stop takes effect (issue 19 §2), fewer
-  // scenes run: 27 of 300 at seed 7151, 63 before.
-  CHECK_TRUE(runs > kScenes / 20);
+  CHECK_TRUE(runs > kScenes / 10);        // and the monitor is not simply always stopping
   CHECK_TRUE(plans > kScenes / 4);
 }

@@ -261,19 +261,16 @@ void plan_rollout(const RobotModel& m, const RolloutConfig& c, const PlanInput& 
     iv.to = static_cast<std::uint8_t>(k + 1);
     iv.pad_rad = JointVector{};
     // The robot follows the plan within plan_tolerance_rad now, at a speed within
-    // plan_velocity_tolerance_rad_s of lambda x the planned one; until the stop request takes
-    // effect (T_r) it may leave the plan with full acceleration, and the speed it gained then
-    // decays to zero over the braking time T_b (path-synchronous), travelling half as far as at
-    // constant speed. A posture of any interval may be reached as late as the horizon (a
-    // robot slower than planned), so every interval gets the deviation at the horizon.
+    // plan_velocity_tolerance_rad_s of lambda x the planned one. Until the stop request takes
+    // effect (T_r) it may leave the plan with full acceleration (issue 19 §2): by then it is off
+    // by up to the tolerated speed error x T_r + a T_r^2 / 2. From then on the controller brakes
+    // along its commanded path (KR C4 STOP 1/2 keep the path; the plan is that path), so the
+    // deviation does not grow further (an assumption the safety case states). A posture of any
+    // interval may be reached as late as T_r, so every interval gets the full deviation.
     const double tr = total_reaction_s(m, c);
-    const double tb = std::max(out->horizon_s - tr, 0.0);
     for (std::size_t j = 0; j < n; ++j) {
       const double a = m.joints[j].max_accel_rad_s2;
-      // Both speed errors (the tolerated one and the one gained in T_r) act fully during T_r
-      // and decay to zero with the path-synchronous stop over T_b.
-      iv.pad_rad[j] = c.plan_tolerance_rad + c.plan_velocity_tolerance_rad_s * (tr + 0.5 * tb) +
-                      0.5 * a * tr * tr + 0.5 * a * tr * tb;
+      iv.pad_rad[j] = c.plan_tolerance_rad + c.plan_velocity_tolerance_rad_s * tr + 0.5 * a * tr * tr;
     }
     // A waypoint inside the interval bends the joint path away from the straight segment; on
     // a piecewise-linear path the largest deviation is at a waypoint, so widening the pad by
