@@ -174,9 +174,14 @@ struct RobotDriver::Impl {
       rp.joint_count = static_cast<std::uint8_t>(robot.joint_count);
       rp.waypoint_count = 0;
     }
-    // The part the gripper carries during this transfer (issue 19 §2): a sphere about the tool
-    // point that holds all of it, for the whole transfer (before the pick too: conservative).
-    if (active && plan.held_extent_m > 0) {
+    // The part the gripper carries (issue 19 §2): a sphere about the tool point that holds all
+    // of it, from a second before the pick ends (the plan window reaches that far ahead, so the
+    // roll-out that sweeps the lift already knows) until the place ends (jobs: move, pick, move,
+    // place, move).
+    const double progress_now = std::max(progress_s, tracker.progress_s());
+    const bool holding = plan.job_end_s.size() >= 4 && progress_now >= plan.job_end_s[1] - 1.0 &&
+                         progress_now <= plan.job_end_s[3];
+    if (config.declare_payload && active && holding && plan.held_extent_m > 0) {
       rp.payload_count = 1;
       rp.payload[0] = protocol::PayloadCapsule{};
       rp.payload[0].radius = static_cast<float>(plan.held_extent_m + 0.005);

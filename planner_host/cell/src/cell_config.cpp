@@ -182,6 +182,11 @@ CellConfig parse_cell_config(const std::string& text, const std::string& origin)
   c.robot_base_m = r.vec3(robot, "robot", "base_position_m");
   c.robot_base_rpy_deg = r.vec3(robot, "robot", "base_rpy_deg", -360, 360);
   c.robot_kind = r.string_or(robot, "robot", "controller", "kuka_sim");
+  const std::string payload = r.string_or(robot, "robot", "declare_payload", "off");
+  if (payload != "on" && payload != "off") {
+    throw CellConfigError(origin + ": robot.declare_payload must be \"on\" or \"off\", got \"" + payload + "\"");
+  }
+  c.declare_payload = payload == "on";
   if (c.robot_kind != "kuka_sim" && c.robot_kind != "kuka_krc4") {
     r.fail("robot.controller", "must be \"kuka_sim\" or \"kuka_krc4\", got \"" + c.robot_kind + "\"");
   }

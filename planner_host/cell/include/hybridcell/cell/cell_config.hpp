@@ -100,6 +100,11 @@ struct CellConfig {
     std::string key_file;
   } endpoints;
   std::string robot_kind = "kuka_sim";  // "kuka_sim" or "kuka_krc4" (informational + checks)
+  // robot.declare_payload "on": every RobotPlan declares the held part to safety_mcu (a sphere
+  // about the tool point holding all of it, while it is held). "off" (default): no payload is
+  // declared; the simulated cell's worker stands where only the bare gripper clears (issue 21
+  // reworks that), so the shipped cells keep it off.
+  bool declare_payload = false;
   CellTimings timings;
 };
 
