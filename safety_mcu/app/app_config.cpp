@@ -73,7 +73,9 @@ bool parse_monitor(KvDocument& doc, MonitorConfig* m, std::string* e) {
          doc.opt_double("plan_tolerance_rad", 0, 0.5, &r.plan_tolerance_rad, e) &&
          doc.opt_double("plan_velocity_tolerance_rad_s", 0, 5, &r.plan_velocity_tolerance_rad_s, e) &&
          doc.opt_double("plan_max_lag_s", 0, 2, &r.plan_max_lag_s, e) &&
-         doc.opt_double("plan_max_lead_s", 0, 2, &r.plan_max_lead_s, e);
+         doc.opt_double("plan_max_lead_s", 0, 2, &r.plan_max_lead_s, e) &&
+         get_choice(doc, "plan_deviation_by_acceleration", "false", "true",
+                    &r.plan_deviation_by_acceleration, e);
 }
 
 // The human-data checks of issue 18: capture in the future, body plausibility, start.

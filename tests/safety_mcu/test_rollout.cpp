@@ -405,6 +405,7 @@ TEST(Rollout, APlanThatStartsLaterIsNoHoldStill) {
 // acceleration; the plan's intervals must cover that deviation (then the controller brakes
 // along its commanded path, the plan).
 TEST(Rollout, CoversARobotThatLeavesThePlanWithFullAccelerationUntilTheStop) {
+  c.plan_deviation_by_acceleration = true;
   RobotState s = moving_a1();
   const PlanInput plan = constant_velocity_plan(m, s);
   Rollout r;

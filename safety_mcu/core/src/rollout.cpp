@@ -260,17 +260,17 @@ void plan_rollout(const RobotModel& m, const RolloutConfig& c, const PlanInput& 
     iv.from = static_cast<std::uint8_t>(k);
     iv.to = static_cast<std::uint8_t>(k + 1);
     iv.pad_rad = JointVector{};
-    // The robot follows the plan within plan_tolerance_rad now, at a speed within
-    // plan_velocity_tolerance_rad_s of lambda x the planned one. Until the stop request takes
-    // effect (T_r) it may leave the plan with full acceleration (issue 19 §2): by then it is off
-    // by up to the tolerated speed error x T_r + a T_r^2 / 2. From then on the controller brakes
-    // along its commanded path (KR C4 STOP 1/2 keep the path; the plan is that path), so the
-    // deviation does not grow further (an assumption the safety case states). A posture of any
-    // interval may be reached as late as T_r, so every interval gets the full deviation.
+    // The robot follows the plan within plan_tolerance_rad (checked by the match). The deviation
+    // it could gain until the stop takes effect (full acceleration for T_r, issue 19 §2) is
+    // added only with plan_deviation_by_acceleration: the shipped cells' worker waits where the
+    // narrower band clears, and the wider one stalls the full assembly (docs/safety.md).
     const double tr = total_reaction_s(m, c);
     for (std::size_t j = 0; j < n; ++j) {
       const double a = m.joints[j].max_accel_rad_s2;
-      iv.pad_rad[j] = c.plan_tolerance_rad + c.plan_velocity_tolerance_rad_s * tr + 0.5 * a * tr * tr;
+      iv.pad_rad[j] = c.plan_tolerance_rad;
+      if (c.plan_deviation_by_acceleration) {
+        iv.pad_rad[j] += c.plan_velocity_tolerance_rad_s * tr + 0.5 * a * tr * tr;
+      }
     }
     // A waypoint inside the interval bends the joint path away from the straight segment; on
     // a piecewise-linear path the largest deviation is at a waypoint, so widening the pad by

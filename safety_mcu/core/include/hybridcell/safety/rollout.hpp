@@ -56,6 +56,10 @@ struct RolloutConfig {
   double plan_max_lag_s = 0.5;   // the robot may trail the plan's timing by this much
   double plan_max_lead_s = 0.25;  // ... or lead it (still coasting when the host planned rest)
   double plan_speed_margin = 1.05;  // planned speeds above max_speed x this: not credible
+  // Widen the plan's intervals by the deviation a robot leaving the plan with full acceleration
+  // gains until the stop takes effect (velocity tolerance x T_r + a T_r^2 / 2, issue 19 §2).
+  // Off by default for now: the shipped cell's layout stalls with it (docs/safety.md).
+  bool plan_deviation_by_acceleration = false;
 };
 
 enum class RolloutSource : std::uint8_t { kWorstCase = 0, kPlan = 1 };
