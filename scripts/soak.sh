@@ -162,23 +162,16 @@ stats=$(tail -n 1 "$work/safety_mcu.out")
 cycles=$(sed -nE 's/.*"cycles": ([0-9]+).*/\1/p' <<<"$stats")
 overruns=$(sed -nE 's/.*"overruns": ([0-9]+).*/\1/p' <<<"$stats")
 late_max=$(sed -nE 's/.*"lateness_max_us": ([0-9]+).*/\1/p' <<<"$stats")
-# An overrun FAULT is a mode line with the overrun flag whose previous mode line lacked it (a
-# latched FAULT writes a line each time its reasons change).
-overrun_faults=0 prev=0
-while read -r hex; do
-  ((hex & 64)) && ! ((prev & 64)) && overrun_faults=$((overrun_faults + 1))
-  prev=$hex
-done < <(sed -nE 's/.*event=mode mode=[A-Z]+ reasons=0x[0-9a-f]+ faults=(0x[0-9a-f]+).*/\1/p' "$work/safety_mcu.out")
-link_faults=0
-while read -r hex; do
-  ((hex & 32)) && link_faults=$((link_faults + 1))
-done < <(sed -nE 's/.*event=mode mode=FAULT reasons=0x[0-9a-f]+ faults=(0x[0-9a-f]+).*/\1/p' "$work/safety_mcu.out")
+# Overrun FAULTs (scripts/overrun_faults.awk): one that follows a stall the loop measured is
+# the required reaction to a stall beyond the reaction-time budget (counted, reported); one
+# without such a stall fails the soak.
+read -r overrun_faults stall_faults link_faults < <(awk -f "$root/scripts/overrun_faults.awk" "$work/safety_mcu.out")
 expect=$((seconds * 250))
 if [[ -z $cycles ]] || ((cycles < expect * 95 / 100)) || ((overrun_faults > 0)); then
-  echo "soak check=deadlines FAIL cycles=${cycles:-?} (>= $((expect * 95 / 100)) expected) overruns=${overruns:-?} overrun_faults=$overrun_faults"
+  echo "soak check=deadlines FAIL cycles=${cycles:-?} (>= $((expect * 95 / 100)) expected) overruns=${overruns:-?} overrun_faults=$overrun_faults stall_faults=$stall_faults"
   fail=1
 else
-  echo "soak check=deadlines ok cycles=$cycles overruns=$overruns lateness_max_us=$late_max overrun_faults=0 fieldbus_fault_lines=$link_faults (tolerance: max_consecutive_overruns=$(sed -nE 's/^max_consecutive_overruns = ([0-9]+).*/\1/p' "$work/safety_mcu.conf") in a row)"
+  echo "soak check=deadlines ok cycles=$cycles overruns=$overruns lateness_max_us=$late_max overrun_faults=0 stall_faults=$stall_faults fieldbus_fault_lines=$link_faults (tolerance: max_consecutive_overruns=$(sed -nE 's/^max_consecutive_overruns = ([0-9]+).*/\1/p' "$work/safety_mcu.conf") in a row)"
 fi
 
 # Memory: RSS growth of each process from 10 s into the run to its end.

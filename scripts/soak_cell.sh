@@ -115,20 +115,21 @@ soak_check() {  # soak_check DIR RUN
               END { printf "%d", (last - first) }' "$dir/rss.log")
   # A latched FAULT writes a mode line each time its reasons change (a person's distance comes
   # and goes while it waits for the reset): an overrun FAULT is a mode line with the overrun
-  # flag whose previous mode line lacked it, not every such line.
-  local prev=0
-  while read -r hex; do
-    ((hex & 0x40)) && ! ((prev & 0x40)) && overrun_faults=$((overrun_faults + 1))
-    ((hex & 0x20)) && link_faults=$((link_faults + 1))
-    prev=$hex
-  done < <(sed -nE 's/.*event=mode mode=[A-Z]+ reasons=0x[0-9a-f]+ faults=(0x[0-9a-f]+).*/\1/p' "$dir/safety_mcu.out")
+  # flag whose previous mode line lacked it, not every such line. Since the reaction-time
+  # budget is enforced (issue 19 §4) a stall beyond it must end in FAULT: an overrun FAULT that
+  # follows the loop's own overrun line (a stall it measured) within 100 ms is that required
+  # reaction (`stall_faults`, reported); only one without such a stall counts against the
+  # tolerance.
+  local counts stall_faults=0
+  counts=$(awk -f "$root/scripts/overrun_faults.awk" "$dir/safety_mcu.out")
+  read -r overrun_faults stall_faults link_faults <<<"$counts"
   # rss.log brackets the life to a second either way; the first second is start-up.
   local expect=$(((life > 2 ? life - 2 : 0) * 250 * 95 / 100))
   if [[ -z $cycles ]] || ((cycles < expect)) || ((overrun_faults > overrun_faults_ok)); then
-    echo "soak run=$run check=deadlines FAIL cycles=${cycles:-?} (>= $expect for ${life} s) overrun_faults=$overrun_faults (<= $overrun_faults_ok)"
+    echo "soak run=$run check=deadlines FAIL cycles=${cycles:-?} (>= $expect for ${life} s) overrun_faults=$overrun_faults (<= $overrun_faults_ok) stall_faults=$stall_faults"
     bad=1
   else
-    echo "soak run=$run check=deadlines ok cycles=$cycles life_s=$life overruns=$overruns lateness_max_us=$late_max overrun_faults=$overrun_faults (<= $overrun_faults_ok) fieldbus_fault_lines=$link_faults"
+    echo "soak run=$run check=deadlines ok cycles=$cycles life_s=$life overruns=$overruns lateness_max_us=$late_max overrun_faults=$overrun_faults (<= $overrun_faults_ok) stall_faults=$stall_faults fieldbus_fault_lines=$link_faults"
   fi
 
   # HumanSpheres accepted in each report interval but the first (planner_host starting) and a
