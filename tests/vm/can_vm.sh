@@ -76,6 +76,10 @@ for m in kernel/net/can/can.ko kernel/drivers/net/can/dev/can-dev.ko kernel/net/
   cp "$moddir/$m" "$stage/lib/modules/"
   mods+=("/lib/modules/$(basename "$m")")
 done
+# kuka_sim's own braking data, at the absolute source path its binaries were built with.
+braking_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/sim/kuka_sim/data"
+mkdir -p "$stage$braking_dir"
+cp "$braking_dir"/* "$stage$braking_dir/"
 if [[ -n "$robot" ]]; then
   cp "$robot" "$stage/robot/robot.robot"
   # The stopping data file the robot description names (relative to it) goes along.
