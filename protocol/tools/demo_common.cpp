@@ -73,7 +73,7 @@ std::string unknown_option(int argc, char** argv, std::initializer_list<const ch
     return false;
   };
   for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
+    std::string a = argv[i];
     if (in(flags, a)) continue;
     if (!in(valued, a) || i + 1 >= argc) return a;
     ++i;

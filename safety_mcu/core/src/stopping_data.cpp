@@ -108,7 +108,9 @@ bool parse_stopping_table(std::string_view text, std::size_t joint_count, Stoppi
           }
           for (std::size_t i = 0; i < t.speed_count; ++i) {
             if (!(time[i] > 0)) {
-              *error = line_of(doc, key + "time_s") + key + "time_s: times must be > 0";
+              *error = line_of(doc, key + "time_s");
+              *error += key;
+              *error += "time_s: times must be > 0";
               return false;
             }
             t.time_s[a][i] = std::max(t.time_s[a][i], time[i]);
