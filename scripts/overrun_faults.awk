@@ -21,4 +21,4 @@ function bit(v, b) { return int(v / b) % 2 }
   if (bit(f, 32)) link++
   prev = f
 }
-END { printf "%d %d %d", lone, stall, link }
+END { printf "%d %d %d\n", lone, stall, link }
