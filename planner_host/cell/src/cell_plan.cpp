@@ -1,3 +1,4 @@
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -16,6 +17,16 @@ display::Pose pose_from(const json& j, const std::string& where) {
   p.position_m = j.at("p").get<std::array<double, 3>>();
   p.quaternion_wxyz = j.at("q").get<std::array<double, 4>>();
   return p;
+}
+
+// A part index, read as a whole number before any conversion: nlohmann's get<int>() of a
+// floating-point value outside int's range is undefined behaviour (event_log_fuzz,
+// fuzz/regressions/event_log/huge_float_index.jsonl). Range against the part list is checked later.
+int index_from(const json& j, const char* what) {
+  if (!j.is_number_integer()) throw std::invalid_argument(std::string("cell plan: ") + what + ": not a whole number");
+  const std::int64_t v = j.get<std::int64_t>();
+  if (v < 0 || v > 1000000) throw std::invalid_argument(std::string("cell plan: ") + what + ": index out of range");
+  return static_cast<int>(v);
 }
 
 }  // namespace
@@ -62,9 +73,9 @@ CellPlan plan_from_json(const std::string& text) {
       i.intake = pose_from(p.at("intake"), i.name + ".intake");
       plan.parts.push_back(std::move(i));
     }
-    plan.base = j.at("base").get<int>();
-    for (const json& b : j.at("before")) plan.before.emplace_back(b.at(0).get<int>(), b.at(1).get<int>());
-    plan.sequence = j.at("sequence").get<std::vector<int>>();
+    plan.base = index_from(j.at("base"), "base");
+    for (const json& b : j.at("before")) plan.before.emplace_back(index_from(b.at(0), "before"), index_from(b.at(1), "before"));
+    for (const json& s : j.at("sequence")) plan.sequence.push_back(index_from(s, "sequence"));
   } catch (const json::exception& e) {
     throw std::invalid_argument(std::string("cell plan: ") + e.what());
   }

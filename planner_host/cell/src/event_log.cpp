@@ -1,5 +1,6 @@
 #include "hybridcell/cell/event_log.hpp"
 
+#include <cstdint>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -71,7 +72,13 @@ CellInput input_from_json(const std::string& text) {
     }
     if (in.kind == InputKind::kSafety) in.mode = mode_from(j.at("mode").get<std::string>());
     if (in.kind == InputKind::kHumans) {
-      in.humans = j.at("humans").get<int>();
+      // Whole number checked first: get<int>() of a float beyond int's range is undefined
+      // behaviour (fuzz/regressions/event_log/huge_float_humans.jsonl).
+      const json& h = j.at("humans");
+      if (!h.is_number_integer() || h.get<std::int64_t>() < 0 || h.get<std::int64_t>() > 1000) {
+        throw std::invalid_argument("input.humans: not a count of people (whole number 0..1000)");
+      }
+      in.humans = static_cast<int>(h.get<std::int64_t>());
       in.human_in_robot_zone = j.at("in_robot_zone").get<bool>();
     }
     if (in.kind == InputKind::kConfirm) in.confirm_id = j.at("confirm_id").get<std::string>();
