@@ -22,9 +22,10 @@ namespace {
 constexpr std::uint32_t kWatchdogOnly =
     protocol::kReasonHumanDataStale | protocol::kReasonHoldTime;
 
-// Windows a row may try before it fails: a window with a load FAULT in it (checked to be the
-// machine's: a late relay, a cycle overrun) proves nothing and is voided. Six were all voided
-// in a clean-clone CI run beside a parallel build (2026-12-14); the row prints its attempt.
+// Windows a row may try: a window with a stall FAULT in it (checked to be the machine's: a late
+// relay, a cycle overrun, a fieldbus timeout) is the required reaction to that stall and is
+// counted, but it measured nothing about the row's impairment, so another window follows. Six
+// in a row were stall windows in a clean-clone CI run beside a parallel build (2026-12-14).
 constexpr int kWindowAttempts = 12;
 
 // A genuine frame the relay itself delivered too late (descheduled on the loaded machine)
@@ -55,7 +56,7 @@ std::uint64_t window_on(const CellRig& rig, std::uint64_t since_us, std::uint64_
 
 // udp_impair between the host thread and safety_mcu. The fieldbus is not what these rows test:
 // safety_mcu tolerates 3 consecutive failed link transactions here (shipped: 1), since at the
-// shipped setting a loaded machine latches a fieldbus FAULT every few seconds, which voids whole
+// shipped setting a loaded machine latches a fieldbus FAULT every few seconds, which spoils whole
 // 2-s windows (docs/reliability.md).
 RigOptions channel_rig(const std::vector<std::string>& impairment) {
   return {true, impairment, true, {{"max_consecutive_link_errors", "3"}}};
@@ -97,25 +98,22 @@ void stop_row(const std::string& row, const std::vector<std::string>& impairment
   plan.judge = [&](const Attempt& a) {
     const ModeEvent& e = a.left_run;
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN during the fault window");
-    if (load_fault(e)) return Sample{true};
+    if (load_fault(e)) return stall_sample(rig, a);
     CHECK_EQUAL(std::string("STOP"), e.mode);
     CHECK_TRUE(e.reasons & protocol::kReasonHumanDataStale);
     std::uint64_t last_forward = 0;
     CHECK_TRUE(window_on(rig, a.t0_us, &last_forward) != 0);
-    if (overrun_within(rig.overruns(), last_forward, e.t_us)) return Sample{true};
     const RobotEvent r = rig.robot_stop_after(a.t0_us);
     CHECK_TRUE_TEXT(r.t_us != 0, "kuka_sim logged no stop");
     CHECK_TRUE_TEXT(r.stop == "stop2_ramping" || r.stop == "stop2_holding", r.stop.c_str());
-    return Sample{false, static_cast<double>(e.t_us - last_forward) / 1000.0,
-                  static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0};
+    Sample s;
+    s.ms = static_cast<double>(e.t_us - last_forward) / 1000.0;
+    s.robot_ms = static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0;
+    s.allowance_ms = stall_allowance_ms(rig, last_forward, e.t_us);
+    return s;
   };
-  const RowResult res = run_row(rig, plan);
-  CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
-  CHECK_EQUAL(plan.repeats, res.done);
-  row_line(row, "last frame through -> STOP (stale)", res.worst_ms, bound, res.done, res.voided);
-  row_line(row, "STOP -> kuka_sim stop 2", res.robot_worst_ms, kControllerCycleMs, res.done, res.voided);
-  CHECK_TRUE(res.worst_ms <= bound + scheduling_allowance_ms());
-  CHECK_TRUE(res.robot_worst_ms <= kControllerCycleMs + scheduling_allowance_ms());
+  check_row(row, "last frame through -> STOP (stale)", run_row(rig, plan), bound,
+            "STOP -> kuka_sim stop 2", kControllerCycleMs);
 }
 
 // Rows that must leave RUN only through the watchdog (loss at a rate, reordering, jitter
@@ -129,16 +127,20 @@ void watchdog_row(const std::string& row, const std::vector<std::string>& impair
     if (t0 == 0) continue;
     sleep_ms(150);
     const std::vector<ModeEvent> modes = rig.modes();
-    bool void_window = false;
+    bool stall_window = false;
     for (const ModeEvent& e : modes) {
       if (e.t_us >= t0 && e.t_us <= t1 && e.mode == "FAULT") {
         CHECK_TRUE_TEXT(load_fault(e) || relay_was_late(rig, t0, e.t_us) ||
                             overrun_within(rig.overruns(), t0, e.t_us),
                         "a FAULT with causes other than the machine's load");
-        void_window = true;
+        stall_window = true;
       }
     }
-    if (void_window) continue;
+    if (stall_window) {
+      std::printf("%s: window %d ended in a stall FAULT (checked the machine's); next window\n",
+                  row.c_str(), attempt + 1);
+      continue;
+    }
     const WatchdogResult w =
         check_watchdog(accepted_spheres(rig.deliveries()), modes, rig.overruns(), t0, t1, bound);
     char what[96];
@@ -150,7 +152,7 @@ void watchdog_row(const std::string& row, const std::vector<std::string>& impair
     CHECK_TRUE(w.worst_ms <= bound + scheduling_allowance_ms());
     return;
   }
-  FAIL("every window was voided by load faults");
+  FAIL("every window ended in a stall FAULT: the row was never measured");
 }
 
 // Rows that reject frames and latch FAULT by the reject rule (a second rejected frame within
@@ -164,15 +166,19 @@ void fault_row(const std::string& row, const std::vector<std::string>& impairmen
   plan.judge = [&](const Attempt& a) {
     const ModeEvent& e = a.left_run;
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN during the fault window");
-    const Sample voided{true, 0, 0, 200};
-    if (load_fault(e)) return voided;
-    if (e.mode == "STOP" && (e.reasons & ~kWatchdogOnly) == 0) return voided;  // the host stalled first
+    if (load_fault(e)) return stall_sample(rig, a, 200);
+    // The relay stalled before the second bad frame got through: the data went stale first and
+    // safety_mcu stopped on the watchdog, the required reaction to that stall. Checked: it is the
+    // watchdog's STOP and kuka_sim braked.
+    if (e.mode == "STOP" && (e.reasons & ~kWatchdogOnly) == 0) {
+      CHECK_TRUE_TEXT(rig.robot_stop_after(a.t0_us).t_us != 0, "a watchdog STOP, but kuka_sim logged no stop");
+      Sample s;
+      s.outcome = Outcome::kStall;
+      s.pause_ms = 200;
+      return s;
+    }
     CHECK_EQUAL(std::string("FAULT"), e.mode);
     CHECK_TRUE(e.faults & protocol::kReasonRejectedFrames);
-    if ((bad != late_frame && relay_was_late(rig, a.t0_us, e.t_us)) ||
-        overrun_within(rig.overruns(), a.t0_us, e.t_us)) {
-      return voided;
-    }
     std::uint64_t first_bad = 0, trigger = 0;
     int bad_count = 0;
     for (const Delivery& d : rig.deliveries()) {
@@ -182,7 +188,6 @@ void fault_row(const std::string& row, const std::vector<std::string>& impairmen
       ++bad_count;
     }
     CHECK_TRUE(bad_count >= 2);
-    if (overrun_within(rig.overruns(), trigger, e.t_us)) return voided;
     // From the injection on: kuka_sim's own watchdog may have braked first if the machine
     // stalled safety_mcu; the robot stopping earlier than the command is no failure.
     const RobotEvent r = rig.robot_stop_after(a.t0_us);
@@ -191,17 +196,18 @@ void fault_row(const std::string& row, const std::vector<std::string>& impairmen
     onset_worst = std::max(onset_worst, static_cast<double>(e.t_us - first_bad) / 1000.0);
     // Let the last impaired datagrams arrive before the reset, and keep the next window more
     // than reject_window_s after this one, so that its first bad frame is not already a second.
-    return Sample{false, static_cast<double>(e.t_us - trigger) / 1000.0,
-                  static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0, 600};
+    Sample s;
+    s.ms = static_cast<double>(e.t_us - trigger) / 1000.0;
+    s.robot_ms = static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0;
+    s.pause_ms = 600;
+    s.allowance_ms = stall_allowance_ms(rig, trigger, e.t_us);
+    return s;
   };
   const RowResult res = run_row(rig, plan);
-  CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
-  CHECK_EQUAL(plan.repeats, res.done);
-  row_line(row, "second rejected frame -> FAULT", res.worst_ms, kCycleMs, res.done, res.voided);
-  row_line(row, "first rejected frame -> FAULT (info)", onset_worst, 1000.0, res.done, res.voided);
-  row_line(row, "FAULT -> kuka_sim stop 1", res.robot_worst_ms, kControllerCycleMs, res.done, res.voided);
-  CHECK_TRUE(res.worst_ms <= kCycleMs + scheduling_allowance_ms());
-  CHECK_TRUE(res.robot_worst_ms <= kControllerCycleMs + scheduling_allowance_ms());
+  row_line(row, "first rejected frame -> FAULT (info)", onset_worst, 1000.0, res.done,
+           res.stalls + res.early_stalls);
+  check_row(row, "second rejected frame -> FAULT", res, kCycleMs, "FAULT -> kuka_sim stop 1",
+            kControllerCycleMs);
 }
 
 // Rows whose frames are dropped without consequence: RUN holds through the whole window.
@@ -211,18 +217,22 @@ void unchanged_row(const std::string& row, const std::vector<std::string>& impai
     const auto [t0, t1] = fixed_window(rig, 2000);
     if (t0 == 0) continue;
     sleep_ms(600);  // two report lines
-    bool void_window = false;
+    bool stall_window = false;
     int changes = 0;
     for (const ModeEvent& e : rig.modes()) {
       if (e.t_us < t0 || e.t_us > t1) continue;
       if (load_fault(e) ||
           (e.mode == "FAULT" && (relay_was_late(rig, t0, e.t_us) ||
                                  overrun_within(rig.overruns(), t0, e.t_us)))) {
-        void_window = true;
+        stall_window = true;
       }
       ++changes;
     }
-    if (void_window) continue;
+    if (stall_window) {
+      std::printf("%s: window %d ended in a stall FAULT (the machine's); next window\n",
+                  row.c_str(), attempt + 1);
+      continue;
+    }
     int copies = 0;
     for (const Delivery& d : rig.deliveries()) {
       if (d.t_us >= t0 && d.t_us <= t1 && d.kind != "original") ++copies;
@@ -239,10 +249,8 @@ void unchanged_row(const std::string& row, const std::vector<std::string>& impai
     CHECK_TRUE(ignored >= copies / 2);
     return;
   }
-  FAIL("every window was voided by load faults");
+  FAIL("every window ended in a stall FAULT: the row was never measured");
 }
-
-
 
 }  // namespace
 

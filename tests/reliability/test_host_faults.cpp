@@ -119,24 +119,22 @@ TEST(HostFaults, KillingTheTrackingProcessStopsWithinTheWatchdogPlusOneCycle) {
   plan.judge = [&](const Attempt& a) {
     const ModeEvent& e = a.left_run;
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN");
-    if (load_fault(e) || overrun_within(rig.overruns(), a.t0_us, e.t_us)) return Sample{true};
+    if (load_fault(e)) return stall_sample(rig, a);
     CHECK_EQUAL(std::string("STOP"), e.mode);
     CHECK_TRUE(e.reasons & protocol::kReasonHumanDataStale);
-    if (robot_stop_at(rig.robot(), a.t0_us) != "none") return Sample{true};  // stopped already
+    // kuka_sim's own watchdog braked before the kill (a stall of safety_mcu): checked a stall.
+    if (robot_stop_at(rig.robot(), a.t0_us) != "none") return stall_sample(rig, a);
     const RobotEvent r = rig.robot_stop_after(a.t0_us);
     CHECK_TRUE_TEXT(r.t_us != 0, "kuka_sim logged no stop");
     CHECK_TRUE_TEXT(r.stop == "stop2_ramping" || r.stop == "stop2_holding", r.stop.c_str());
-    return Sample{false, static_cast<double>(e.t_us - a.t0_us) / 1000.0,
-                  static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0};
+    Sample s;
+    s.ms = static_cast<double>(e.t_us - a.t0_us) / 1000.0;
+    s.robot_ms = static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0;
+    s.allowance_ms = stall_allowance_ms(rig, a.t0_us, e.t_us);
+    return s;
   };
-  const RowResult res = run_row(rig, plan);
-  CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
-  CHECK_EQUAL(plan.repeats, res.done);
-  row_line("tracking killed (SIGKILL)", "kill -> STOP (stale)", res.worst_ms, bound, res.done, res.voided);
-  row_line("tracking killed (SIGKILL)", "STOP -> kuka_sim stop 2", res.robot_worst_ms, kControllerCycleMs,
-           res.done, res.voided);
-  CHECK_TRUE(res.worst_ms <= bound + scheduling_allowance_ms());
-  CHECK_TRUE(res.robot_worst_ms <= kControllerCycleMs + scheduling_allowance_ms());
+  check_row("tracking killed (SIGKILL)", "kill -> STOP (stale)", run_row(rig, plan), bound,
+            "STOP -> kuka_sim stop 2", kControllerCycleMs);
 }
 
 // SIGSTOP freezes the host mid-stream; after SIGCONT it sends again with fresh timestamps (what
@@ -158,25 +156,30 @@ TEST(HostFaults, PausingTheTrackingProcessStopsAndItResumesAfterTheHoldTimeWitho
     const ModeEvent back =
         rig.wait_mode(t1, [](const ModeEvent& m) { return m.mode == "RUN" || m.mode == "FAULT"; }, 4000);
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN");
-    if (load_fault(e) || load_fault(back) || overrun_within(rig.overruns(), a.t0_us, e.t_us)) {
-      return Sample{true};
-    }
+    if (load_fault(e)) return stall_sample(rig, a);
     CHECK_EQUAL(std::string("STOP"), e.mode);
     CHECK_TRUE(e.reasons & protocol::kReasonHumanDataStale);
     CHECK_TRUE_TEXT(back.t_us != 0, "no RUN within 4 s of SIGCONT");
+    Sample s;
+    s.ms = static_cast<double>(e.t_us - a.t0_us) / 1000.0;
+    s.allowance_ms = stall_allowance_ms(rig, a.t0_us, e.t_us);
+    // A stall FAULT after the resume is the machine's and ends the resume figure (reported and
+    // counted, the STOP itself is measured); anything else must be RUN, after the hold time.
+    if (load_fault(back)) {
+      std::printf("tracking paused: a stall FAULT after SIGCONT (faults 0x%x), resume not measured\n",
+                  back.faults);
+      return s;
+    }
     CHECK_EQUAL_TEXT(std::string("RUN"), back.mode, "the pause latched a FAULT");
     const double resume = static_cast<double>(back.t_us - t1) / 1000.0;
     resume_worst = std::max(resume_worst, resume);
     resume_best = std::min(resume_best, resume);
-    return Sample{false, static_cast<double>(e.t_us - a.t0_us) / 1000.0};
+    return s;
   };
   const RowResult res = run_row(rig, plan);
-  CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
-  CHECK_EQUAL(plan.repeats, res.done);
-  row_line("tracking paused (SIGSTOP)", "pause -> STOP (stale)", res.worst_ms, bound, res.done, res.voided);
   row_line("tracking paused (SIGSTOP)", "SIGCONT -> RUN, no reset (>= hold 500)", resume_worst, 0, res.done,
-           res.voided);
-  CHECK_TRUE(res.worst_ms <= bound + scheduling_allowance_ms());
+           res.stalls + res.early_stalls);
+  check_row("tracking paused (SIGSTOP)", "pause -> STOP (stale)", res, bound);
   CHECK_TRUE(resume_best >= 500.0);  // never back before the hold time on fresh data
 }
 
@@ -202,24 +205,21 @@ TEST(HostFaults, FrozenKinectsMakeTheWorkerImplausibleAndStopWithinTheRepeatBoun
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN");
     const std::uint64_t frozen = tracking.freeze_on_after(a.t0_us);
     CHECK_TRUE_TEXT(frozen != 0, "sim_kinects logged no freeze");
-    if (load_fault(e) || overrun_within(rig.overruns(), frozen, e.t_us)) return Sample{true, 0, 0, 1500};
+    if (load_fault(e)) return stall_sample(rig, a, 1500);
     CHECK_EQUAL(std::string("STOP"), e.mode);
     CHECK_TRUE_TEXT(e.reasons & protocol::kReasonTrackingLost, "STOP, but not for an implausible track");
-    // Stopped already when the fault came (kuka_sim's own watchdog on a stalled machine): the
-    // robot's part cannot be measured from this attempt.
-    if (robot_stop_at(rig.robot(), frozen) != "none") return Sample{true, 0, 0, 1500};
+    // kuka_sim's own watchdog braked before the freeze (a stall of safety_mcu): checked a stall.
+    if (robot_stop_at(rig.robot(), frozen) != "none") return stall_sample(rig, a, 1500);
     const RobotEvent r = rig.robot_stop_after(a.t0_us);
     CHECK_TRUE_TEXT(r.t_us != 0, "kuka_sim logged no stop");
     CHECK_TRUE_TEXT(r.stop == "stop2_ramping" || r.stop == "stop2_holding", r.stop.c_str());
-    return Sample{false, static_cast<double>(e.t_us - std::min(e.t_us, frozen)) / 1000.0,
-                  static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0, 1500};
+    Sample s;
+    s.ms = static_cast<double>(e.t_us - std::min(e.t_us, frozen)) / 1000.0;
+    s.robot_ms = static_cast<double>(r.t_us - std::min(r.t_us, e.t_us)) / 1000.0;
+    s.pause_ms = 1500;
+    s.allowance_ms = stall_allowance_ms(rig, frozen, e.t_us);
+    return s;
   };
-  const RowResult res = run_row(rig, plan);
-  CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
-  CHECK_EQUAL(plan.repeats, res.done);
-  row_line("Kinects frozen", "freeze -> STOP (implausible)", res.worst_ms, bound, res.done, res.voided);
-  row_line("Kinects frozen", "STOP -> kuka_sim stop 2", res.robot_worst_ms, kControllerCycleMs, res.done,
-           res.voided);
-  CHECK_TRUE(res.worst_ms <= bound + scheduling_allowance_ms());
-  CHECK_TRUE(res.robot_worst_ms <= kControllerCycleMs + scheduling_allowance_ms());
+  check_row("Kinects frozen", "freeze -> STOP (implausible)", run_row(rig, plan), bound,
+            "STOP -> kuka_sim stop 2", kControllerCycleMs);
 }

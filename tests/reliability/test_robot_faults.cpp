@@ -39,7 +39,6 @@ void robot_row(const RobotRow& r) {
   plan.extra_attempts = 5;
   plan.settle_ms = 300;
   plan.require_released = true;
-  plan.void_if_not_run = false;  // a load FAULT meanwhile: start again
   plan.wait_ms = 3000;
   plan.inject = [&] { CHECK_TRUE(rig.inject_robot_fault(r.kind, r.ms)); };
   // The fault stays on while the robot's reaction is awaited (a stall must last for kuka_sim's
@@ -49,12 +48,13 @@ void robot_row(const RobotRow& r) {
     CHECK_TRUE_TEXT(e.t_us != 0, "safety_mcu stayed in RUN");
     CHECK_EQUAL(std::string("FAULT"), e.mode);
     // The controller braked on its own before safety_mcu read the fault: its heartbeat watchdog,
-    // tripped by a stalled safety_mcu on the loaded machine. Void once the fault is cleared.
+    // tripped by a stalled safety_mcu on the loaded machine. A stall outcome, checked as one.
     const bool controller_first = (e.faults & protocol::kReasonFieldbus) == 0 &&
                                   (e.faults & protocol::kReasonControllerStopped) != 0;
     if (controller_first) {
+      const Sample s = stall_sample(rig, a, 50);
       CHECK_TRUE(rig.inject_robot_fault("none", 0));
-      return Sample{true, 0, 0, 50};
+      return s;
     }
     CHECK_TRUE(e.faults & protocol::kReasonFieldbus);
     RobotEvent stop{};
@@ -68,20 +68,17 @@ void robot_row(const RobotRow& r) {
       sleep_ms(5);
     }
     CHECK_TRUE_TEXT(stop.t_us != 0, "kuka_sim logged no stop 1");
-    // A fault that never showed itself before the FAULT (a stall of safety_mcu itself) is void.
-    const bool stalled = overrun_within(rig.overruns(), a.t0_us, e.t_us);
     CHECK_TRUE(rig.inject_robot_fault("none", 0));
-    return Sample{stalled, static_cast<double>(e.t_us - a.t0_us) / 1000.0,
-                  static_cast<double>(stop.t_us - a.t0_us) / 1000.0,
-                  r.ms > 0 && std::string(r.kind) != "slow" ? static_cast<int>(r.ms) : 50};
+    Sample s;
+    s.ms = static_cast<double>(e.t_us - a.t0_us) / 1000.0;
+    s.robot_ms = static_cast<double>(stop.t_us - a.t0_us) / 1000.0;
+    s.pause_ms = r.ms > 0 && std::string(r.kind) != "slow" ? static_cast<int>(r.ms) : 50;
+    // An in-budget stall of safety_mcu itself may delay its reading of the fault.
+    s.allowance_ms = stall_allowance_ms(rig, a.t0_us, e.t_us);
+    return s;
   };
-  const RowResult res = run_row(rig, plan);
-  CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
-  CHECK_EQUAL(plan.repeats, res.done);
-  row_line(r.row, "fault injected -> safety_mcu FAULT", res.worst_ms, r.mcu_bound, res.done, res.voided);
-  row_line(r.row, "fault injected -> kuka_sim stop 1", res.robot_worst_ms, r.robot_bound, res.done, res.voided);
-  CHECK_TRUE(res.worst_ms <= r.mcu_bound + scheduling_allowance_ms());
-  CHECK_TRUE(res.robot_worst_ms <= r.robot_bound + scheduling_allowance_ms());
+  check_row(r.row, "fault injected -> safety_mcu FAULT", run_row(rig, plan), r.mcu_bound,
+            "fault injected -> kuka_sim stop 1", r.robot_bound);
 }
 
 }  // namespace

@@ -270,9 +270,10 @@ TEST_GROUP(SafetyMcuWithKukaSim) {
   }
 };
 
-// One attempt of the scenario; false (void) when safety_mcu latched a FAULT meanwhile, which
+// One attempt of the scenario; false when safety_mcu latched a FAULT before the release, which
 // a loaded 2-core machine causes now and then (one Modbus answer later than 1.5 ms suffices,
-// and safety_mcu latches every link error). The checks hold for every attempt that is not void.
+// and safety_mcu latches every link error). Every attempt is checked: the stop bound always,
+// a stall FAULT as one (its reason, the robot kept braked), the hold time when released.
 static bool intrusion_attempt(TEST_GROUP_CppUTestGroupSafetyMcuWithKukaSim& g, Host& host) {
   using G = TEST_GROUP_CppUTestGroupSafetyMcuWithKukaSim;
   CHECK_TRUE(g.start_cell(host));  // clear cell: safety_mcu releases the robot
@@ -293,9 +294,16 @@ static bool intrusion_attempt(TEST_GROUP_CppUTestGroupSafetyMcuWithKukaSim& g, H
   const auto clear = Clock::now();
   const double released_ms = g.until(3000, G::released);
   const double held_ms = std::chrono::duration<double, std::milli>(Clock::now() - clear).count();
-  if (host.faults_seen() != faults0) {
-    UT_PRINT("attempt void: safety_mcu latched a FAULT (load); the cell is reset and retried");
-    host.human_near(false);
+  if (host.faults_seen() != faults0 && released_ms < 0) {
+    // A FAULT latched before the release (a late Modbus answer or an overrun of the loaded
+    // machine): the required reaction to that stall, and checked as one: a stall's reason, and
+    // the robot stayed braked (a latched FAULT never releases it). A FAULT after the release
+    // leaves the hold-time check below valid. The hold time is measured on the next attempt.
+    constexpr std::uint32_t kStall = protocol::kReasonFieldbus | protocol::kReasonOverrun |
+                                     protocol::kReasonControllerStopped;
+    CHECK_TRUE_TEXT((host.reasons() & kStall) != 0, "a FAULT without a stall's reason");
+    CHECK_TRUE(g.until(200, G::released) < 0);
+    UT_PRINT("stall FAULT (load) kept the robot braked, checked; the cell is reset and tried again");
     return false;
   }
   CHECK_TRUE(holding_ms >= 0);
