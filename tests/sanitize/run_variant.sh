@@ -18,7 +18,11 @@ src=$(cd "$1" && pwd) build=$2 kind=$3 scope=${4:-safety}
 # The threads it exercises (kuka_sim's servers, the links) run in the other suites.
 skip='^$'
 case "$kind" in
-  asan) flag=-DHC_SANITIZE=ON ;;
+  # ASan runs about 2x slower: the test threads that stand in for safety_mcu's 4 ms cycle miss
+  # kuka_sim's 8 ms heartbeat watchdog on a loaded machine (CI, 2026-12-24: the watchdog dropped
+  # the drives in ModbusConformance's stop-2 check), so wall-clock bounds get twice the time.
+  asan) flag=-DHC_SANITIZE=ON
+        export HC_TIMING_SLACK=${HC_TIMING_SLACK:-2} ;;
   tsan) flag=-DHC_SANITIZE_THREAD=ON skip='^test_e2e_safety_mcu$'
         export HC_TIMING_SLACK=${HC_TIMING_SLACK:-5} ;;  # wall-clock bounds, as in the qemu VM
   *) echo "run_variant: unknown sanitizer '$kind'" >&2; exit 2 ;;

@@ -73,12 +73,17 @@ double window_gap(const Body& body, const std::vector<safety::RobotPose>& poses,
     const double before = k > i ? m.travel_m[k - 1] : 0.0;
     const double after = k < last ? m.travel_m[k] : 0.0;
     const double half = 0.5 * std::max(before, after);
-    best = std::min(best, body_robot_gap(body, poses[k], best + half, links) - half);
+    best = lower_gap(best, body_robot_gap(body, poses[k], best + half, links), half);
   }
   return best;
 }
 
 }  // namespace
+
+double lower_gap(double best, double gap_at_cap, double half) {
+  if (gap_at_cap >= best + half) return best;
+  return std::min(best, gap_at_cap - half);
+}
 
 double approach_distance_m(const VerifyConfig& c, double horizon_s) {
   const double near = c.approach_speed_near_m_s * horizon_s;

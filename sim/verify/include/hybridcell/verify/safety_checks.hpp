@@ -59,6 +59,14 @@ struct VerifyConfig {
   double max_truth_gap_s = 0.1;
 };
 
+// One step of the window's gap: `best` so far, and the gap of the next posture computed with
+// the cap best + `half` (half the link travel to its neighbours), which comes back as exactly
+// that cap when nothing is closer. Returns the new best: the posture's gap less `half` when it
+// was below the cap, else `best` unchanged. Never computes (best + half) - half, which rounds
+// below best ((0.5 + 0.08) - 0.08 < 0.5 in doubles) and judged a body exactly at the required
+// distance a violation (CI, 2026-12-24: "distance_m=0.5000 required_m=0.5000").
+[[nodiscard]] double lower_gap(double best, double gap_at_cap, double half);
+
 // R(H) of (a) without margin_m, m.
 double approach_distance_m(const VerifyConfig& config, double horizon_s);
 
