@@ -8,9 +8,10 @@
 //     and open the hardwired stop too (the state cannot show whether the arm brakes): stop0;
 //   - no fault: a commanded STOP brakes inside the braking envelope and safety_mcu does not FAULT.
 // Every time comes from the processes' own logs (CLOCK_MONOTONIC) and kuka_sim's --trace (the
-// true motion). No sample is voided: each one meets its bound or the test fails. A FAULT of a
-// cause other than the row's (the loaded machine) is reported, and the row is started over once
-// from a fresh rig, saying so.
+// true motion). No sample is voided: each one meets its bound or the test fails. An attempt
+// that a stall of the loaded machine ended first must show a stall's FAULT (fieldbus timeout,
+// overrun, the controller's watchdog; checked, else the test fails); it is reported, and the row
+// starts again on a fresh rig, at most three attempts in all.
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -182,8 +183,21 @@ struct Row {
   double fault_bound_ms;     // STOP (kStop) or injection (kNone) -> FAULT
 };
 
+// The FAULT bits a stall of the shared machine sets: a fieldbus timeout, cycle overruns, the
+// controller's own heartbeat watchdog.
+constexpr std::uint32_t kStallBits =
+    protocol::kReasonFieldbus | protocol::kReasonOverrun | protocol::kReasonControllerStopped;
+
+// The first mode line out of RUN since `since_us` must be a stall's FAULT (load_fault): nothing
+// else may interrupt a row before its fault is injected.
+void check_stall(const CellRig& rig, std::uint64_t since_us, const char* what) {
+  const ModeEvent e = rig.wait_mode(since_us, [](const ModeEvent& m) { return m.mode != "RUN"; }, 200);
+  CHECK_TRUE_TEXT(e.t_us == 0 || load_fault(e), (std::string(what) + ", and not for a stall").c_str());
+}
+
 // One sample of a row on a fresh rig. "" when the sample was taken (its CHECKs passed);
-// otherwise why another cause got in the way first (the caller starts over once).
+// otherwise why a stall of the machine got in the way first (checked to be one; the caller
+// starts again on a fresh rig).
 std::string run_once(const Row& r) {
   RigOptions o;
   o.proxy = false;
@@ -220,6 +234,7 @@ std::string run_once(const Row& r) {
   sleep_ms(400);  // the override ramp (accel_time_s 0.25) to full path speed
   const std::uint64_t t0 = mono_us();
   if (rig.mode_now() != "RUN" || !rig.robot_released()) {
+    check_stall(rig, start, "the cell left RUN while the robot accelerated");
     return "the cell left RUN while the robot accelerated: " + modes_since(rig, start);
   }
   if (r.fault[0] != '\0') {
@@ -232,6 +247,7 @@ std::string run_once(const Row& r) {
   if (r.after == Trigger::kStop) {
     sleep_ms(40);  // the request reaches the controller (one poll, one cycle)
     if (rig.mode_now() != "RUN") {
+      check_stall(rig, t0, "the cell left RUN before the STOP");
       return "the cell left RUN before the STOP: " + modes_since(rig, t0);
     }
     rig.pause_host(true);
@@ -239,6 +255,7 @@ std::string run_once(const Row& r) {
         t0, [](const ModeEvent& e) { return e.mode != "RUN"; }, 1000);
     CHECK_TRUE_TEXT(stop.t_us != 0, "safety_mcu stayed in RUN with the host silent");
     if (stop.mode != "STOP") {
+      CHECK_TRUE_TEXT(load_fault(stop), "a FAULT before the commanded STOP, and not a stall's");
       char why[160];
       std::snprintf(why, sizeof why, "%s before the commanded STOP, faults=0x%x", stop.mode.c_str(),
                     stop.faults);
@@ -267,6 +284,7 @@ std::string run_once(const Row& r) {
       // A fieldbus or overrun FAULT (the loaded machine) came first or with it.
       if ((fault.faults & ~(protocol::kReasonStopIneffective | protocol::kReasonSpeedMismatch)) !=
           0) {
+        CHECK_TRUE_TEXT((fault.faults & kStallBits) != 0, "a FAULT of another cause, and not a stall's");
         return "a FAULT of another cause during the stop";
       }
       FAIL("safety_mcu faulted on a controller that braked as commanded");
@@ -303,6 +321,9 @@ std::string run_once(const Row& r) {
   // Only the row's bit: a fieldbus or overrun FAULT of the loaded machine in the same cycle
   // leaves the branch unproven (and can itself set bit 14, see docs/reliability.md).
   if (fault.faults != r.expect_bit) {
+    // Not the row's bit alone: only a stall of the machine (fieldbus timeout, overrun, the
+    // controller's watchdog) may add to it or come first; anything else fails the row.
+    CHECK_TRUE_TEXT((fault.faults & kStallBits) != 0, "a FAULT with another cause than the row's or a stall's");
     char why[160];
     std::snprintf(why, sizeof why, "FAULT 0x%x, not the row's bit 0x%x alone, %.1f ms after %s",
                   fault.faults, r.expect_bit, ms_between(from, fault.t_us),
@@ -344,13 +365,18 @@ std::string run_once(const Row& r) {
   return "";
 }
 
+// Up to kAttempts samples, each on a fresh rig, until one is measured. An attempt that a stall
+// of the shared machine ended first is checked to be one (its FAULT carries a stall's bit) and
+// reported; it is no sample of the row's branch, so another rig follows.
 void stop_effect_row(const Row& r) {
-  std::string why = run_once(r);
-  if (why.empty()) return;
-  std::printf("ROW %s: another cause came first (%s): started over once from a fresh rig\n", r.row,
-              why.c_str());
-  why = run_once(r);
-  CHECK_TRUE_TEXT(why.empty(), ("again another cause came first: " + why).c_str());
+  constexpr int kAttempts = 3;
+  for (int attempt = 1; attempt <= kAttempts; ++attempt) {
+    const std::string why = run_once(r);
+    if (why.empty()) return;
+    std::printf("ROW %s: attempt %d ended in a stall of the machine (%s), checked; a fresh rig\n",
+                r.row, attempt, why.c_str());
+  }
+  FAIL("every attempt ended in a stall of the machine: the row was never measured");
 }
 
 }  // namespace
