@@ -1,7 +1,8 @@
 // libFuzzer target: arbitrary text as an assembly manifest (docs/planning.md) through
-// load_manifest. Each input is written as manifest.json into a scratch folder that also holds
-// meshes/tet.stl (a valid tetrahedron), so parts naming that mesh reach the checks behind the
-// mesh loader. The loader's contract: a fully valid Manifest or a ManifestError, nothing else.
+// model::load_assembly. Each input is written as manifest.json into a scratch folder that also
+// holds meshes/tet.stl (a valid tetrahedron), so parts naming that mesh reach the checks behind
+// the mesh loader. The loader's contract: true with a fully valid Assembly, or false with an error
+// text and the Assembly untouched; never an exception.
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -13,9 +14,9 @@
 #include <filesystem>
 #include <string>
 
-#include "hybridcell/planning/manifest.hpp"
+#include "hybridcell/model/manifest.hpp"
 
-using namespace hybridcell::planning;
+using namespace hybridcell::model;
 
 namespace {
 
@@ -51,17 +52,21 @@ const std::string& scratch_dir() {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = scratch_dir() + "/manifest.json";
   write_file(path, data, size);
-  Manifest m;
-  try {
-    m = load_manifest(path);
-  } catch (const ManifestError& e) {
-    if (std::string(e.what()).empty()) __builtin_trap();
+  Assembly m;
+  m.name = "untouched";
+  std::string error;
+  if (!load_assembly(path, &m, &error)) {
+    if (error.empty() || m.name != "untouched" || !m.parts.empty()) __builtin_trap();
     return 0;
   }
   if (m.parts.empty()) __builtin_trap();
   if (!(m.contact_tolerance_m > 0) || !(m.step_m > 0) || m.planning.initial_k < 1) __builtin_trap();
-  for (const PartSpec& p : m.parts) {
+  if (m.source != path) __builtin_trap();
+  for (const Part& p : m.parts) {
     if (p.name.empty() || p.mesh.empty()) __builtin_trap();
+    for (const auto& v : p.mesh.vertices) {
+      if (!v.allFinite()) __builtin_trap();
+    }
     if (!p.pose.matrix().allFinite()) __builtin_trap();
   }
   if (!m.base.empty() && m.find(m.base) < 0) __builtin_trap();

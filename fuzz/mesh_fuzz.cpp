@@ -1,7 +1,8 @@
-// libFuzzer target: arbitrary bytes as an STL file (binary or ASCII) through both mesh loaders,
-// the planner's (planning::load_mesh, which the manifest uses) and part registration's
-// (parts::load_mesh). Both take a path, so each input is written to one scratch file. A mesh
-// either loads as finite vertices with in-range triangle indices, or fails with a message.
+// libFuzzer target: arbitrary bytes as an STL file (binary or ASCII) through the one mesh loader,
+// model::load_mesh (which the manifest, the planner and part registration use), then through part
+// registration's surface sampling. The loader takes a path, so each input is written to one
+// scratch file. A mesh either loads as finite vertices with in-range triangle indices and some
+// area, or fails with a message and the mesh untouched.
 #include <unistd.h>
 
 #include <cmath>
@@ -12,8 +13,8 @@
 #include <filesystem>
 #include <string>
 
+#include "hybridcell/model/mesh.hpp"
 #include "hybridcell/parts/mesh.hpp"
-#include "hybridcell/planning/manifest.hpp"
 
 namespace {
 
@@ -34,13 +35,13 @@ void write_file(const std::string& path, const std::uint8_t* data, std::size_t s
   std::fclose(f);
 }
 
-void planning_loader(const std::string& path) {
-  using namespace hybridcell::planning;
+void check_loader(const std::string& path) {
+  using namespace hybridcell::model;
   Mesh m;
-  try {
-    m = load_mesh(path, 0.001);
-  } catch (const ManifestError& e) {
-    if (std::string(e.what()).empty()) __builtin_trap();
+  m.vertices.emplace_back(1, 2, 3);  // must survive a failed load
+  std::string error;
+  if (!load_mesh(path, 0.001, &m, &error)) {
+    if (error.empty() || m.vertices.size() != 1 || !m.triangles.empty()) __builtin_trap();
     return;
   }
   if (m.triangles.empty()) __builtin_trap();
@@ -52,23 +53,8 @@ void planning_loader(const std::string& path) {
       if (i >= m.vertices.size()) __builtin_trap();
     }
   }
-  (void)area_of(m);
-}
-
-void parts_loader(const std::string& path) {
-  using namespace hybridcell::parts;
-  const MeshLoadResult r = load_mesh(path, 0.001);
-  if (!r.ok()) return;
-  if (r.mesh.faces.empty()) __builtin_trap();
-  for (const auto& v : r.mesh.vertices) {
-    if (!v.allFinite()) __builtin_trap();
-  }
-  for (const auto& f : r.mesh.faces) {
-    for (std::uint32_t i : f) {
-      if (i >= r.mesh.vertices.size()) __builtin_trap();
-    }
-  }
-  for (const auto& p : sample_surface(r.mesh, 16, 1)) {
+  if (!(area_of(m) > 0)) __builtin_trap();
+  for (const auto& p : hybridcell::parts::sample_surface(m, 16, 1)) {
     if (!p.allFinite()) __builtin_trap();
   }
 }
@@ -78,7 +64,6 @@ void parts_loader(const std::string& path) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string& path = scratch_path();
   write_file(path, data, size);
-  planning_loader(path);
-  parts_loader(path);
+  check_loader(path);
   return 0;
 }

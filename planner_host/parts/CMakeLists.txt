@@ -1,16 +1,16 @@
 # Part tracking (issue 7). hc_parts_core: registration, identification, control points and scan
-# refinement on the project's own types (Eigen + assimp, no PCL). hc_parts_pcl: the PCL edge
-# (segmentation, ICP/GICP baselines, PCD/PLY io), kept to few translation units for build time.
+# refinement on the project's own types (Eigen; meshes and manifest from planner_host/model; no
+# PCL). hc_parts_pcl: the PCL edge (segmentation, ICP/GICP baselines, PCD/PLY io), kept to few
+# translation units for build time.
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(assimp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search sample_consensus segmentation filters registration)
 
 add_library(hc_parts_core STATIC
-  src/kdtree.cpp src/mesh.cpp src/mesh_assimp.cpp src/weopa.cpp src/iterative_weopa.cpp
+  src/kdtree.cpp src/mesh.cpp src/weopa.cpp src/iterative_weopa.cpp
   src/symmetry.cpp src/identify.cpp src/control_points.cpp src/tsdf.cpp src/fusion.cpp src/part_set.cpp)
 target_include_directories(hc_parts_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hc_parts_core PUBLIC Eigen3::Eigen PRIVATE assimp::assimp nlohmann_json::nlohmann_json)
+target_link_libraries(hc_parts_core PUBLIC hc_model Eigen3::Eigen)
 hc_target_options(hc_parts_core)
 
 add_library(hc_parts_pcl STATIC src/segmentation.cpp src/baselines.cpp src/scan_io.cpp)

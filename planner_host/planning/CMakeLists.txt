@@ -1,11 +1,11 @@
 find_package(Eigen3 REQUIRED)
 find_package(nlohmann_json REQUIRED)
-find_package(assimp REQUIRED)
 
-# The assembly model: meshes, manifest, mesh loading (assimp stays in mesh_io.cpp).
-add_library(hc_planning_model STATIC src/mesh.cpp src/manifest.cpp src/mesh_io.cpp)
+# Planning's view of the assembly model (planner_host/model): its names for the model's types,
+# the throwing manifest adapters, mesh primitives and the STL writer.
+add_library(hc_planning_model STATIC src/mesh.cpp src/manifest.cpp)
 target_include_directories(hc_planning_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hc_planning_model PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json assimp::assimp)
+target_link_libraries(hc_planning_model PUBLIC hc_model Eigen3::Eigen)
 hc_target_options(hc_planning_model)
 
 find_package(fcl REQUIRED)
@@ -15,7 +15,7 @@ find_package(ompl REQUIRED)
 add_library(hc_planning_ompl OBJECT src/removal_ompl.cpp)
 target_include_directories(hc_planning_ompl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(hc_planning_ompl SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(hc_planning_ompl PRIVATE Eigen3::Eigen)
+target_link_libraries(hc_planning_ompl PRIVATE hc_model Eigen3::Eigen)
 hc_target_options_relaxed(hc_planning_ompl)
 
 add_library(hc_planning STATIC src/collision.cpp src/removal.cpp src/planner.cpp src/kmeans.cpp src/precedence.cpp

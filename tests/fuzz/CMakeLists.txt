@@ -63,17 +63,16 @@ if(NOT HC_SAFETY_ONLY)
                       ${hc_src}/hw_adapters/host/src/skeleton.cpp
               ARGS -I${hc_src}/planner_host/tracking/include ${hw_inc} ${safety_inc} ${eigen})
   hc_add_fuzz(NAME manifest
-              SOURCES ${hc_src}/planner_host/planning/src/manifest.cpp
-                      ${hc_src}/planner_host/planning/src/mesh_io.cpp
-                      ${hc_src}/planner_host/planning/src/mesh.cpp
-              ARGS -I${hc_src}/planner_host/planning/include ${eigen} -lassimp
+              SOURCES ${hc_src}/planner_host/model/src/manifest.cpp
+                      ${hc_src}/planner_host/model/src/mesh_io.cpp
+                      ${hc_src}/planner_host/model/src/mesh.cpp
+              ARGS -I${hc_src}/planner_host/model/include ${eigen} -lassimp
               FLAGS -max_len=4096)
   hc_add_fuzz(NAME mesh
-              SOURCES ${hc_src}/planner_host/planning/src/mesh_io.cpp
-                      ${hc_src}/planner_host/planning/src/mesh.cpp
-                      ${hc_src}/planner_host/parts/src/mesh_assimp.cpp
+              SOURCES ${hc_src}/planner_host/model/src/mesh_io.cpp
+                      ${hc_src}/planner_host/model/src/mesh.cpp
                       ${hc_src}/planner_host/parts/src/mesh.cpp
-              ARGS -I${hc_src}/planner_host/planning/include -I${hc_src}/planner_host/parts/include
+              ARGS -I${hc_src}/planner_host/model/include -I${hc_src}/planner_host/parts/include
                    ${eigen} -lassimp
               FLAGS -max_len=8192)
   hc_add_fuzz(NAME cell_config

@@ -86,31 +86,31 @@ TEST(Baselines, IcpAndGicpIdentifyAnEasyPart) {
 
 TEST_GROUP(Files){};
 
-TEST(Files, BadMeshesAndManifestsGiveErrorsThatNameTheFile) {
-  STRCMP_CONTAINS("no such mesh", load_mesh("/nonexistent.stl", 1.0).error.c_str());
-  std::ofstream("/tmp/hc_parts_garbage.stl") << "solid x\nthis is not a mesh\n";
-  CHECK_FALSE(load_mesh("/tmp/hc_parts_garbage.stl", 1.0).ok());
-  std::ofstream("/tmp/hc_parts_bad.json") << "{\"parts\": [";
-  STRCMP_CONTAINS("not valid JSON", load_manifest("/tmp/hc_parts_bad.json").error.c_str());
-  std::ofstream("/tmp/hc_parts_missing.json") << R"({"units": "m", "parts": [{"name": "X", "mesh": "nope.stl"}]})";
-  STRCMP_CONTAINS("part X", load_manifest("/tmp/hc_parts_missing.json").error.c_str());
-  std::ofstream("/tmp/hc_parts_units.json") << R"({"units": "inch", "parts": [{"name": "X", "mesh": "nope.stl"}]})";
-  STRCMP_CONTAINS("units", load_manifest("/tmp/hc_parts_units.json").error.c_str());
+// The manifest's and the meshes' own error values are tested with the loader (tests/model).
+TEST(Files, BadScansGiveErrorsThatNameTheFile) {
   STRCMP_CONTAINS("no such scan", load_scan("/nonexistent.pcd").error.c_str());
   std::ofstream("/tmp/hc_parts_bad.pcd") << "VERSION 0.7\nFIELDS x y z\nPOINTS banana\n";
   STRCMP_CONTAINS("hc_parts_bad.pcd: scan has no points", load_scan("/tmp/hc_parts_bad.pcd").error.c_str());
 }
 
-// Found reading the parsers while writing the fuzz targets of 2026-12-23: json::value() threw
-// on a key of the wrong type, out of a loader documented as never throwing.
-TEST(Files, AManifestKeyOfTheWrongTypeIsAnErrorNotAnException) {
-  std::ofstream("/tmp/hc_parts_units_type.json") << R"({"units": 5, "parts": [{"name": "X", "mesh": "x.stl"}]})";
-  STRCMP_CONTAINS("hc_parts_units_type.json: ", load_manifest("/tmp/hc_parts_units_type.json").error.c_str());
+TEST(Files, ABadManifestOrMeshIsTheLoadersErrorNotAnException) {
+  STRCMP_CONTAINS("no such mesh file", load_mesh_list({"/nonexistent.stl"}, 1.0).error.c_str());
+  std::ofstream("/tmp/hc_parts_bad.json") << "{\"parts\": [";
+  STRCMP_CONTAINS("not valid JSON", load_manifest("/tmp/hc_parts_bad.json").error.c_str());
   std::ofstream("/tmp/hc_parts_in_product.json")
-      << R"({"units": "m", "parts": [{"name": "X", "mesh": "x.stl", "in_product": "yes"}]})";
+      << R"({"format": "hybridcell-assembly/1", "units": "m", "parts": [{"name": "X", "mesh": "x.stl", "in_product": "yes"}]})";
   const PartSet set = load_manifest("/tmp/hc_parts_in_product.json");
   STRCMP_CONTAINS("hc_parts_in_product.json: ", set.error.c_str());
   STRCMP_CONTAINS("boolean", set.error.c_str());
+  CHECK(set.parts.empty());
+}
+
+TEST(Files, AMalformedSymmetryIsAnErrorNamingThePart) {
+  const std::string mesh = HC_SOURCE_DIR "/data/jet_engine/meshes/exhaust_turbine.stl";
+  std::ofstream("/tmp/hc_parts_bad_sym.json")
+      << R"({"format": "hybridcell-assembly/1", "parts": [{"name": "T", "mesh": ")" << mesh << R"(", "symmetry": "cyclic:banana"}]})";
+  const PartSet set = load_manifest("/tmp/hc_parts_bad_sym.json");
+  STRCMP_CONTAINS("hc_parts_bad_sym.json: part 'T': malformed \"symmetry\"", set.error.c_str());
   CHECK(set.parts.empty());
 }
 
@@ -176,7 +176,8 @@ TEST(Files, TheManifestSymmetryOverridesTheDetectedOne) {
   const PartSet detected = load_mesh_list({mesh}, 1.0);
   CHECK_TEXT(detected.ok(), detected.error.c_str());
   std::ofstream("/tmp/hc_parts_given_sym.json")
-      << R"({"units": "m", "parts": [{"name": "T", "mesh": ")" << mesh << R"(", "symmetry": "cyclic:16:0,0,1:flip"}]})";
+      << R"({"format": "hybridcell-assembly/1", "units": "m", "parts": [{"name": "T", "mesh": ")" << mesh
+      << R"(", "symmetry": "cyclic:16:0,0,1:flip"}]})";
   const PartSet given = load_manifest("/tmp/hc_parts_given_sym.json");
   CHECK_TEXT(given.ok(), given.error.c_str());
   const Symmetry& s = given.parts[0].symmetry;
@@ -205,7 +206,7 @@ TEST(IdentifyPartCli, PrintsThePartOfEachClusterAsJson) {
   auto write_stl = [](const TriangleMesh& m, const std::string& path) {
     std::ofstream f(path);
     f << "solid t\n";
-    for (const auto& t : m.faces) {
+    for (const auto& t : m.triangles) {
       f << "facet normal 0 0 0\nouter loop\n";
       for (int k = 0; k < 3; ++k) {
         const auto& v = m.vertices[t[static_cast<std::size_t>(k)]];

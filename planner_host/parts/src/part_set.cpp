@@ -1,37 +1,23 @@
 #include "hybridcell/parts/part_set.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
-#include <nlohmann/json.hpp>
 
+#include "hybridcell/model/manifest.hpp"
 #include "hybridcell/parts/kdtree.hpp"
 #include "hybridcell/parts/mesh.hpp"
 
 namespace hybridcell::parts {
 namespace {
 
-// Area-weighted centroid of the surface: on the axis of any cyclic symmetry (order >= 2) and on
-// the flip plane, exactly, unlike the bounding-box centre of an odd blade count (~2 mm off).
-Eigen::Vector3d surface_centroid(const TriangleMesh& mesh) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  double area = 0;
-  for (const auto& f : mesh.faces) {
-    const Eigen::Vector3d &a = mesh.vertices[f[0]], &b = mesh.vertices[f[1]], &c = mesh.vertices[f[2]];
-    const double w = 0.5 * (b - a).cross(c - a).norm();
-    sum += w * (a + b + c) / 3.0;
-    area += w;
-  }
-  return area > 0 ? Eigen::Vector3d(sum / area) : Eigen::Vector3d::Zero();
-}
-
 // A manifest states kind, order, axis and whether a flip exists; the axis position and the flip
 // direction come from the mesh: the flip axis is the best of 180 directions (1 degree apart)
 // normal to the axis through the centroid.
 void place_given_symmetry(PartSpec& spec) {
   Symmetry& s = spec.symmetry;
-  s.center = surface_centroid(spec.mesh);
+  s.center = model::surface_centroid(spec.mesh);
   if (!s.flip) return;
   const Points surface = sample_surface(spec.mesh, 20000, 11);
   const Points probe = sample_surface(spec.mesh, 300, 12);
@@ -55,71 +41,33 @@ void finish(PartSpec& spec, bool symmetry_given) {
   spec.symmetry = detect_symmetry(sample_surface(spec.mesh, 20000, 11), sample_surface(spec.mesh, 500, 12));
 }
 
-PartSet read_manifest(const std::string& path) {
+}  // namespace
+
+PartSet make_part_set(const model::Assembly& assembly) {
   PartSet set;
-  std::ifstream in(path);
-  if (!in) {
-    set.error = path + ": cannot open manifest";
-    return set;
-  }
-  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) {
-    set.error = path + ": not valid JSON";
-    return set;
-  }
-  const std::string units = j.value("units", std::string("m"));
-  double unit_scale = 1.0;
-  if (units == "mm") unit_scale = 0.001;
-  else if (units != "m") {
-    set.error = path + ": units must be \"m\" or \"mm\", got \"" + units + "\"";
-    return set;
-  }
-  if (!j.contains("parts") || !j["parts"].is_array() || j["parts"].empty()) {
-    set.error = path + ": no \"parts\" array";
-    return set;
-  }
-  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  for (const auto& p : j["parts"]) {
+  for (const model::Part& p : assembly.parts) {
     PartSpec spec;
-    if (!p.is_object() || !p.contains("name") || !p["name"].is_string() || !p.contains("mesh") || !p["mesh"].is_string()) {
-      set.error = path + ": every part needs string \"name\" and \"mesh\"";
+    spec.name = p.name;
+    spec.mesh_path = p.mesh_path;
+    spec.in_product = p.in_product;
+    spec.mesh = p.mesh;
+    const bool given = !p.symmetry.empty();
+    if (given && !parse_symmetry(p.symmetry, spec.symmetry)) {
+      set.error = assembly.source + ": part '" + p.name + "': malformed \"symmetry\"";
+      set.parts.clear();
       return set;
     }
-    spec.name = p["name"].get<std::string>();
-    spec.mesh_path = (dir / p["mesh"].get<std::string>()).string();
-    spec.in_product = p.value("in_product", true);
-    bool given = false;
-    if (p.contains("symmetry")) {
-      if (!p["symmetry"].is_string() || !parse_symmetry(p["symmetry"].get<std::string>(), spec.symmetry)) {
-        set.error = path + ": part " + spec.name + ": malformed \"symmetry\"";
-        return set;
-      }
-      given = true;
-    }
-    MeshLoadResult m = load_mesh(spec.mesh_path, unit_scale);
-    if (!m.ok()) {
-      set.error = path + ": part " + spec.name + ": " + m.error;
-      return set;
-    }
-    spec.mesh = std::move(m.mesh);
     finish(spec, given);
     set.parts.push_back(std::move(spec));
   }
   return set;
 }
 
-}  // namespace
-
 PartSet load_manifest(const std::string& path) {
-  // json::value() and get() throw on a key of the wrong type ("units": 5, "in_product": "yes");
-  // the contract is an error naming the file, never an exception.
-  try {
-    return read_manifest(path);
-  } catch (const nlohmann::json::exception& e) {
-    PartSet set;
-    set.error = path + ": " + e.what();
-    return set;
-  }
+  model::Assembly assembly;
+  PartSet set;
+  if (!model::load_assembly(path, &assembly, &set.error)) return set;
+  return make_part_set(assembly);
 }
 
 PartSet load_mesh_list(const std::vector<std::string>& paths, double unit_scale) {
@@ -128,12 +76,10 @@ PartSet load_mesh_list(const std::vector<std::string>& paths, double unit_scale)
     PartSpec spec;
     spec.name = std::filesystem::path(path).stem().string();
     spec.mesh_path = path;
-    MeshLoadResult m = load_mesh(path, unit_scale);
-    if (!m.ok()) {
-      set.error = m.error;
+    if (!model::load_mesh(path, unit_scale, &spec.mesh, &set.error)) {
+      set.parts.clear();
       return set;
     }
-    spec.mesh = std::move(m.mesh);
     finish(spec, false);
     set.parts.push_back(std::move(spec));
   }

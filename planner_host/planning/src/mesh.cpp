@@ -7,55 +7,6 @@
 
 namespace hybridcell::planning {
 
-void Mesh::append(const Mesh& other) {
-  const auto offset = static_cast<std::uint32_t>(vertices.size());
-  vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
-  for (const Triangle& t : other.triangles) {
-    triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
-  }
-}
-
-void Mesh::transform(const Eigen::Isometry3d& pose) {
-  for (Eigen::Vector3d& v : vertices) v = pose * v;
-}
-
-Bounds bounds_of(const Mesh& mesh, const Eigen::Isometry3d& pose) {
-  Bounds b;
-  for (const Eigen::Vector3d& v : mesh.vertices) b.add(pose * v);
-  return b;
-}
-
-double volume_of(const Mesh& mesh) {
-  double six_v = 0.0;
-  for (const Triangle& t : mesh.triangles) {
-    six_v += mesh.vertices[t[0]].dot(mesh.vertices[t[1]].cross(mesh.vertices[t[2]]));
-  }
-  return six_v / 6.0;
-}
-
-double area_of(const Mesh& mesh) {
-  double a = 0.0;
-  for (const Triangle& t : mesh.triangles) {
-    const Eigen::Vector3d& p = mesh.vertices[t[0]];
-    a += 0.5 * (mesh.vertices[t[1]] - p).cross(mesh.vertices[t[2]] - p).norm();
-  }
-  return a;
-}
-
-Eigen::Vector3d surface_centroid(const Mesh& mesh) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  double area = 0.0;
-  for (const Triangle& t : mesh.triangles) {
-    const Eigen::Vector3d& p = mesh.vertices[t[0]];
-    const Eigen::Vector3d& q = mesh.vertices[t[1]];
-    const Eigen::Vector3d& r = mesh.vertices[t[2]];
-    const double a = 0.5 * (q - p).cross(r - p).norm();
-    sum += a * (p + q + r) / 3.0;
-    area += a;
-  }
-  return area > 0.0 ? Eigen::Vector3d(sum / area) : Eigen::Vector3d::Zero();
-}
-
 namespace {
 
 void add_quad(Mesh& m, std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) {

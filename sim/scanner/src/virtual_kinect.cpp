@@ -60,7 +60,7 @@ Scan VirtualKinect::render(const std::vector<SceneObject>& objects, const Eigen:
   const Eigen::Isometry3d world_to_camera = camera_to_world.inverse();
   for (const auto& o : objects) {
     if (o.mesh == nullptr) continue;
-    for (const auto& f : o.mesh->faces) {
+    for (const auto& f : o.mesh->triangles) {
       Eigen::Vector3d c[3];
       for (int i = 0; i < 3; ++i) c[i] = world_to_camera * o.pose.apply(o.mesh->vertices[f[static_cast<std::size_t>(i)]]);
       raster_triangle(c, o.label, k, b);

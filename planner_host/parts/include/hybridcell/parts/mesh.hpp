@@ -1,37 +1,26 @@
-// Triangle meshes of the assembly's CAD parts and area-uniform surface sampling (the model point
-// cloud the registration matches against).
+// Area-uniform surface sampling of the assembly's part meshes (the model point cloud the
+// registration matches against), and primitive meshes for scenes and tests. The mesh type and its
+// loader are the assembly model's (hybridcell/model/mesh.hpp).
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "hybridcell/model/mesh.hpp"
 #include "hybridcell/parts/cloud.hpp"
 
 namespace hybridcell::parts {
 
-struct TriangleMesh {
-  Points vertices;                                   // m, in the part's own frame
-  std::vector<std::array<std::uint32_t, 3>> faces;   // indices into vertices
-};
-
-struct MeshLoadResult {
-  TriangleMesh mesh;
-  std::string error;  // empty on success; names the file and the problem otherwise
-  [[nodiscard]] bool ok() const { return error.empty(); }
-};
-
-// Reads STL (binary or ASCII), OBJ, PLY, ... through assimp, merging all sub-meshes.
-// unit_scale converts file units to metres (0.001 for millimetre STL). Never throws: a missing,
-// unreadable, empty or degenerate (non-finite coordinates) file gives a result with error set.
-[[nodiscard]] MeshLoadResult load_mesh(const std::string& path, double unit_scale);
+// vertices in m, in the part's own frame; triangles index into vertices.
+using TriangleMesh = model::Mesh;
 
 // n points spread uniformly by area over the surface; deterministic for a given seed.
-// Cost O(faces + n log faces). Empty mesh gives no points.
+// Cost O(triangles + n log triangles). Empty mesh gives no points.
 [[nodiscard]] Points sample_surface(const TriangleMesh& mesh, std::size_t n, std::uint64_t seed);
 
-[[nodiscard]] double surface_area(const TriangleMesh& mesh);  // m^2
+// m^2 (model::area_of).
+[[nodiscard]] inline double surface_area(const TriangleMesh& mesh) { return model::area_of(mesh); }
 
 struct Box {
   Eigen::Vector3d min = Eigen::Vector3d::Zero();

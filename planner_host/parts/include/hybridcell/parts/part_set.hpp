@@ -1,10 +1,12 @@
-// The candidate parts of an assembly: from the assembly manifest (data/jet_engine/manifest.json,
-// format "hybridcell-assembly/1") or from a plain list of mesh files (name = file stem).
+// The candidate parts of an assembly: the assembly model's parts (model::Assembly, loaded once
+// from the manifest) with the symmetries registration needs, or a plain list of mesh files
+// (name = file stem).
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "hybridcell/model/assembly.hpp"
 #include "hybridcell/parts/identify.hpp"
 
 namespace hybridcell::parts {
@@ -24,9 +26,14 @@ struct PartSet {
   [[nodiscard]] bool ok() const { return error.empty(); }
 };
 
-// Manifest: {"units": "m"|"mm", "parts": [{"name", "mesh" (relative to the manifest),
-// optional "in_product", optional "symmetry": "cyclic:12:0,0,1[:flip]"}]}. Never throws.
+// The assembly's parts in manifest order, each with its manifest "symmetry" (e.g.
+// "cyclic:12:0,0,1:flip") placed on the mesh, or the detected one where none is stated. Never
+// throws; a malformed symmetry gives error "<manifest>: part '<name>': malformed \"symmetry\""
+// and no parts. Cost: symmetry detection or placement per part (seconds for the jet engine).
+[[nodiscard]] PartSet make_part_set(const model::Assembly& assembly);
+// model::load_assembly then make_part_set; the loader's error text on failure. Never throws.
 [[nodiscard]] PartSet load_manifest(const std::string& path);
+// Each file through model::load_mesh; the first mesh error on failure. Never throws.
 [[nodiscard]] PartSet load_mesh_list(const std::vector<std::string>& paths, double unit_scale);
 
 // Model clouds for the named parts (all when names is empty); unknown names are an error.

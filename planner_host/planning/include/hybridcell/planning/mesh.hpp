@@ -1,51 +1,21 @@
-// Triangle meshes for the planner: the one geometry type every planning module works on.
-// Units: metres. Meshes are plain values (owned vectors); nothing here is thread-unsafe beyond
-// the usual "do not mutate while others read".
+// Mesh primitives and the STL writer for the planner's generators and tests. The mesh type and
+// its measures are the assembly model's (hybridcell/model/mesh.hpp); planning uses them under the
+// names below. Units: metres.
 #pragma once
 
-#include <Eigen/Geometry>
+#include "hybridcell/model/mesh.hpp"
 
-#include <array>
-#include <cstdint>
 #include <string>
-#include <vector>
 
 namespace hybridcell::planning {
 
-using Triangle = std::array<std::uint32_t, 3>;
-
-struct Mesh {
-  std::vector<Eigen::Vector3d> vertices;  // m, in the part's own frame
-  std::vector<Triangle> triangles;        // counter-clockwise seen from outside
-
-  [[nodiscard]] bool empty() const { return triangles.empty(); }
-  // Appends another mesh (vertex indices are shifted). Cost O(size of other).
-  void append(const Mesh& other);
-  // Applies a rigid transform to every vertex.
-  void transform(const Eigen::Isometry3d& pose);
-};
-
-// Axis-aligned bounds of a mesh (m). For an empty mesh min > max.
-struct Bounds {
-  Eigen::Vector3d min{Eigen::Vector3d::Constant(1e300)};
-  Eigen::Vector3d max{Eigen::Vector3d::Constant(-1e300)};
-  void add(const Eigen::Vector3d& p) {
-    min = min.cwiseMin(p);
-    max = max.cwiseMax(p);
-  }
-  [[nodiscard]] bool valid() const { return (min.array() <= max.array()).all(); }
-  [[nodiscard]] Eigen::Vector3d centre() const { return 0.5 * (min + max); }
-  [[nodiscard]] Eigen::Vector3d size() const { return max - min; }
-};
-
-[[nodiscard]] Bounds bounds_of(const Mesh& mesh, const Eigen::Isometry3d& pose);
-// Enclosed volume (m^3) by the divergence theorem; meaningful for closed, outward-oriented
-// meshes. Overlapping closed pieces are counted once each (the generator's blades overlap
-// their hubs by well under 1 % of the volume).
-[[nodiscard]] double volume_of(const Mesh& mesh);
-[[nodiscard]] double area_of(const Mesh& mesh);  // m^2
-// Centroid of the surface (area-weighted), m. Used for spatial clustering.
-[[nodiscard]] Eigen::Vector3d surface_centroid(const Mesh& mesh);
+using model::area_of;
+using model::Bounds;
+using model::bounds_of;
+using model::Mesh;
+using model::surface_centroid;
+using model::Triangle;
+using model::volume_of;
 
 // Primitives, all closed and outward-oriented, axis along +z from z0 to z1 (m).
 // A tube with r_inner == 0 is a solid cylinder. segments >= 3.
