@@ -22,7 +22,7 @@ add_executable(planner_host app/main.cpp app/host.cpp app/safety_link.cpp app/sc
                             app/parts_station.cpp app/robot_driver.cpp)
 target_include_directories(planner_host PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(planner_host PRIVATE hc_cell hc_cell_points hc_tracking hc_parts_pcl hc_motion hc_motion_channel hc_protocol
-                                           hc_planning nlohmann_json::nlohmann_json)
+                                           hc_planning hc_model nlohmann_json::nlohmann_json)
 target_compile_definitions(planner_host PRIVATE HC_DISPLAY_WEB_ROOT="${HC_DISPLAY_WEB_ROOT}")
 hc_target_options(planner_host)
 set_source_files_properties(app/host.cpp app/parts_station.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)

@@ -11,6 +11,7 @@
 #include "cdp_client.hpp"
 #include "demo_states.hpp"
 #include "hybridcell/display/display_server.hpp"
+#include "hybridcell/model/manifest.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -77,10 +78,14 @@ TEST_GROUP(DisplayBrowser) {
   void setup() override {
     DisplayServerConfig c;
     c.web_root = HC_DISPLAY_WEB_ROOT;
-    c.manifest_path = HC_SOURCE_DIR "/data/jet_engine/manifest.json";
+    const std::string manifest = HC_SOURCE_DIR "/data/jet_engine/manifest.json";
+    hybridcell::model::Assembly assembly;
+    std::string error;
+    CHECK_TEXT(hybridcell::model::load_assembly(manifest, &assembly, &error), error.c_str());
+    c.assembly = &assembly;
     c.log = [](std::string_view) {};
     server = std::make_unique<DisplayServer>(c);
-    states = demo_states(c.manifest_path, *server);
+    states = demo_states(manifest, *server);
     browser = std::make_unique<Chromium>(kWidth, kHeight);
     browser->navigate(server->url());
     CHECK_TRUE_TEXT(browser->wait_for("window.hcDisplay && hcDisplay.connected", 15s),

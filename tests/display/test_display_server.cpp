@@ -5,12 +5,14 @@
 #include <fstream>
 #include <mutex>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "hybridcell/display/display_server.hpp"
+#include "hybridcell/model/manifest.hpp"
 #include "net_client.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -39,10 +41,23 @@ struct LogSink {
   }
 };
 
+// The jet engine, loaded once for all tests (the host loads it once and hands it on the same way).
+const hybridcell::model::Assembly& jet_engine() {
+  static const hybridcell::model::Assembly a = [] {
+    hybridcell::model::Assembly loaded;
+    std::string error;
+    if (!hybridcell::model::load_assembly(HC_SOURCE_DIR "/data/jet_engine/manifest.json", &loaded, &error)) {
+      throw std::runtime_error(error);
+    }
+    return loaded;
+  }();
+  return a;
+}
+
 DisplayServerConfig config_for(LogSink& sink) {
   DisplayServerConfig c;
   c.web_root = HC_DISPLAY_WEB_ROOT;
-  c.manifest_path = HC_SOURCE_DIR "/data/jet_engine/manifest.json";
+  c.assembly = &jet_engine();
   c.log = [&sink](std::string_view l) { sink.add(l); };
   return c;
 }
@@ -177,26 +192,27 @@ TEST(DisplayServerConfigErrors, NamesAMissingWebFile) {
 }
 
 TEST(DisplayServerConfigErrors, RefusesAManifestWhoseMeshLiesOutsideItsFolder) {
-  const std::string dir = "/tmp/hc_display_test_manifest";
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir + "/manifest.json")
-      << R"({"parts":[{"name":"EVIL","mesh":"../../etc/passwd"}]})";
+  // The assembly as the loader gives it; the display judges the mesh paths it names.
+  hybridcell::model::Assembly evil;
+  evil.source = "/tmp/hc_display_test_manifest/manifest.json";
+  evil.parts.resize(1);
+  evil.parts[0].name = "EVIL";
+  evil.parts[0].mesh_file = "../../etc/passwd";
   auto c = config_for(sink);
-  c.manifest_path = dir + "/manifest.json";
+  c.assembly = &evil;
   try {
     DisplayServer s(c);
     FAIL("a mesh outside the manifest folder must be refused");
   } catch (const std::runtime_error& e) {
     STRCMP_CONTAINS("outside", e.what());
   }
-  std::ofstream(dir + "/manifest.json") << "{ not json";
+  evil.parts[0].mesh_file = "no such mesh.stl";
   try {
     DisplayServer s(c);
-    FAIL("a malformed manifest must be refused");
+    FAIL("a mesh file name that needs escaping must be refused");
   } catch (const std::runtime_error& e) {
-    STRCMP_CONTAINS("not valid JSON", e.what());
+    STRCMP_CONTAINS("characters other than", e.what());
   }
-  std::filesystem::remove_all(dir);
 }
 
 TEST(DisplayServerConfigErrors, NamesABadBindAddressAndAPortInUse) {

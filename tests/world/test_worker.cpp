@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "hybridcell/display/display_server.hpp"
+#include "hybridcell/model/manifest.hpp"
 #include "hybridcell/world/display_client.hpp"
 #include "hybridcell/world/worker_mind.hpp"
 #include "world_fixture.hpp"
@@ -54,7 +55,10 @@ struct Cell {
         }) {
     display::DisplayServerConfig c;
     c.web_root = HC_DISPLAY_WEB_ROOT;
-    c.manifest_path = test::shipped_config().manifest_path;
+    model::Assembly assembly;
+    std::string error;
+    CHECK_TEXT(model::load_assembly(test::shipped_config().manifest_path, &assembly, &error), error.c_str());
+    c.assembly = &assembly;
     c.allow_control = true;
     c.on_control = [this](const display::ControlAction& a) {
       std::lock_guard<std::mutex> lock(mutex);

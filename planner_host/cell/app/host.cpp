@@ -50,8 +50,7 @@ display::Polyline2 rect(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   return {{lo.x(), lo.y()}, {hi.x(), lo.y()}, {hi.x(), hi.y()}, {lo.x(), hi.y()}, {lo.x(), lo.y()}};
 }
 
-CellPlan build_plan(const CellConfig& config) {
-  const planning::Manifest m = planning::load_manifest(config.manifest_path);
+CellPlan build_plan(const CellConfig& config, const planning::Manifest& m) {
   planning::Planner planner(m, planning::config_from(m));
   const planning::PlanResult r = planner.plan();
   if (r.status != planning::PlanStatus::kComplete) throw std::runtime_error("assembly plan incomplete: " + r.message);
@@ -90,13 +89,15 @@ int run_host(const CellConfig& config, const HostOptions& o) {
   std::mutex control_mutex;
   std::vector<std::string> confirmations;
   try {
-    plan = build_plan(config);
+    // The one read of the manifest and its meshes; planner, display, control points and robot
+    // driver all work on this assembly.
     manifest = std::make_unique<planning::Manifest>(planning::load_manifest(config.manifest_path));
+    plan = build_plan(config, *manifest);
     display::DisplayServerConfig dc;
     dc.bind_address = config.endpoints.display_bind.host;
     dc.port = config.endpoints.display_bind.port;
     dc.web_root = o.web_root.empty() ? std::string(HC_DISPLAY_WEB_ROOT) : o.web_root;
-    dc.manifest_path = config.manifest_path;
+    dc.assembly = manifest.get();
     dc.allow_control = true;  // the person at the cell confirms their own steps on the screen
     dc.on_control = [&](const display::ControlAction& a) {
       if (a.kind != display::ControlKind::kAcknowledge) return;
@@ -120,7 +121,7 @@ int run_host(const CellConfig& config, const HostOptions& o) {
     tracker = std::make_unique<tracking::LiveTracker>(
         tracking::load_calibration(config.skeleton_sensors_path), tc,
         [link](const protocol::HumanSpheres& s, std::uint64_t now_us) { (void)link->send(s, now_us); });
-    station = std::make_unique<PartsStation>(config, temp_dir);
+    station = std::make_unique<PartsStation>(config, *manifest, temp_dir);
     robot = std::make_unique<RobotDriver>(config, *manifest, safety.get());
     tracker->start();
   } catch (const std::exception& e) {

@@ -208,10 +208,11 @@ struct PartsStation::Impl {
   }
 };
 
-PartsStation::PartsStation(const CellConfig& config, const std::string& temp_dir) : impl_(std::make_unique<Impl>()) {
+PartsStation::PartsStation(const CellConfig& config, const model::Assembly& assembly, const std::string& temp_dir)
+    : impl_(std::make_unique<Impl>()) {
   impl_->config = config;
   impl_->temp_dir = temp_dir;
-  const parts::PartSet set = parts::load_manifest(config.manifest_path);
+  const parts::PartSet set = parts::make_part_set(assembly);
   if (!set.ok()) throw std::runtime_error("parts: " + set.error);
   parts::ModelBuild mb = cell_models(set);
   if (!mb.error.empty()) throw std::runtime_error("parts: " + mb.error);

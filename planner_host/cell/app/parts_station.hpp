@@ -25,6 +25,7 @@
 
 #include "hybridcell/cell/cell_config.hpp"
 #include "hybridcell/cell/cell_flow.hpp"
+#include "hybridcell/model/assembly.hpp"
 
 namespace hybridcell::cell {
 
@@ -39,8 +40,9 @@ struct StationTask {
 
 class PartsStation {
  public:
-  // Builds the model clouds of every manifest part; throws std::runtime_error naming the problem.
-  PartsStation(const CellConfig& config, const std::string& temp_dir);
+  // Builds the model clouds of every part of the assembly (read only here; need not outlive the
+  // station); throws std::runtime_error naming the problem.
+  PartsStation(const CellConfig& config, const model::Assembly& assembly, const std::string& temp_dir);
   ~PartsStation();
   PartsStation(const PartsStation&) = delete;
   PartsStation& operator=(const PartsStation&) = delete;

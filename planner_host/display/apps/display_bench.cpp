@@ -23,6 +23,7 @@
 
 #include "demo_states.hpp"
 #include "hybridcell/display/display_server.hpp"
+#include "hybridcell/model/manifest.hpp"
 
 namespace {
 
@@ -124,7 +125,7 @@ int main(int argc, char** argv) {
   int states = 500;
   DisplayServerConfig config;
   config.web_root = exe_dir() / ".." / "share" / "hybridcell" / "display";
-  config.manifest_path = HC_DEFAULT_MANIFEST;
+  std::filesystem::path manifest = HC_DEFAULT_MANIFEST;
   config.log = [](std::string_view) {};
   for (int i = 1; i < argc; ++i) {
     const std::string_view a = argv[i];
@@ -135,7 +136,7 @@ int main(int argc, char** argv) {
     else if (a == "--web-root" && i + 1 < argc)
       config.web_root = argv[++i];
     else if (a == "--manifest" && i + 1 < argc)
-      config.manifest_path = argv[++i];
+      manifest = argv[++i];
     else {
       std::fprintf(
           stderr,
@@ -143,9 +144,16 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  hybridcell::model::Assembly assembly;
+  std::string error;
+  if (!hybridcell::model::load_assembly(manifest.string(), &assembly, &error)) {
+    std::fprintf(stderr, "display_bench: %s\n", error.c_str());
+    return 1;
+  }
+  config.assembly = &assembly;
   try {
     DisplayServer server(config);
-    const auto demo = hybridcell::display::demo_states(config.manifest_path, server);
+    const auto demo = hybridcell::display::demo_states(manifest, server);
     const auto& base = demo.back().state;  // the safety stop: the state that must arrive fast
     std::vector<double> us;
     std::size_t bytes = 0;

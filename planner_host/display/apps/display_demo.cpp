@@ -15,6 +15,7 @@
 
 #include "demo_states.hpp"
 #include "hybridcell/display/display_server.hpp"
+#include "hybridcell/model/manifest.hpp"
 
 namespace {
 
@@ -55,7 +56,7 @@ int main(int argc, char** argv) {
   DisplayServerConfig config;
   config.port = 8080;
   config.web_root = exe_dir() / ".." / "share" / "hybridcell" / "display";
-  config.manifest_path = HC_DEFAULT_MANIFEST;
+  std::filesystem::path manifest = HC_DEFAULT_MANIFEST;
   double period_s = 5;
   long cycles = 0;
   for (int i = 1; i < argc; ++i) {
@@ -73,7 +74,7 @@ int main(int argc, char** argv) {
     else if (a == "--web-root" && i + 1 < argc)
       config.web_root = argv[++i];
     else if (a == "--manifest" && i + 1 < argc)
-      config.manifest_path = argv[++i];
+      manifest = argv[++i];
     else
       usage("unknown or incomplete argument " + std::string(a));
   }
@@ -85,9 +86,16 @@ int main(int argc, char** argv) {
   };
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  hybridcell::model::Assembly assembly;
+  std::string error;
+  if (!hybridcell::model::load_assembly(manifest.string(), &assembly, &error)) {
+    std::fprintf(stderr, "display_demo: %s\n", error.c_str());
+    return 1;
+  }
+  config.assembly = &assembly;
   try {
     DisplayServer server(config);
-    const auto states = demo_states(config.manifest_path, server);
+    const auto states = demo_states(manifest, server);
     std::printf("display_demo: open %s (%s); Ctrl-C to stop\n", server.url().c_str(),
                 config.allow_control ? "control enabled" : "read-only");
     std::fflush(stdout);

@@ -6,6 +6,7 @@
 
 #include <boost/asio/post.hpp>
 
+#include "hybridcell/model/assembly.hpp"
 #include "sessions.hpp"
 
 namespace hybridcell::display {
@@ -13,8 +14,20 @@ namespace hybridcell::display {
 namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
 
+namespace {
+
+detail::MeshFiles mesh_files(const model::Assembly* assembly) {
+  detail::MeshFiles m;
+  if (assembly == nullptr) return m;
+  m.manifest = assembly->source;
+  for (const model::Part& p : assembly->parts) m.entries.push_back({p.name, p.mesh_file});
+  return m;
+}
+
+}  // namespace
+
 DisplayServer::Impl::Impl(DisplayServerConfig cfg)
-    : config(std::move(cfg)), files(config.web_root, config.manifest_path) {
+    : config(std::move(cfg)), files(config.web_root, mesh_files(config.assembly)) {
   boost::system::error_code ec;
   const auto address = asio::ip::make_address(config.bind_address, ec);
   if (ec)

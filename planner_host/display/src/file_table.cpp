@@ -4,8 +4,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
-
 namespace hybridcell::display::detail {
 namespace {
 
@@ -42,7 +40,7 @@ bool plain_file_name(std::string_view name) {
 
 }  // namespace
 
-FileTable::FileTable(const std::filesystem::path& web_root, const std::filesystem::path& manifest) {
+FileTable::FileTable(const std::filesystem::path& web_root, const MeshFiles& meshes) {
   const StaticFile page{"text/html; charset=utf-8", read_file(web_root / "index.html", "web page")};
   files_["/"] = page;
   files_["/index.html"] = page;
@@ -50,30 +48,15 @@ FileTable::FileTable(const std::filesystem::path& web_root, const std::filesyste
                        read_file(web_root / "app.js", "web bundle")};
   files_["/app.css"] = {"text/css; charset=utf-8",
                         read_file(web_root / "app.css", "web style sheet")};
-  if (!manifest.empty()) load_meshes(manifest);
+  add_meshes(meshes);
 }
 
-void FileTable::load_meshes(const std::filesystem::path& manifest) {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(read_file(manifest, "manifest"));
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error("display: manifest " + manifest.string() +
-                             " is not valid JSON: " + e.what());
-  }
-  const auto parts = doc.find("parts");
-  if (parts == doc.end() || !parts->is_array()) {
-    throw std::runtime_error("display: manifest " + manifest.string() + " has no \"parts\" array");
-  }
-  const auto dir = std::filesystem::weakly_canonical(manifest).parent_path();
-  for (const auto& p : *parts) {
-    if (!p.is_object() || !p.contains("name") || !p["name"].is_string() || !p.contains("mesh") ||
-        !p["mesh"].is_string()) {
-      throw std::runtime_error("display: manifest " + manifest.string() +
-                               ": a part lacks a string \"name\" or \"mesh\"");
-    }
-    const auto name = p["name"].get<std::string>();
-    const auto mesh = std::filesystem::weakly_canonical(dir / p["mesh"].get<std::string>());
+void FileTable::add_meshes(const MeshFiles& meshes) {
+  if (meshes.entries.empty()) return;
+  const auto dir = std::filesystem::weakly_canonical(meshes.manifest).parent_path();
+  for (const auto& p : meshes.entries) {
+    const auto& name = p.part_name;
+    const auto mesh = std::filesystem::weakly_canonical(dir / p.mesh_file);
     const auto rel = mesh.lexically_relative(dir);
     if (rel.empty() || *rel.begin() == "..") {
       throw std::runtime_error("display: manifest part \"" + name + "\": mesh " + mesh.string() +

@@ -1,9 +1,10 @@
 // The operator display's embedded HTTP + WebSocket server (Boost.Beast on one I/O thread).
 //
 // Serves a fixed set of files: the page (index.html, app.js, app.css from `web_root`) and the
-// mesh files the assembly manifest names, under /meshes/<file name>. Nothing else on disk is
-// reachable: a request path is looked up in that table, never joined to a directory, so path
-// traversal cannot reach a file. /ws upgrades to a WebSocket that receives every published state.
+// mesh files of the assembly's parts (model::Assembly), byte for byte, under /meshes/<file name>.
+// Nothing else on disk is reachable: a request path is looked up in that table, never joined to a
+// directory, so path traversal cannot reach a file. /ws upgrades to a WebSocket that receives
+// every published state.
 //
 // Bad input from a browser or any other client: a malformed or oversized request gets 400/413/431
 // and the connection closes; unknown paths 404; other methods than GET/HEAD 405; a malformed
@@ -22,6 +23,10 @@
 
 #include "hybridcell/display/display_state.hpp"
 
+namespace hybridcell::model {
+struct Assembly;  // hybridcell/model/assembly.hpp
+}
+
 namespace hybridcell::display {
 
 enum class ControlKind : std::uint8_t { kAcknowledge, kResetRequest };
@@ -37,7 +42,9 @@ struct DisplayServerConfig {
   std::string bind_address = "127.0.0.1";  // loopback only unless the cell screen is remote
   std::uint16_t port = 0;                  // 0 = any free port; see DisplayServer::port()
   std::filesystem::path web_root;          // holds index.html, app.js, app.css (the build output)
-  std::filesystem::path manifest_path;     // assembly manifest; its meshes are served. May be empty
+  // The loaded assembly whose parts' mesh files are served (each must lie in the folder of the
+  // manifest it was loaded from). Read only while the DisplayServer constructor runs; null: none.
+  const model::Assembly* assembly = nullptr;
   bool allow_control = false;  // read-only by default: control messages are refused and logged
   std::size_t max_request_bytes = 8 * 1024;  // header limit; GET requests carry no body
   std::size_t max_ws_message_bytes = 4 * 1024;
@@ -60,9 +67,9 @@ struct DisplayServerCounters {
 
 class DisplayServer {
  public:
-  // Loads the web files and the manifest's mesh table, binds and starts the I/O thread.
-  // Throws std::runtime_error naming the problem: missing web file, unreadable or malformed
-  // manifest, a mesh outside the manifest's folder, address in use, bad bind address.
+  // Loads the web files and the assembly's mesh files, binds and starts the I/O thread.
+  // Throws std::runtime_error naming the problem: missing web file, unreadable mesh file, a mesh
+  // outside the manifest's folder, address in use, bad bind address.
   explicit DisplayServer(DisplayServerConfig config);
   ~DisplayServer();  // closes every connection and joins the I/O thread
   DisplayServer(const DisplayServer&) = delete;
@@ -75,7 +82,7 @@ class DisplayServer {
 
   [[nodiscard]] std::uint16_t port() const;
   [[nodiscard]] std::string url() const;  // "http://<bind_address>:<port>/"
-  // URL of a part's mesh, e.g. "/meshes/main_fan.stl"; nullopt for a part the manifest lacks.
+  // URL of a part's mesh, e.g. "/meshes/main_fan.stl"; nullopt for a part the assembly lacks.
   [[nodiscard]] std::optional<std::string> mesh_url(std::string_view part_name) const;
   [[nodiscard]] DisplayServerCounters counters() const;  // thread-safe snapshot
 
