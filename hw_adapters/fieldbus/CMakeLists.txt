@@ -9,14 +9,8 @@ add_library(hc_fieldbus
   can_link.cpp)
 add_library(hybridcell::fieldbus ALIAS hc_fieldbus)
 target_include_directories(hc_fieldbus PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/../include> $<INSTALL_INTERFACE:include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 find_package(Threads REQUIRED)
-if(TARGET hc_safety_core)
-  target_link_libraries(hc_fieldbus PUBLIC hc_safety_core)
-else()
-  # robot_io.hpp is header-only; until the safety core target exists, use its include folder.
-  target_include_directories(hc_fieldbus PUBLIC
-    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/safety_mcu/core/include>)
-endif()
-target_link_libraries(hc_fieldbus PUBLIC PkgConfig::MODBUS Threads::Threads)
+# The maps and links speak robot_io.hpp's plain types; nothing of the safety core is linked.
+target_link_libraries(hc_fieldbus PUBLIC hc_robot_io PkgConfig::MODBUS Threads::Threads)
 hc_target_options(hc_fieldbus)

@@ -5,6 +5,6 @@ add_library(hc_motion_channel
   motion_client.cpp)
 add_library(hybridcell::motion_channel ALIAS hc_motion_channel)
 target_include_directories(hc_motion_channel PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/../include> $<INSTALL_INTERFACE:include>
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/safety_mcu/core/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(hc_motion_channel PUBLIC hc_robot_io)
 hc_target_options(hc_motion_channel)

@@ -13,15 +13,21 @@ function(hc_add_fuzz)
   add_test(NAME ${F_NAME}_fuzz
     COMMAND ${hc_fuzz_runner} ${F_NAME} ${HC_FUZZ_SECONDS} ${CMAKE_BINARY_DIR}/fuzz
             ${hc_src}/fuzz/corpus/${F_NAME} ${hc_src}/fuzz/regressions/${F_NAME} --
-            ${hc_src}/fuzz/${F_NAME}_fuzz.cpp ${F_SOURCES} ${F_ARGS})
+            ${hc_src}/fuzz/${F_NAME}_fuzz.cpp ${F_SOURCES} ${F_ARGS} COMMAND_EXPAND_LISTS)
   list(JOIN F_FLAGS " " flags)
   set_tests_properties(${F_NAME}_fuzz PROPERTIES LABELS "fuzz" TIMEOUT 600 SKIP_RETURN_CODE 77
                        ENVIRONMENT "FUZZ_FLAGS=${flags}")
 endfunction()
 
 set(eigen -isystem /usr/include/eigen3)
-set(safety_inc -I${hc_src}/safety_mcu/core/include -I${hc_src}/protocol/include)
-set(hw_inc -I${hc_src}/hw_adapters/include -I${hc_src}/hw_adapters/host/include)
+# The include folders the targets' interfaces name (add_test expands the lists), so the fuzz
+# builds follow a moved header folder: the safety core's with the protocol's and Eigen's, the
+# fieldbus links' and the motion channel's with robot_io's.
+set(incs INTERFACE_INCLUDE_DIRECTORIES)
+set(safety_inc "-I$<JOIN:$<TARGET_PROPERTY:hc_safety_core,${incs}>,$<SEMICOLON>-I>")
+set(hw_inc "-I$<JOIN:$<TARGET_PROPERTY:hc_fieldbus,${incs}>,$<SEMICOLON>-I>"
+           "-I$<JOIN:$<TARGET_PROPERTY:hc_motion_channel,${incs}>,$<SEMICOLON>-I>"
+           -I${hc_src}/hw_adapters/host/include)
 file(GLOB hc_fuzz_protocol_sources ${hc_src}/protocol/src/*.cpp)
 
 hc_add_fuzz(NAME protocol SOURCES ${hc_fuzz_protocol_sources}

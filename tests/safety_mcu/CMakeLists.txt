@@ -12,9 +12,8 @@ hc_add_suite(NAME safety_geometry_test
 
 # Test-double robot link and scenes; the double lives only here.
 add_library(hc_safety_test_support STATIC test_support.cpp)
-target_include_directories(hc_safety_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_SOURCE_DIR}/hw_adapters/include)
-target_link_libraries(hc_safety_test_support PUBLIC hc_safety_core)
+target_include_directories(hc_safety_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hc_safety_test_support PUBLIC hc_safety_core hc_fieldbus)
 target_compile_definitions(hc_safety_test_support PRIVATE HC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 hc_target_options(hc_safety_test_support)
 
