@@ -33,8 +33,10 @@ if(HC_BUILD_TESTS)
   enable_testing()
 endif()
 
-# Components, bottom of the dependency graph first.
-foreach(dir protocol safety_mcu hw_adapters sim)
+# Components, bottom of the dependency graph first, so every target a folder links already
+# exists. safety_mcu's folders are listed one by one because hw_adapters sits between them: the
+# fieldbus links speak safety_mcu/core's robot I/O types, and safety_mcu/app drives the links.
+foreach(dir protocol safety_mcu/core hw_adapters safety_mcu/app safety_mcu/bench sim)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

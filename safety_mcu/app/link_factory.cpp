@@ -1,14 +1,11 @@
 #include "link_factory.hpp"
 
-#ifdef HC_HAVE_FIELDBUS
 #include "hybridcell/hw/can_link.hpp"
 #include "hybridcell/hw/modbus_link.hpp"
-#endif
 
 namespace hybridcell::safety::app {
 
 std::unique_ptr<hw::RobotLink> make_robot_link(const AppConfig& config, std::string* error) {
-#ifdef HC_HAVE_FIELDBUS
   (void)error;  // constructing a link cannot fail; configure() reports bad parameters
   if (config.fieldbus == Fieldbus::kModbus) {
     hw::ModbusLinkConfig c;
@@ -22,11 +19,6 @@ std::unique_ptr<hw::RobotLink> make_robot_link(const AppConfig& config, std::str
   c.interface = config.can_interface;
   c.joint_count = static_cast<std::uint8_t>(config.robot.joint_count);
   return std::make_unique<hw::CanLink>(c);
-#else
-  *error = std::string("fieldbus ") + (config.fieldbus == Fieldbus::kModbus ? "modbus" : "can") +
-           " not available: this build has no hc_fieldbus (hw_adapters/fieldbus)";
-  return nullptr;
-#endif
 }
 
 const char* link_status_name(hw::LinkStatus s) {
