@@ -1,19 +1,10 @@
 #include "demo_common.hpp"
 
-#include <time.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <random>
 
 namespace hybridcell::protocol::tools {
-
-std::uint64_t monotonic_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000u +
-         static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
-}
 
 HumanSpheres sample_spheres(int humans, int spheres, std::uint32_t seed) {
   std::mt19937 rng(seed);

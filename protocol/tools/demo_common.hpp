@@ -6,6 +6,7 @@
 #include <initializer_list>
 #include <string>
 
+#include "hybridcell/protocol/clock.hpp"
 #include "hybridcell/protocol/messages.hpp"
 
 namespace hybridcell::protocol::tools {
@@ -13,7 +14,7 @@ namespace hybridcell::protocol::tools {
 inline constexpr std::uint16_t kHostId = 1;    // planner_host
 inline constexpr std::uint16_t kSafetyId = 2;  // safety_mcu
 
-std::uint64_t monotonic_us();
+using protocol::monotonic_us;  // hybridcell/protocol/clock.hpp
 
 // `humans` people with `spheres` spheres each, placed deterministically from `seed`.
 HumanSpheres sample_spheres(int humans, int spheres, std::uint32_t seed);

@@ -15,6 +15,7 @@
 #include <string>
 #include <variant>
 
+#include "hybridcell/protocol/clock.hpp"
 #include "hybridcell/protocol/frame.hpp"
 #include "hybridcell/protocol/key_file.hpp"
 #include "hybridcell/protocol/udp.hpp"
@@ -22,13 +23,6 @@
 using namespace hybridcell::protocol;
 
 namespace {
-
-std::uint64_t mono_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000u +
-         static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
-}
 
 HumanSpheres humans(double walker_x, std::uint64_t capture_us) {
   HumanSpheres hs;
@@ -99,20 +93,20 @@ int main(int argc, char** argv) {
   FrameHeader h;
   h.source_id = 1;
   h.destination_id = 2;
-  h.connection_id = mono_us() ^ 0x5A5A5A5AULL;
+  h.connection_id = monotonic_us() ^ 0x5A5A5A5AULL;
   std::array<std::uint8_t, kMaxFrameSize> buf{};
   Frame rx;
   std::array<std::uint64_t, 4> modes{};
   std::uint64_t sent = 0, status_frames = 0;
-  const std::uint64_t start = mono_us();
+  const std::uint64_t start = monotonic_us();
   const auto period = static_cast<std::uint64_t>(1e6 / rate);
   std::uint64_t next = start;
   std::uint32_t hb = 0;
-  while (mono_us() - start < static_cast<std::uint64_t>(seconds * 1e6)) {
-    const double t = static_cast<double>(mono_us() - start) * 1e-6;
+  while (monotonic_us() - start < static_cast<std::uint64_t>(seconds * 1e6)) {
+    const double t = static_cast<double>(monotonic_us() - start) * 1e-6;
     // Walks between 3.0 m and 1.2 m from the base on a 10 s cycle.
     const double x = 2.1 + 0.9 * std::cos(2 * 3.14159265358979 * t / 10.0);
-    const std::uint64_t now = mono_us();
+    const std::uint64_t now = monotonic_us();
     const Payload p =
         (sent % 3 == 2) ? Payload{Heartbeat{++hb, 0, 0}} : Payload{humans(x, now - 20'000)};
     h.sequence = static_cast<std::uint32_t>(++sent);

@@ -93,6 +93,8 @@ bool flag(int argc, char** argv, const char* name) {
   return false;
 }
 
+// protocol/clock.hpp's clock (CLOCK_MONOTONIC µs), written out: the relay reads the frame
+// header by its byte offsets and links no protocol library.
 long long mono_us() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);

@@ -11,6 +11,8 @@
 namespace hybridcell::hw {
 namespace {
 
+// protocol/clock.hpp's clock (CLOCK_MONOTONIC µs), written out: hc_hw_depth links PCL only,
+// not the protocol library.
 std::uint64_t monotonic_us() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);

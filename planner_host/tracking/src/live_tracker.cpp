@@ -1,18 +1,11 @@
 #include "hybridcell/tracking/live_tracker.hpp"
 
-#include <ctime>
 #include <stdexcept>
 
 #include "hybridcell/hw/skeleton_udp.hpp"
 #include "hybridcell/tracking/sphere_tracker.hpp"
 
 namespace hybridcell::tracking {
-
-std::uint64_t monotonic_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000ULL + static_cast<std::uint64_t>(ts.tv_nsec / 1000);
-}
 
 struct LiveTracker::Impl {
   Impl(Calibration c, const TrackerConfig& t) : tracker(std::move(c), t) {}

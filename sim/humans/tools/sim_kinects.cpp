@@ -47,6 +47,8 @@ using namespace hybridcell;
   std::exit(2);
 }
 
+// protocol/clock.hpp's clock (CLOCK_MONOTONIC µs), written out: the simulated sensors speak
+// the skeleton stream (hw_adapters/host), not the protocol, and do not link it.
 std::uint64_t monotonic_us() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "hybridcell/hw/skeleton.hpp"
+#include "hybridcell/protocol/clock.hpp"
 #include "hybridcell/protocol/messages.hpp"
 #include "hybridcell/tracking/calibration.hpp"
 #include "hybridcell/tracking/tracking_config.hpp"
@@ -74,7 +75,7 @@ class LiveTracker {
   LiveTrackerConfig config_;
 };
 
-// CLOCK_MONOTONIC in microseconds (the common time base of host and safety_mcu).
-[[nodiscard]] std::uint64_t monotonic_us();
+// CLOCK_MONOTONIC in microseconds (the common time base of host and safety_mcu): the protocol's.
+using protocol::monotonic_us;
 
 }  // namespace hybridcell::tracking
