@@ -44,6 +44,8 @@ endforeach()
 if(NOT HC_SAFETY_ONLY AND EXISTS ${CMAKE_SOURCE_DIR}/planner_host/CMakeLists.txt)
   add_subdirectory(planner_host)
 endif()
+# find_package(hybridcell): the installed libraries and headers (cmake/HybridcellPackage.cmake).
+include(HybridcellPackage)
 if(HC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -9,7 +9,7 @@ add_library(hc_test_main_noleak STATIC common/test_main.cpp)
 target_compile_definitions(hc_test_main_noleak PRIVATE HC_TEST_NO_LEAK_CHECK=1)
 target_link_libraries(hc_test_main_noleak PUBLIC PkgConfig::CPPUTEST)
 
-foreach(dir protocol impairment safety_mcu hw_adapters sim vm model planning tracking parts motion world cell display integration reliability soak fuzz static sanitize scripts)
+foreach(dir protocol impairment safety_mcu hw_adapters sim vm model planning tracking parts motion world cell display integration reliability soak fuzz static package sanitize scripts)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     if(HC_SAFETY_ONLY AND dir MATCHES "^(model|planning|tracking|parts|motion|world|cell|display|integration|reliability|soak)$")
       continue()
