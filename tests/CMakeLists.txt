@@ -9,6 +9,14 @@ add_library(hc_test_main_noleak STATIC common/test_main.cpp)
 target_compile_definitions(hc_test_main_noleak PRIVATE HC_TEST_NO_LEAK_CHECK=1)
 target_link_libraries(hc_test_main_noleak PUBLIC PkgConfig::CPPUTEST)
 
+# Shared test helpers (tests/common): the host stand-in that talks to safety_mcu over UDP
+# (fake_host.hpp).
+find_package(Threads REQUIRED)
+add_library(hc_test_fake_host STATIC common/fake_host.cpp)
+target_include_directories(hc_test_fake_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(hc_test_fake_host PUBLIC hc_protocol Threads::Threads)
+hc_target_options(hc_test_fake_host)
+
 foreach(dir protocol impairment safety_mcu hw_adapters sim vm model planning tracking parts motion world cell display integration reliability soak fuzz static package sanitize scripts)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     if(HC_SAFETY_ONLY AND dir MATCHES "^(model|planning|tracking|parts|motion|world|cell|display|integration|reliability|soak)$")

@@ -4,7 +4,7 @@
 add_library(hc_reliability_rig STATIC cell_rig.cpp row_checks.cpp)
 target_include_directories(hc_reliability_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/tests/common)
-target_link_libraries(hc_reliability_rig PUBLIC hc_protocol hc_motion_channel)
+target_link_libraries(hc_reliability_rig PUBLIC hc_protocol hc_motion_channel hc_test_fake_host)
 target_compile_definitions(hc_reliability_rig PUBLIC HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HC_BIN_DIR="${CMAKE_BINARY_DIR}/bin" HC_KUKA_SIM="$<TARGET_FILE:kuka_sim>"
   HC_SAFETY_MCU="$<TARGET_FILE:safety_mcu>")

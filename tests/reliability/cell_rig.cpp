@@ -4,125 +4,24 @@
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
-#include <array>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
-#include <stdexcept>
 
+#include "fake_host.hpp"
 #include "hybridcell/hw/motion_client.hpp"
-#include "hybridcell/protocol/frame.hpp"
-#include "hybridcell/protocol/udp.hpp"
 #include "process_util.hpp"
 
 namespace hybridcell::test {
-
-std::uint64_t mono_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000u +
-         static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
-}
 
 double scheduling_allowance_ms() {
   const char* s = std::getenv("HC_TIMING_SLACK");
   const double slack = s ? std::atof(s) : 1.0;
   return 8.0 * (slack >= 1.0 ? slack : 1.0);
 }
-
-// The host stand-in: spheres of one person far from the robot and a hold-still plan at 30 Hz,
-// spheres last so that the last datagram before a fault window is a spheres frame.
-class Host {
- public:
-  Host(int bind_port, int peer_port) {
-    key_.present = true;
-    key_.bytes.fill(0xAA);
-    protocol::UdpConfig c;
-    c.bind_port = static_cast<std::uint16_t>(bind_port);
-    c.peer_port = static_cast<std::uint16_t>(peer_port);
-    if (udp_.open(c) != protocol::UdpStatus::kOk) throw std::runtime_error("host: cannot bind");
-    std::random_device rd;
-    connection_ = (static_cast<std::uint64_t>(rd()) << 32) | rd();
-    thread_ = std::thread([this] { loop(); });
-  }
-  ~Host() {
-    stop_.store(true);
-    thread_.join();
-  }
-  Host(const Host&) = delete;
-  Host& operator=(const Host&) = delete;
-  void pause(bool paused) { paused_.store(paused); }
-
- private:
-  void send(const protocol::Payload& p) {
-    protocol::FrameHeader h;
-    h.type = static_cast<protocol::MsgType>(p.index() + 1);
-    h.source_id = 1;
-    h.destination_id = 2;
-    h.connection_id = connection_;
-    h.echo_connection_id = peer_session_;
-    h.sequence = ++seq_;
-    h.timestamp_us = mono_us();
-    std::size_t n = 0;
-    if (protocol::encode(h, p, key_, buf_, &n) == protocol::DecodeStatus::kOk) {
-      (void)udp_.send(std::span<const std::uint8_t>(buf_.data(), n));
-    }
-  }
-  void loop() {
-    std::uint64_t next = mono_us();
-    while (!stop_.load()) {
-      if (paused_.load()) {
-        sleep_ms(5);
-        next = mono_us();
-        continue;
-      }
-      protocol::RobotPlan plan;
-      plan.plan_id = 1;
-      plan.start_time_us = mono_us();
-      plan.joint_count = 6;
-      send(plan);
-      protocol::HumanSpheres hs;
-      hs.capture_time_us = mono_us();
-      hs.human_count = 1;
-      hs.humans[0].id = 1;
-      hs.humans[0].state = protocol::TrackingState::kTracked;
-      // A body (safety_mcu refuses fewer than 8 spheres): a column 6 m away.
-      hs.humans[0].sphere_count = 10;
-      for (std::size_t i = 0; i < 10; ++i) {
-        hs.humans[0].spheres[i] =
-            protocol::Sphere{6.0f, 6.0f, 0.4f + 0.15f * static_cast<float>(i), 0.2f, 255};
-      }
-      send(hs);
-      std::size_t n = 0;
-      protocol::Frame f;
-      while (udp_.receive(buf_, &n) == protocol::UdpStatus::kOk) {
-        // Status frames: the tests read safety_mcu's own log; only the session id is kept.
-        if (protocol::decode(std::span<const std::uint8_t>(buf_.data(), n), key_, &f) ==
-            protocol::DecodeStatus::kOk) {
-          peer_session_ = f.header.connection_id;
-        }
-      }
-      next += 33'333;
-      const std::uint64_t now = mono_us();
-      if (next > now) sleep_ms(static_cast<long>((next - now) / 1000));
-    }
-  }
-
-  protocol::Key key_;
-  protocol::UdpEndpoint udp_;
-  std::array<std::uint8_t, protocol::kMaxFrameSize> buf_{};
-  std::uint64_t connection_ = 0;
-  std::uint64_t peer_session_ = 0;  // safety_mcu's connection id, echoed (protocol v2)
-  std::uint32_t seq_ = 0;
-  std::atomic<bool> stop_{false};
-  std::atomic<bool> paused_{false};
-  std::thread thread_;
-};
 
 namespace {
 
@@ -238,7 +137,12 @@ CellRig::CellRig(const RigOptions& o, const RobotRigOptions& ro) {
   }
   mcu_ = spawn_to_file({HC_SAFETY_MCU, "--config", dir_ + "/safety_mcu.conf", "--run-for", "150"},
                        dir_ + "/safety_mcu.out");
-  if (o.host_thread) host_ = std::make_unique<Host>(host_bind, o.proxy ? proxy_port_ : mcu_port_);
+  if (o.host_thread) {
+    FakeHostConfig h;
+    h.bind_port = host_bind;
+    h.peer_port = o.proxy ? proxy_port_ : mcu_port_;
+    host_ = std::make_unique<FakeHost>(h);
+  }
 }
 
 CellRig::~CellRig() {

@@ -1,9 +1,10 @@
 // The cell as real processes for the fault-table tests: kuka_sim, safety_mcu (authenticated,
 // shipped configuration with test ports) and optionally udp_impair between the host and
-// safety_mcu, plus a host stand-in thread that sends HumanSpheres (one person 6 m away) and a
-// "hold still" RobotPlan at 30 Hz. Everything the tests measure comes from the processes' own
-// logs, stamped with CLOCK_MONOTONIC µs on this one machine: safety_mcu's `event=mode ... t_us=`,
-// kuka_sim's `event=stop_state ... mono_us=` and udp_impair's `--trace`.
+// safety_mcu, plus a host stand-in thread (tests/common/fake_host.hpp) that sends HumanSpheres
+// (one person 6 m away) and a "hold still" RobotPlan at 30 Hz. Everything the tests measure
+// comes from the processes' own logs, stamped with CLOCK_MONOTONIC µs on this one machine:
+// safety_mcu's `event=mode ... t_us=`, kuka_sim's `event=stop_state ... mono_us=` and
+// udp_impair's `--trace`.
 //
 // Test-only. A rig owns its processes and its work directory (/tmp/hc_rel.XXXXXX, kept when the
 // test failed); the destructor ends the processes it started, by pid.
@@ -20,9 +21,12 @@
 #include <utility>
 #include <vector>
 
+#include "hybridcell/protocol/clock.hpp"
+
 namespace hybridcell::test {
 
-std::uint64_t mono_us();
+// CLOCK_MONOTONIC µs: the clock of every log line the rig reads.
+inline std::uint64_t mono_us() { return protocol::monotonic_us(); }
 
 // The test's timing allowance on top of a rule's bound, for the OS scheduling the three
 // processes on a shared 2-core machine: 2 safety cycles, times HC_TIMING_SLACK if set.
@@ -72,7 +76,7 @@ struct RobotRigOptions {
   std::vector<std::string> sim_args;  // more kuka_sim options (--initial-q ...)
 };
 
-class Host;
+class FakeHost;
 
 class CellRig {
  public:
@@ -127,7 +131,7 @@ class CellRig {
   std::string dir_, key_path_;
   int modbus_port_ = 0, motion_port_ = 0, mcu_port_ = 0, host_port_ = 0, proxy_port_ = 0;
   pid_t sim_ = -1, mcu_ = -1, proxy_ = -1;
-  std::unique_ptr<Host> host_;
+  std::unique_ptr<FakeHost> host_;
 };
 
 // True when an overrun lies in [from_us, to_us].

@@ -10,10 +10,10 @@
 #include <unistd.h>
 
 #include <array>
-#include <random>
 #include <string>
 
 #include "cell_rig.hpp"
+#include "fake_host.hpp"
 #include "hybridcell/hw/fieldbus_map.hpp"
 #include "hybridcell/hw/modbus_link.hpp"
 #include "hybridcell/protocol/frame.hpp"
@@ -142,37 +142,19 @@ TEST(LocalReset, NoNetworkMessageClearsALatchedFaultOnlyTheLocalResetInputDoes) 
   rig.toggle_impairment();
   CHECK_TRUE(f.t_us != 0);
 
-  protocol::UdpEndpoint other;  // reaches safety_mcu through the relay, as the host would
-  protocol::UdpConfig uc;
+  protocol::UdpConfig uc;  // reaches safety_mcu through the relay, as the host would
   uc.bind_port = 0;
   uc.peer_port = static_cast<std::uint16_t>(rig.proxy_port());
-  CHECK(other.open(uc) == protocol::UdpStatus::kOk);
-  protocol::Key key;
-  key.present = true;
-  key.bytes.fill(0xAA);
-  std::array<std::uint8_t, protocol::kMaxFrameSize> buf{};
-  std::uint32_t seq = 1'000'000;
-  auto send = [&](const protocol::Payload& p, std::uint64_t connection) {
-    protocol::FrameHeader h;
-    h.type = static_cast<protocol::MsgType>(p.index() + 1);
-    h.source_id = 1;
-    h.destination_id = 2;
-    h.connection_id = connection;
-    h.sequence = ++seq;
-    h.timestamp_us = mono_us();
-    std::size_t n = 0;
-    CHECK(protocol::encode(h, p, key, buf, &n) == protocol::DecodeStatus::kOk);
-    (void)other.send(std::span<const std::uint8_t>(buf.data(), n));
-  };
+  FrameSender other(uc, test_key(), 1'000'000);
   for (int i = 0; i < 30; ++i) {  // 1.5 s with the genuine host sending good frames as well
     protocol::SafetyStatus claim;
     claim.mode = protocol::SafetyMode::kRun;
     claim.speed_override_pct = 100;
-    send(claim, 42);
+    CHECK(other.send(claim, 42));
     protocol::Heartbeat hb;
     hb.counter = static_cast<std::uint32_t>(i);
     hb.sender_state = 0;
-    send(hb, 0x5EED + static_cast<std::uint64_t>(i));
+    CHECK(other.send(hb, 0x5EED + static_cast<std::uint64_t>(i)));
     sleep_ms(50);
   }
   for (const ModeEvent& e : rig.modes()) {

@@ -11,7 +11,8 @@ add_dependencies(test_kuka_sim_mbpoll kuka_sim)
 # safety_mcu + kuka_sim as processes (needs the safety_mcu executable and its protocol).
 if(TARGET safety_mcu)
   hc_add_suite(NAME test_e2e_safety_mcu SOURCES test_e2e_safety_mcu.cpp
-    LIBS hc_fieldbus hc_motion_channel hc_protocol LABELS integration TIMEOUT 300 NO_LEAK_CHECK)
+    LIBS hc_fieldbus hc_motion_channel hc_protocol hc_test_fake_host LABELS integration TIMEOUT 300
+    NO_LEAK_CHECK)
   target_compile_definitions(test_e2e_safety_mcu PRIVATE HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     HC_KUKA_SIM="$<TARGET_FILE:kuka_sim>" HC_SAFETY_MCU="$<TARGET_FILE:safety_mcu>")
   add_dependencies(test_e2e_safety_mcu kuka_sim safety_mcu)

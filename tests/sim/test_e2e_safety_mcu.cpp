@@ -14,36 +14,27 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
 
+#include "fake_host.hpp"
 #include "hybridcell/hw/modbus_link.hpp"
 #include "hybridcell/hw/motion_client.hpp"
-#include "hybridcell/protocol/frame.hpp"
-#include "hybridcell/protocol/udp.hpp"
-
+#include "hybridcell/protocol/clock.hpp"
 #include "process_util.hpp"
 
 #include <CppUTest/TestHarness.h>
 
 using namespace hybridcell;
+using hybridcell::protocol::monotonic_us;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-std::uint64_t mono_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000u +
-         static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
-}
 
 int free_port(int type) { return hybridcell::test::free_loopback_port(type); }
 
@@ -70,102 +61,16 @@ pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
   return pid;
 }
 
-// The host side: spheres and a "hold still" plan at 30 Hz; SafetyStatus frames received.
-class Host {
- public:
-  Host(int host_port, int mcu_port) {
-    key_.present = true;
-    key_.bytes.fill(0xAA);
-    protocol::UdpConfig c;
-    c.bind_port = static_cast<std::uint16_t>(host_port);
-    c.peer_port = static_cast<std::uint16_t>(mcu_port);
-    CHECK(udp_.open(c) == protocol::UdpStatus::kOk);
-    std::random_device rd;
-    connection_ = (static_cast<std::uint64_t>(rd()) << 32) | rd();
-    thread_ = std::thread([this] { loop(); });
-  }
-  ~Host() {
-    stop_.store(true);
-    thread_.join();
-  }
-  void human_near(bool near) { near_.store(near); }
-  protocol::SafetyMode mode() const { return static_cast<protocol::SafetyMode>(mode_.load()); }
-  std::uint32_t reasons() const { return reasons_.load(); }
-  int faults_seen() const { return faults_seen_.load(); }
-
- private:
-  void send(const protocol::Payload& p) {
-    protocol::FrameHeader h;
-    h.type = static_cast<protocol::MsgType>(p.index() + 1);
-    h.source_id = 1;
-    h.destination_id = 2;
-    h.connection_id = connection_;
-    h.echo_connection_id = peer_session_.load();
-    h.sequence = ++seq_;
-    h.timestamp_us = mono_us();
-    std::array<std::uint8_t, protocol::kMaxFrameSize> buf{};
-    std::size_t n = 0;
-    if (protocol::encode(h, p, key_, buf, &n) == protocol::DecodeStatus::kOk) {
-      (void)udp_.send(std::span<const std::uint8_t>(buf.data(), n));
-    }
-  }
-  void loop() {
-    auto next = Clock::now();
-    while (!stop_.load()) {
-      protocol::HumanSpheres hs;
-      hs.capture_time_us = mono_us();
-      hs.human_count = 1;
-      hs.humans[0].id = 1;
-      hs.humans[0].state = protocol::TrackingState::kTracked;
-      // A body of 10 spheres in a column (safety_mcu refuses fewer than 8).
-      // Near: beside the stretched arm (x 0.5 m); far: 6 m away.
-      hs.humans[0].sphere_count = 10;
-      for (std::size_t i = 0; i < 10; ++i) {
-        protocol::Sphere& s = hs.humans[0].spheres[i];
-        s.x = near_.load() ? 0.5f : 6.0f;
-        s.y = near_.load() ? 0.3f : 6.0f;
-        s.z = 0.4f + 0.15f * static_cast<float>(i);
-        s.radius = 0.2f;
-        s.quality = 255;
-      }
-      send(hs);
-      protocol::RobotPlan plan;
-      plan.plan_id = 1;
-      plan.start_time_us = mono_us();
-      plan.joint_count = 6;
-      plan.waypoint_count = 0;
-      send(plan);
-      std::array<std::uint8_t, protocol::kMaxFrameSize> in{};
-      std::size_t n = 0;
-      while (udp_.receive(in, &n) == protocol::UdpStatus::kOk) {
-        protocol::Frame f;
-        if (protocol::decode(std::span<const std::uint8_t>(in.data(), n), key_, &f) ==
-                protocol::DecodeStatus::kOk &&
-            std::holds_alternative<protocol::SafetyStatus>(f.payload)) {
-          peer_session_.store(f.header.connection_id);
-          const auto& st = std::get<protocol::SafetyStatus>(f.payload);
-          mode_.store(static_cast<int>(st.mode));
-          if (st.mode == protocol::SafetyMode::kFault) faults_seen_.fetch_add(1);
-          reasons_.store(st.reasons);
-        }
-      }
-      next += std::chrono::milliseconds(33);
-      std::this_thread::sleep_until(next);
-    }
-  }
-
-  protocol::Key key_;
-  protocol::UdpEndpoint udp_;
-  std::uint64_t connection_ = 0;
-  std::atomic<std::uint64_t> peer_session_{0};  // safety_mcu's connection id, echoed (protocol v2)
-  std::uint32_t seq_ = 0;
-  std::atomic<bool> near_{false};
-  std::atomic<bool> stop_{false};
-  std::atomic<int> mode_{static_cast<int>(protocol::SafetyMode::kFault)};
-  std::atomic<std::uint32_t> reasons_{0};
-  std::atomic<int> faults_seen_{0};
-  std::thread thread_;
-};
+// The host side: spheres, then a "hold still" plan, every 33 ms; SafetyStatus frames received.
+using Host = test::FakeHost;
+test::FakeHostConfig host_config(int host_port, int mcu_port) {
+  test::FakeHostConfig c;
+  c.bind_port = host_port;
+  c.peer_port = mcu_port;
+  c.period_us = 33'000;
+  c.spheres_last = false;
+  return c;
+}
 
 }  // namespace
 
@@ -227,7 +132,7 @@ TEST_GROUP(SafetyMcuWithKukaSim) {
     const auto t0 = Clock::now();
     while (std::chrono::duration<double, std::milli>(Clock::now() - t0).count() < timeout_ms) {
       safety::RobotState st;
-      if (observer->read(mono_us(), &st) == hw::LinkStatus::kOk && pred(st)) {
+      if (observer->read(monotonic_us(), &st) == hw::LinkStatus::kOk && pred(st)) {
         return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -315,7 +220,7 @@ static bool intrusion_attempt(TEST_GROUP_CppUTestGroupSafetyMcuWithKukaSim& g, H
 }
 
 TEST(SafetyMcuWithKukaSim, HumanStepsInRobotStopsAndResumesOnlyAfterTheHoldTime) {
-  Host host(host_port, mcu_port);
+  Host host(host_config(host_port, mcu_port));
   bool done = false;
   for (int attempt = 0; attempt < 4 && !done; ++attempt) done = intrusion_attempt(*this, host);
   CHECK_TRUE(done);
@@ -325,7 +230,7 @@ TEST(SafetyMcuWithKukaSim, HumanStepsInRobotStopsAndResumesOnlyAfterTheHoldTime)
 // and safety_mcu never commands RUN while the fault lasts.
 static void expect_fault(TEST_GROUP_CppUTestGroupSafetyMcuWithKukaSim& g, const char* kind,
                          std::uint32_t ms) {
-  Host host(g.host_port, g.mcu_port);
+  Host host(host_config(g.host_port, g.mcu_port));
   CHECK_TRUE(g.run_cell(host));
   hw::MotionClient faults;
   CHECK(faults.connect("127.0.0.1", static_cast<std::uint16_t>(g.motion_port), 1000) ==
