@@ -31,7 +31,8 @@
 #include "realtime.hpp"
 
 // glibc's own allocator entry points (reserved names by definition): the counting overrides
-// below forward to them.
+// below forward to them. The tests' counter (tests/common/alloc_counter.hpp) does the same; this
+// executable is not a test and builds without tests/, so it keeps its own.
 // NOLINTBEGIN(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp,readability-identifier-naming)
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);

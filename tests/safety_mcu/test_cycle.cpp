@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <array>
-#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -15,6 +14,8 @@
 #include <variant>
 #include <vector>
 
+#include "alloc_counter.hpp"
+#include "hybridcell/protocol/clock.hpp"
 #include "hybridcell/protocol/frame.hpp"
 #include "hybridcell/protocol/udp.hpp"
 #include "log_ring.hpp"
@@ -24,75 +25,17 @@
 #include <CppUTest/TestHarness.h>
 #include <CppUTest/TestMemoryAllocator.h>
 
+#include "counting_test_allocator.hpp"
+
 using namespace hybridcell;
 using namespace hybridcell::safety;
+using hybridcell::protocol::monotonic_us;
 
-// Counts every C-level allocation while armed, so that allocations bypassing CppUTest's
-// new/delete overloads (libc, libsodium, libstdc++ internals) are seen too. Normally glibc's
-// malloc family is interposed; under AddressSanitizer, which owns malloc, its allocation hook
-// does the counting instead.
+// The allocation proofs count twice: what goes through CppUTest's allocators
+// (test::CountingTestAllocator) and every C-level allocation of every thread
+// (test::CountAllocations), so that allocations bypassing CppUTest's new/delete overloads (libc,
+// libsodium, libstdc++ internals) are seen too (tests/common/alloc_counter.hpp).
 namespace {
-std::atomic<bool> g_armed{false};
-std::atomic<long> g_c_allocs{0};
-}  // namespace
-// Under ASan or TSan the sanitizer owns malloc (an interposer compiled with TSan would even run
-// before TSan's runtime is up), so allocations are counted through its hooks instead.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-// From the sanitizers' allocator interface (sanitizer/allocator_interface.h, not shipped with g++ 12).
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
-namespace {
-void count_malloc(const volatile void*, std::size_t) {
-  if (g_armed.load(std::memory_order_relaxed)) g_c_allocs.fetch_add(1);
-}
-void ignore_free(const volatile void*) {}
-const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(count_malloc, ignore_free);
-}  // namespace
-#else
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void* malloc(std::size_t n) {
-  if (g_armed.load(std::memory_order_relaxed)) g_c_allocs.fetch_add(1);
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t a, std::size_t b) {
-  if (g_armed.load(std::memory_order_relaxed)) g_c_allocs.fetch_add(1);
-  return __libc_calloc(a, b);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  if (g_armed.load(std::memory_order_relaxed)) g_c_allocs.fetch_add(1);
-  return __libc_realloc(p, n);
-}
-#endif
-
-namespace {
-
-// CppUTest's allocator interface: counts and forwards to the allocator it replaced.
-class CountingAllocator : public TestMemoryAllocator {
- public:
-  explicit CountingAllocator(TestMemoryAllocator* real)
-      : TestMemoryAllocator(real->name(), real->alloc_name(), real->free_name()), real_(real) {}
-  TestMemoryAllocator* actualAllocator() override { return real_->actualAllocator(); }
-  char* alloc_memory(size_t size, const char* file, size_t line) override {
-    ++count;
-    return real_->alloc_memory(size, file, line);
-  }
-  void free_memory(char* memory, size_t size, const char* file, size_t line) override {
-    real_->free_memory(memory, size, file, line);
-  }
-  long count = 0;
-
- private:
-  TestMemoryAllocator* real_;
-};
-
-std::uint64_t mono_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000u +
-         static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
-}
 
 protocol::Key test_key() {
   protocol::Key k;
@@ -186,17 +129,17 @@ struct Rig {
   // 30 HumanSpheres frames sent over the last second (at 30 Hz) and left in the socket, as a
   // host sends them while safety_mcu still waits for its robot link.
   void queue_a_second_of_old_frames() {
-    const std::uint64_t sent = mono_us() - 1'000'000;
+    const std::uint64_t sent = monotonic_us() - 1'000'000;
     for (int i = 0; i < 30; ++i) {
       host.send(protocol::Payload{testing::human_at(3.0, 0, sent + i * 33'000)}, sent + i * 33'000);
     }
   }
 
   const CycleResult& cycle_with_human(double x) {
-    const std::uint64_t now = mono_us();
+    const std::uint64_t now = monotonic_us();
     spheres = testing::human_at(x, 0, now);
     host.send(protocol::Payload{spheres}, now);
-    return cycle->run(mono_us(), false, false);
+    return cycle->run(monotonic_us(), false, false);
   }
 };
 
@@ -248,15 +191,15 @@ TEST(SafetyCycle, DropsRepeatedReplayedAndForgedFramesWithoutFaulting) {
     h.connection_id = 0xC0FFEE;
     h.echo_connection_id = 77;
     h.sequence = seq;
-    h.timestamp_us = mono_us();
+    h.timestamp_us = monotonic_us();
     std::size_t n = 0;
-    CHECK(protocol::encode(h, protocol::Payload{testing::human_at(0.5, 0, mono_us())},
+    CHECK(protocol::encode(h, protocol::Payload{testing::human_at(0.5, 0, monotonic_us())},
                            rig.host.key, buf, &n) == protocol::DecodeStatus::kOk);
     if (seq == 6) buf[n - 1] ^= 1;  // in the tag: the CRC still holds, the HMAC does not
     CHECK(rig.host.udp.send(std::span<const std::uint8_t>(buf.data(), n)) ==
           protocol::UdpStatus::kOk);
   }
-  CHECK(rig.cycle->run(mono_us(), false, false).mode != protocol::SafetyMode::kFault);
+  CHECK(rig.cycle->run(monotonic_us(), false, false).mode != protocol::SafetyMode::kFault);
   LONGS_EQUAL(0, rig.cycle->io_counters().rejected);
   LONGS_EQUAL(3, rig.cycle->io_counters().ignored);
   LONGS_EQUAL(5, rig.cycle->io_counters().accepted_spheres);  // none of the three was taken
@@ -268,7 +211,7 @@ TEST(SafetyCycle, AStreamRecordedBeforeARestartReplayedAfterItNeverChangesTheMod
   Rig rig;
   std::vector<std::vector<std::uint8_t>> recorded;
   rig.host.recording = &recorded;
-  const std::uint64_t t0 = mono_us();
+  const std::uint64_t t0 = monotonic_us();
   for (int i = 0; i < 60; ++i) {
     const std::uint64_t t = t0 + static_cast<std::uint64_t>(i) * 4000;
     rig.host.send(protocol::Payload{testing::human_at(3.0, 0, t)}, t);
@@ -313,7 +256,7 @@ TEST(SafetyCycle, AcceptsAFrameThatArrivesWhileTheLinkReadIsSlow) {
   // pre-emption): judged against the cycle's own time sample it would be "from the future".
   Rig rig;
   for (int i = 0; i < 5; ++i) rig.cycle_with_human(3.0);
-  const std::uint64_t now = mono_us();
+  const std::uint64_t now = monotonic_us();
   rig.link.during_read = [&rig, now] {
     rig.host.send(protocol::Payload{testing::human_at(3.0, 0, now + 20'000)}, now + 20'000);
   };
@@ -343,7 +286,7 @@ TEST(SafetyCycle, FaultsOnStaleFramesThatWereNotDiscardedAtStart) {
   // The same queue judged by the first cycle: what discard_queued prevents.
   Rig rig;
   rig.queue_a_second_of_old_frames();
-  CHECK(rig.cycle->run(mono_us(), false, false).mode == protocol::SafetyMode::kFault);
+  CHECK(rig.cycle->run(monotonic_us(), false, false).mode == protocol::SafetyMode::kFault);
 }
 
 TEST(SafetyCycle, FaultsWhenTheRobotLinkTimesOut) {
@@ -363,33 +306,32 @@ TEST(SafetyCycle, AllocatesNothingIn10000CyclesAfterStart) {
   plan.waypoint_count = 2;
   plan.waypoints[1].t_offset_us = 1'000'000;
 
-  CountingAllocator news(getCurrentNewAllocator());
-  CountingAllocator arrays(getCurrentNewArrayAllocator());
-  CountingAllocator mallocs(getCurrentMallocAllocator());
+  test::CountingTestAllocator news(getCurrentNewAllocator());
+  test::CountingTestAllocator arrays(getCurrentNewArrayAllocator());
+  test::CountingTestAllocator mallocs(getCurrentMallocAllocator());
   setCurrentNewAllocator(&news);
   setCurrentNewArrayAllocator(&arrays);
   setCurrentMallocAllocator(&mallocs);
-  g_c_allocs.store(0);
-  g_armed.store(true);
+  test::CountAllocations c_allocs(test::CountedThreads::kAll);
   int stops = 0;
   for (int i = 0; i < 10'000; ++i) {
     // Walk the human in and out so both decisions and the plan path are exercised.
     const double x = (i / 500) % 2 == 0 ? 3.0 : 1.3;
     if (i % 100 == 0) {
-      plan.start_time_us = mono_us();
-      rig.host.send(protocol::Payload{plan}, mono_us());
+      plan.start_time_us = monotonic_us();
+      rig.host.send(protocol::Payload{plan}, monotonic_us());
     }
     if (rig.cycle_with_human(x).mode == protocol::SafetyMode::kStop) ++stops;
     if (i % 64 == 0) (void)rig.host.last_status();
   }
-  g_armed.store(false);
+  c_allocs.stop();
   setCurrentNewAllocatorToDefault();
   setCurrentNewArrayAllocatorToDefault();
   setCurrentMallocAllocatorToDefault();
   LONGS_EQUAL(0, news.count);
   LONGS_EQUAL(0, arrays.count);
   LONGS_EQUAL(0, mallocs.count);
-  LONGS_EQUAL(0, g_c_allocs.load());
+  LONGS_EQUAL(0, c_allocs.count());
   CHECK_TRUE(stops > 1000);
   CHECK_TRUE(rig.cycle->io_counters().accepted_plans >= 100);
   CHECK_TRUE(rig.cycle->monitor().counters().cycles >= 10'000);
@@ -397,41 +339,39 @@ TEST(SafetyCycle, AllocatesNothingIn10000CyclesAfterStart) {
 
 TEST(SafetyCycle, CountingAllocatorSeesAnAllocation) {
   // The instrument itself must be able to fail: a deliberate allocation is counted.
-  CountingAllocator news(getCurrentNewAllocator());
+  test::CountingTestAllocator news(getCurrentNewAllocator());
   setCurrentNewAllocator(&news);
-  g_c_allocs.store(0);
-  g_armed.store(true);
+  test::CountAllocations c_allocs(test::CountedThreads::kAll);
   int* p = new int(3);
   void* q = std::malloc(16);
-  g_armed.store(false);
+  c_allocs.stop();
   setCurrentNewAllocatorToDefault();
   delete p;
   std::free(q);
   CHECK_TRUE(news.count == 1);
-  CHECK_TRUE(g_c_allocs.load() >= 1);
+  CHECK_TRUE(c_allocs.count() >= 1);
 }
 
 TEST_GROUP(LogRing){};
 
 TEST(LogRing, LogsALineOfEachFormatWithoutAllocating) {
   safety::app::LogRing ring;
-  CountingAllocator news(getCurrentNewAllocator());
-  CountingAllocator mallocs(getCurrentMallocAllocator());
+  test::CountingTestAllocator news(getCurrentNewAllocator());
+  test::CountingTestAllocator mallocs(getCurrentMallocAllocator());
   setCurrentNewAllocator(&news);
   setCurrentMallocAllocator(&mallocs);
-  g_c_allocs.store(0);
-  g_armed.store(true);
+  test::CountAllocations c_allocs(test::CountedThreads::kAll);
   for (int i = 0; i < 100; ++i) {
     ring.printf("safety_mcu: event=mode mode=%s reasons=0x%x gap_m=%.3f cycle=%llu\n", "STOP", 0x41u, 0.25 + i,
                 static_cast<unsigned long long>(i));
     ring.printf("safety_mcu: event=report rejected_by=\"%s\"\n", "none");
   }
-  g_armed.store(false);
+  c_allocs.stop();
   setCurrentNewAllocatorToDefault();
   setCurrentMallocAllocatorToDefault();
   LONGS_EQUAL(0, news.count);
   LONGS_EQUAL(0, mallocs.count);
-  LONGS_EQUAL(0, g_c_allocs.load());
+  LONGS_EQUAL(0, c_allocs.count());
   LONGS_EQUAL(0, static_cast<long>(ring.dropped()));
 }
 

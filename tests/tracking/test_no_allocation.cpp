@@ -10,26 +10,11 @@
 #include <CppUTest/TestHarness.h>
 #include <CppUTest/TestMemoryAllocator.h>
 
+#include "counting_test_allocator.hpp"
+
 using namespace hybridcell;
 
 namespace {
-
-class CountingAllocator : public TestMemoryAllocator {
- public:
-  explicit CountingAllocator(TestMemoryAllocator* real) : real_(real) {}
-  char* alloc_memory(size_t size, const char* file, size_t line) override {
-    ++count;
-    return real_->alloc_memory(size, file, line);
-  }
-  void free_memory(char* memory, size_t size, const char* file, size_t line) override {
-    real_->free_memory(memory, size, file, line);
-  }
-  TestMemoryAllocator* real_allocator() const { return real_; }
-  std::size_t count = 0;
-
- private:
-  TestMemoryAllocator* real_;
-};
 
 std::uint64_t us(double s) { return static_cast<std::uint64_t>(s * 1e6); }
 
@@ -49,7 +34,7 @@ TEST(FusionAllocation, FusesFramesAndBuildsSpheresWithoutAllocating) {
                                  config.fusion);
   tracking::FusedHumans fused;
   protocol::HumanSpheres msg;
-  CountingAllocator counting(getCurrentNewAllocator());
+  test::CountingTestAllocator counting(getCurrentNewAllocator());
   setCurrentNewAllocator(&counting);
   for (const humans::Delivery& d : deliveries) {
     (void)tracker.add_frame(d.frame, us(d.arrival_s));
@@ -57,7 +42,7 @@ TEST(FusionAllocation, FusesFramesAndBuildsSpheresWithoutAllocating) {
     tracking::make_human_spheres(fused, config.spheres, &msg);
   }
   setCurrentNewAllocator(counting.real_allocator());
-  CHECK_EQUAL(0u, counting.count);
+  LONGS_EQUAL(0, counting.count);
   CHECK_EQUAL(1u, fused.count);
   CHECK(deliveries.size() > 300);
 }
