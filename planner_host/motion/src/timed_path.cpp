@@ -4,6 +4,43 @@
 #include <cmath>
 
 namespace hybridcell::motion {
+namespace {
+
+// Rest-to-rest profile of a path parameter over [0, length]: accelerate at `accel` to v_peak,
+// cruise, brake at `accel`; triangular (v_peak < v_max, no cruise) when the cruise speed is
+// never reached.
+struct Trapezoid {
+  double length = 0, accel = 0, t_acc = 0, v_peak = 0, t_cruise = 0, duration = 0;
+
+  Trapezoid(double span, double v_max, double a) : length(span), accel(a) {
+    t_acc = v_max / accel;
+    v_peak = v_max;
+    if (v_max * t_acc >= length) {
+      t_acc = std::sqrt(length / accel);
+      v_peak = accel * t_acc;
+    } else {
+      t_cruise = (length - v_max * t_acc) / v_max;
+    }
+    duration = 2 * t_acc + t_cruise;
+  }
+
+  // Parameter and its rate at t in [0, duration].
+  void at(double t, double* s, double* sd) const {
+    if (t < t_acc) {
+      *s = 0.5 * accel * t * t;
+      *sd = accel * t;
+    } else if (t < t_acc + t_cruise) {
+      *s = 0.5 * accel * t_acc * t_acc + v_peak * (t - t_acc);
+      *sd = v_peak;
+    } else {
+      const double r = duration - t;
+      *s = length - 0.5 * accel * r * r;
+      *sd = accel * r;
+    }
+  }
+};
+
+}  // namespace
 
 bool TimedPath::sample(double t, JointArray* q_out, JointArray* qd_out) const {
   if (t_s.empty()) return false;
@@ -76,32 +113,14 @@ bool time_polyline(const safety::RobotModel& robot, const std::vector<JointArray
           a_s, config.accel_fraction * std::min(jm.max_accel_rad_s2, jm.max_decel_rad_s2) / d);
     }
     if (dmax < 1e-12) continue;
-    // Path parameter s in [0, 1]: accelerate at a_s to v_peak, cruise, brake at a_s.
-    double t_acc = v_s / a_s;
-    double v_peak = v_s;
-    double t_cruise = 0;
-    if (v_s * t_acc >= 1.0) {  // never reaches the cruise speed: triangular profile
-      t_acc = std::sqrt(1.0 / a_s);
-      v_peak = a_s * t_acc;
-    } else {
-      t_cruise = (1.0 - v_s * t_acc) / v_s;
-    }
-    const double T = 2 * t_acc + t_cruise;
+    // Path parameter s in [0, 1] along the segment.
+    const Trapezoid profile(1.0, v_s, a_s);
+    const double T = profile.duration;
     const auto steps = static_cast<std::size_t>(std::ceil(T / config.sample_s));
     for (std::size_t k = 1; k <= steps; ++k) {
       const double t = T * static_cast<double>(k) / static_cast<double>(steps);
       double s, sd;
-      if (t < t_acc) {
-        s = 0.5 * a_s * t * t;
-        sd = a_s * t;
-      } else if (t < t_acc + t_cruise) {
-        s = 0.5 * a_s * t_acc * t_acc + v_peak * (t - t_acc);
-        sd = v_peak;
-      } else {
-        const double r = T - t;
-        s = 1.0 - 0.5 * a_s * r * r;
-        sd = a_s * r;
-      }
+      profile.at(t, &s, &sd);
       if (k == steps) s = 1.0, sd = 0.0;
       JointArray q{}, qd{};
       for (std::size_t j = 0; j < n; ++j) {
@@ -148,29 +167,13 @@ bool time_dense_polyline(const safety::RobotModel& robot, const std::vector<Join
   }
   if (a_u > 1e299) return true;  // no motion at all: the single start sample
   const double U = static_cast<double>(pieces);
-  double t_acc = v_u / a_u, v_peak = v_u, t_cruise = 0;
-  if (v_u * t_acc >= U) {
-    t_acc = std::sqrt(U / a_u);
-    v_peak = a_u * t_acc;
-  } else {
-    t_cruise = (U - v_u * t_acc) / v_u;
-  }
-  const double T = 2 * t_acc + t_cruise;
+  const Trapezoid profile(U, v_u, a_u);
+  const double T = profile.duration;
   const auto steps = static_cast<std::size_t>(std::ceil(T / config.sample_s));
   for (std::size_t s = 1; s <= steps; ++s) {
     const double t = T * static_cast<double>(s) / static_cast<double>(steps);
     double u, ud;
-    if (t < t_acc) {
-      u = 0.5 * a_u * t * t;
-      ud = a_u * t;
-    } else if (t < t_acc + t_cruise) {
-      u = 0.5 * a_u * t_acc * t_acc + v_peak * (t - t_acc);
-      ud = v_peak;
-    } else {
-      const double r = T - t;
-      u = U - 0.5 * a_u * r * r;
-      ud = a_u * r;
-    }
+    profile.at(t, &u, &ud);
     if (s == steps) u = U, ud = 0.0;
     const auto k = std::min(static_cast<std::size_t>(u), pieces - 1);
     const double f = u - static_cast<double>(k);
