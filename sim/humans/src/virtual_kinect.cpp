@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hybridcell/humans/segment_distance.hpp"
+
 namespace hybridcell::humans {
 namespace {
 
@@ -12,41 +14,6 @@ constexpr std::array<double, hw::kBoneCount> kOccluderRadius = {
     0.09, 0.08, 0.06, 0.04, 0.09, 0.08, 0.06, 0.04};
 constexpr double kHeadRadius = 0.10;
 constexpr double kRayMargin = 0.06;  // the last cm before a joint lie inside its own limb
-
-// Distance between segments [p0, p1] and [q0, q1] (closest points, clamped).
-double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
-                        const Eigen::Vector3d& q0, const Eigen::Vector3d& q1) {
-  const Eigen::Vector3d d1 = p1 - p0;
-  const Eigen::Vector3d d2 = q1 - q0;
-  const Eigen::Vector3d r = p0 - q0;
-  const double a = d1.squaredNorm();
-  const double e = d2.squaredNorm();
-  const double f = d2.dot(r);
-  double s = 0;
-  double t = 0;
-  if (a <= 1e-12 && e <= 1e-12) return r.norm();
-  if (a <= 1e-12) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= 1e-12) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2);
-      const double denom = a * e - b * b;
-      s = denom > 1e-12 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0) {
-        t = 0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1) {
-        t = 1;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
-  return ((p0 + s * d1) - (q0 + t * d2)).norm();
-}
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hybridcell/humans/segment_distance.hpp"
 #include "hybridcell/safety/geometry.hpp"
 #include "hybridcell/verify/safety_checks.hpp"
 
@@ -74,35 +75,7 @@ double body_robot_gap(const Body& body, const safety::RobotPose& pose, double bo
 
 double capsule_gap(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double ra,
                    const Eigen::Vector3d& q0, const Eigen::Vector3d& q1, double rb) {
-  // Closest points of two segments (clamped parameters, degenerate segments as points).
-  const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
-  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  constexpr double kEps = 1e-12;
-  double s = 0, t = 0;
-  if (a <= kEps && e <= kEps) {
-    return r.norm() - ra - rb;
-  }
-  if (a <= kEps) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= kEps) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2);
-      const double denom = a * e - b * b;
-      s = denom > kEps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0) {
-        t = 0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1) {
-        t = 1;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
-  return ((p0 + s * d1) - (q0 + t * d2)).norm() - ra - rb;
+  return humans::segment_distance(p0, p1, q0, q1) - ra - rb;
 }
 
 }  // namespace hybridcell::verify
