@@ -2,28 +2,30 @@
 
 namespace hybridcell::hw {
 
+// The one name table of LinkStatus: lower-case identifiers, because safety_mcu prints them as
+// values of its key=value log lines (`last_link_error=`, which scripts/soak_logs.awk reads).
 const char* to_string(LinkStatus s) {
   switch (s) {
     case LinkStatus::kOk:
       return "ok";
     case LinkStatus::kWrongState:
-      return "called in the wrong lifecycle state";
+      return "wrong_state";
     case LinkStatus::kTimeout:
-      return "response timeout";
+      return "timeout";
     case LinkStatus::kDisconnected:
       return "disconnected";
     case LinkStatus::kProtocolError:
-      return "protocol error";
+      return "protocol_error";
     case LinkStatus::kCrcError:
-      return "crc error";
+      return "crc_error";
     case LinkStatus::kCounterError:
-      return "counter or heartbeat jumped";
+      return "counter_error";
     case LinkStatus::kBusOff:
-      return "bus off";
+      return "bus_off";
     case LinkStatus::kStaleData:
-      return "stale data";
+      return "stale_data";
     case LinkStatus::kConfigError:
-      return "configuration error";
+      return "config_error";
   }
   return "unknown";
 }

@@ -21,30 +21,4 @@ std::unique_ptr<hw::RobotLink> make_robot_link(const AppConfig& config, std::str
   return std::make_unique<hw::CanLink>(c);
 }
 
-const char* link_status_name(hw::LinkStatus s) {
-  switch (s) {
-    case hw::LinkStatus::kOk:
-      return "ok";
-    case hw::LinkStatus::kWrongState:
-      return "wrong_state";
-    case hw::LinkStatus::kTimeout:
-      return "timeout";
-    case hw::LinkStatus::kDisconnected:
-      return "disconnected";
-    case hw::LinkStatus::kProtocolError:
-      return "protocol_error";
-    case hw::LinkStatus::kCrcError:
-      return "crc_error";
-    case hw::LinkStatus::kCounterError:
-      return "counter_error";
-    case hw::LinkStatus::kBusOff:
-      return "bus_off";
-    case hw::LinkStatus::kStaleData:
-      return "stale_data";
-    case hw::LinkStatus::kConfigError:
-      return "config_error";
-  }
-  return "unknown";
-}
-
 }  // namespace hybridcell::safety::app

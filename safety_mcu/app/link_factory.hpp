@@ -14,7 +14,7 @@ namespace hybridcell::safety::app {
 // nullptr with `*error` set when the link is not available or not constructible.
 std::unique_ptr<hw::RobotLink> make_robot_link(const AppConfig& config, std::string* error);
 
-// Name of a link status, also in builds without hc_fieldbus (which defines to_string).
-const char* link_status_name(hw::LinkStatus s);
+// Name of a link status as safety_mcu logs it: hw::to_string's.
+inline const char* link_status_name(hw::LinkStatus s) { return hw::to_string(s); }
 
 }  // namespace hybridcell::safety::app
