@@ -9,31 +9,15 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=${1:-$root/build}/bin
 seconds=${2:-30}
-for exe in kuka_sim safety_mcu track_humans sim_kinects; do
-  [[ -x "$bin/$exe" ]] || { echo "demo_cell: $bin/$exe is missing: build first" >&2; exit 1; }
-done
+. "$root/scripts/lib.sh"
+hc_require demo_cell 1 "$bin" kuka_sim safety_mcu track_humans sim_kinects
 work=$(mktemp -d /tmp/hybridcell-demo.XXXXXX)
 pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-}
-trap cleanup EXIT
+trap hc_end_pids EXIT
 
-. "$root/scripts/free_ports.sh"
 base=$(free_port_base 5) || exit 1
 modbus=$base motion=$((base + 1)) mcu=$((base + 2)) host=$((base + 3)) skel=$((base + 4))
-umask 077
-od -An -tx1 -N32 /dev/urandom | tr -d ' \n' >"$work/key"
-rt_cpu=$("$root/scripts/quiet_cpu.sh") || exit 2  # safety_mcu's core; the message is quiet_cpu's
-sed -e "s|^robot_file = .*|robot_file = $root/config/robots/kr6r900sixx.robot|" \
-    -e "s|^key_file = .*|key_file = $work/key|" \
-    -e "s|^bind_port = .*|bind_port = $mcu|" -e "s|^host_port = .*|host_port = $host|" \
-    -e "s|^modbus.port = .*|modbus.port = $modbus|" \
-    -e "s|^robot_base.position_m = .*|robot_base.position_m = 1.9 0 0|" \
-    -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|" \
-    -e "s|^cpu = .*|cpu = $rt_cpu  # scripts/quiet_cpu.sh|" \
-    "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
+hc_safety_mcu_conf "$work" "$mcu" "$host" "$modbus" "1.9 0 0"
 
 echo "== hybridcell demo: safety chain of the simulated cell, ${seconds} s, work files in $work"
 "$bin/kuka_sim" --robot "$root/config/robots/kr6r900sixx.robot" --modbus-port "$modbus" \
@@ -71,13 +55,10 @@ done
 mcu_pid=${pids[1]}
 while kill -0 "$kinects" 2>/dev/null; do
   sleep 1
-  last=$(grep "event=mode" "$work/safety_mcu.out" | tail -n 1 || true)
+  last=$(hc_last_mode "$work/safety_mcu.out")
   if [[ "$last" == *"mode=FAULT"* && "$last" != *"reasons=0x"*"faults=0x0 "* ]]; then
     echo "operator reset at $(date +%T.%N | cut -c1-12)" >>"$work/operator.log"
-    # The operator: reset, then the separate start (a reset alone never starts motion).
-    "$bin/safety_ctl" --socket "$work/safety_mcu.ctl" reset 2>/dev/null || true
-    sleep 0.1
-    "$bin/safety_ctl" --socket "$work/safety_mcu.ctl" start 2>/dev/null || true
+    hc_operator_reset "$bin" "$work"
   fi
 done
 sleep 1

@@ -36,38 +36,22 @@ while (($#)); do
   shift
 done
 bin=$build/bin
+. "$root/scripts/lib.sh"
 if ((hw)); then
-  [[ -x "$bin/planner_host" ]] || { echo "demo_full_cell: $bin/planner_host is missing: build first" >&2; exit 1; }
+  hc_require demo_full_cell 1 "$bin" planner_host
   echo "== hybridcell on real hardware: planner_host with config/cell/jet_engine_hw.json (see docs/operation.md)"
   exec "$bin/planner_host" --config "$root/config/cell/jet_engine_hw.json" --log "cell-$(date +%Y%m%d-%H%M%S).jsonl"
 fi
-for exe in kuka_sim safety_mcu planner_host sim_world verify_safety; do
-  [[ -x "$bin/$exe" ]] || { echo "demo_full_cell: $bin/$exe is missing: build first" >&2; exit 1; }
-done
+hc_require demo_full_cell 1 "$bin" kuka_sim safety_mcu planner_host sim_world verify_safety
 if [[ -n "$work" ]]; then mkdir -p "$work"; else work=$(mktemp -d /tmp/hybridcell-cell.XXXXXX); fi
 pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-}
-trap cleanup EXIT
+trap hc_end_pids EXIT
 
-. "$root/scripts/free_ports.sh"
 base=$(free_port_base 7) || exit 1
 modbus=$base motion=$((base + 1)) mcu=$((base + 2)) host=$((base + 3)) skel=$((base + 4)) scan=$((base + 5))
 display=$((base + 6))
-umask 077
-od -An -tx1 -N32 /dev/urandom | tr -d ' \n' >"$work/key"
-rt_cpu=$("$root/scripts/quiet_cpu.sh") || exit 2  # safety_mcu's core; the message is quiet_cpu's
-sed -e "s|^robot_file = .*|robot_file = $root/config/robots/kr6r900sixx.robot|" \
-    -e "s|^key_file = .*|key_file = $work/key|" \
-    -e "s|^bind_port = .*|bind_port = $mcu|" -e "s|^host_port = .*|host_port = $host|" \
-    -e "s|^modbus.port = .*|modbus.port = $modbus|" \
-    -e "s|^robot_base.position_m = .*|robot_base.position_m = 1.9 0 0.8|" \
-    -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|" \
-    -e "s|^max_consecutive_link_errors = .*|max_consecutive_link_errors = $link_errors|" \
-    -e "s|^cpu = .*|cpu = $rt_cpu  # scripts/quiet_cpu.sh|" \
-    "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
+hc_safety_mcu_conf "$work" "$mcu" "$host" "$modbus" "1.9 0 0.8" \
+  "max_consecutive_link_errors=$link_errors"
 config=$root/config/cell/jet_engine_sim.json
 after=()
 [[ -n "$start_after" ]] && after=(--start-after "$start_after")
@@ -134,13 +118,10 @@ tailer=$!
 deadline=$((SECONDS + timeout))
 while kill -0 "$host_pid" 2>/dev/null && ((SECONDS < deadline)); do
   sleep 1
-  last=$(grep "event=mode" "$work/safety_mcu.out" | tail -n 1 || true)
+  last=$(hc_last_mode "$work/safety_mcu.out")
   if [[ "$last" == *"mode=FAULT"* ]]; then
     echo "operator reset at $(date +%T)" >>"$work/operator.log"
-    # The operator: reset, then the separate start (a reset alone never starts motion).
-    "$bin/safety_ctl" --socket "$work/safety_mcu.ctl" reset 2>/dev/null || true
-    sleep 0.1
-    "$bin/safety_ctl" --socket "$work/safety_mcu.ctl" start 2>/dev/null || true
+    hc_operator_reset "$bin" "$work"
   fi
 done
 kill -TERM "$host_pid" 2>/dev/null || true

@@ -39,9 +39,8 @@ done
 [[ $seconds =~ ^[0-9]+$ ]] && ((seconds >= 5 && seconds <= 86400)) ||
   { echo "soak: --seconds must be an integer in 5..86400" >&2; exit 2; }
 bin=$build/bin
-for exe in kuka_sim safety_mcu track_humans sim_kinects verify_safety; do
-  [[ -x "$bin/$exe" ]] || { echo "soak: $bin/$exe is missing: build first" >&2; exit 2; }
-done
+. "$root/scripts/lib.sh"
+hc_require soak 2 "$bin" kuka_sim safety_mcu track_humans sim_kinects verify_safety
 [[ -n $work ]] || work=$(mktemp -d /tmp/hybridcell-soak.XXXXXX)
 mkdir -p "$work"
 # A reused folder starts clean (kuka_sim appends to its log).
@@ -50,31 +49,17 @@ rm -f "$work"/{kuka_sim.log,kuka_sim.out,kuka_trace.log,safety_mcu.out,safety_mc
       "$work"/{motion_status.log,verify.out,lines.out}
 pids=()
 cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
+  hc_end_pids
   ((keep)) || [[ ${SOAK_FAILED:-0} == 1 ]] || rm -rf "$work"
 }
 trap cleanup EXIT
 
-. "$root/scripts/free_ports.sh"
 base=$(free_port_base 5) || exit 1
 modbus=$base motion=$((base + 1)) mcu=$((base + 2)) host=$((base + 3)) skel=$((base + 4))
-umask 077
-od -An -tx1 -N32 /dev/urandom | tr -d ' \n' >"$work/key"
 robot_file=$root/config/robots/kr6r900sixx.robot
-rt_cpu=$("$root/scripts/quiet_cpu.sh") || exit 2  # safety_mcu's core; the message is quiet_cpu's
-sed -e "s|^robot_file = .*|robot_file = $robot_file|" \
-    -e "s|^key_file = .*|key_file = $work/key|" \
-    -e "s|^bind_port = .*|bind_port = $mcu|" -e "s|^host_port = .*|host_port = $host|" \
-    -e "s|^modbus.port = .*|modbus.port = $modbus|" \
-    -e "s|^robot_base.position_m = .*|robot_base.position_m = 1.9 0 0|" \
-    -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|" \
-    -e "s|^report_every_s = .*|report_every_s = 5|" \
-    -e "s|^cpu = .*|cpu = $rt_cpu  # scripts/quiet_cpu.sh|" \
-    "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
-if [[ -n $link_errors ]]; then
-  sed -i -e "s|^max_consecutive_link_errors = .*|max_consecutive_link_errors = $link_errors|" "$work/safety_mcu.conf"
-fi
+conf_extra=(report_every_s=5)
+[[ -z $link_errors ]] || conf_extra+=("max_consecutive_link_errors=$link_errors")
+hc_safety_mcu_conf "$work" "$mcu" "$host" "$modbus" "1.9 0 0" "${conf_extra[@]}"
 
 echo "soak: ${seconds} s, work files in $work"
 sync  # earlier work's dirty pages written back before, not during, the 250 Hz loop
@@ -129,13 +114,10 @@ sample_rss() {
 while kill -0 "$kinects" 2>/dev/null; do
   sample_rss
   sleep 1
-  last=$(grep "event=mode" "$work/safety_mcu.out" | tail -n 1 || true)
+  last=$(hc_last_mode "$work/safety_mcu.out")
   if [[ "$last" == *"mode=FAULT"* && "$last" != *"reasons=0x"*"faults=0x0 "* ]]; then
     echo "operator reset t=$(since_start)" >>"$work/operator.log"
-    # The operator: reset, then the separate start (a reset alone never starts motion).
-    "$bin/safety_ctl" --socket "$work/safety_mcu.ctl" reset 2>/dev/null || true
-    sleep 0.1
-    "$bin/safety_ctl" --socket "$work/safety_mcu.ctl" start 2>/dev/null || true
+    hc_operator_reset "$bin" "$work"
   fi
 done
 sleep 1

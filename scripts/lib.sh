@@ -1,0 +1,59 @@
+# Sourced by demo_cell.sh, demo_full_cell.sh and soak.sh once `root` (the source tree) is set:
+# the blocks they share. Defines functions only (and free_ports.sh's free_port_base).
+# shellcheck shell=bash disable=SC2154  # root and pids are the sourcing script's
+. "$root/scripts/free_ports.sh"
+
+# hc_require NAME RC BIN EXE...: exits RC with "NAME: BIN/EXE is missing: build first" on stderr
+# at the first EXE that is not executable in BIN.
+hc_require() {
+  local name=$1 rc=$2 bin=$3 exe
+  shift 3
+  for exe; do
+    [[ -x "$bin/$exe" ]] || { echo "$name: $bin/$exe is missing: build first" >&2; exit "$rc"; }
+  done
+}
+
+# hc_end_pids: SIGTERM to every pid in the caller's `pids` array, then waits for all children.
+# For the scripts' EXIT traps.
+hc_end_pids() {
+  local p
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+}
+
+# hc_safety_mcu_conf WORK MCU_PORT HOST_PORT MODBUS_PORT BASE_XYZ [KEY=VALUE...]: sets umask 077
+# for the rest of the script, writes a fresh key (32 random bytes, hex) to WORK/key and
+# config/safety_mcu.conf to WORK/safety_mcu.conf with the simulated cell's settings: the
+# KR 6 R900 sixx, that key, the ports, the robot base at BASE_XYZ turned 180° about z, safety_mcu
+# on the core scripts/quiet_cpu.sh names (exit 2 with its message when it names none), and each
+# KEY=VALUE as "KEY = VALUE".
+hc_safety_mcu_conf() {
+  local work=$1 mcu=$2 host=$3 modbus=$4 base_xyz=$5 rt_cpu kv
+  shift 5
+  umask 077
+  od -An -tx1 -N32 /dev/urandom | tr -d ' \n' >"$work/key"
+  rt_cpu=$("$root/scripts/quiet_cpu.sh") || exit 2  # safety_mcu's core; the message is quiet_cpu's
+  local args=(-e "s|^robot_file = .*|robot_file = $root/config/robots/kr6r900sixx.robot|"
+              -e "s|^key_file = .*|key_file = $work/key|"
+              -e "s|^bind_port = .*|bind_port = $mcu|" -e "s|^host_port = .*|host_port = $host|"
+              -e "s|^modbus.port = .*|modbus.port = $modbus|"
+              -e "s|^robot_base.position_m = .*|robot_base.position_m = $base_xyz|"
+              -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|"
+              -e "s|^cpu = .*|cpu = $rt_cpu  # scripts/quiet_cpu.sh|")
+  for kv; do args+=(-e "s|^${kv%%=*} = .*|${kv%%=*} = ${kv#*=}|"); done
+  sed "${args[@]}" "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
+}
+
+# hc_last_mode FILE: safety_mcu's last `event=mode` line in FILE (nothing before the first).
+hc_last_mode() {
+  grep "event=mode" "$1" | tail -n 1 || true
+}
+
+# hc_operator_reset BIN WORK: the operator at the cell acknowledges a latched FAULT on
+# safety_mcu's control socket WORK/safety_mcu.ctl: reset, then the separate start (a reset alone
+# never starts motion).
+hc_operator_reset() {
+  "$1/safety_ctl" --socket "$2/safety_mcu.ctl" reset 2>/dev/null || true
+  sleep 0.1
+  "$1/safety_ctl" --socket "$2/safety_mcu.ctl" start 2>/dev/null || true
+}
