@@ -46,11 +46,14 @@ add_custom_command(
 add_custom_target(hc_display_web ALL
   DEPENDS ${HC_DISPLAY_WEB_ROOT}/app.js ${HC_DISPLAY_WEB_ROOT}/index.html ${HC_DISPLAY_WEB_ROOT}/app.css)
 
-add_library(hc_display STATIC src/display_state.cpp src/file_table.cpp src/client_message.cpp
-                              src/http_session.cpp src/ws_session.cpp src/display_server.cpp
-                              src/safety_view.cpp)
+add_subdirectory(model)
+
+# hc_display: the operator page's server (HTTP + WebSocket on Boost.Beast) and the bundle.
+add_library(hc_display STATIC src/file_table.cpp src/client_message.cpp
+                              src/http_session.cpp src/ws_session.cpp src/display_server.cpp)
 target_include_directories(hc_display PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hc_display PUBLIC Threads::Threads hc_protocol hc_model PRIVATE Boost::headers nlohmann_json::nlohmann_json)
+target_link_libraries(hc_display PUBLIC hc_display_model hc_model Threads::Threads hc_protocol
+                                 PRIVATE Boost::headers nlohmann_json::nlohmann_json)
 hc_target_options(hc_display)
 # GCC 12 reports -Wnull-dereference inside Asio's scheduler once it is inlined here (a system
 # header, but the warning fires at the inlining site); the project's own code keeps the check.

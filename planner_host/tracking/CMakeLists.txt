@@ -21,9 +21,8 @@ hc_target_options(hc_tracking)
 set_source_files_properties(src/calibration.cpp src/tracking_config.cpp
                             PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 
-# Scoring against simulated ground truth, for the benchmark and the tests only.
-add_library(hc_tracking_eval src/evaluation.cpp)
-target_link_libraries(hc_tracking_eval PUBLIC hc_tracking hc_humans)
-hc_target_options(hc_tracking_eval)
+# Scoring against simulated ground truth, for the benchmark and the tests only: its own folder
+# and include directory, so that no header of the production target includes the simulator.
+add_subdirectory(eval)
 
 add_subdirectory(tools)

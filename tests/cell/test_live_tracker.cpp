@@ -23,7 +23,7 @@ tracking::LiveTrackerConfig loopback() {
 }
 
 tracking::Calibration shipped_calibration() {
-  return tracking::load_calibration(std::string(HC_SOURCE_DIR) + "/planner_host/tracking/config/sensors.json");
+  return tracking::load_calibration(std::string(HC_SOURCE_DIR) + "/config/tracking/sensors.json");
 }
 
 void wait_until(const std::function<bool()>& done) {

@@ -95,13 +95,17 @@ if(NOT HC_SAFETY_ONLY)
               SOURCES ${hc_src}/planner_host/cell/src/event_log.cpp
                       ${hc_src}/planner_host/cell/src/cell_plan.cpp
                       ${hc_src}/planner_host/cell/src/cell_flow.cpp
+                      ${hc_src}/planner_host/cell/src/flow_human.cpp
+                      ${hc_src}/planner_host/cell/src/flow_robot.cpp
+                      ${hc_src}/planner_host/cell/src/flow_view.cpp
                       ${hc_src}/planner_host/planning/src/precedence.cpp
-                      ${hc_src}/planner_host/display/src/display_state.cpp
+                      ${hc_src}/planner_host/display/model/src/display_state.cpp
               ARGS -I${hc_src}/planner_host/cell/include -I${hc_src}/planner_host/planning/include
-                   -I${hc_src}/planner_host/display/include ${safety_inc} ${eigen}
+                   -I${hc_src}/planner_host/model/include
+                   -I${hc_src}/planner_host/display/model/include ${safety_inc} ${eigen}
               FLAGS -max_len=32768)
   set(display_args -I${hc_src}/planner_host/display/src -I${hc_src}/planner_host/display/include
-                   ${safety_inc} ${eigen})
+                   -I${hc_src}/planner_host/display/model/include ${safety_inc} ${eigen})
   hc_add_fuzz(NAME display_ws SOURCES ${hc_src}/planner_host/display/src/client_message.cpp
               ARGS ${display_args})
   hc_add_fuzz(NAME display_http SOURCES ${hc_src}/planner_host/display/src/file_table.cpp

@@ -25,7 +25,7 @@ namespace protocol = hybridcell::protocol;
 
 namespace {
 
-// The frozen-sensor rule of the shipped tracking.json (planner_host/tracking/config) and the
+// The frozen-sensor rule of the shipped tracking.json (config/tracking) and the
 // virtual Kinects' timing (sim/humans: 30 Hz, latency 50 ms + 10 ms per sensor index, +-10 ms).
 constexpr double kFrozenAfterFrames = 3;
 constexpr double kKinectPeriodMs = 1000.0 / 30;

@@ -19,3 +19,20 @@ if(HC_PYTHON3 AND NOT HC_SAFETY_ONLY)
   set_tests_properties(safety_case_tests_exist safety_case_check_catches_a_missing_test
     PROPERTIES LABELS "static" TIMEOUT 60)
 endif()
+
+# Format of changed code (scripts/format-check.sh): the C++ lines changed since
+# tests/static/format_base must be clang-formatted. Needs the git history (skipped without).
+if(EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  add_test(NAME changed_code_is_clang_formatted COMMAND ${PROJECT_SOURCE_DIR}/scripts/format-check.sh)
+  set_tests_properties(changed_code_is_clang_formatted PROPERTIES LABELS "static" TIMEOUT 120
+                       SKIP_RETURN_CODE 77)
+endif()
+
+# clang-tidy over planner_host's changed units against a checked-in baseline
+# (scripts/static-analysis-host.sh, tests/static/clang-tidy-host-baseline.txt).
+if(NOT HC_SAFETY_ONLY AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  add_test(NAME planner_host_changes_add_no_clang_tidy_findings
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/static-analysis-host.sh ${CMAKE_BINARY_DIR} 2)
+  set_tests_properties(planner_host_changes_add_no_clang_tidy_findings PROPERTIES LABELS "static"
+                       TIMEOUT 1800 SKIP_RETURN_CODE 77)
+endif()

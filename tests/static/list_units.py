@@ -1,8 +1,9 @@
 """Lists the translation units static-analysis.sh checks, from a compile_commands.json.
 
-One line per unit of protocol/, safety_mcu/ and hw_adapters/: file, working folder, and the
-unit's own compiler call with -MM (no output file) so the caller can hash the headers it reads.
-Usage: list_units.py COMPILE_COMMANDS ROOT
+One line per unit of protocol/, safety_mcu/ and hw_adapters/ (or of the top-level folders named
+after ROOT): file, working folder, and the unit's own compiler call with -MM (no output file) so
+the caller can hash the headers it reads.
+Usage: list_units.py COMPILE_COMMANDS ROOT [FOLDER ...]
 """
 import json
 import shlex
@@ -11,11 +12,11 @@ import sys
 COMPONENTS = ("protocol", "safety_mcu", "hw_adapters")
 
 
-def main(db_path, root):
+def main(db_path, root, components=COMPONENTS):
     units = {}
     for entry in json.load(open(db_path)):
         path = entry["file"]
-        if not path.startswith(root + "/") or path[len(root) + 1:].split("/")[0] not in COMPONENTS:
+        if not path.startswith(root + "/") or path[len(root) + 1:].split("/")[0] not in components:
             continue
         args = entry.get("arguments") or shlex.split(entry["command"])
         if "ccache" in args[0]:
@@ -34,4 +35,4 @@ def main(db_path, root):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    main(sys.argv[1], sys.argv[2], tuple(sys.argv[3:]) or COMPONENTS)

@@ -94,35 +94,25 @@ double HumanTracker::median_distance(const Track& track, const Measured& body, d
   return d[n / 2];
 }
 
-FrameStatus HumanTracker::add_frame(const hw::SkeletonFrame& frame, std::uint64_t now_us) {
-  std::size_t slot = kMaxSensors;
+FrameStatus HumanTracker::admit(const hw::SkeletonFrame& frame, double t_s, double now_s,
+                                std::size_t* slot) const {
+  *slot = kMaxSensors;
   for (std::size_t i = 0; i < calibration_.sensors.size(); ++i) {
-    if (calibration_.sensors[i].sensor_id == frame.sensor_id) slot = i;
+    if (calibration_.sensors[i].sensor_id == frame.sensor_id) *slot = i;
   }
-  FrameStatus status = FrameStatus::kOk;
-  const double t = to_s(frame.capture_time_us);
-  const double now = to_s(now_us);
-  if (slot == kMaxSensors) {
-    status = FrameStatus::kUnknownSensor;
-  } else if (hw::check_frame(frame) != hw::FrameCheck::kOk) {
-    status = FrameStatus::kInvalidFrame;
-  } else if (t > now + config_.max_frame_future_s) {
-    status = FrameStatus::kFromFuture;
-  } else if (t < now - config_.max_frame_age_s) {
-    status = FrameStatus::kTooOld;
-  }
-  if (status != FrameStatus::kOk) {
-    ++refused_;
-    if (slot != kMaxSensors) ++sensor_stats_[slot].refused;
-    return status;
-  }
-  const bool is_frozen = frozen(frame, slot);
+  if (*slot == kMaxSensors) return FrameStatus::kUnknownSensor;
+  if (hw::check_frame(frame) != hw::FrameCheck::kOk) return FrameStatus::kInvalidFrame;
+  if (t_s > now_s + config_.max_frame_future_s) return FrameStatus::kFromFuture;
+  if (t_s < now_s - config_.max_frame_age_s) return FrameStatus::kTooOld;
+  return FrameStatus::kOk;
+}
 
+std::size_t HumanTracker::measure(const hw::SkeletonFrame& frame, std::size_t slot,
+                                  std::array<Measured, hw::kMaxBodiesPerFrame>* bodies) const {
   const Eigen::Isometry3d& pose = calibration_.sensors[slot].cell_from_sensor;
-  std::array<Measured, hw::kMaxBodiesPerFrame> bodies{};
   std::size_t body_count = 0;
   for (std::size_t b = 0; b < frame.body_count; ++b) {
-    Measured& m = bodies[body_count];
+    Measured& m = (*bodies)[body_count];
     m.body_id = frame.bodies[b].body_id;
     m.used = 0;
     for (std::size_t j = 0; j < hw::kJointCount; ++j) {
@@ -136,18 +126,11 @@ FrameStatus HumanTracker::add_frame(const hw::SkeletonFrame& frame, std::uint64_
     }
     if (m.used >= config_.min_joints) ++body_count;
   }
-  if (is_frozen) {
-    // Nothing of a stuck sensor reaches the filters; the people it claims to see are suspect.
-    mark_frozen(bodies, body_count, t, slot);
-    ++refused_;
-    ++sensor_stats_[slot].refused;
-    ++sensor_stats_[slot].frozen;
-    return FrameStatus::kFrozen;
-  }
-  ++sensor_stats_[slot].frames;
-  newest_capture_s_ = std::max(newest_capture_s_, t);
-  expire(now);
+  return body_count;
+}
 
+void HumanTracker::associate(const std::array<Measured, hw::kMaxBodiesPerFrame>& bodies,
+                             std::size_t body_count, double t, std::size_t slot) {
   // Greedy assignment on (body, track) costs, cheapest first; at most 6 x 8 pairs.
   struct Pair {
     double cost;
@@ -192,6 +175,33 @@ FrameStatus HumanTracker::add_frame(const hw::SkeletonFrame& frame, std::uint64_
   for (std::size_t b = 0; b < body_count; ++b) {
     if (!body_done[b] && nearest[b] > config_.spawn_exclusion_m) spawn(bodies[b], t, slot);
   }
+}
+
+FrameStatus HumanTracker::add_frame(const hw::SkeletonFrame& frame, std::uint64_t now_us) {
+  const double t = to_s(frame.capture_time_us);
+  const double now = to_s(now_us);
+  std::size_t slot = kMaxSensors;
+  const FrameStatus status = admit(frame, t, now, &slot);
+  if (status != FrameStatus::kOk) {
+    ++refused_;
+    if (slot != kMaxSensors) ++sensor_stats_[slot].refused;
+    return status;
+  }
+  const bool is_frozen = frozen(frame, slot);
+  std::array<Measured, hw::kMaxBodiesPerFrame> bodies{};
+  const std::size_t body_count = measure(frame, slot, &bodies);
+  if (is_frozen) {
+    // Nothing of a stuck sensor reaches the filters; the people it claims to see are suspect.
+    mark_frozen(bodies, body_count, t, slot);
+    ++refused_;
+    ++sensor_stats_[slot].refused;
+    ++sensor_stats_[slot].frozen;
+    return FrameStatus::kFrozen;
+  }
+  ++sensor_stats_[slot].frames;
+  newest_capture_s_ = std::max(newest_capture_s_, t);
+  expire(now);
+  associate(bodies, body_count, t, slot);
   return FrameStatus::kOk;
 }
 

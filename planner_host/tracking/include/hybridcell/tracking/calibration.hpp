@@ -1,5 +1,5 @@
 // Sensor extrinsics: where each skeleton sensor sits in the cell frame, read from a calibration
-// file the user edits (format in docs/tracking.md, default config/sensors.json):
+// file the user edits (format in docs/tracking.md, default config/tracking/sensors.json):
 //
 //   {"sensors":[{"id":1,"name":"north","position_m":[x,y,z],"quaternion_wxyz":[w,x,y,z]}]}
 //

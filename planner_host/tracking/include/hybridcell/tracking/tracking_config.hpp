@@ -1,4 +1,4 @@
-// The tracker's user-editable settings (default file: planner_host/tracking/config/tracking.json),
+// The tracker's user-editable settings (default file: config/tracking/tracking.json),
 // layered over the defaults in FusionConfig and SphereModelConfig. Every key is optional; an
 // unknown key, a wrong type or a value out of its range is an error naming the file and key, so
 // a typo never silently falls back to a default. Loading allocates and throws ConfigError.

@@ -1,0 +1,371 @@
+#include "host.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "hybridcell/cell/cell_flow.hpp"
+#include "hybridcell/cell/cell_plan.hpp"
+#include "hybridcell/cell/event_log.hpp"
+#include "hybridcell/cell/zones.hpp"
+#include "hybridcell/display/display_server.hpp"
+#include "hybridcell/display/safety_view.hpp"
+#include "hybridcell/planning/instructions.hpp"
+#include "hybridcell/planning/precedence.hpp"
+#include "hybridcell/tracking/live_tracker.hpp"
+#include "parts_station.hpp"
+#include "robot_driver.hpp"
+#include "safety_link.hpp"
+
+namespace hybridcell::cell {
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+double now_s() { return static_cast<double>(tracking::monotonic_us()) * 1e-6; }
+
+CellPlan build_plan(const CellConfig& config, const planning::Manifest& m) {
+  planning::Planner planner(m, planning::config_from(m));
+  const planning::PlanResult r = planner.plan();
+  if (r.status != planning::PlanStatus::kComplete) throw std::runtime_error("assembly plan incomplete: " + r.message);
+  std::vector<int> sequence = {r.base};
+  for (int p : planning::lowest_first_order(r.parts, r.before)) sequence.push_back(p);
+  const planning::InstructionSet steps = planning::make_instructions(m, r, sequence, {});
+  return make_cell_plan(m, r, steps, sequence, config);
+}
+
+// Prints one timeline line per decision that is not "ignored" (those go to the log only).
+void print_decisions(const std::vector<Decision>& ds, double t0) {
+  for (const Decision& d : ds) {
+    std::printf("cell t=%8.3f %-14s %s%s%s\n", d.t_s - t0, d.kind.c_str(), d.part.empty() ? "" : d.part.c_str(),
+                d.part.empty() ? "" : ": ", d.text.c_str());
+  }
+  if (!ds.empty()) std::fflush(stdout);
+}
+
+// Everything run_host wires together, owned in one place; destroyed in reverse order of
+// construction (the robot driver and the station before the tracker and the link they use).
+struct Host {
+  CellPlan plan;
+  std::unique_ptr<planning::Manifest> assembly;
+  // Before the server: its I/O thread may still tap "Done" while it shuts down.
+  std::mutex control_mutex;
+  std::vector<std::string> confirmations;  // display "Done" taps, under control_mutex
+  std::unique_ptr<display::DisplayServer> server;
+  std::unique_ptr<SafetyLink> safety;
+  std::unique_ptr<tracking::LiveTracker> tracker;
+  std::unique_ptr<PartsStation> station;
+  std::unique_ptr<RobotDriver> robot;
+};
+
+// Loads the assembly once (planner, display, control points and robot driver all work on it),
+// plans it, and starts the display server, the safety link and the tracker. Throws with the
+// reason on bad configuration or files.
+void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, Host* h) {
+  h->assembly = std::make_unique<planning::Manifest>(planning::load_manifest(config.manifest_path));
+  h->plan = build_plan(config, *h->assembly);
+  display::DisplayServerConfig dc;
+  dc.bind_address = config.endpoints.display_bind.host;
+  dc.port = config.endpoints.display_bind.port;
+  dc.web_root = o.web_root.empty() ? std::string(HC_DISPLAY_WEB_ROOT) : o.web_root;
+  dc.assembly = h->assembly.get();
+  dc.allow_control = true;  // the person at the cell confirms their own steps on the screen
+  dc.on_control = [h](const display::ControlAction& a) {
+    if (a.kind != display::ControlKind::kAcknowledge) return;
+    std::lock_guard<std::mutex> lock(h->control_mutex);
+    h->confirmations.push_back(a.alert_id);
+  };
+  h->server = std::make_unique<display::DisplayServer>(dc);
+  SafetyLinkConfig sc;
+  sc.bind_address = config.endpoints.host_bind.host;
+  sc.bind_port = config.endpoints.host_bind.port;
+  sc.peer_address = config.endpoints.safety_mcu.host;
+  sc.peer_port = config.endpoints.safety_mcu.port;
+  sc.key_file = config.endpoints.key_file;
+  h->safety = std::make_unique<SafetyLink>(sc);
+  tracking::LiveTrackerConfig tc;
+  tc.listen_address = config.endpoints.skeleton_listen.host;
+  tc.listen_port = config.endpoints.skeleton_listen.port;
+  tc.max_publish_period_s = config.timings.spheres_period_s;
+  tc.tracker = tracking::load_tracker_config(config.tracking_path);
+  SafetyLink* link = h->safety.get();
+  h->tracker = std::make_unique<tracking::LiveTracker>(
+      tracking::load_calibration(config.skeleton_sensors_path), tc,
+      [link](const protocol::HumanSpheres& s, std::uint64_t now_us) { (void)link->send(s, now_us); });
+  h->station = std::make_unique<PartsStation>(config, *h->assembly, temp_dir);
+  h->robot = std::make_unique<RobotDriver>(config, *h->assembly, h->safety.get());
+  h->tracker->start();
+}
+
+// Feeds one input to the flow: logs it (always, or only when it caused decisions), prints the
+// decisions and hands the robot requests that became due to the driver.
+class Feeder {
+ public:
+  Feeder(CellFlow* flow, EventLog* log, RobotDriver* robot, double t0)
+      : flow_(flow), log_(log), robot_(robot), t0_(t0) {}
+  void operator()(const CellInput& in, bool log_always) {
+    std::vector<RobotRequest> reqs;
+    const std::vector<Decision> ds = flow_->step(in, &reqs);
+    if (log_always || !ds.empty()) {
+      log_->input(in);
+      log_->decisions(ds);
+    }
+    print_decisions(ds, t0_);
+    for (const RobotRequest& r : reqs) robot_->submit(r);
+  }
+
+ private:
+  CellFlow* flow_;
+  EventLog* log_;
+  RobotDriver* robot_;
+  double t0_;
+};
+
+// The robot driver's events (picked, done, failed) as inputs.
+void poll_robot(Host& h, Feeder& feed) {
+  for (const RobotEvent& e : h.robot->take_events()) {
+    CellInput in;
+    in.kind = e.kind;
+    in.t_s = now_s();
+    in.part = e.part;
+    in.detail = e.detail;
+    feed(in, true);
+  }
+}
+
+// The display's "Done" taps as confirmations.
+void poll_confirmations(Host& h, Feeder& feed) {
+  std::vector<std::string> ids;
+  {
+    std::lock_guard<std::mutex> lock(h.control_mutex);
+    ids.swap(h.confirmations);
+  }
+  for (const std::string& id : ids) {
+    CellInput in;
+    in.kind = InputKind::kConfirm;
+    in.t_s = now_s();
+    in.confirm_id = id;
+    feed(in, true);
+  }
+}
+
+// What the main loop remembers between its turns, to feed only changes.
+struct LoopState {
+  display::SafetyMode mode = display::SafetyMode::kStop;
+  bool have_mode = false;
+  int humans_seen = -1;
+  bool zone_seen = false;
+  std::uint64_t generation = 0;
+  StationTask last_task;
+  Awaiting last_wait = Awaiting::kNothing;
+  std::string last_cp2;
+  double complete_at = -1, last_publish = 0;
+  std::string last_json;
+};
+
+// safety_mcu's status: a mode change is an input; silence over 0.5 s reads as STOP. Returns
+// what the display shows of it.
+display::SafetyView poll_safety(Host& h, LoopState& st, Feeder& feed, double t) {
+  const auto reading = h.safety->latest();
+  display::SafetyView sv;
+  sv.mode = display::SafetyMode::kStop;
+  sv.reason = "no status from safety_mcu";
+  if (reading && tracking::monotonic_us() - reading->received_us < 500'000) {
+    sv = display::to_safety_view(reading->status);
+  }
+  if (!st.have_mode || sv.mode != st.mode) {
+    st.have_mode = true;
+    st.mode = sv.mode;
+    CellInput in;
+    in.kind = InputKind::kSafety;
+    in.t_s = t;
+    in.mode = st.mode;
+    in.detail = sv.reason;
+    feed(in, true);
+  }
+  return sv;
+}
+
+// Tracking: the number of people and whether one is at the robot's table, fed when either
+// changes.
+void poll_tracking(const protocol::HumanSpheres& hs, const Box2& table, LoopState& st, Feeder& feed,
+                   double t) {
+  const bool in_zone = human_in_zone(hs, table);
+  if (static_cast<int>(hs.human_count) == st.humans_seen && in_zone == st.zone_seen) return;
+  st.humans_seen = static_cast<int>(hs.human_count);
+  st.zone_seen = in_zone;
+  CellInput in;
+  in.kind = InputKind::kHumans;
+  in.t_s = t;
+  in.humans = st.humans_seen;
+  in.human_in_robot_zone = in_zone;
+  feed(in, true);
+}
+
+// Tells the control points what the flow waits for and whether a person is clear of them.
+void update_station(Host& h, const CellConfig& config, const CellFlow& flow,
+                    const protocol::HumanSpheres& hs, LoopState& st, double t, double t0) {
+  const Awaiting w = flow.awaiting();
+  if (w != st.last_wait || flow.awaited_cp2_part() != st.last_cp2) {
+    ++st.generation;
+    st.last_wait = w;
+    st.last_cp2 = flow.awaited_cp2_part();
+  }
+  StationTask task;
+  task.awaiting = w;
+  task.cp2_part = st.last_cp2;
+  task.generation = st.generation;
+  const double near1 = nearest_human_m(hs, config.cp1), near2 = nearest_human_m(hs, config.cp2);
+  task.cp1_clear = near1 >= config.cp1.decision.human_clearance_m;
+  task.cp2_clear = near2 >= config.cp2.decision.human_clearance_m;
+  if (task.cp1_clear != st.last_task.cp1_clear || task.cp2_clear != st.last_task.cp2_clear) {
+    std::printf("planner_host: level=info t=%.3f cp1_clear=%d cp1_nearest_m=%.2f cp2_clear=%d cp2_nearest_m=%.2f\n", t - t0,
+                task.cp1_clear ? 1 : 0, std::min(near1, 99.0), task.cp2_clear ? 1 : 0, std::min(near2, 99.0));
+    std::fflush(stdout);
+  }
+  st.last_task = task;
+  if (const int p = h.plan.index_of(st.last_cp2); p >= 0) {
+    task.cp2_required = h.plan.parts[static_cast<std::size_t>(p)].intake;
+  }
+  h.station->set_task(task);
+}
+
+// The display: the flow's view, mesh URLs, safety, the top view; published on change and at
+// least every 0.5 s.
+void publish_display(Host& h, const CellConfig& config, const CellFlow& flow,
+                     const protocol::HumanSpheres& hs, const display::SafetyView& sv, LoopState& st,
+                     double t) {
+  display::DisplayState v = flow.view();
+  if (v.part) v.part->mesh_url = h.server->mesh_url(v.part->name).value_or("");
+  for (auto& a : v.assembled) a.mesh_url = h.server->mesh_url(a.name).value_or("");
+  v.safety = sv;
+  display::TopView top;
+  for (std::size_t p = 0; p < hs.human_count; ++p) {
+    for (std::size_t k = 0; k < hs.humans[p].sphere_count; ++k) {
+      const auto& s = hs.humans[p].spheres[k];
+      top.human_spheres.push_back({s.x, s.y, s.radius});
+    }
+  }
+  top.robot_links.push_back(h.robot->link_polyline());
+  const Box2 outline = cell_outline(config);
+  top.cell_outline_m = rect(outline.min_m, outline.max_m);
+  top.zones = {rect(config.cp1.region_min_m, config.cp1.region_max_m),
+               rect(config.cp2.region_min_m, config.cp2.region_max_m)};
+  v.top_view = top;
+  const std::string json = display::to_json(v);
+  if (json != st.last_json || t - st.last_publish > 0.5) {
+    h.server->publish(v);
+    st.last_json = json;
+    st.last_publish = t;
+  }
+}
+
+void print_summary(const Host& h, const CellFlow& flow, const HostOptions& o, double t0) {
+  const CellFlow::Stats st = flow.stats();
+  const auto tc = h.tracker->counters();
+  nlohmann::json summary = {{"complete", flow.complete()},
+                            {"elapsed_s", now_s() - t0},
+                            {"assembled", flow.assembled()},
+                            {"sequence", flow.sequence()},
+                            {"safety_stops", st.safety_stops},
+                            {"deviations",
+                             {{"process_error", st.deviations_error},
+                              {"improvement", st.deviations_improvement},
+                              {"adjustment", st.deviations_adjustment}}},
+                            {"robot_failures", st.robot_failures},
+                            {"scans", h.station->scans()},
+                            {"tracker", {{"frames", tc.frames}, {"refused", tc.refused}, {"published", tc.published}}},
+                            {"scenario", o.scenario},
+                            {"log", o.log_path}};
+  std::printf("summary %s\n", summary.dump().c_str());
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int run_host(const CellConfig& config, const HostOptions& o) {
+  const double t0 = now_s();
+  char tmpl[] = "/tmp/planner_host.XXXXXX";
+  const char* temp_dir = mkdtemp(tmpl);
+  if (temp_dir == nullptr) {
+    std::fprintf(stderr, "planner_host: cannot create a temporary folder in /tmp\n");
+    return 2;
+  }
+  Host h;
+  try {
+    wire(config, o, temp_dir, &h);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "planner_host: %s\n", e.what());
+    return 2;
+  }
+  std::printf("planner_host: level=info config=%s plan_s=%.2f parts=%zu scenario=%s\n", config.file.c_str(),
+              now_s() - t0, h.plan.sequence.size(), o.scenario.empty() ? "none" : o.scenario.c_str());
+  std::printf("planner_host: display=%s%s\n", h.server->url().c_str(), o.headless ? " (headless)" : "  <- open this in a browser");
+  std::fflush(stdout);
+
+  const FlowConfig fc{config.timings.human_step_confirm_s};
+  CellFlow flow(h.plan, fc);
+  EventLog log;
+  std::string error;
+  if (!o.log_path.empty() && !log.open(o.log_path, &error)) {
+    std::fprintf(stderr, "planner_host: %s\n", error.c_str());
+    return 2;
+  }
+  log.header(h.plan, fc, config.file);
+  h.station->start();
+  h.robot->start();
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  Feeder feed(&flow, &log, h.robot.get(), t0);
+  CellInput start;
+  start.kind = InputKind::kStart;
+  start.t_s = now_s();
+  start.part = o.start_after;
+  feed(start, true);
+  const double loop_t0 = now_s();  // --run-for counts from here (planning can take seconds)
+
+  LoopState st;
+  const Box2 table = robot_table_zone(config);
+  while (!g_stop) {
+    const double t = now_s();
+    for (const CellInput& in : h.station->take_inputs()) feed(in, true);
+    poll_robot(h, feed);
+    poll_confirmations(h, feed);
+    const display::SafetyView sv = poll_safety(h, st, feed, t);
+    const protocol::HumanSpheres hs = h.tracker->latest();
+    poll_tracking(hs, table, st, feed, t);
+    CellInput tick;
+    tick.kind = InputKind::kTick;
+    tick.t_s = t;
+    feed(tick, false);
+    update_station(h, config, flow, hs, st, t, t0);
+    publish_display(h, config, flow, hs, sv, st, t);
+
+    if (flow.complete() && !flow.robot_busy() && st.complete_at < 0) st.complete_at = t;
+    if (st.complete_at >= 0 && t - st.complete_at > 1.5) break;
+    if (o.run_for_s > 0 && t - loop_t0 > o.run_for_s) break;
+    if (!log.ok() && !o.log_path.empty()) {
+      std::fprintf(stderr, "planner_host: the event log %s cannot be written any more; stopping the cell\n", o.log_path.c_str());
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  print_summary(h, flow, o, t0);
+  h.robot.reset();
+  h.station.reset();
+  h.tracker.reset();
+  std::filesystem::remove_all(temp_dir);
+  return flow.complete() ? 0 : 3;
+}
+
+}  // namespace hybridcell::cell
