@@ -9,7 +9,7 @@ hc_add_suite(NAME tracking_filter_tests SOURCES test_joint_filter.cpp test_calib
 hc_add_suite(NAME tracking_fusion_tests SOURCES test_fusion.cpp test_frozen_sensor.cpp test_spheres.cpp
              LIBS hc_tracking_eval LABELS unit NO_LEAK_CHECK)
 target_compile_definitions(tracking_filter_tests PRIVATE
-  HC_TRACKING_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../planner_host/tracking/config")
+  HC_TRACKING_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../config/tracking")
 
 hc_add_suite(NAME tracking_end_to_end_tests SOURCES test_end_to_end.cpp
              LIBS hc_protocol LABELS integration TIMEOUT 120 NO_LEAK_CHECK)
