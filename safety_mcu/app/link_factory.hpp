@@ -1,6 +1,5 @@
 // Builds the robot link the configuration names (`fieldbus = modbus|can`). The links come from
-// hw_adapters/fieldbus (target hc_fieldbus); a build without it fails here with a clear message
-// instead of running without a robot.
+// hw_adapters/fieldbus (target hc_fieldbus), which hc_safety_app always links.
 #pragma once
 
 #include <memory>
