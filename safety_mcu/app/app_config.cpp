@@ -49,10 +49,28 @@ bool get_choice(KvDocument& doc, const char* key, const char* a, const char* b, 
   return true;
 }
 
+// `mode`: bimodal | trimodal | scaling (issue 21), and the speed-scaling keys.
+bool parse_mode(KvDocument& doc, MonitorConfig* m, std::string* e) {
+  std::string mode;
+  if (!doc.opt_string("mode", &mode, e)) return false;
+  if (mode == "bimodal" || mode == "trimodal" || mode == "scaling") {
+    m->tri_modal = mode == "trimodal";
+    m->speed_scaling = mode == "scaling";
+  } else if (!mode.empty()) {
+    *e = "'mode' must be 'bimodal', 'trimodal' or 'scaling', got '" + mode + "'";
+    return false;
+  }
+  SpeedScalingConfig& c = m->scaling;
+  return doc.opt_double("scaling_min_fraction", 0.01, 1.0, &c.min_fraction, e) &&
+         doc.opt_double("scaling_rise_per_s", 0.01, 10.0, &c.rise_per_s, e) &&
+         doc.opt_double("scaling_hysteresis", 0.0, 0.5, &c.hysteresis, e) &&
+         doc.opt_double("scaling_override_ramp_s", 0.01, 5.0, &c.override_ramp_s, e) &&
+         doc.opt_double("scaling_lookahead_s", 0.0, 2.0, &c.lookahead_s, e) &&
+         doc.opt_double("scaling_speed_tolerance", 0.0, 0.5, &c.speed_tolerance, e);
+}
+
 bool parse_monitor(KvDocument& doc, MonitorConfig* m, std::string* e) {
-  bool tri = m->tri_modal;
-  if (!get_choice(doc, "mode", "bimodal", "trimodal", &tri, e)) return false;
-  m->tri_modal = tri;
+  if (!parse_mode(doc, m, e)) return false;
   SeparationConfig& s = m->separation;
   RolloutConfig& r = m->rollout;
   return doc.opt_double("slow_margin_m", 0, 5, &m->slow_margin_m, e) &&

@@ -4,7 +4,17 @@
 //   the plan-less roll-out), the full SafetyMonitor::step (roll-out, kinematics, separation,
 //   decision) per cycle.
 //
-//   bench_safety_cycle [--cycles N] [--worst-case-rollout] [--waypoints N] [--rt] [--json]
+//   bench_safety_cycle [--cycles N] [--worst-case-rollout] [--waypoints N] [--rt]
+//                      [--mode bimodal|scaling] [--shift M] [--json]
+//
+// --mode scaling (issue 21): the speed-scaling monitor; each cycle also extends the plan's
+// roll-out, keeps every prefix's gap and searches the speed fraction (at most 2 + 7 probes). The
+// arm then follows the commanded override (30 ms reaction, 0.25 s ramp, never below 10 % so it
+// keeps swinging in STOP). Adds the keys "slow_cycles", "mean_slow_pct", "probes_mean",
+// "probes_max", "bisected_cycles", "speed_not_reduced", and "scaling_search_us" /
+// "scaling_search_p99_us": the time of the most a search can cost (2 + 7 probes) on each
+// cycle's inputs, timed apart from the cycle (the bench's bodies seldom stand where the search
+// bisects).
 //
 // --waypoints: the plan's waypoint count, 2..64 (default 2; the host's windows have 64): the
 // roll-out matches the state along every segment of the plan, so its cost grows with them.
@@ -18,6 +28,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -126,6 +137,7 @@ int main(int argc, char** argv) {
   bool json = false, worst = false, rt = false;
   long waypoints = 2;
   double shift_m = 0;
+  bool scaling = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--cycles") == 0 && i + 1 < argc) {
       cycles = std::strtol(argv[++i], nullptr, 10);
@@ -141,6 +153,13 @@ int main(int argc, char** argv) {
       }
     } else if (std::strcmp(argv[i], "--rt") == 0) {
       rt = true;
+    } else if (std::strcmp(argv[i], "--mode") == 0 && i + 1 < argc) {
+      const std::string mode = argv[++i];
+      if (mode != "bimodal" && mode != "scaling") {
+        std::fprintf(stderr, "bench_safety_cycle: --mode must be bimodal or scaling\n");
+        return 2;
+      }
+      scaling = mode == "scaling";
     } else if (std::strcmp(argv[i], "--shift") == 0 && i + 1 < argc) {
       shift_m = std::strtod(argv[++i], nullptr);
       if (!(shift_m >= 0 && shift_m <= 5)) {
@@ -151,7 +170,7 @@ int main(int argc, char** argv) {
       std::fprintf(
           stderr,
           "usage: bench_safety_cycle [--cycles N] [--worst-case-rollout] [--waypoints N] [--rt] "
-          "[--shift M] [--json]\n");
+          "[--mode bimodal|scaling] [--shift M] [--json]\n");
       return 2;
     }
   }
@@ -174,6 +193,7 @@ int main(int argc, char** argv) {
   // The 64 scenes rotate every cycle, so their bodies "jump": judged (the cost is in), not held
   // against them.
   cfg.body.max_speed_m_s = 1e6;
+  cfg.speed_scaling = scaling;
   SafetyMonitor monitor(model, cfg);
 
   // The arm swings A1 at 2 rad/s with the elbow bent, following a plan (unless
@@ -203,6 +223,14 @@ int main(int argc, char** argv) {
   }
   std::uint64_t t_us = 1'000'000;
   int runs = 0, stops = 0, faults = 0, plan_cycles = 0;
+  long slows = 0, slow_pct_sum = 0, probes_sum = 0, bisected = 0, search_parity = 0;
+  std::vector<std::uint32_t> search_ns;
+  search_ns.reserve(scaling ? static_cast<std::size_t>(cycles) : 0);
+  int probes_max = 0;
+  // Scaling: the arm's path rate follows the commanded override (30 ms, then 4 / s).
+  const std::array<double, 6> base_qd = {2.0, 0.5, -0.5, 0.0, 0.0, 0.0};
+  double rate = 1.0, target = 1.0;
+  std::uint64_t target_since = 0;
   const long long steal0 = steal_jiffies();
   g_allocs.store(0);
   g_armed.store(true);
@@ -214,7 +242,9 @@ int main(int argc, char** argv) {
     for (long w = 0; w < waypoints; ++w) {
       const double u = -1.0 + 2.0 * static_cast<double>(w) / static_cast<double>(waypoints - 1);
       for (std::size_t j = 0; j < 6; ++j) {
-        plan.waypoints[static_cast<std::size_t>(w)].q[j] = static_cast<float>(s.q[j] + s.qd[j] * u);
+        // Scaling: the plan is timed at 100 % (the arm runs it at the override's rate).
+        const double v = scaling ? (s.qd[0] < 0 ? -base_qd[j] : base_qd[j]) : s.qd[j];
+        plan.waypoints[static_cast<std::size_t>(w)].q[j] = static_cast<float>(s.q[j] + v * u);
       }
     }
     CycleInputs in;
@@ -233,6 +263,40 @@ int main(int argc, char** argv) {
     for (std::size_t j = 0; j < 6; ++j) s.q[j] += s.qd[j] * 0.004;
     if ((c + 1) % 250 == 0) {
       for (std::size_t j = 0; j < 6; ++j) s.qd[j] = -s.qd[j];
+    }
+    if (scaling) {
+      const double commanded = r.command.safety_stop_2 ? 0.1 : r.command.override_pct / 100.0;
+      if (commanded != target) {
+        target = commanded;
+        target_since = t_us;
+      }
+      if (t_us - target_since > 30'000) {
+        rate = target > rate ? target : std::max(target, rate - 4.0 * 0.004);
+      }
+      const double sign = s.qd[0] < 0 ? -1.0 : 1.0;
+      for (std::size_t j = 0; j < 6; ++j) s.qd[j] = sign * base_qd[j] * rate;
+      if (r.mode == protocol::SafetyMode::kSlow) {
+        ++slows;
+        slow_pct_sum += r.command.override_pct;
+      }
+      probes_sum += r.scaling.probes;
+      // The search's most: 1 + 1 + kScalingMaxIterations probes on this cycle's inputs.
+      if (r.scaling.probes > 0) {
+        const ScalingView view = monitor.scaling_view();
+        const std::uint64_t s0 = now_ns();
+        std::uint8_t pct = 100;
+        bool pass = false;
+        for (std::size_t k = 0; k < 2 + kScalingMaxIterations; ++k) {
+          const ScaledCheck ch = view.scaling->check(pct, view.input, *view.state, *view.rollout,
+                                                     *view.separation, *view.prefix);
+          pass = pass != ch.pass;  // keep the result alive
+          pct = static_cast<std::uint8_t>(k == 0 ? view.scaling->min_pct() : 10 + (k * 37) % 90);
+        }
+        search_ns.push_back(static_cast<std::uint32_t>(now_ns() - s0));
+        if (pass) ++search_parity;
+      }
+      probes_max = std::max<int>(probes_max, r.scaling.probes);
+      if (r.scaling.probes > 2) ++bisected;
     }
     if (r.mode == protocol::SafetyMode::kRun) ++runs;
     if (r.mode == protocol::SafetyMode::kStop) ++stops;
@@ -280,16 +344,34 @@ int main(int argc, char** argv) {
       "interference-free worst case (max over %d scenes of their fastest run) %.2f us; "
       "CPU steal during the run %lld jiffies\n",
       kScenes, scene_max_us, steal);
+  const double probes_mean = static_cast<double>(probes_sum) / static_cast<double>(cycles);
+  const double mean_slow =
+      slows > 0 ? static_cast<double>(slow_pct_sum) / static_cast<double>(slows) : 0;
+  std::sort(search_ns.begin(), search_ns.end());
+  const double search_median = search_ns.empty() ? 0 : quantile(search_ns, 0.5);
+  const double search_p99 = search_ns.empty() ? 0 : quantile(search_ns, 0.99);
+  if (scaling) {
+    std::printf(
+        "speed scaling: SLOW %ld cycles (mean override %.1f %%), probes mean %.2f max %d, "
+        "bisected %ld cycles, speed not reduced %u; a full search (%zu probes) median %.2f us, "
+        "p99 %.2f us (%ld)\n",
+        slows, mean_slow, probes_mean, probes_max, bisected, monitor.counters().speed_not_reduced,
+        2 + kScalingMaxIterations, search_median, search_p99, search_parity);
+  }
   if (json) {
     std::printf(
         "{\"cycles\": %ld, \"rollout\": \"%s\", \"intervals\": %zu, \"horizon_s\": 0.5, "
         "\"spheres\": 48, \"mean_us\": %.3f, \"median_us\": %.3f, \"p99_us\": %.3f, "
         "\"p9999_us\": %.3f, \"max_us\": %.3f, \"allocations\": %ld, \"run_cycles\": %d, "
         "\"stop_cycles\": %d, \"fault_cycles\": %d, \"plan_cycles\": %d, \"shift_m\": %.2f, "
-        "\"rt\": %s, \"scene_worst_us\": %.3f, \"steal_jiffies\": %lld}\n",
+        "\"rt\": %s, \"scene_worst_us\": %.3f, \"steal_jiffies\": %lld, \"mode\": \"%s\", "
+        "\"slow_cycles\": %ld, \"mean_slow_pct\": %.1f, \"probes_mean\": %.3f, "
+        "\"probes_max\": %d, \"bisected_cycles\": %ld, \"speed_not_reduced\": %u, "
+        "\"scaling_search_us\": %.3f, \"scaling_search_p99_us\": %.3f}\n",
         cycles, worst ? "worst_case" : "plan", cfg.rollout.intervals, mean, median, p99, p9999, max,
-        allocations, runs, stops, faults, plan_cycles, shift_m, rt ? "true" : "false",
-        scene_max_us, steal);
+        allocations, runs, stops, faults, plan_cycles, shift_m, rt ? "true" : "false", scene_max_us,
+        steal, scaling ? "scaling" : "bimodal", slows, mean_slow, probes_mean, probes_max, bisected,
+        monitor.counters().speed_not_reduced, search_median, search_p99);
   }
   return allocations == 0 ? 0 : 1;
 }

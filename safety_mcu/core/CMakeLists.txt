@@ -23,6 +23,8 @@ add_library(hc_safety_core STATIC
   src/separation.cpp
   src/body_plausibility.cpp
   src/robot_checks.cpp
+  src/rate_bound.cpp
+  src/speed_scaling.cpp
   src/safety_monitor.cpp)
 add_library(hybridcell::safety_core ALIAS hc_safety_core)
 target_include_directories(hc_safety_core PUBLIC

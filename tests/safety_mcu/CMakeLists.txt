@@ -18,7 +18,7 @@ target_compile_definitions(hc_safety_test_support PRIVATE HC_SOURCE_DIR="${CMAKE
 hc_target_options(hc_safety_test_support)
 
 hc_add_suite(NAME safety_monitor_test
-  SOURCES test_monitor.cpp test_human_data.cpp test_robot_checks.cpp
+  SOURCES test_monitor.cpp test_human_data.cpp test_robot_checks.cpp test_speed_scaling.cpp
   LIBS hc_safety_test_support
   LABELS unit)
 

@@ -115,6 +115,27 @@ TEST(AppConfig, AddsACyclePerToleratedLinkErrorToTheReactionTime) {
   DOUBLES_EQUAL(2 * 0.004 + 0.0015 + 3 * 0.004, c.monitor.rollout.extra_reaction_s, 1e-12);
 }
 
+TEST(AppConfig, ParsesTheSpeedScalingModeAndItsKeys) {
+  app::AppConfig c;
+  std::string error;
+  CHECK_TRUE(app::parse_app_config(shipped(), std::string(HC_SOURCE_DIR) + "/config", &c, &error));
+  CHECK_FALSE(c.monitor.speed_scaling);  // the shipped mode stays bimodal for now
+  DOUBLES_EQUAL(0.1, c.monitor.scaling.min_fraction, 1e-12);
+  DOUBLES_EQUAL(0.25, c.monitor.scaling.override_ramp_s, 1e-12);
+  std::string t = replace_line(shipped(), "mode", "mode = scaling");
+  t = replace_line(t, "scaling_min_fraction", "scaling_min_fraction = 0.2");
+  t = replace_line(t, "scaling_rise_per_s", "scaling_rise_per_s = 0.8");
+  CHECK_TRUE_TEXT(app::parse_app_config(t, std::string(HC_SOURCE_DIR) + "/config", &c, &error),
+                  error.c_str());
+  CHECK_TRUE(c.monitor.speed_scaling);
+  CHECK_FALSE(c.monitor.tri_modal);
+  DOUBLES_EQUAL(0.2, c.monitor.scaling.min_fraction, 1e-12);
+  DOUBLES_EQUAL(0.8, c.monitor.scaling.rise_per_s, 1e-12);
+  const std::string bad = replace_line(shipped(), "mode", "mode = scaled");
+  CHECK_FALSE(app::parse_app_config(bad, std::string(HC_SOURCE_DIR) + "/config", &c, &error));
+  CHECK_TRUE(error.find("'mode'") != std::string::npos);
+}
+
 TEST(AppConfig, AppliesTheCellPlacementOfTheRobotBase) {
   app::AppConfig c;
   std::string error;

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -91,6 +92,7 @@ struct Rig {
   HostPeer host;
   app::SafetyCycle* cycle = nullptr;
   protocol::HumanSpheres spheres;
+  bool speed_scaling = false;  // mode = scaling for the next restart()
 
   Rig() {
     protocol::UdpConfig a;
@@ -122,6 +124,7 @@ struct Rig {
     // time in safety_monitor_test, so here they are switched off.
     mc.cycle_period_us = 0;
     mc.max_write_gap_us = 60'000'000;
+    mc.speed_scaling = speed_scaling;
     cycle = new app::SafetyCycle(model, mc, io, &link, &mcu);
   }
   ~Rig() { delete cycle; }
@@ -335,6 +338,139 @@ TEST(SafetyCycle, AllocatesNothingIn10000CyclesAfterStart) {
   CHECK_TRUE(stops > 1000);
   CHECK_TRUE(rig.cycle->io_counters().accepted_plans >= 100);
   CHECK_TRUE(rig.cycle->monitor().counters().cycles >= 10'000);
+}
+
+TEST(SafetyCycle, AllocatesNothingIn10000CyclesAfterStartInScalingMode) {
+  Rig rig;
+  rig.speed_scaling = true;
+  rig.restart(78);
+  rig.host.echo = 78;
+  for (int i = 0; i < 50; ++i) rig.cycle_with_human(2.0);
+  // A plan that starts to turn A1 from the robot's posture: the scaled roll-outs extend it.
+  protocol::RobotPlan plan;
+  plan.joint_count = 6;
+  plan.waypoint_count = 2;
+  plan.waypoints[1].t_offset_us = 1'000'000;
+  plan.waypoints[1].q[0] = 1.5F;
+
+  test::CountingTestAllocator news(getCurrentNewAllocator());
+  test::CountingTestAllocator arrays(getCurrentNewArrayAllocator());
+  test::CountingTestAllocator mallocs(getCurrentMallocAllocator());
+  setCurrentNewAllocator(&news);
+  setCurrentNewArrayAllocator(&arrays);
+  setCurrentMallocAllocator(&mallocs);
+  test::CountAllocations c_allocs(test::CountedThreads::kAll);
+  int stops = 0, slows = 0;  // slows: cycles in which the speed-scaling search ran
+  for (int i = 0; i < 10'000; ++i) {
+    // The human steps in and out of the band where the robot is slowed (cycles run back to
+    // back here, so each step is a jump: judged implausible once, then the hold time).
+    const double x = 1.9 + 0.01 * static_cast<double>((i / 200) % 12);
+    if (i % 50 == 0) {
+      plan.start_time_us = monotonic_us();
+      rig.host.send(protocol::Payload{plan}, monotonic_us());
+    }
+    const CycleResult& r = rig.cycle_with_human(x);
+    if (r.mode == protocol::SafetyMode::kStop) ++stops;
+    if (r.scaling.probes > 0) ++slows;  // the search ran
+    if (i % 64 == 0) (void)rig.host.last_status();
+  }
+  c_allocs.stop();
+  setCurrentNewAllocatorToDefault();
+  setCurrentNewArrayAllocatorToDefault();
+  setCurrentMallocAllocatorToDefault();
+  LONGS_EQUAL(0, news.count);
+  LONGS_EQUAL(0, arrays.count);
+  LONGS_EQUAL(0, mallocs.count);
+  LONGS_EQUAL(0, c_allocs.count());
+  CHECK_TRUE(stops > 100);
+  CHECK_TRUE(slows > 1000);
+}
+
+// The monitor alone in scaling mode with injected time: an arm turning A1 along a plan the
+// host re-anchors every 48 ms, obeying the override with a 30 ms reaction and a 0.25 s ramp,
+// and a person walking up to 1.2 m and back: the search bisects in many cycles.
+TEST(SafetyCycle, TheSpeedScalingMonitorAllocatesNothingWhileItSlowsAnArm) {
+  const RobotModel model = testing::load_shipped_robot();
+  MonitorConfig config;
+  config.speed_scaling = true;
+  SafetyMonitor monitor(model, config);
+  RobotState s = testing::state_at(model, JointVector{-2.0, -1.2, 1.4, 0, 0.6, 0});
+  const double v = 0.6 * model.joints[0].max_speed_rad_s;
+  protocol::RobotPlan plan;
+  plan.joint_count = 6;
+  plan.waypoint_count = 41;
+  std::uint64_t now = 10'000'000;
+  double rate = 0, target = 0, dir = 1;
+  std::uint16_t heartbeat = 0;
+  std::uint64_t changed_at = 0;
+  const auto cycle = [&](int i) -> const CycleResult& {
+    now += 4000;
+    const double t = static_cast<double>(i) * 0.004;
+    // The controller: the commanded override in force 30 ms after it changed, ramped at 4 / s.
+    if (static_cast<double>(now - changed_at) * 1e-6 > 0.030) {
+      rate = target > rate ? std::min(target, rate + 0.016) : std::max(target, rate - 0.016);
+    }
+    if ((s.q[0] > 2.0 && dir > 0) || (s.q[0] < -2.0 && dir < 0)) dir = -dir;
+    s.qd[0] = dir * rate * v;
+    s.q[0] += s.qd[0] * 0.004;
+    s.command_echo = heartbeat;
+    if (i % 12 == 0) {
+      plan.start_time_us = now;
+      for (std::size_t w = 0; w < 41; ++w) {
+        const double tw = 0.05 * static_cast<double>(w);
+        plan.waypoints[w].t_offset_us = static_cast<std::uint32_t>(std::llround(tw * 1e6));
+        for (std::size_t j = 0; j < 6; ++j) {
+          plan.waypoints[w].q[j] = static_cast<float>(s.q[j] + (j == 0 ? dir * v * tw : 0.0));
+        }
+      }
+      monitor.accept_plan(plan, now);
+    }
+    const double y = 1.2 + 1.5 * std::abs(std::fmod(t, 6.0) - 3.0) / 3.0;  // 1 m/s
+    monitor.accept_spheres(testing::human_at(0.0, y, now), now);
+    CycleInputs in;
+    in.now_us = now;
+    in.robot_read_ok = true;
+    in.robot = &s;
+    const CycleResult& r = monitor.step(in);
+    heartbeat = r.command.heartbeat;
+    const double commanded = r.command.safety_stop_2 ? 0.0 : r.command.override_pct / 100.0;
+    if (commanded != target) {
+      target = commanded;
+      changed_at = now;
+    }
+    s.stop = r.command.safety_stop_2
+                 ? (std::abs(s.qd[0]) > 0.01 ? StopState::kStop2Ramping : StopState::kStop2Holding)
+                 : StopState::kNone;
+    return r;
+  };
+  for (int i = 0; i < 200; ++i) (void)cycle(i);  // warm-up
+  test::CountingTestAllocator news(getCurrentNewAllocator());
+  test::CountingTestAllocator arrays(getCurrentNewArrayAllocator());
+  test::CountingTestAllocator mallocs(getCurrentMallocAllocator());
+  setCurrentNewAllocator(&news);
+  setCurrentNewArrayAllocator(&arrays);
+  setCurrentMallocAllocator(&mallocs);
+  test::CountAllocations c_allocs(test::CountedThreads::kAll);
+  int bisected = 0, slow = 0, faults = 0;
+  for (int i = 200; i < 10'200; ++i) {
+    const CycleResult& r = cycle(i);
+    if (r.scaling.probes > 2) ++bisected;
+    if (r.mode == protocol::SafetyMode::kSlow) ++slow;
+    if (r.mode == protocol::SafetyMode::kFault) ++faults;
+  }
+  c_allocs.stop();
+  setCurrentNewAllocatorToDefault();
+  setCurrentNewArrayAllocatorToDefault();
+  setCurrentMallocAllocatorToDefault();
+  LONGS_EQUAL(0, news.count);
+  LONGS_EQUAL(0, arrays.count);
+  LONGS_EQUAL(0, mallocs.count);
+  LONGS_EQUAL(0, c_allocs.count());
+  std::printf("\n[SafetyCycle] scaling monitor: %d SLOW cycles, %d bisected, of 10000\n", slow,
+              bisected);
+  LONGS_EQUAL(0, faults);
+  CHECK_TRUE(bisected > 100);
+  CHECK_TRUE(slow > 1000);
 }
 
 TEST(SafetyCycle, CountingAllocatorSeesAnAllocation) {

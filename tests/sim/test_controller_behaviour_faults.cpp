@@ -255,11 +255,54 @@ TEST(ControllerBehaviourFaults, AFaultWithoutADurationLastsUntilCleared) {
 }
 
 TEST(ControllerBehaviourFaults, EveryBehaviourFaultNameParsesAndPrintsBack) {
-  for (const char* name : {"ignore_stop2", "no_brake", "slow_brake", "qd_zero", "freeze_state"}) {
+  for (const char* name :
+       {"ignore_stop2", "no_brake", "slow_brake", "qd_zero", "freeze_state", "ignore_override"}) {
     sim::Fault f = sim::Fault::kNone;
     CHECK_TRUE(sim::parse_fault(name, &f));
     STRCMP_EQUAL(name, sim::to_string(f));
   }
+}
+
+// The override (issue 21): a lowered override ramps the path speed down at the configured rate,
+// as a KR C4 ramps $OV_PRO; ignore_override keeps the full speed whatever it is.
+TEST(ControllerBehaviourFaults, ALoweredOverrideRampsThePathSpeedDownAtTheConfiguredRate) {
+  for (const double ramp_s : {0.25, 0.5}) {
+    sim::ControllerConfig c;
+    c.override_ramp_s = ramp_s;
+    Run run(c);
+    run.moving(100);
+    const double full = run.m.report().robot.qd[0];
+    DOUBLES_EQUAL(1.0, run.m.lambda(), 1e-9);
+    // 100 % -> 30 %: lambda falls by 1 / ramp_s per second, so the 0.7 take 0.7 x ramp_s.
+    const double t0 = run.t;
+    double last = run.m.lambda();
+    while (run.m.lambda() > 0.3 + 1e-9 && run.t - t0 < 2.0) {
+      run.cycles(1, false, false, 30);
+      if (run.m.lambda() > 0.3 + 1e-9) DOUBLES_EQUAL(kCycle / ramp_s, last - run.m.lambda(), 1e-9);
+      last = run.m.lambda();
+    }
+    DOUBLES_EQUAL(0.7 * ramp_s, run.t - t0, kCycle);
+    run.cycles(10, false, false, 30);
+    DOUBLES_EQUAL(0.3 * full, run.m.report().robot.qd[0], 1e-6);
+  }
+}
+
+TEST(ControllerBehaviourFaults, IgnoringTheOverrideKeepsTheFullSpeedButStillBrakesOnAStop) {
+  r.moving(100);
+  const double full = r.m.report().robot.qd[0];
+  r.fault(BehaviourFault::kIgnoreOverride);
+  r.cycles(100, false, false, 20);  // 0.4 s at 20 %: more than the whole ramp
+  DOUBLES_EQUAL(full, r.m.report().robot.qd[0], 1e-9);
+  LONGS_EQUAL(20, r.m.report().robot.override_pct);  // it reports the override it got
+  CHECK(r.m.report().robot.stop == StopState::kNone);
+  const double expected = r.m.path_braking_time_s(2);
+  DOUBLES_EQUAL(expected, r.brake_to_hold(), kCycle);
+}
+
+TEST(ControllerBehaviourFaults, AnOverrideRampTimeOfZeroIsRejected) {
+  sim::ControllerConfig c;
+  c.override_ramp_s = 0.0;
+  CHECK_THROWS(std::invalid_argument, sim::ControllerModel(robot(), c));
 }
 
 // The hardwired safe stop (X11 on a KR C4): safety_mcu's separate output when the fieldbus

@@ -59,7 +59,8 @@ TEST(KukaSimBehaviourFaults, EachFaultRequestReachesTheControllerAndNoneClearsIt
       {"no_brake", BehaviourFault::kNoBrake},
       {"slow_brake", BehaviourFault::kSlowBrake},
       {"qd_zero", BehaviourFault::kQdZero},
-      {"freeze_state", BehaviourFault::kFreezeState}};
+      {"freeze_state", BehaviourFault::kFreezeState},
+      {"ignore_override", BehaviourFault::kIgnoreOverride}};
   for (const auto& [name, kind] : kinds) {
     CHECK_TRUE(request(name, 0));
     CHECK_TRUE_TEXT(becomes(kind, 1000), name);

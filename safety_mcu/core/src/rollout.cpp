@@ -40,23 +40,14 @@ double speed_after_reaction(const JointModel& jm, double v0, double tr) {
                   std::max(jm.max_speed_rad_s, std::abs(v0)));
 }
 
-// Time from the start of braking to standstill, shared by all joints (s). A path-synchronous
-// stop ends when its slowest joint can: the largest over the joints of the independent time
-// v / max_decel (the STOP 2 ramp and the wrist axes) and, for the table's axes, the Annex B
-// stopping time at the joint's speed fraction (categories 0 and 1, every payload and extension)
-// less the controller reaction it contains, which the reaction phase already covers. STOP 0's
-// axis-wise braking ends each joint by the same time, so one bound serves categories 0, 1, 2.
+// Time from the start of braking to standstill, shared by all joints (s): braking_time_s at
+// the speeds the joints can have when braking begins.
 double common_braking_s(const RobotModel& m, const RobotState& s, double tr) {
-  double tb = 0;
+  JointVector v{};
   for (std::size_t j = 0; j < m.joint_count; ++j) {
-    const JointModel& jm = m.joints[j];
-    const double v = speed_after_reaction(jm, s.qd[j], tr);
-    tb = std::max(tb, v / jm.max_decel_rad_s2);
-    const double table = table_stopping_time_s(m.stopping, j, v / jm.max_speed_rad_s,
-                                               m.reaction_time_s);
-    tb = std::max(tb, table - m.reaction_time_s);
+    v[j] = speed_after_reaction(m.joints[j], s.qd[j], tr);
   }
-  return tb;
+  return braking_time_s(m, v);
 }
 
 // Path times of the plan the measured state is consistent with. The controller drives the
@@ -67,9 +58,11 @@ struct PlanMatch {
   bool position = false;  // some posture of the window is within plan_tolerance_rad
   bool found = false;     // ... with a consistent velocity
   double first_us = 0, last_us = 0;
+  double rate_min = 1;  // the least path rate consistent with the velocity at a match
 };
 
-void add_match(double t0_us, double t1_us, PlanMatch* m) {
+void add_match(double t0_us, double t1_us, double rate_lo, PlanMatch* m) {
+  m->rate_min = m->found ? std::min(m->rate_min, rate_lo) : rate_lo;
   if (!m->found) {
     m->found = true;
     m->first_us = t0_us;
@@ -78,6 +71,20 @@ void add_match(double t0_us, double t1_us, PlanMatch* m) {
   }
   m->first_us = std::min(m->first_us, t0_us);
   m->last_us = std::max(m->last_us, t1_us);
+}
+
+// The least lambda in [0, 1] with |qd_j - lambda v_j| <= tolerance for every joint (a segment
+// velocity_consistent accepted, so one exists): the slowest the robot can be driving it.
+double least_consistent_rate(const RolloutConfig& c, const RobotState& s, const double* v,
+                             std::size_t n) {
+  double lo = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    if (std::abs(v[j]) < 1e-12) continue;
+    const double a = (s.qd[j] - c.plan_velocity_tolerance_rad_s) / v[j];
+    const double b = (s.qd[j] + c.plan_velocity_tolerance_rad_s) / v[j];
+    lo = std::max(lo, std::min(a, b));
+  }
+  return std::min(lo, 1.0);
 }
 
 bool velocity_consistent(const RolloutConfig& c, const RobotState& s, const double* v,
@@ -113,7 +120,9 @@ PlanMatch match_plan(const RobotModel& m, const RolloutConfig& c, const RobotSta
   const double first = static_cast<double>(p.start_time_us + p.waypoints[0].t_offset_us);
   if (w0 <= first && at_rest(p.waypoints[0])) {
     out.position = true;
-    if (velocity_consistent(c, s, zero, n)) add_match(std::min(first, w1), std::min(first, w1), &out);
+    if (velocity_consistent(c, s, zero, n)) {
+      add_match(std::min(first, w1), std::min(first, w1), 0.0, &out);
+    }
   }
   for (std::size_t w = 1; w < p.waypoint_count; ++w) {
     const double t0 = static_cast<double>(p.start_time_us + p.waypoints[w - 1].t_offset_us);
@@ -137,20 +146,22 @@ PlanMatch match_plan(const RobotModel& m, const RolloutConfig& c, const RobotSta
     }
     if (lo > hi) continue;
     out.position = true;
-    if (velocity_consistent(c, s, v, n)) add_match(t0 + lo * (t1 - t0), t0 + hi * (t1 - t0), &out);
+    if (velocity_consistent(c, s, v, n)) {
+      add_match(t0 + lo * (t1 - t0), t0 + hi * (t1 - t0), least_consistent_rate(c, s, v, n), &out);
+    }
   }
   const double last =
       static_cast<double>(p.start_time_us + p.waypoints[p.waypoint_count - 1].t_offset_us);
   if (w1 >= last && at_rest(p.waypoints[p.waypoint_count - 1])) {
     out.position = true;
-    if (velocity_consistent(c, s, zero, n)) add_match(std::max(last, w0), w1, &out);
+    if (velocity_consistent(c, s, zero, n)) add_match(std::max(last, w0), w1, 0.0, &out);
   }
   return out;
 }
 
 PlanVerdict plan_verdict(const RobotModel& m, const RolloutConfig& c, const RobotState& s,
                          const PlanInput& in, std::uint64_t now_us, double horizon_s,
-                         double* from_us, double* to_us) {
+                         double* from_us, double* to_us, double* rate_min) {
   const protocol::RobotPlan& p = in.plan;
   if (!in.present || p.joint_count != m.joint_count || p.waypoint_count == 0 ||
       p.waypoint_count > protocol::kMaxWaypoints) {
@@ -169,6 +180,7 @@ PlanVerdict plan_verdict(const RobotModel& m, const RolloutConfig& c, const Robo
   if (!match.found) return PlanVerdict::kVelocity;
   *from_us = match.first_us;
   *to_us = match.last_us + horizon_s * 1e6;
+  *rate_min = match.rate_min;
   // Beyond its last waypoint a plan would say "holds still"; only a plan that says so
   // explicitly (its last waypoint at or after the roll-out's end) may be read that way.
   const double last =
@@ -238,33 +250,37 @@ void worst_case_rollout(const RobotModel& m, const RolloutConfig& c, const Robot
   out->posture_count = count;
 }
 
-// Postures of the plan over the path times [from_us, to_us] (see match_plan), in
-// interval_count equal steps.
-void plan_rollout(const RobotModel& m, const RolloutConfig& c, const PlanInput& in,
-                  double from_us, double to_us, Rollout* out) {
+// Postures of the plan over the path times [from_us, to_us] (see match_plan) in `count`
+// equal steps, as intervals first .. first + count - 1 (posture `first` is sampled too).
+void plan_intervals(const RobotModel& m, const RolloutConfig& c, const PlanInput& in,
+                    double from_us, double to_us, std::size_t first, std::size_t count,
+                    Rollout* out) {
   const std::size_t n = m.joint_count;
-  const std::size_t count = out->interval_count;
   const protocol::RobotPlan& p = in.plan;
+  // The last posture sits exactly at to_us: speed scaling compares path times with it.
   const auto time_at = [&](std::size_t k) {
-    return from_us + (to_us - from_us) * static_cast<double>(k) / static_cast<double>(count);
+    return k == count
+               ? to_us
+               : from_us + (to_us - from_us) * static_cast<double>(k) / static_cast<double>(count);
   };
   JointVector qd{};
   for (std::size_t k = 0; k <= count; ++k) {
     const double t = std::max(time_at(k), 0.0);
-    (void)sample_plan(p, n, static_cast<std::uint64_t>(std::llround(t)), &out->postures[k],
+    (void)sample_plan(p, n, static_cast<std::uint64_t>(std::llround(t)), &out->postures[first + k],
                       &qd);  // usability was checked
+    out->posture_time_us[first + k] = time_at(k);
   }
-  out->posture_count = count + 1;
+  out->posture_count = first + count + 1;
+  const double tr = total_reaction_s(m, c);
   for (std::size_t k = 0; k < count; ++k) {
-    RolloutInterval& iv = out->intervals[k];
-    iv.from = static_cast<std::uint8_t>(k);
-    iv.to = static_cast<std::uint8_t>(k + 1);
+    RolloutInterval& iv = out->intervals[first + k];
+    iv.from = static_cast<std::uint8_t>(first + k);
+    iv.to = static_cast<std::uint8_t>(first + k + 1);
     iv.pad_rad = JointVector{};
     // The robot follows the plan within plan_tolerance_rad (checked by the match). The deviation
     // it could gain until the stop takes effect (full acceleration for T_r, issue 19 §2) is
     // added only with plan_deviation_by_acceleration: the shipped cells' worker waits where the
     // narrower band clears, and the wider one stalls the full assembly (docs/safety.md).
-    const double tr = total_reaction_s(m, c);
     for (std::size_t j = 0; j < n; ++j) {
       const double a = m.joints[j].max_accel_rad_s2;
       iv.pad_rad[j] = c.plan_tolerance_rad;
@@ -277,13 +293,14 @@ void plan_rollout(const RobotModel& m, const RolloutConfig& c, const PlanInput& 
     // it keeps every planned posture of the interval covered.
     const double a_us = time_at(k);
     const double b_us = time_at(k + 1);
+    const JointVector& qa = out->postures[first + k];
+    const JointVector& qb = out->postures[first + k + 1];
     for (std::size_t w = 0; w < p.waypoint_count; ++w) {
       const double tw = static_cast<double>(p.start_time_us + p.waypoints[w].t_offset_us);
       if (tw <= a_us || tw >= b_us) continue;
       const double u = (tw - a_us) / (b_us - a_us);
       for (std::size_t j = 0; j < n; ++j) {
-        const double chord =
-            out->postures[k][j] + u * (out->postures[k + 1][j] - out->postures[k][j]);
+        const double chord = qa[j] + u * (qb[j] - qa[j]);
         iv.pad_rad[j] += std::abs(static_cast<double>(p.waypoints[w].q[j]) - chord);
       }
     }
@@ -291,6 +308,19 @@ void plan_rollout(const RobotModel& m, const RolloutConfig& c, const PlanInput& 
 }
 
 }  // namespace
+
+double braking_time_s(const RobotModel& m, const JointVector& speed) {
+  double tb = 0;
+  for (std::size_t j = 0; j < m.joint_count; ++j) {
+    const JointModel& jm = m.joints[j];
+    const double v = std::abs(speed[j]);
+    tb = std::max(tb, v / jm.max_decel_rad_s2);
+    const double table =
+        table_stopping_time_s(m.stopping, j, v / jm.max_speed_rad_s, m.reaction_time_s);
+    tb = std::max(tb, table - m.reaction_time_s);
+  }
+  return tb;
+}
 
 double stopping_horizon_s(const RobotModel& m, const RolloutConfig& c, const RobotState& s) {
   const double tr = total_reaction_s(m, c);
@@ -335,18 +365,53 @@ void compute_rollout(const RobotModel& model, const RolloutConfig& config, const
   const double tb = common_braking_s(model, s, tr);
   out->horizon_s = std::max(tr + tb, config.min_horizon_s);
   out->interval_count = std::clamp<std::size_t>(config.intervals, 1, kMaxRolloutIntervals);
-  double from_us = 0, to_us = 0;
+  double from_us = 0, to_us = 0, rate_min = 0;
   out->plan_verdict =
-      plan_verdict(model, config, s, plan, now_us, out->horizon_s, &from_us, &to_us);
+      plan_verdict(model, config, s, plan, now_us, out->horizon_s, &from_us, &to_us, &rate_min);
   if (out->plan_verdict == PlanVerdict::kUsed) {
     out->source = RolloutSource::kPlan;
     out->plan_from_us = from_us;
     out->plan_to_us = to_us;
-    plan_rollout(model, config, plan, from_us, to_us, out);
+    out->plan_last_us = to_us - out->horizon_s * 1e6;
+    out->plan_rate_min = rate_min;
+    plan_intervals(model, config, plan, from_us, to_us, 0, out->interval_count, out);
   } else {
     out->source = RolloutSource::kWorstCase;
     worst_case_rollout(model, config, s, tb, out);
   }
+  out->stop_interval_count = out->interval_count;
+}
+
+std::size_t extend_plan_rollout(const RobotModel& model, const RolloutConfig& config,
+                                const PlanInput& plan, double to_us, std::size_t count,
+                                Rollout* out) {
+  if (out->source != RolloutSource::kPlan) return 0;
+  const protocol::RobotPlan& p = plan.plan;
+  const double from_us = out->posture_time_us[out->interval_count];
+  count = std::min(count, kMaxRolloutIntervals - out->interval_count);
+  // Beyond its last waypoint the plan says nothing, and a segment faster than the robot can
+  // drive is no plan: the extension ends before either.
+  const double last =
+      static_cast<double>(p.start_time_us + p.waypoints[p.waypoint_count - 1].t_offset_us);
+  to_us = std::min(to_us, last);
+  for (std::size_t w = 1; w < p.waypoint_count; ++w) {
+    const double t0 = static_cast<double>(p.start_time_us + p.waypoints[w - 1].t_offset_us);
+    const double t1 = static_cast<double>(p.start_time_us + p.waypoints[w].t_offset_us);
+    if (t1 <= from_us || t0 >= to_us) continue;
+    const double dt = (t1 - t0) * 1e-6;
+    bool fast = !(dt > 0);
+    for (std::size_t j = 0; j < model.joint_count && !fast; ++j) {
+      const double v = std::abs(static_cast<double>(p.waypoints[w].q[j]) -
+                                static_cast<double>(p.waypoints[w - 1].q[j])) /
+                       dt;
+      fast = v > model.joints[j].max_speed_rad_s * config.plan_speed_margin;
+    }
+    if (fast) to_us = std::min(to_us, t0);
+  }
+  if (count == 0 || !(to_us > from_us)) return 0;
+  plan_intervals(model, config, plan, from_us, to_us, out->interval_count, count, out);
+  out->interval_count += count;
+  return count;
 }
 
 }  // namespace hybridcell::safety

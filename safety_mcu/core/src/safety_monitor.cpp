@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace hybridcell::safety {
 
@@ -29,6 +30,13 @@ SafetyMonitor::SafetyMonitor(const RobotModel& model, const MonitorConfig& confi
     : model_(model),
       config_(config),
       robot_checks_(model_, config_.rollout, config_.robot_checks),
+      scaling_(model_, config_.scaling, config_.separation, config_.rollout,
+               SpeedEnvelopeConfig{config_.robot_checks.envelope_tolerance_rad_s,
+                                   config_.scaling.speed_tolerance},
+               config_.speed_tolerance),
+      fraction_(config_.scaling),
+      rate_(1.0 / std::max(config_.scaling.override_ramp_s, 1e-3), scaling_.slowest_brake_per_s(),
+            model_.reaction_time_s + config_.rollout.extra_reaction_s),
       start_required_(config.start_required_at_startup) {}
 
 void SafetyMonitor::accept_spheres(const protocol::HumanSpheres& msg, std::uint64_t now_us,
@@ -207,18 +215,85 @@ std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, const RobotState
   } else {
     payload_ = config_.max_payload;
   }
+  const bool scaling = config_.speed_scaling;
+  ScalingInput si;
+  SpeedEnvelopeConfig env;
+  env.tolerance_rad_s = config_.robot_checks.envelope_tolerance_rad_s;
+  env.tolerance_frac = config_.scaling.speed_tolerance;
+  // The rate bound in force since the oldest state the judged speed looked at (its finite
+  // difference spans up to kSpeedWindow cycles): the verified speed and the scaled roll-outs
+  // use the same one.
+  const std::uint64_t window_us = kSpeedWindow * config_.cycle_period_us;
+  const double rate = rate_.since(robot_us > window_us ? robot_us - window_us : 0);
+  if (scaling) {
+    si.reaction_s = model_.reaction_time_s + rollout_config.extra_reaction_s;
+    si.rate_bound = verified_rate(model_, env, rate);
+    si.rate_schedule = verified_rate(model_, env, rate_.schedule(in.now_us));
+    si.stop_horizon_s = rollout_.horizon_s;
+    si.data_age_s = age_s;
+    if (rollout_.source == RolloutSource::kPlan) scaling_.path_speed(plan_.plan, rollout_, &si);
+    for (std::size_t c = 0; c < payload_.count && c < protocol::kMaxPayloadCapsules; ++c) {
+      const protocol::PayloadCapsule& pc = payload_.capsules[c];
+      si.payload_reach_m =
+          std::max({si.payload_reach_m, Eigen::Vector3d(pc.a[0], pc.a[1], pc.a[2]).norm(),
+                    Eigen::Vector3d(pc.b[0], pc.b[1], pc.b[2]).norm()});
+    }
+    // A scaled plan roll-out is a prefix of the plan's path: extend the stop roll-out as far as
+    // lambda_min and lambda = 1 need, in steps as long as the stop roll-out's.
+    const double to_us = scaling_.plan_extension_to_us(si, rollout_);
+    if (rollout_.source == RolloutSource::kPlan && to_us > rollout_.plan_to_us) {
+      const double span = rollout_.plan_to_us - rollout_.plan_from_us;
+      const double steps = std::ceil(static_cast<double>(rollout_.stop_interval_count) *
+                                     (to_us - rollout_.plan_to_us) / std::max(span, 1.0));
+      const auto count = static_cast<std::size_t>(
+          std::clamp(steps, 1.0, static_cast<double>(kMaxRolloutIntervals)));
+      (void)extend_plan_rollout(model_, rollout_config, plan_, to_us, count, &rollout_);
+    }
+    prefix_.floor_m = scaling_.least_required_m(si);
+  }
   compute_separation(model_, config_.separation, rollout_, humans_, age_s, payload_, &workspace_,
-                     &result_.separation);
+                     &result_.separation, scaling ? &prefix_ : nullptr);
   result_.separation_computed = true;
   result_.rollout_source = rollout_.source;
   result_.plan_verdict = rollout_.plan_verdict;
   result_.horizon_s = rollout_.horizon_s;
   const double gap = result_.separation.min_gap_m;
   const double req = result_.separation.required_m;
-  // `!(gap >= req)` so that a NaN gap counts as a violation.
-  if (!(gap >= req)) s |= protocol::kReasonSeparation;
-  if (config_.tri_modal && !(gap >= req + config_.slow_margin_m)) *slow = true;
+  if (!scaling) {
+    // `!(gap >= req)` so that a NaN gap counts as a violation.
+    if (!(gap >= req)) s |= protocol::kReasonSeparation;
+    if (config_.tri_modal && !(gap >= req + config_.slow_margin_m)) *slow = true;
+    return s;
+  }
+  // The largest lambda whose scaled roll-out keeps the separation; none down to lambda_min:
+  // STOP. The status then shows the decisive comparison (the allowed lambda's, or
+  // lambda_min's), not the stop roll-out's.
+  scaling_.search(si, *robot, rollout_, result_.separation, prefix_, &result_.scaling);
+  scaling_input_ = si;
+  scaling_state_ = robot;
+  stop_separation_ = result_.separation;
+  if (result_.scaling.allowed_pct == 0) s |= protocol::kReasonSeparation;
+  result_.separation.min_gap_m = result_.scaling.gap_m;
+  result_.separation.required_m = result_.scaling.required_m;
+  // Verified speed: the scaled roll-outs hold only while the robot keeps to the override. It
+  // is checked while stopping too (the bound then falls no faster than the slowest brake), so
+  // a robot that has not slowed keeps the STOP; the stop-effect monitor judges the braking.
+  if (!speed_within_rate(model_, env, *robot, rollout_, rate)) {
+    s |= protocol::kReasonSpeedNotReduced;
+    ++counters_.speed_not_reduced;
+  }
   return s;
+}
+
+ScalingView SafetyMonitor::scaling_view() const {
+  ScalingView v;
+  v.scaling = &scaling_;
+  v.input = scaling_input_;
+  v.state = scaling_state_;
+  v.rollout = &rollout_;
+  v.separation = &stop_separation_;
+  v.prefix = &prefix_;
+  return v;
 }
 
 void SafetyMonitor::reset_and_start(const CycleInputs& in, std::uint32_t faults_now) {
@@ -266,6 +341,8 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
     last_slow_cause_us_ = in.now_us;
   }
   const std::uint32_t faults_now = fault_causes(in);
+  result_.scaling = ScalingResult{};
+  if (config_.speed_scaling) rate_.update(in.now_us);
   const bool robot_ok =
       (faults_now & (protocol::kReasonFieldbus | protocol::kReasonRobotState)) == 0;
   const RobotState* judged = nullptr;
@@ -304,6 +381,11 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
   // trusted to stop it (a frozen state hides whether it brakes).
   cmd.hardwired_stop =
       (result_.fault_flags & (protocol::kReasonStopIneffective | protocol::kReasonSpeedMismatch)) != 0;
+  const bool stopping = result_.fault_flags != 0 || stops_now != 0 || holding;
+  const std::uint8_t scaled_pct =
+      config_.speed_scaling
+          ? fraction_.update(stopping ? std::uint8_t{0} : result_.scaling.allowed_pct, in.now_us)
+          : std::uint8_t{100};
   if (result_.fault_flags != 0) {
     result_.mode = SafetyMode::kFault;
     result_.reasons = result_.fault_flags | stops_now | protocol::kReasonResetRequired;
@@ -316,7 +398,15 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
     cmd.safety_stop_1 = false;
     cmd.safety_stop_2 = true;
     cmd.override_pct = 0;
-  } else if (slow || slow_hold) {
+  } else if (config_.speed_scaling && scaled_pct < 100) {
+    // Running at the largest safe speed fraction: SLOW, held there by the human's nearness.
+    result_.mode = SafetyMode::kSlow;
+    result_.reasons = protocol::kReasonSeparation;
+    cmd.safety_stop_1 = false;
+    cmd.safety_stop_2 = false;
+    cmd.override_pct = scaled_pct;
+    ++counters_.scaled_cycles;
+  } else if (!config_.speed_scaling && (slow || slow_hold)) {
     result_.mode = SafetyMode::kSlow;
     result_.reasons = protocol::kReasonSeparation;
     cmd.safety_stop_1 = false;
@@ -330,6 +420,9 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
     cmd.override_pct = 100;
   }
   cmd.heartbeat = ++heartbeat_;
+  if (config_.speed_scaling) {
+    rate_.commanded(in.now_us, cmd.override_pct, cmd.safety_stop_1 || cmd.safety_stop_2);
+  }
   return result_;
 }
 

@@ -80,42 +80,51 @@ Eigen::Vector3d in_cell(const RobotPose& pose, std::size_t last_joint,
   return pose.joint_rotation[last_joint] * Eigen::Vector3d(v[0], v[1], v[2]) + pose.tool_point;
 }
 
-void build_pieces(const RobotModel& model, const Rollout& rollout, const Payload& payload,
-                  SeparationWorkspace* ws) {
+// The pieces of interval k (links, then payload capsules) at ws->pieces[first..], posing the
+// interval's postures first where no earlier interval did.
+std::size_t build_interval(const RobotModel& model, const Rollout& rollout, const Payload& payload,
+                           std::size_t k, std::size_t first, std::size_t* posed,
+                           SeparationWorkspace* ws) {
   const std::size_t links = model.joint_count + 1;
   const std::size_t tool = model.joint_count;  // the tool link's capsule index
   const std::size_t last_joint = model.joint_count - 1;
-  ws->piece_count = 0;
-  for (std::size_t k = 0; k < rollout.interval_count; ++k) {
-    const RolloutInterval& iv = rollout.intervals[k];
-    const RobotPose& pa = ws->poses[iv.from];
-    const RobotPose& pb = ws->poses[iv.to];
-    for (std::size_t l = 0; l < links; ++l) {
-      SweptPiece& p = ws->pieces[ws->piece_count++];
-      p.a0 = pa.capsules[l].a;
-      p.b0 = pa.capsules[l].b;
-      p.a1 = pb.capsules[l].a;
-      p.b1 = pb.capsules[l].b;
-      p.still = iv.from == iv.to;
-      p.grow = pa.capsules[l].radius + interval_pad_m(model, rollout, k, l);
-      finish_piece(&p);
-    }
-    // The held part moves with the flange: its points are at most their distance from the tool
-    // point farther from every joint axis than the tool point is.
-    for (std::size_t c = 0; c < payload.count; ++c) {
-      const protocol::PayloadCapsule& pc = payload.capsules[c];
-      const double reach = std::max(Eigen::Vector3d(pc.a[0], pc.a[1], pc.a[2]).norm(),
-                                    Eigen::Vector3d(pc.b[0], pc.b[1], pc.b[2]).norm());
-      SweptPiece& p = ws->pieces[ws->piece_count++];
-      p.a0 = in_cell(pa, last_joint, pc.a);
-      p.b0 = in_cell(pa, last_joint, pc.b);
-      p.a1 = in_cell(pb, last_joint, pc.a);
-      p.b1 = in_cell(pb, last_joint, pc.b);
-      p.still = iv.from == iv.to;
-      p.grow = static_cast<double>(pc.radius) + interval_pad_m(model, rollout, k, tool, reach);
-      finish_piece(&p);
+  const RolloutInterval& iv = rollout.intervals[k];
+  // Postures are used in increasing order (interval k spans k..k+1, or k alone).
+  for (const std::size_t p : {static_cast<std::size_t>(iv.from), static_cast<std::size_t>(iv.to)}) {
+    while (*posed <= p) {
+      forward_kinematics(model, rollout.postures[*posed], &ws->poses[*posed]);
+      ++*posed;
     }
   }
+  const RobotPose& pa = ws->poses[iv.from];
+  const RobotPose& pb = ws->poses[iv.to];
+  std::size_t n = first;
+  for (std::size_t l = 0; l < links; ++l) {
+    SweptPiece& p = ws->pieces[n++];
+    p.a0 = pa.capsules[l].a;
+    p.b0 = pa.capsules[l].b;
+    p.a1 = pb.capsules[l].a;
+    p.b1 = pb.capsules[l].b;
+    p.still = iv.from == iv.to;
+    p.grow = pa.capsules[l].radius + interval_pad_m(model, rollout, k, l);
+    finish_piece(&p);
+  }
+  // The held part moves with the flange: its points are at most their distance from the tool
+  // point farther from every joint axis than the tool point is.
+  for (std::size_t c = 0; c < payload.count; ++c) {
+    const protocol::PayloadCapsule& pc = payload.capsules[c];
+    const double reach = std::max(Eigen::Vector3d(pc.a[0], pc.a[1], pc.a[2]).norm(),
+                                  Eigen::Vector3d(pc.b[0], pc.b[1], pc.b[2]).norm());
+    SweptPiece& p = ws->pieces[n++];
+    p.a0 = in_cell(pa, last_joint, pc.a);
+    p.b0 = in_cell(pa, last_joint, pc.b);
+    p.a1 = in_cell(pb, last_joint, pc.a);
+    p.b1 = in_cell(pb, last_joint, pc.b);
+    p.still = iv.from == iv.to;
+    p.grow = static_cast<double>(pc.radius) + interval_pad_m(model, rollout, k, tool, reach);
+    finish_piece(&p);
+  }
+  return n - first;
 }
 
 }  // namespace
@@ -128,65 +137,89 @@ double approach_distance_m(const SeparationConfig& c, double t_s) {
 
 void compute_separation(const RobotModel& model, const SeparationConfig& config,
                         const Rollout& rollout, const HumanSnapshot& humans, double data_age_s,
-                        const Payload& payload_in, SeparationWorkspace* ws,
-                        SeparationResult* out) {
+                        const Payload& payload_in, SeparationWorkspace* ws, SeparationResult* out,
+                        SeparationPrefix* prefix) {
   Payload payload = payload_in;
   payload.count = std::min(payload.count, protocol::kMaxPayloadCapsules);
   out->required_m = approach_distance_m(config, std::max(data_age_s, 0.0) + rollout.horizon_s) +
                     config.tracking_uncertainty_m + config.robot_uncertainty_m;
-  for (std::size_t p = 0; p < rollout.posture_count; ++p) {
-    forward_kinematics(model, rollout.postures[p], &ws->poses[p]);
-  }
-  build_pieces(model, rollout, payload, ws);
   const std::size_t links = model.joint_count + 1 + payload.count;
+  const std::size_t intervals = std::min(rollout.interval_count, kMaxRolloutIntervals);
+  const std::size_t stop_intervals =
+      prefix != nullptr ? std::min(rollout.stop_interval_count, intervals) : intervals;
   double best = std::numeric_limits<double>::infinity();
   out->any_sphere = false;
   out->exact = true;
   out->human = out->sphere = out->interval = out->link = 0;
-  for (std::size_t pi = 0; pi < ws->piece_count; ++pi) {
-    const SweptPiece& p = ws->pieces[pi];
-    for (std::size_t g = 0; g < humans.group_count; ++g) {
-      if (cannot_beat((humans.group_centre[g] - p.mid).squaredNorm(), p.reach,
-                      humans.group_radius[g], best)) {
-        continue;
-      }
-      const std::size_t h = humans.group_human[g];
-      const std::size_t end = humans.group_first[g] + humans.group_size[g];
-      for (std::size_t i = humans.group_first[g]; i < end; ++i) {
-        const Eigen::Vector3d& c = humans.centre[h][i];
-        const double r = humans.radius[h][i];
-        if (cannot_beat((c - p.mid).squaredNorm(), p.reach, r, best)) continue;
-        double core = point_segment_distance(c, p.a0, p.b0);
-        if (!p.still) {
-          // Every hull point is within max(|a1-a0|, |b1-b0|) of the start segment: a cheap
-          // lower bound before the exact hull distance.
-          const double shift =
-              std::sqrt(std::max((p.a1 - p.a0).squaredNorm(), (p.b1 - p.b0).squaredNorm()));
-          if (core - shift - p.grow - r >= best) continue;
-          core = point_hull4_distance(c, p.a0, p.b0, p.a1, p.b1);
+  for (std::size_t h = 0; h < humans.human_count; ++h) {
+    if (humans.sphere_count[h] > 0) out->any_sphere = true;
+  }
+  SeparationResult stop_part;  // the stop roll-out's result, kept while a prefix goes on
+  std::size_t posed = 0;
+  if (prefix != nullptr) prefix->complete = 0;
+  // Pieces are built interval by interval, so a search that ends early poses no more.
+  for (std::size_t k = 0; k < intervals; ++k) {
+    const std::size_t first = k * links;
+    const std::size_t count = build_interval(model, rollout, payload, k, first, &posed, ws);
+    ws->piece_count = first + count;
+    for (std::size_t pi = first; pi < first + count; ++pi) {
+      const SweptPiece& p = ws->pieces[pi];
+      for (std::size_t g = 0; g < humans.group_count; ++g) {
+        if (cannot_beat((humans.group_centre[g] - p.mid).squaredNorm(), p.reach,
+                        humans.group_radius[g], best)) {
+          continue;
         }
-        const double gap = core - p.grow - r;
-        // A non-finite gap (corrupt geometry) must read as "touching", never as "far".
-        if (!(gap >= best)) {
-          best = std::isfinite(gap) ? gap : -std::numeric_limits<double>::infinity();
-          out->human = h;
-          out->sphere = i;
-          out->interval = pi / links;
-          out->link = pi % links;
-          // The decision is made: a gap below the required separation is a STOP whatever the
-          // rest of the swept volume holds, so the search ends here (SeparationResult).
-          if (!(best >= out->required_m)) {
-            out->exact = false;
-            out->min_gap_m = best;
-            out->any_sphere = true;
-            return;
+        const std::size_t h = humans.group_human[g];
+        const std::size_t end = humans.group_first[g] + humans.group_size[g];
+        for (std::size_t i = humans.group_first[g]; i < end; ++i) {
+          const Eigen::Vector3d& c = humans.centre[h][i];
+          const double r = humans.radius[h][i];
+          if (cannot_beat((c - p.mid).squaredNorm(), p.reach, r, best)) continue;
+          double core = point_segment_distance(c, p.a0, p.b0);
+          if (!p.still) {
+            // Every hull point is within max(|a1-a0|, |b1-b0|) of the start segment: a cheap
+            // lower bound before the exact hull distance.
+            const double shift =
+                std::sqrt(std::max((p.a1 - p.a0).squaredNorm(), (p.b1 - p.b0).squaredNorm()));
+            if (core - shift - p.grow - r >= best) continue;
+            core = point_hull4_distance(c, p.a0, p.b0, p.a1, p.b1);
+          }
+          const double gap = core - p.grow - r;
+          // A non-finite gap (corrupt geometry) must read as "touching", never as "far".
+          if (!(gap >= best)) {
+            best = std::isfinite(gap) ? gap : -std::numeric_limits<double>::infinity();
+            out->human = h;
+            out->sphere = i;
+            out->interval = pi / links;
+            out->link = pi % links;
+            // The decision is made: a gap below the required separation is a STOP whatever the
+            // rest of the swept volume holds, so the search ends here (SeparationResult). With
+            // a prefix: below the floor no prefix through this interval passes.
+            if (prefix == nullptr ? !(best >= out->required_m) : !(best >= prefix->floor_m)) {
+              if (prefix == nullptr || k < stop_intervals) {
+                out->exact = false;
+                out->min_gap_m = best;
+                return;
+              }
+              *out = stop_part;
+              return;
+            }
           }
         }
       }
     }
+    if (prefix != nullptr) {
+      prefix->min_through[k] = best;
+      prefix->complete = k + 1;
+      if (k + 1 == stop_intervals) {
+        stop_part = *out;
+        stop_part.min_gap_m = best;
+      }
+    }
   }
-  for (std::size_t h = 0; h < humans.human_count; ++h) {
-    if (humans.sphere_count[h] > 0) out->any_sphere = true;
+  if (prefix != nullptr && stop_intervals > 0 && prefix->complete >= stop_intervals) {
+    *out = stop_part;
+    return;
   }
   out->min_gap_m = best;
 }

@@ -12,9 +12,10 @@ using safety::StopState;
 ControllerModel::ControllerModel(const safety::RobotModel& robot, const ControllerConfig& config)
     : robot_(robot), config_(config) {
   if (!(config_.cycle_s > 0.0) || config_.cycle_s > 0.1 || !(config_.accel_time_s > 0.0) ||
-      !(config_.heartbeat_timeout_s > config_.cycle_s)) {
+      !(config_.override_ramp_s > 0.0) || !(config_.heartbeat_timeout_s > config_.cycle_s)) {
     throw std::invalid_argument(
-        "kuka_sim: cycle_s must be in (0, 0.1], accel_time_s > 0, heartbeat_timeout_s > cycle_s");
+        "kuka_sim: cycle_s must be in (0, 0.1], accel_time_s > 0, override_ramp_s > 0, "
+        "heartbeat_timeout_s > cycle_s");
   }
   if (robot_.joint_count < 1 || robot_.joint_count > safety::kMaxRobotJoints) {
     throw std::invalid_argument("kuka_sim: robot model has no joints");
@@ -232,10 +233,10 @@ void ControllerModel::step(double now_s) {
         if (lambda_ <= 0.0) finish_job(hw::JobState::kAborted, abort_message_);
         break;
       }
-      const double target = job_active_ || !queue_.empty() ? cmd_.override_pct / 100.0 : 0.0;
-      const double rate = dt / config_.accel_time_s;
-      lambda_ =
-          lambda_ < target ? std::min(target, lambda_ + rate) : std::max(target, lambda_ - rate);
+      const double ov = fault_ == BehaviourFault::kIgnoreOverride ? 1.0 : cmd_.override_pct / 100.0;
+      const double target = job_active_ || !queue_.empty() ? ov : 0.0;
+      lambda_ = lambda_ < target ? std::min(target, lambda_ + dt / config_.accel_time_s)
+                                 : std::max(target, lambda_ - dt / config_.override_ramp_s);
       break;
     }
     case StopState::kStop0:

@@ -14,19 +14,21 @@
 
 namespace hybridcell::sim {
 namespace {
-constexpr std::pair<const char*, Fault> kFaultNames[] = {{"none", Fault::kNone},
-                                                         {"stall", Fault::kStall},
-                                                         {"slow", Fault::kSlow},
-                                                         {"wrong_crc", Fault::kWrongCrc},
-                                                         {"disconnect", Fault::kDisconnect},
-                                                         {"freeze", Fault::kFreeze},
-                                                         {"counter_jump", Fault::kCounterJump},
-                                                         {"bus_off", Fault::kBusOff},
-                                                         {"ignore_stop2", Fault::kIgnoreStop2},
-                                                         {"no_brake", Fault::kNoBrake},
-                                                         {"slow_brake", Fault::kSlowBrake},
-                                                         {"qd_zero", Fault::kQdZero},
-                                                         {"freeze_state", Fault::kFreezeState}};
+constexpr std::pair<const char*, Fault> kFaultNames[] = {
+    {"none", Fault::kNone},
+    {"stall", Fault::kStall},
+    {"slow", Fault::kSlow},
+    {"wrong_crc", Fault::kWrongCrc},
+    {"disconnect", Fault::kDisconnect},
+    {"freeze", Fault::kFreeze},
+    {"counter_jump", Fault::kCounterJump},
+    {"bus_off", Fault::kBusOff},
+    {"ignore_stop2", Fault::kIgnoreStop2},
+    {"no_brake", Fault::kNoBrake},
+    {"slow_brake", Fault::kSlowBrake},
+    {"qd_zero", Fault::kQdZero},
+    {"freeze_state", Fault::kFreezeState},
+    {"ignore_override", Fault::kIgnoreOverride}};
 
 // The controller-behaviour faults go to the model; kNone clears the model's too.
 bool to_behaviour_fault(Fault f, BehaviourFault* out) {
@@ -48,6 +50,9 @@ bool to_behaviour_fault(Fault f, BehaviourFault* out) {
       return true;
     case Fault::kFreezeState:
       *out = BehaviourFault::kFreezeState;
+      return true;
+    case Fault::kIgnoreOverride:
+      *out = BehaviourFault::kIgnoreOverride;
       return true;
     default:
       return false;

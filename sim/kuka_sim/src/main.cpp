@@ -6,6 +6,8 @@
 //                 [--braking FILE] (how the simulated robot brakes; default: the shipped
 //                 sim/kuka_sim/data file) [--brake-wear W] ((0, 1]: 0.8 = brakes 20 % weaker)
 //                 [--slow-brake-factor F] (>= 1, braking time x F under the slow_brake fault)
+//                 [--override-ramp-s S] (a lowered override ramps the path speed down by
+//                 100 % per S seconds; default 0.25)
 //                 [--x11-file FILE] (the hardwired safe stop input: "0" in FILE = STOP 0)
 #include <array>
 #include <cmath>
@@ -62,7 +64,8 @@ int usage(const char* why) {
                "[--max-clients N] [--can IFACE] [--motion-port N|-1] [--cycle-ms X] "
                "[--heartbeat-timeout-ms X] [--rt-priority P] [--log FILE|-] [--trace FILE] "
                "[--command-peer ADDR|any] [--unit-id N] [--initial-q Q1,Q2,... (rad)] "
-               "[--braking FILE] [--brake-wear W (0..1]] [--slow-brake-factor F (>= 1)] [--x11-file FILE]\n",
+               "[--braking FILE] [--brake-wear W (0..1]] [--slow-brake-factor F (>= 1)] "
+               "[--override-ramp-s S] [--x11-file FILE]\n",
                why);
   return 2;
 }
@@ -117,6 +120,11 @@ int main(int argc, char** argv) {
       config.controller.slow_brake_factor = std::strtod(v, &end);
       ok = end != v && *end == '\0' && config.controller.slow_brake_factor >= 1.0 &&
            config.controller.slow_brake_factor <= 100.0;
+    } else if (a == "--override-ramp-s") {
+      char* end = nullptr;
+      config.controller.override_ramp_s = std::strtod(v, &end);
+      ok = end != v && *end == '\0' && config.controller.override_ramp_s > 0.0 &&
+           config.controller.override_ramp_s <= 10.0;
     } else if (a == "--x11-file") {
       config.x11_file = v;
     } else if (a == "--initial-q") {

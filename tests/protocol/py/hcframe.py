@@ -27,7 +27,8 @@ REASONS = {
     1 << 3: "tracking lost", 1 << 4: "rejected frames", 1 << 5: "fieldbus",
     1 << 6: "overrun", 1 << 7: "robot state", 1 << 8: "hold time",
     1 << 9: "reset required", 1 << 10: "startup", 1 << 11: "controller stopped",
-    1 << 12: "start required", 1 << 13: "human implausible",
+    1 << 12: "start required", 1 << 13: "human implausible", 1 << 14: "stop not effective",
+    1 << 15: "speed mismatch", 1 << 16: "speed not reduced",
 }
 
 

@@ -9,7 +9,7 @@ namespace {
 namespace p = hybridcell::protocol;
 
 // Ordered by what the operator must act on first.
-constexpr std::array<std::pair<std::uint32_t, const char*>, 14> kReasonText{{
+constexpr std::array<std::pair<std::uint32_t, const char*>, 15> kReasonText{{
     {p::kReasonSeparation, "human inside the required separation"},
     {p::kReasonTrackingLost, "human tracking lost"},
     {p::kReasonHumanImplausible, "human data implausible for a body"},
@@ -18,6 +18,7 @@ constexpr std::array<std::pair<std::uint32_t, const char*>, 14> kReasonText{{
     {p::kReasonRejectedFrames, "repeated corrupt or forged frames"},
     {p::kReasonFieldbus, "robot link failed"},
     {p::kReasonRobotState, "robot state implausible"},
+    {p::kReasonSpeedNotReduced, "robot did not slow down to the commanded speed"},
     {p::kReasonOverrun, "safety cycle overruns"},
     {p::kReasonResetRequired, "fault latched: reset required"},
     {p::kReasonStartRequired, "reset done: press start"},

@@ -112,6 +112,8 @@ enum SafetyReason : std::uint32_t {
                                       // the hardwired stop output opens
   kReasonSpeedMismatch = 1u << 15,    // reported joint speeds disagree with the motion of the
                                       // positions: latched FAULT
+  kReasonSpeedNotReduced = 1u << 16,  // speed scaling: the robot is faster than the lowered
+                                      // override allows once it must be in force: STOP
 };
 
 // Counters are monotonic since safety_mcu start and wrap at 2^32.

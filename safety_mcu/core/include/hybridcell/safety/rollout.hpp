@@ -91,9 +91,19 @@ struct Rollout {
   double horizon_s = 0;
   // kPlan only: the plan's path times the postures sample, in equal steps (µs, plan clock).
   double plan_from_us = 0, plan_to_us = 0;
+  // kPlan only: the latest matched path time (plan_to_us = this + horizon), and the smallest
+  // path rate in [0, 1] consistent with the measured velocity at any matched time (0 where the
+  // plan holds still): the robot drives its path at least this fast (speed_scaling.hpp).
+  double plan_last_us = 0;
+  double plan_rate_min = 0;
   std::size_t posture_count = 0;
   std::array<JointVector, kMaxRolloutIntervals + 1> postures{};
+  // kPlan only: the path time of each posture (µs, plan clock).
+  std::array<double, kMaxRolloutIntervals + 1> posture_time_us{};
   std::size_t interval_count = 0;
+  // Intervals of the stop roll-out itself (the horizon above); extend_plan_rollout appends
+  // intervals beyond it, which only the speed-scaling search reads.
+  std::size_t stop_interval_count = 0;
   std::array<RolloutInterval, kMaxRolloutIntervals> intervals{};
 };
 
@@ -109,9 +119,24 @@ struct PlanInput {
 double stopping_horizon_s(const RobotModel& model, const RolloutConfig& config,
                           const RobotState& s);
 
+// T_b for joint speeds `speed` (rad/s, magnitudes) when braking begins: the largest over the
+// joints of speed / max_decel and, for the table's axes, the Annex B time at the speed fraction
+// less the controller reaction (the common path-synchronous braking time above). Non-decreasing
+// in every speed. O(joints x table speed points).
+double braking_time_s(const RobotModel& model, const JointVector& speed);
+
 // Fills `out` for the measured state at `now_us`, from the plan when usable (see above).
 void compute_rollout(const RobotModel& model, const RolloutConfig& config, const RobotState& s,
                      const PlanInput& plan, std::uint64_t now_us, Rollout* out);
+
+// Appends intervals to a plan roll-out (source kPlan) beyond its horizon: the plan's path from
+// plan_to_us to `to_us` in `count` equal steps, with the plan intervals' pads. Stops short where
+// the plan ends or a segment is faster than the robot can drive (the caller reads how far it
+// got from posture_time_us); never beyond kMaxRolloutIntervals in all. Returns the intervals
+// appended (0 for a worst-case roll-out).
+std::size_t extend_plan_rollout(const RobotModel& model, const RolloutConfig& config,
+                                const PlanInput& plan, double to_us, std::size_t count,
+                                Rollout* out);
 
 // Planned posture and joint velocity at `t_us`, linear between waypoints, holding before the
 // first and after the last. False when the plan has no waypoints or the wrong joint count.

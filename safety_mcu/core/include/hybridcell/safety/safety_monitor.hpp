@@ -3,19 +3,24 @@
 // link outcomes come in as arguments; the command goes out as a value. docs/safety.md lists
 // every rule.
 //
-// Modes (protocol::SafetyMode): RUN (override 100), SLOW (tri-modal only, reduced override),
+// Modes (protocol::SafetyMode): RUN (override 100), SLOW (tri-modal: a reduced override near the
+// separation; speed scaling: the override of the largest safe speed fraction below 100 %,
+// speed_scaling.hpp),
 // STOP (stop category 2: safe operational stop, drives on), FAULT (stop category 1, latched).
 // STOP causes: no human data yet, human data stale (captured longer ago than the watchdog,
 // captured in the future of this clock, or none received for the watchdog), a lost or
 // implausible track, a body that is no plausible human (body_plausibility.hpp), separation below
-// the required value, hold time not yet elapsed, start required after a reset.
+// the required value (speed scaling: that of the smallest speed fraction's scaled roll-out), the
+// robot not slowing down to a lowered override (speed scaling, rate_bound.hpp), hold time not
+// yet elapsed, start required after a reset.
 // FAULT causes: robot link read/write failed, robot state absurd, a second rejected frame within
 // the reject window, too many consecutive overruns, the controller stopped itself to
 // drives-off, reported speeds that disagree with the motion, a commanded stop not obeyed
 // (robot_checks.hpp; this one also sets StopCommand::hardwired_stop until the reset).
-// A state is judged at its own time: the read time minus its age (robot_io.hpp). FAULT clears only on a rising reset edge while no FAULT cause is present; the
-// robot then stays in STOP until a separate rising start edge (IEC 60204-1: a reset alone never
-// starts motion), and still waits out the hold time.
+// A state is judged at its own time: the read time minus its age (robot_io.hpp). FAULT clears only
+// on a rising reset edge while no FAULT cause is present; the robot then stays in STOP until a
+// separate rising start edge (IEC 60204-1: a reset alone never starts motion), and still waits out
+// the hold time.
 //
 // Two clocks (issue 18, defect 6): `now_us` is monotonic and drives every internal timer (hold
 // time, watchdogs, windows, pulses); `protocol_now_us` is the protocol's common time base and
@@ -31,11 +36,13 @@
 
 #include "hybridcell/protocol/messages.hpp"
 #include "hybridcell/safety/body_plausibility.hpp"
+#include "hybridcell/safety/rate_bound.hpp"
 #include "hybridcell/safety/robot_checks.hpp"
 #include "hybridcell/safety/robot_io.hpp"
 #include "hybridcell/safety/robot_model.hpp"
 #include "hybridcell/safety/rollout.hpp"
 #include "hybridcell/safety/separation.hpp"
+#include "hybridcell/safety/speed_scaling.hpp"
 
 namespace hybridcell::safety {
 
@@ -45,6 +52,10 @@ inline constexpr std::uint64_t kSameClock = UINT64_MAX;
 
 struct MonitorConfig {
   bool tri_modal = false;                      // false: the paper's bi-modal stop-go
+  // Speed scaling (issue 21; config `mode = scaling`): RUN / SLOW at the largest safe speed
+  // fraction / STOP. Takes precedence over tri_modal.
+  bool speed_scaling = false;
+  SpeedScalingConfig scaling;
   double slow_margin_m = 0.30;                 // SLOW while gap < required + this (tri-modal)
   std::uint8_t slow_override_pct = 30;         // override commanded in SLOW
   std::uint64_t hold_time_us = 500'000;        // clear this long before RUN resumes
@@ -114,6 +125,19 @@ struct CycleResult {
   PlanVerdict plan_verdict = PlanVerdict::kAbsent;
   double horizon_s = 0;
   RobotCheckFault robot_check = RobotCheckFault::kNone;  // the last robot-check fault found
+  // Speed scaling only: this cycle's search (allowed_pct 0 when it did not run or found none).
+  ScalingResult scaling;
+};
+
+// What the last cycle's speed-scaling search read (for benchmarks and tests; valid until the
+// next step, only when CycleResult::scaling.probes > 0).
+struct ScalingView {
+  const SpeedScaling* scaling = nullptr;
+  ScalingInput input;
+  const RobotState* state = nullptr;
+  const Rollout* rollout = nullptr;
+  const SeparationResult* separation = nullptr;  // the stop roll-out's, before the search
+  const SeparationPrefix* prefix = nullptr;
 };
 
 struct MonitorCounters {
@@ -130,6 +154,8 @@ struct MonitorCounters {
   std::uint32_t implausible_bodies = 0;     // accepted frames judged no plausible body
   std::uint32_t resets = 0;
   std::uint32_t starts = 0;  // start edges that released a required start
+  std::uint64_t scaled_cycles = 0;      // speed scaling: cycles commanded below 100 %
+  std::uint32_t speed_not_reduced = 0;  // speed scaling: cycles faster than the override allows
 };
 
 class SafetyMonitor {
@@ -153,6 +179,7 @@ class SafetyMonitor {
   void continue_heartbeat(std::uint16_t last_sent) { heartbeat_ = last_sent; }
 
   const MonitorCounters& counters() const { return counters_; }
+  ScalingView scaling_view() const;
   const MonitorConfig& config() const { return config_; }
   const RobotModel& model() const { return model_; }
 
@@ -194,6 +221,13 @@ class SafetyMonitor {
   RobotState good_state_{};
   RobotState checked_state_{};  // this cycle's state with the cross-checked speeds
   RobotChecks robot_checks_;
+  SpeedScaling scaling_;
+  FractionCommand fraction_;
+  OverrideRateBound rate_;
+  SeparationPrefix prefix_;
+  ScalingInput scaling_input_;  // the last search's input
+  const RobotState* scaling_state_ = nullptr;
+  SeparationResult stop_separation_;  // the stop roll-out's result the last search read
   std::uint64_t good_state_us_ = 0;
   bool last_reset_input_ = false;
   bool reset_pulse_ = false;

@@ -102,11 +102,23 @@ struct SeparationWorkspace {
       pieces{};
 };
 
+// The smallest gap over the first k + 1 intervals, for every k (speed_scaling.hpp: a scaled
+// plan roll-out is a prefix of one longer roll-out). With it the search ends only once the gap
+// is below `floor_m` (no prefix through that interval can pass then), not at required_m;
+// SeparationResult stays the stop roll-out's (its first rollout.stop_interval_count intervals),
+// exact unless the search ended inside them.
+struct SeparationPrefix {
+  double floor_m = 0;                                      // in: the least separation required
+  std::array<double, kMaxRolloutIntervals> min_through{};  // out: smallest gap, intervals 0..k
+  std::size_t complete = 0;  // out: intervals searched; min_through beyond is below floor_m
+};
+
 // `payload`: what the tool carries (nothing: the bare gripper). SeparationResult::link is then
-// joint_count + 1 + c for payload capsule c.
+// joint_count + 1 + c for payload capsule c. `prefix` (may be null): see SeparationPrefix.
 void compute_separation(const RobotModel& model, const SeparationConfig& config,
                         const Rollout& rollout, const HumanSnapshot& humans, double data_age_s,
-                        const Payload& payload, SeparationWorkspace* ws, SeparationResult* out);
+                        const Payload& payload, SeparationWorkspace* ws, SeparationResult* out,
+                        SeparationPrefix* prefix = nullptr);
 inline void compute_separation(const RobotModel& model, const SeparationConfig& config,
                                const Rollout& rollout, const HumanSnapshot& humans,
                                double data_age_s, SeparationWorkspace* ws, SeparationResult* out) {

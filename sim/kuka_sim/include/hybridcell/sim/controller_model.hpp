@@ -3,8 +3,9 @@
 //
 // Motion: jobs are joint-space polylines; the path parameter advances at the controller cycle
 // with a path-speed factor lambda in [0, 1] (1 = the waypoint's speed at 100 % override).
-// lambda follows override/100 with a ramp of accel_time_s (0 -> 1), and slows down ahead of
-// the last waypoint so the path ends at standstill.
+// lambda follows override/100 with a ramp: up by 1 per accel_time_s, down by 1 per
+// override_ramp_s (a lowered override, as a KR C4 ramps $OV_PRO), and slows down ahead of the
+// last waypoint so the path ends at standstill.
 //
 // Safety (the KUKA stop categories, as the fieldbus bits map to them):
 //   stop 2 requested  -> path-synchronous braking: lambda ramps linearly to 0, so every axis
@@ -33,6 +34,8 @@
 //   kFreezeState  report() holds q and qd at their values when the fault was set; heartbeat,
 //                 echo, stop state, program and flags stay live; the arm moves (and brakes
 //                 when asked) as without the fault.
+//   kIgnoreOverride  the commanded override is ignored: the job runs at 100 % whatever the
+//                 override (and reports the commanded one); the safety stops still brake.
 // true_report() is what the arm really does (kuka_sim's trace, the ground truth); it is report()
 // whenever no reporting fault is active.
 #pragma once
@@ -53,6 +56,9 @@ namespace hybridcell::sim {
 struct ControllerConfig {
   double cycle_s = 0.004;             // interpolation cycle
   double accel_time_s = 0.25;         // lambda ramp 0 -> 1 when starting or resuming
+  // lambda ramp 1 -> 0 when the override is lowered (issue 21: safety_mcu's speed scaling
+  // assumes at most its scaling_override_ramp_s).
+  double override_ramp_s = 0.25;
   // Safety loop heartbeat unchanged this long -> stop 1. Two of safety_mcu's 4 ms cycles: the
   // reaction-time budget counts it (issue 19 §4, safety_mcu's controller_watchdog_s).
   double heartbeat_timeout_s = 0.008;
@@ -75,7 +81,8 @@ enum class BehaviourFault : std::uint8_t {
   kNoBrake,
   kSlowBrake,
   kQdZero,
-  kFreezeState
+  kFreezeState,
+  kIgnoreOverride
 };
 
 class ControllerModel {

@@ -71,10 +71,11 @@ enum class Fault : std::uint8_t {
   kNoBrake,
   kSlowBrake,
   kQdZero,
-  kFreezeState
+  kFreezeState,
+  kIgnoreOverride
 };
 // Parses "stall", "slow", ..., "ignore_stop2", "no_brake", "slow_brake", "qd_zero",
-// "freeze_state", "none"; false for an unknown name.
+// "freeze_state", "ignore_override", "none"; false for an unknown name.
 bool parse_fault(const std::string& name, Fault* out);
 const char* to_string(Fault f);
 
@@ -100,7 +101,7 @@ class KukaSim {
 
   // kSlow: `ms` is the added response delay, until kNone. Others: `ms` is how long the fault
   // lasts (0 = until kNone); kCounterJump and kBusOff act once. A bus fault and a behaviour
-  // fault (kIgnoreStop2 ... kFreezeState) can be active together, one of each kind at a time;
+  // fault (kIgnoreStop2 ... kIgnoreOverride) can be active together, one of each kind at a time;
   // kNone clears both.
   void inject(Fault fault, std::uint32_t ms);
   // The state as published (behaviour faults applied; bus faults act on the wire only).
