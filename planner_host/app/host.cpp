@@ -36,7 +36,8 @@ double now_s() { return static_cast<double>(tracking::monotonic_us()) * 1e-6; }
 CellPlan build_plan(const CellConfig& config, const planning::Manifest& m) {
   planning::Planner planner(m, planning::config_from(m));
   const planning::PlanResult r = planner.plan();
-  if (r.status != planning::PlanStatus::kComplete) throw std::runtime_error("assembly plan incomplete: " + r.message);
+  if (r.status != planning::PlanStatus::kComplete)
+    throw std::runtime_error("assembly plan incomplete: " + r.message);
   std::vector<int> sequence = {r.base};
   for (int p : planning::lowest_first_order(r.parts, r.before)) sequence.push_back(p);
   const planning::InstructionSet steps = planning::make_instructions(m, r, sequence, {});
@@ -46,8 +47,8 @@ CellPlan build_plan(const CellConfig& config, const planning::Manifest& m) {
 // Prints one timeline line per decision that is not "ignored" (those go to the log only).
 void print_decisions(const std::vector<Decision>& ds, double t0) {
   for (const Decision& d : ds) {
-    std::printf("cell t=%8.3f %-14s %s%s%s\n", d.t_s - t0, d.kind.c_str(), d.part.empty() ? "" : d.part.c_str(),
-                d.part.empty() ? "" : ": ", d.text.c_str());
+    std::printf("cell t=%8.3f %-14s %s%s%s\n", d.t_s - t0, d.kind.c_str(),
+                d.part.empty() ? "" : d.part.c_str(), d.part.empty() ? "" : ": ", d.text.c_str());
   }
   if (!ds.empty()) std::fflush(stdout);
 }
@@ -100,7 +101,9 @@ void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, 
   SafetyLink* link = h->safety.get();
   h->tracker = std::make_unique<tracking::LiveTracker>(
       tracking::load_calibration(config.skeleton_sensors_path), tc,
-      [link](const protocol::HumanSpheres& s, std::uint64_t now_us) { (void)link->send(s, now_us); });
+      [link](const protocol::HumanSpheres& s, std::uint64_t now_us) {
+        (void)link->send(s, now_us);
+      });
   h->station = std::make_unique<PartsStation>(config, *h->assembly, temp_dir);
   h->robot = std::make_unique<RobotDriver>(config, *h->assembly, h->safety.get());
   h->tracker->start();
@@ -228,8 +231,11 @@ void update_station(Host& h, const CellConfig& config, const CellFlow& flow,
   task.cp1_clear = near1 >= config.cp1.decision.human_clearance_m;
   task.cp2_clear = near2 >= config.cp2.decision.human_clearance_m;
   if (task.cp1_clear != st.last_task.cp1_clear || task.cp2_clear != st.last_task.cp2_clear) {
-    std::printf("planner_host: level=info t=%.3f cp1_clear=%d cp1_nearest_m=%.2f cp2_clear=%d cp2_nearest_m=%.2f\n", t - t0,
-                task.cp1_clear ? 1 : 0, std::min(near1, 99.0), task.cp2_clear ? 1 : 0, std::min(near2, 99.0));
+    std::printf(
+        "planner_host: level=info t=%.3f cp1_clear=%d cp1_nearest_m=%.2f cp2_clear=%d "
+        "cp2_nearest_m=%.2f\n",
+        t - t0, task.cp1_clear ? 1 : 0, std::min(near1, 99.0), task.cp2_clear ? 1 : 0,
+        std::min(near2, 99.0));
     std::fflush(stdout);
   }
   st.last_task = task;
@@ -272,20 +278,21 @@ void publish_display(Host& h, const CellConfig& config, const CellFlow& flow,
 void print_summary(const Host& h, const CellFlow& flow, const HostOptions& o, double t0) {
   const CellFlow::Stats st = flow.stats();
   const auto tc = h.tracker->counters();
-  nlohmann::json summary = {{"complete", flow.complete()},
-                            {"elapsed_s", now_s() - t0},
-                            {"assembled", flow.assembled()},
-                            {"sequence", flow.sequence()},
-                            {"safety_stops", st.safety_stops},
-                            {"deviations",
-                             {{"process_error", st.deviations_error},
-                              {"improvement", st.deviations_improvement},
-                              {"adjustment", st.deviations_adjustment}}},
-                            {"robot_failures", st.robot_failures},
-                            {"scans", h.station->scans()},
-                            {"tracker", {{"frames", tc.frames}, {"refused", tc.refused}, {"published", tc.published}}},
-                            {"scenario", o.scenario},
-                            {"log", o.log_path}};
+  nlohmann::json summary = {
+      {"complete", flow.complete()},
+      {"elapsed_s", now_s() - t0},
+      {"assembled", flow.assembled()},
+      {"sequence", flow.sequence()},
+      {"safety_stops", st.safety_stops},
+      {"deviations",
+       {{"process_error", st.deviations_error},
+        {"improvement", st.deviations_improvement},
+        {"adjustment", st.deviations_adjustment}}},
+      {"robot_failures", st.robot_failures},
+      {"scans", h.station->scans()},
+      {"tracker", {{"frames", tc.frames}, {"refused", tc.refused}, {"published", tc.published}}},
+      {"scenario", o.scenario},
+      {"log", o.log_path}};
   std::printf("summary %s\n", summary.dump().c_str());
   std::fflush(stdout);
 }
@@ -307,9 +314,11 @@ int run_host(const CellConfig& config, const HostOptions& o) {
     std::fprintf(stderr, "planner_host: %s\n", e.what());
     return 2;
   }
-  std::printf("planner_host: level=info config=%s plan_s=%.2f parts=%zu scenario=%s\n", config.file.c_str(),
-              now_s() - t0, h.plan.sequence.size(), o.scenario.empty() ? "none" : o.scenario.c_str());
-  std::printf("planner_host: display=%s%s\n", h.server->url().c_str(), o.headless ? " (headless)" : "  <- open this in a browser");
+  std::printf("planner_host: level=info config=%s plan_s=%.2f parts=%zu scenario=%s\n",
+              config.file.c_str(), now_s() - t0, h.plan.sequence.size(),
+              o.scenario.empty() ? "none" : o.scenario.c_str());
+  std::printf("planner_host: display=%s%s\n", h.server->url().c_str(),
+              o.headless ? " (headless)" : "  <- open this in a browser");
   std::fflush(stdout);
 
   const FlowConfig fc{config.timings.human_step_confirm_s};
@@ -355,7 +364,9 @@ int run_host(const CellConfig& config, const HostOptions& o) {
     if (st.complete_at >= 0 && t - st.complete_at > 1.5) break;
     if (o.run_for_s > 0 && t - loop_t0 > o.run_for_s) break;
     if (!log.ok() && !o.log_path.empty()) {
-      std::fprintf(stderr, "planner_host: the event log %s cannot be written any more; stopping the cell\n", o.log_path.c_str());
+      std::fprintf(stderr,
+                   "planner_host: the event log %s cannot be written any more; stopping the cell\n",
+                   o.log_path.c_str());
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

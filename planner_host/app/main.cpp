@@ -26,8 +26,10 @@
 namespace {
 
 [[noreturn]] void usage(const std::string& what) {
-  std::fprintf(stderr, "planner_host: %s\n(usage at the top of planner_host/app/main.cpp, docs/operation.md)\n",
-               what.c_str());
+  std::fprintf(
+      stderr,
+      "planner_host: %s\n(usage at the top of planner_host/app/main.cpp, docs/operation.md)\n",
+      what.c_str());
   std::exit(2);
 }
 

@@ -208,7 +208,8 @@ struct PartsStation::Impl {
   }
 };
 
-PartsStation::PartsStation(const CellConfig& config, const model::Assembly& assembly, const std::string& temp_dir)
+PartsStation::PartsStation(const CellConfig& config, const model::Assembly& assembly,
+                           const std::string& temp_dir)
     : impl_(std::make_unique<Impl>()) {
   impl_->config = config;
   impl_->temp_dir = temp_dir;

@@ -42,7 +42,8 @@ class PartsStation {
  public:
   // Builds the model clouds of every part of the assembly (read only here; need not outlive the
   // station); throws std::runtime_error naming the problem.
-  PartsStation(const CellConfig& config, const model::Assembly& assembly, const std::string& temp_dir);
+  PartsStation(const CellConfig& config, const model::Assembly& assembly,
+               const std::string& temp_dir);
   ~PartsStation();
   PartsStation(const PartsStation&) = delete;
   PartsStation& operator=(const PartsStation&) = delete;

@@ -46,7 +46,8 @@ const hybridcell::model::Assembly& jet_engine() {
   static const hybridcell::model::Assembly a = [] {
     hybridcell::model::Assembly loaded;
     std::string error;
-    if (!hybridcell::model::load_assembly(HC_SOURCE_DIR "/data/jet_engine/manifest.json", &loaded, &error)) {
+    if (!hybridcell::model::load_assembly(HC_SOURCE_DIR "/data/jet_engine/manifest.json", &loaded,
+                                          &error)) {
       throw std::runtime_error(error);
     }
     return loaded;

@@ -49,7 +49,8 @@ TEST(Assembly, BadJsonIsAnErrorNamingTheFile) {
 }
 
 TEST(Assembly, AnotherFormatIsAnError) {
-  STRCMP_CONTAINS("'format' must be \"hybridcell-assembly/1\"", error_of(R"({"parts":[]})").c_str());
+  STRCMP_CONTAINS("'format' must be \"hybridcell-assembly/1\"",
+                  error_of(R"({"parts":[]})").c_str());
 }
 
 TEST(Assembly, AMissingMeshIsAnErrorNamingThePartAndTheMesh) {
@@ -73,24 +74,30 @@ TEST(Assembly, AnEmptyMeshIsAnErrorNamingThePart) {
 }
 
 TEST(Assembly, AUnitOtherThanMetresOrMillimetresIsAnError) {
-  STRCMP_CONTAINS("'units' must be \"m\" or \"mm\", not \"inch\"",
-                  error_of(manifest(R"([{"name":"X","mesh":"cube.obj"}])", R"("units":"inch",)")).c_str());
+  STRCMP_CONTAINS(
+      "'units' must be \"m\" or \"mm\", not \"inch\"",
+      error_of(manifest(R"([{"name":"X","mesh":"cube.obj"}])", R"("units":"inch",)")).c_str());
 }
 
 TEST(Assembly, ARepeatedPartNameIsAnErrorNamingThePart) {
-  STRCMP_CONTAINS("duplicate part name 'A'",
-                  error_of(manifest(R"([{"name":"A","mesh":"cube.obj"},{"name":"A","mesh":"cube.obj"}])")).c_str());
+  STRCMP_CONTAINS(
+      "duplicate part name 'A'",
+      error_of(manifest(R"([{"name":"A","mesh":"cube.obj"},{"name":"A","mesh":"cube.obj"}])"))
+          .c_str());
 }
 
 TEST(Assembly, ABaseThatIsNoPartIsAnError) {
-  STRCMP_CONTAINS("base 'B' is not a part",
-                  error_of(manifest(R"([{"name":"A","mesh":"cube.obj"}])", R"("base":"B",)")).c_str());
+  STRCMP_CONTAINS(
+      "base 'B' is not a part",
+      error_of(manifest(R"([{"name":"A","mesh":"cube.obj"}])", R"("base":"B",)")).c_str());
 }
 
 TEST(Assembly, AKeyOfTheWrongTypeIsAnErrorNotAnException) {
-  const std::string units = error_of(manifest(R"([{"name":"X","mesh":"cube.obj"}])", R"("units":5,)"));
+  const std::string units =
+      error_of(manifest(R"([{"name":"X","mesh":"cube.obj"}])", R"("units":5,)"));
   STRCMP_CONTAINS((path() + ": wrong type in manifest").c_str(), units.c_str());
-  const std::string in_product = error_of(manifest(R"([{"name":"X","mesh":"cube.obj","in_product":"yes"}])"));
+  const std::string in_product =
+      error_of(manifest(R"([{"name":"X","mesh":"cube.obj","in_product":"yes"}])"));
   STRCMP_CONTAINS("boolean", in_product.c_str());
   STRCMP_CONTAINS("malformed \"symmetry\"",
                   error_of(manifest(R"([{"name":"X","mesh":"cube.obj","symmetry":12}])")).c_str());
@@ -100,22 +107,28 @@ TEST(Assembly, AWholeNumberSettingOutOfRangeIsAnError) {
   const std::string parts = R"([{"name":"X","mesh":"cube.obj"}])";
   STRCMP_CONTAINS("'initial_k' must be a whole number",
                   error_of(manifest(parts, R"("planning":{"initial_k":1.2e118},)")).c_str());
-  STRCMP_CONTAINS("'seed' must be a whole number", error_of(manifest(parts, R"("planning":{"seed":-1},)")).c_str());
-  STRCMP_CONTAINS("initial_k must be >= 1", error_of(manifest(parts, R"("planning":{"initial_k":0},)")).c_str());
+  STRCMP_CONTAINS("'seed' must be a whole number",
+                  error_of(manifest(parts, R"("planning":{"seed":-1},)")).c_str());
+  STRCMP_CONTAINS("initial_k must be >= 1",
+                  error_of(manifest(parts, R"("planning":{"initial_k":0},)")).c_str());
 }
 
 TEST(Assembly, ABadPoseIsAnErrorNamingThePart) {
-  STRCMP_CONTAINS("part 'X' position must be [x, y, z]",
-                  error_of(manifest(R"([{"name":"X","mesh":"cube.obj","position":[1,2]}])")).c_str());
-  STRCMP_CONTAINS("part 'X': zero quaternion",
-                  error_of(manifest(R"([{"name":"X","mesh":"cube.obj","quaternion_wxyz":[0,0,0,0]}])")).c_str());
+  STRCMP_CONTAINS(
+      "part 'X' position must be [x, y, z]",
+      error_of(manifest(R"([{"name":"X","mesh":"cube.obj","position":[1,2]}])")).c_str());
+  STRCMP_CONTAINS(
+      "part 'X': zero quaternion",
+      error_of(manifest(R"([{"name":"X","mesh":"cube.obj","quaternion_wxyz":[0,0,0,0]}])"))
+          .c_str());
 }
 
 TEST(Assembly, AFailedLoadLeavesTheAssemblyUntouched) {
   Assembly a;
   a.name = "kept";
   std::string error;
-  CHECK_FALSE(load_assembly(dir.write("m.json", manifest(R"([{"name":"X","mesh":"nope.stl"}])")), &a, &error));
+  CHECK_FALSE(load_assembly(dir.write("m.json", manifest(R"([{"name":"X","mesh":"nope.stl"}])")),
+                            &a, &error));
   STRCMP_EQUAL("kept", a.name.c_str());
   CHECK(a.parts.empty());
 }

@@ -29,7 +29,8 @@ std::string error_of(const std::string& path, double unit_scale = 1.0) {
 TEST_GROUP(Mesh){};
 
 TEST(Mesh, AMissingFileIsAnErrorNamingIt) {
-  STRCMP_EQUAL("/nonexistent/part.stl: no such mesh file", error_of("/nonexistent/part.stl").c_str());
+  STRCMP_EQUAL("/nonexistent/part.stl: no such mesh file",
+               error_of("/nonexistent/part.stl").c_str());
 }
 
 TEST(Mesh, AFolderIsNoMeshFile) {
@@ -50,7 +51,8 @@ TEST(Mesh, AnEmptyMeshIsAnErrorNamingIt) {
   const std::string path = d.write("empty.stl", "solid x\nendsolid x\n");
   const std::string e = error_of(path);
   STRCMP_CONTAINS(path.c_str(), e.c_str());
-  CHECK_TEXT(e.find("no triangles with area") != std::string::npos || e.find("cannot read mesh") != std::string::npos,
+  CHECK_TEXT(e.find("no triangles with area") != std::string::npos ||
+                 e.find("cannot read mesh") != std::string::npos,
              e.c_str());
 }
 
@@ -89,7 +91,8 @@ TEST(Mesh, StlCornersAreSharedByTheFacetsAroundThem) {
   const ScratchDir d("tet");
   Mesh m;
   std::string error;
-  CHECK_TEXT(load_mesh(d.write("tet.stl", hybridcell::test::kTetStl), 1.0, &m, &error), error.c_str());
+  CHECK_TEXT(load_mesh(d.write("tet.stl", hybridcell::test::kTetStl), 1.0, &m, &error),
+             error.c_str());
   LONGS_EQUAL(4, m.vertices.size());
   LONGS_EQUAL(4, m.triangles.size());
   DOUBLES_EQUAL(1.0 / 6.0, std::abs(hybridcell::model::volume_of(m)), 1e-12);
@@ -99,7 +102,8 @@ TEST(Mesh, MillimetreFilesAreReadInMetres) {
   const ScratchDir d("obj");
   Mesh m;
   std::string error;
-  CHECK_TEXT(load_mesh(d.write("cube.obj", hybridcell::test::kCubeObj), 0.001, &m, &error), error.c_str());
+  CHECK_TEXT(load_mesh(d.write("cube.obj", hybridcell::test::kCubeObj), 0.001, &m, &error),
+             error.c_str());
   LONGS_EQUAL(8, m.vertices.size());
   LONGS_EQUAL(12, m.triangles.size());
   DOUBLES_EQUAL(1e-9, hybridcell::model::volume_of(m), 1e-15);  // 1 mm^3

@@ -108,7 +108,8 @@ TEST(Files, ABadManifestOrMeshIsTheLoadersErrorNotAnException) {
 TEST(Files, AMalformedSymmetryIsAnErrorNamingThePart) {
   const std::string mesh = HC_SOURCE_DIR "/data/jet_engine/meshes/exhaust_turbine.stl";
   std::ofstream("/tmp/hc_parts_bad_sym.json")
-      << R"({"format": "hybridcell-assembly/1", "parts": [{"name": "T", "mesh": ")" << mesh << R"(", "symmetry": "cyclic:banana"}]})";
+      << R"({"format": "hybridcell-assembly/1", "parts": [{"name": "T", "mesh": ")" << mesh
+      << R"(", "symmetry": "cyclic:banana"}]})";
   const PartSet set = load_manifest("/tmp/hc_parts_bad_sym.json");
   STRCMP_CONTAINS("hc_parts_bad_sym.json: part 'T': malformed \"symmetry\"", set.error.c_str());
   CHECK(set.parts.empty());
@@ -176,8 +177,8 @@ TEST(Files, TheManifestSymmetryOverridesTheDetectedOne) {
   const PartSet detected = load_mesh_list({mesh}, 1.0);
   CHECK_TEXT(detected.ok(), detected.error.c_str());
   std::ofstream("/tmp/hc_parts_given_sym.json")
-      << R"({"format": "hybridcell-assembly/1", "units": "m", "parts": [{"name": "T", "mesh": ")" << mesh
-      << R"(", "symmetry": "cyclic:16:0,0,1:flip"}]})";
+      << R"({"format": "hybridcell-assembly/1", "units": "m", "parts": [{"name": "T", "mesh": ")"
+      << mesh << R"(", "symmetry": "cyclic:16:0,0,1:flip"}]})";
   const PartSet given = load_manifest("/tmp/hc_parts_given_sym.json");
   CHECK_TEXT(given.ok(), given.error.c_str());
   const Symmetry& s = given.parts[0].symmetry;

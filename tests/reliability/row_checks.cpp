@@ -97,7 +97,8 @@ bool settle_in_run(CellRig& rig, int settle_ms, bool require_released, std::stri
   sleep_ms(settle_ms);
   if (rig.mode_now() == "RUN") return true;
   if (left != nullptr) {
-    *left = rig.wait_mode(t_run, [](const ModeEvent& e) { return e.mode != "RUN"; }, 1000);
+    *left = rig.wait_mode(
+        t_run, [](const ModeEvent& e) { return e.mode != "RUN"; }, 1000);
   }
   return false;
 }
@@ -165,19 +166,23 @@ std::string row_line(const std::string& row, const std::string& what, double wor
   return buf;
 }
 
-void check_row(const std::string& row, const std::string& what, const RowResult& res, double bound_ms,
-               const std::string& robot_what, double robot_bound_ms) {
+void check_row(const std::string& row, const std::string& what, const RowResult& res,
+               double bound_ms, const std::string& robot_what, double robot_bound_ms) {
   const int stalls = res.stalls + res.early_stalls;
   row_line(row, what, res.worst_ms, bound_ms, res.done, stalls);
-  if (!robot_what.empty()) row_line(row, robot_what, res.robot_worst_ms, robot_bound_ms, res.done, stalls);
+  if (!robot_what.empty())
+    row_line(row, robot_what, res.robot_worst_ms, robot_bound_ms, res.done, stalls);
   CHECK_TRUE_TEXT(res.error.empty(), res.error.c_str());
-  CHECK_TRUE_TEXT(res.done >= 1, "every attempt ended in a stall: the row's reaction was never measured");
+  CHECK_TRUE_TEXT(res.done >= 1,
+                  "every attempt ended in a stall: the row's reaction was never measured");
   if (res.in_budget_stalls > 0) {
-    std::printf("%s: %d measured sample(s) with an in-budget overrun, held against bound + %.0f ms\n",
-                row.c_str(), res.in_budget_stalls, kStallBudgetMs);
+    std::printf(
+        "%s: %d measured sample(s) with an in-budget overrun, held against bound + %.0f ms\n",
+        row.c_str(), res.in_budget_stalls, kStallBudgetMs);
   }
   CHECK_TRUE(res.judged_ms <= bound_ms + scheduling_allowance_ms());
-  if (!robot_what.empty()) CHECK_TRUE(res.robot_judged_ms <= robot_bound_ms + scheduling_allowance_ms());
+  if (!robot_what.empty())
+    CHECK_TRUE(res.robot_judged_ms <= robot_bound_ms + scheduling_allowance_ms());
 }
 
 }  // namespace hybridcell::test

@@ -105,11 +105,11 @@ struct RowResult {
   double worst_ms = 0, robot_worst_ms = 0;  // over measured samples, as measured
   // The same, less each sample's stall allowance: what check_row holds against the bounds.
   double judged_ms = 0, robot_judged_ms = 0;
-  int done = 0;          // measured samples
+  int done = 0;              // measured samples
   int in_budget_stalls = 0;  // of `done`, with an in-budget overrun of safety_mcu (allowance used)
-  int stalls = 0;        // attempts that ended in a checked stall outcome (kept, reported)
-  int early_stalls = 0;  // settles that a checked stall FAULT interrupted before the injection
-  std::string error;     // why the row could not be measured ("" when it could)
+  int stalls = 0;            // attempts that ended in a checked stall outcome (kept, reported)
+  int early_stalls = 0;      // settles that a checked stall FAULT interrupted before the injection
+  std::string error;         // why the row could not be measured ("" when it could)
 };
 
 // Brings the cell to RUN (reach_run, 20 s; with `require_released` kuka_sim must have released
@@ -128,8 +128,8 @@ RowResult run_row(CellRig& rig, const RowPlan& plan);
 
 // The row's figures must stand: at least one measured sample (a row all stalls measured nothing)
 // and worst cases within the bounds plus the scheduling allowance. Prints the row's lines.
-void check_row(const std::string& row, const std::string& what, const RowResult& res, double bound_ms,
-               const std::string& robot_what = "", double robot_bound_ms = 0);
+void check_row(const std::string& row, const std::string& what, const RowResult& res,
+               double bound_ms, const std::string& robot_what = "", double robot_bound_ms = 0);
 
 // One line for the test log and docs/reliability.md.
 std::string row_line(const std::string& row, const std::string& what, double worst_ms,

@@ -171,7 +171,8 @@ void fault_row(const std::string& row, const std::vector<std::string>& impairmen
     // safety_mcu stopped on the watchdog, the required reaction to that stall. Checked: it is the
     // watchdog's STOP and kuka_sim braked.
     if (e.mode == "STOP" && (e.reasons & ~kWatchdogOnly) == 0) {
-      CHECK_TRUE_TEXT(rig.robot_stop_after(a.t0_us).t_us != 0, "a watchdog STOP, but kuka_sim logged no stop");
+      CHECK_TRUE_TEXT(rig.robot_stop_after(a.t0_us).t_us != 0,
+                      "a watchdog STOP, but kuka_sim logged no stop");
       Sample s;
       s.outcome = Outcome::kStall;
       s.pause_ms = 200;

@@ -166,8 +166,9 @@ TEST(HostFaults, PausingTheTrackingProcessStopsAndItResumesAfterTheHoldTimeWitho
     // A stall FAULT after the resume is the machine's and ends the resume figure (reported and
     // counted, the STOP itself is measured); anything else must be RUN, after the hold time.
     if (load_fault(back)) {
-      std::printf("tracking paused: a stall FAULT after SIGCONT (faults 0x%x), resume not measured\n",
-                  back.faults);
+      std::printf(
+          "tracking paused: a stall FAULT after SIGCONT (faults 0x%x), resume not measured\n",
+          back.faults);
       return s;
     }
     CHECK_EQUAL_TEXT(std::string("RUN"), back.mode, "the pause latched a FAULT");
@@ -177,8 +178,8 @@ TEST(HostFaults, PausingTheTrackingProcessStopsAndItResumesAfterTheHoldTimeWitho
     return s;
   };
   const RowResult res = run_row(rig, plan);
-  row_line("tracking paused (SIGSTOP)", "SIGCONT -> RUN, no reset (>= hold 500)", resume_worst, 0, res.done,
-           res.stalls + res.early_stalls);
+  row_line("tracking paused (SIGSTOP)", "SIGCONT -> RUN, no reset (>= hold 500)", resume_worst, 0,
+           res.done, res.stalls + res.early_stalls);
   check_row("tracking paused (SIGSTOP)", "pause -> STOP (stale)", res, bound);
   CHECK_TRUE(resume_best >= 500.0);  // never back before the hold time on fresh data
 }

@@ -191,8 +191,10 @@ constexpr std::uint32_t kStallBits =
 // The first mode line out of RUN since `since_us` must be a stall's FAULT (load_fault): nothing
 // else may interrupt a row before its fault is injected.
 void check_stall(const CellRig& rig, std::uint64_t since_us, const char* what) {
-  const ModeEvent e = rig.wait_mode(since_us, [](const ModeEvent& m) { return m.mode != "RUN"; }, 200);
-  CHECK_TRUE_TEXT(e.t_us == 0 || load_fault(e), (std::string(what) + ", and not for a stall").c_str());
+  const ModeEvent e = rig.wait_mode(
+      since_us, [](const ModeEvent& m) { return m.mode != "RUN"; }, 200);
+  CHECK_TRUE_TEXT(e.t_us == 0 || load_fault(e),
+                  (std::string(what) + ", and not for a stall").c_str());
 }
 
 // One sample of a row on a fresh rig. "" when the sample was taken (its CHECKs passed);
@@ -284,7 +286,8 @@ std::string run_once(const Row& r) {
       // A fieldbus or overrun FAULT (the loaded machine) came first or with it.
       if ((fault.faults & ~(protocol::kReasonStopIneffective | protocol::kReasonSpeedMismatch)) !=
           0) {
-        CHECK_TRUE_TEXT((fault.faults & kStallBits) != 0, "a FAULT of another cause, and not a stall's");
+        CHECK_TRUE_TEXT((fault.faults & kStallBits) != 0,
+                        "a FAULT of another cause, and not a stall's");
         return "a FAULT of another cause during the stop";
       }
       FAIL("safety_mcu faulted on a controller that braked as commanded");
@@ -323,7 +326,8 @@ std::string run_once(const Row& r) {
   if (fault.faults != r.expect_bit) {
     // Not the row's bit alone: only a stall of the machine (fieldbus timeout, overrun, the
     // controller's watchdog) may add to it or come first; anything else fails the row.
-    CHECK_TRUE_TEXT((fault.faults & kStallBits) != 0, "a FAULT with another cause than the row's or a stall's");
+    CHECK_TRUE_TEXT((fault.faults & kStallBits) != 0,
+                    "a FAULT with another cause than the row's or a stall's");
     char why[160];
     std::snprintf(why, sizeof why, "FAULT 0x%x, not the row's bit 0x%x alone, %.1f ms after %s",
                   fault.faults, r.expect_bit, ms_between(from, fault.t_us),

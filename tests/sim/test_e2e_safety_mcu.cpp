@@ -204,11 +204,12 @@ static bool intrusion_attempt(TEST_GROUP_CppUTestGroupSafetyMcuWithKukaSim& g, H
     // machine): the required reaction to that stall, and checked as one: a stall's reason, and
     // the robot stayed braked (a latched FAULT never releases it). A FAULT after the release
     // leaves the hold-time check below valid. The hold time is measured on the next attempt.
-    constexpr std::uint32_t kStall = protocol::kReasonFieldbus | protocol::kReasonOverrun |
-                                     protocol::kReasonControllerStopped;
+    constexpr std::uint32_t kStall =
+        protocol::kReasonFieldbus | protocol::kReasonOverrun | protocol::kReasonControllerStopped;
     CHECK_TRUE_TEXT((host.reasons() & kStall) != 0, "a FAULT without a stall's reason");
     CHECK_TRUE(g.until(200, G::released) < 0);
-    UT_PRINT("stall FAULT (load) kept the robot braked, checked; the cell is reset and tried again");
+    UT_PRINT(
+        "stall FAULT (load) kept the robot braked, checked; the cell is reset and tried again");
     return false;
   }
   CHECK_TRUE(holding_ms >= 0);

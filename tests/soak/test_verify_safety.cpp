@@ -386,10 +386,10 @@ TEST(VerifySafety, AStillnessOfACycleOrTwoDoesNotEndTheWindowButATenthOfASecondD
 // as it is: (0.5 + 0.08) - 0.08 is a rounding step below 0.5, which judged a body exactly at the
 // required 0.5 m a violation (CI, 2026-12-24: "distance_m=0.5000 required_m=0.5000").
 TEST(VerifySafety, AGapAtTheCapLeavesTheBestGapExactlyAsItWas) {
-  volatile double half = 0.08;  // volatile: computed at run time, as in the judge
+  volatile double half = 0.08;            // volatile: computed at run time, as in the judge
   CHECK_TRUE((0.5 + half) - half < 0.5);  // the arithmetic the judge must not do
   CHECK_TRUE(verify::lower_gap(0.5, 0.5 + half, half) == 0.5);
   CHECK_TRUE(verify::lower_gap(0.248, 0.248 + 0.0123, 0.0123) == 0.248);
-  DOUBLES_EQUAL(0.3, verify::lower_gap(0.5, 0.4, 0.1), 1e-15);  // a closer posture still counts
+  DOUBLES_EQUAL(0.3, verify::lower_gap(0.5, 0.4, 0.1), 1e-15);    // a closer posture still counts
   DOUBLES_EQUAL(0.5, verify::lower_gap(0.5, 0.59, 0.05), 1e-15);  // not closer after the travel
 }

@@ -57,7 +57,8 @@ struct Cell {
     c.web_root = HC_DISPLAY_WEB_ROOT;
     model::Assembly assembly;
     std::string error;
-    CHECK_TEXT(model::load_assembly(test::shipped_config().manifest_path, &assembly, &error), error.c_str());
+    CHECK_TEXT(model::load_assembly(test::shipped_config().manifest_path, &assembly, &error),
+               error.c_str());
     c.assembly = &assembly;
     c.allow_control = true;
     c.on_control = [this](const display::ControlAction& a) {

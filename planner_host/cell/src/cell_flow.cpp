@@ -28,22 +28,28 @@ const char* to_string(InputKind k) {
 }
 
 void CellFlow::Impl::on_safety(const CellInput& in, std::vector<Decision>& out) {
-  const bool stopped = in.mode == display::SafetyMode::kStop || in.mode == display::SafetyMode::kFault;
-  const bool was_stopped = safety == display::SafetyMode::kStop || safety == display::SafetyMode::kFault;
+  const bool stopped =
+      in.mode == display::SafetyMode::kStop || in.mode == display::SafetyMode::kFault;
+  const bool was_stopped =
+      safety == display::SafetyMode::kStop || safety == display::SafetyMode::kFault;
   safety = in.mode;
   safety_detail = in.detail;
   if (!stopped) {
-    if (was_stopped && safety_ran) emit(out, in.t_s, "safety_resume", -1, "robot may move again (" + std::string(display::to_string(in.mode)) + ")");
+    if (was_stopped && safety_ran)
+      emit(out, in.t_s, "safety_resume", -1,
+           "robot may move again (" + std::string(display::to_string(in.mode)) + ")");
     safety_ran = true;
   } else if (!was_stopped && safety_ran) {
     ++stats.safety_stops;
-    emit(out, in.t_s, "safety_stop", robot_part, std::string(display::to_string(in.mode)) + ": " + in.detail);
+    emit(out, in.t_s, "safety_stop", robot_part,
+         std::string(display::to_string(in.mode)) + ": " + in.detail);
   }
 }
 
 void CellFlow::Impl::on_humans(const CellInput& in, std::vector<Decision>& out) {
   const bool clear_needed = in.human_in_robot_zone && robot_part >= 0;
-  if (clear_needed && !keep_clear) emit(out, in.t_s, "keep_clear", robot_part, "Step back: the robot is moving");
+  if (clear_needed && !keep_clear)
+    emit(out, in.t_s, "keep_clear", robot_part, "Step back: the robot is moving");
   keep_clear = clear_needed;
 }
 

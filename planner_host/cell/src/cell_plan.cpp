@@ -23,9 +23,11 @@ display::Pose pose_from(const json& j, const std::string& where) {
 // floating-point value outside int's range is undefined behaviour (event_log_fuzz,
 // fuzz/regressions/event_log/huge_float_index.jsonl). Range against the part list is checked later.
 int index_from(const json& j, const char* what) {
-  if (!j.is_number_integer()) throw std::invalid_argument(std::string("cell plan: ") + what + ": not a whole number");
+  if (!j.is_number_integer())
+    throw std::invalid_argument(std::string("cell plan: ") + what + ": not a whole number");
   const std::int64_t v = j.get<std::int64_t>();
-  if (v < 0 || v > 1000000) throw std::invalid_argument(std::string("cell plan: ") + what + ": index out of range");
+  if (v < 0 || v > 1000000)
+    throw std::invalid_argument(std::string("cell plan: ") + what + ": index out of range");
   return static_cast<int>(v);
 }
 
@@ -74,7 +76,8 @@ CellPlan plan_from_json(const std::string& text) {
       plan.parts.push_back(std::move(i));
     }
     plan.base = index_from(j.at("base"), "base");
-    for (const json& b : j.at("before")) plan.before.emplace_back(index_from(b.at(0), "before"), index_from(b.at(1), "before"));
+    for (const json& b : j.at("before"))
+      plan.before.emplace_back(index_from(b.at(0), "before"), index_from(b.at(1), "before"));
     for (const json& s : j.at("sequence")) plan.sequence.push_back(index_from(s, "sequence"));
   } catch (const json::exception& e) {
     throw std::invalid_argument(std::string("cell plan: ") + e.what());

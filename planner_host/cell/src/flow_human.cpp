@@ -28,18 +28,22 @@ void CellFlow::Impl::on_start(const CellInput& in, std::vector<Decision>& out) {
     const int last = plan.index_of(in.part);
     const auto it = std::find(sequence.begin(), sequence.end(), last);
     if (last < 0 || it == sequence.end()) {
-      emit(out, in.t_s, "ignored", -1, "start after " + in.part + ": not in the sequence; starting from the beginning");
+      emit(out, in.t_s, "ignored", -1,
+           "start after " + in.part + ": not in the sequence; starting from the beginning");
     } else {
       for (auto s = sequence.begin(); s != it + 1; ++s) {
         assembled |= bit(*s);
         committed |= bit(*s);
         order.push_back(*s);
       }
-      emit(out, in.t_s, "start", last, "starting with " + std::to_string(order.size()) + " parts assembled, up to " + in.part);
+      emit(out, in.t_s, "start", last,
+           "starting with " + std::to_string(order.size()) + " parts assembled, up to " + in.part);
     }
   }
   next_human(in.t_s);
-  if (complete()) emit(out, in.t_s, "complete", -1, "Assembly complete: " + std::to_string(order.size()) + " parts");
+  if (complete())
+    emit(out, in.t_s, "complete", -1,
+         "Assembly complete: " + std::to_string(order.size()) + " parts");
 }
 
 void CellFlow::Impl::on_cp1(const CellInput& in, std::vector<Decision>& out) {
@@ -53,9 +57,10 @@ void CellFlow::Impl::on_cp1(const CellInput& in, std::vector<Decision>& out) {
   if (d == Deviation::kProcessError) {
     ++stats.deviations_error;
     alarm_id = "cp1-wrong-part-" + std::to_string(++alarm_count);
-    const std::string what = p < 0 ? "The part you took was not recognised (" + in.detail + ")"
-                                   : (info(p).in_product ? name(p) + " cannot go next"
-                                                         : name(p) + " is not part of this product");
+    const std::string what = p < 0
+                                 ? "The part you took was not recognised (" + in.detail + ")"
+                                 : (info(p).in_product ? name(p) + " cannot go next"
+                                                       : name(p) + " is not part of this product");
     alarm_text = "WRONG PART: " + what + ". Return it to the bin and pick up " + name(e) + ".";
     human = Human::kReturn;
     hand = p;
@@ -75,8 +80,9 @@ void CellFlow::Impl::on_cp1(const CellInput& in, std::vector<Decision>& out) {
     sequence = seq;
     std::vector<std::string> names;
     for (int s : sequence) names.push_back(name(s));
-    emit(out, in.t_s, "improvement", p,
-         name(p) + " instead of " + name(e) + ": accepted, new sequence " + join_lines(names, ", "));
+    emit(
+        out, in.t_s, "improvement", p,
+        name(p) + " instead of " + name(e) + ": accepted, new sequence " + join_lines(names, ", "));
   } else {
     emit(out, in.t_s, "accept", p, name(p) + " as planned");
   }
@@ -94,10 +100,12 @@ void CellFlow::Impl::on_restored(const CellInput& in, std::vector<Decision>& out
   next_human(in.t_s);
 }
 
-void CellFlow::Impl::on_cp2(const CellInput& in, std::vector<Decision>& out, std::vector<RobotRequest>* requests) {
+void CellFlow::Impl::on_cp2(const CellInput& in, std::vector<Decision>& out,
+                            std::vector<RobotRequest>* requests) {
   if (human != Human::kPlaceCp2 || cp2_part >= 0 || in.part != name(hand)) {
-    emit(out, in.t_s, "ignored", -1, "CP2 reported " + in.part + " while it waits for " +
-                                         (human == Human::kPlaceCp2 && cp2_part < 0 ? name(hand) : "nothing"));
+    emit(out, in.t_s, "ignored", -1,
+         "CP2 reported " + in.part + " while it waits for " +
+             (human == Human::kPlaceCp2 && cp2_part < 0 ? name(hand) : "nothing"));
     return;
   }
   if (!in.pose_ok) {
@@ -105,8 +113,9 @@ void CellFlow::Impl::on_cp2(const CellInput& in, std::vector<Decision>& out, std
     ++stats.deviations_adjustment;
     corrections = in.corrections;
     observed = in.measured;
-    emit(out, in.t_s, "wait_pose", hand,
-         std::string(planning::to_string(d)) + ": robot waits; " + join_lines(in.corrections, "; "));
+    emit(
+        out, in.t_s, "wait_pose", hand,
+        std::string(planning::to_string(d)) + ": robot waits; " + join_lines(in.corrections, "; "));
     return;
   }
   cp2_part = hand;
@@ -124,7 +133,8 @@ void CellFlow::Impl::on_cp2(const CellInput& in, std::vector<Decision>& out, std
   }
 }
 
-void CellFlow::Impl::finish_confirmed(std::vector<Decision>& out, std::vector<RobotRequest>* requests, double t) {
+void CellFlow::Impl::finish_confirmed(std::vector<Decision>& out,
+                                      std::vector<RobotRequest>* requests, double t) {
   emit(out, t, "confirm", finish_part, info(finish_part).finishing[finish_index]);
   if (++finish_index >= info(finish_part).finishing.size()) {
     finish_part = -1;
@@ -137,11 +147,13 @@ void CellFlow::Impl::finish_confirmed(std::vector<Decision>& out, std::vector<Ro
 
 std::string CellFlow::Impl::confirm_id() const {
   if (human == Human::kPlaceFixture) return "fixture-" + std::to_string(hand);
-  if (human == Human::kFinish) return "finish-" + std::to_string(finish_part) + "-" + std::to_string(finish_index);
+  if (human == Human::kFinish)
+    return "finish-" + std::to_string(finish_part) + "-" + std::to_string(finish_index);
   return "";
 }
 
-void CellFlow::Impl::on_confirm(const std::string& id, std::vector<Decision>& out, std::vector<RobotRequest>* requests, double t) {
+void CellFlow::Impl::on_confirm(const std::string& id, std::vector<Decision>& out,
+                                std::vector<RobotRequest>* requests, double t) {
   if (!id.empty() && id == robot_retry_id()) {
     retry_robot(out, requests, t);
     return;
@@ -154,7 +166,8 @@ void CellFlow::Impl::on_confirm(const std::string& id, std::vector<Decision>& ou
     emit(out, t, "confirm", hand, name(hand) + " placed on the fixture");
     mark_assembled(hand, out, t);
     next_human(t);
-    if (complete()) emit(out, t, "complete", -1, "Assembly complete: " + std::to_string(order.size()) + " parts");
+    if (complete())
+      emit(out, t, "complete", -1, "Assembly complete: " + std::to_string(order.size()) + " parts");
     return;
   }
   finish_confirmed(out, requests, t);
@@ -164,7 +177,8 @@ void CellFlow::Impl::on_confirm(const std::string& id, std::vector<Decision>& ou
   }
 }
 
-void CellFlow::Impl::on_tick(double t, std::vector<Decision>& out, std::vector<RobotRequest>* requests) {
+void CellFlow::Impl::on_tick(double t, std::vector<Decision>& out,
+                             std::vector<RobotRequest>* requests) {
   const double wait = config.human_step_confirm_s;
   if (wait <= 0) return;
   if (!confirm_id().empty() && t - step_since >= wait) on_confirm(confirm_id(), out, requests, t);

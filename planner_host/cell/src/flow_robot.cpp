@@ -6,8 +6,11 @@
 
 namespace hybridcell::cell {
 
-void CellFlow::Impl::dispatch_robot(std::vector<Decision>& out, std::vector<RobotRequest>* requests, double t) {
-  if (robot_part >= 0 || cp2_part < 0 || cp2_requested || finish_part >= 0 || robot_failed_part >= 0) return;
+void CellFlow::Impl::dispatch_robot(std::vector<Decision>& out, std::vector<RobotRequest>* requests,
+                                    double t) {
+  if (robot_part >= 0 || cp2_part < 0 || cp2_requested || finish_part >= 0 ||
+      robot_failed_part >= 0)
+    return;
   RobotRequest r;
   r.part = name(cp2_part);
   r.pick = cp2_pose;
@@ -23,7 +26,8 @@ void CellFlow::Impl::dispatch_robot(std::vector<Decision>& out, std::vector<Robo
   for (int p : order) r.assembled.push_back(name(p));
   robot_part = cp2_part;
   cp2_requested = true;
-  emit(out, t, "robot_request", cp2_part, "Robot: pick " + name(cp2_part) + " at control point 2 and assemble it");
+  emit(out, t, "robot_request", cp2_part,
+       "Robot: pick " + name(cp2_part) + " at control point 2 and assemble it");
   if (requests != nullptr) requests->push_back(std::move(r));
 }
 
@@ -31,18 +35,21 @@ void CellFlow::Impl::mark_assembled(int p, std::vector<Decision>& out, double t)
   assembled |= bit(p);
   committed |= bit(p);
   order.push_back(p);
-  emit(out, t, "assembled", p, name(p) + " is in the assembly (" + std::to_string(order.size()) + " parts)");
+  emit(out, t, "assembled", p,
+       name(p) + " is in the assembly (" + std::to_string(order.size()) + " parts)");
   if (!info(p).finishing.empty()) {
     finish_part = p;
     finish_index = 0;
   }
 }
 
-void CellFlow::Impl::on_robot(const CellInput& in, std::vector<Decision>& out, std::vector<RobotRequest>* requests) {
+void CellFlow::Impl::on_robot(const CellInput& in, std::vector<Decision>& out,
+                              std::vector<RobotRequest>* requests) {
   const int p = plan.index_of(in.part);
   if (p < 0 || p != robot_part) {
-    emit(out, in.t_s, "ignored", -1, std::string("robot reported ") + to_string(in.kind) + " for " + in.part +
-                                         " while its job is " + (robot_part >= 0 ? name(robot_part) : "none"));
+    emit(out, in.t_s, "ignored", -1,
+         std::string("robot reported ") + to_string(in.kind) + " for " + in.part +
+             " while its job is " + (robot_part >= 0 ? name(robot_part) : "none"));
     return;
   }
   if (in.kind == InputKind::kRobotPicked) {
@@ -56,7 +63,8 @@ void CellFlow::Impl::on_robot(const CellInput& in, std::vector<Decision>& out, s
     robot_failed_part = p;
     robot_failed_since = in.t_s;
     robot_alarm_id = "robot-failed-" + std::to_string(++alarm_count);
-    robot_alarm_text = "ROBOT could not assemble " + name(p) + ": " + in.detail + ". Operator: check the cell.";
+    robot_alarm_text =
+        "ROBOT could not assemble " + name(p) + ": " + in.detail + ". Operator: check the cell.";
     emit(out, in.t_s, "robot_failed", p, robot_alarm_text);
     return;
   }
@@ -70,11 +78,13 @@ void CellFlow::Impl::on_robot(const CellInput& in, std::vector<Decision>& out, s
   dispatch_robot(out, requests, in.t_s);
   if (complete()) {
     human = Human::kDone;
-    emit(out, in.t_s, "complete", -1, "Assembly complete: " + std::to_string(order.size()) + " parts");
+    emit(out, in.t_s, "complete", -1,
+         "Assembly complete: " + std::to_string(order.size()) + " parts");
   }
 }
 
-void CellFlow::Impl::retry_robot(std::vector<Decision>& out, std::vector<RobotRequest>* requests, double t) {
+void CellFlow::Impl::retry_robot(std::vector<Decision>& out, std::vector<RobotRequest>* requests,
+                                 double t) {
   const int p = robot_failed_part;
   robot_failed_part = -1;
   robot_alarm_id.clear();

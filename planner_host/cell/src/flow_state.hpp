@@ -18,7 +18,16 @@
 
 namespace hybridcell::cell {
 
-enum class Human : std::uint8_t { kIdle, kPick, kReturn, kPlaceFixture, kPlaceCp2, kAwaitRobot, kFinish, kDone };
+enum class Human : std::uint8_t {
+  kIdle,
+  kPick,
+  kReturn,
+  kPlaceFixture,
+  kPlaceCp2,
+  kAwaitRobot,
+  kFinish,
+  kDone
+};
 
 // `lines` joined with `sep`.
 std::string join_lines(const std::vector<std::string>& lines, const char* sep);
@@ -36,16 +45,16 @@ struct CellFlow::Impl {
   PartMask assembled = 0, committed = 0;
 
   Human human = Human::kIdle;
-  int hand = -1;            // the part the human carries (or returns; -1 = unrecognised)
-  int finish_part = -1;     // the part whose finishing steps run or are due
+  int hand = -1;         // the part the human carries (or returns; -1 = unrecognised)
+  int finish_part = -1;  // the part whose finishing steps run or are due
   std::size_t finish_index = 0;
-  double step_since = 0;    // when the current confirmable step began
+  double step_since = 0;  // when the current confirmable step began
   std::vector<std::string> corrections;
   std::optional<display::Pose> observed;
-  int cp2_part = -1;        // accepted at CP2, not yet taken by the robot
+  int cp2_part = -1;  // accepted at CP2, not yet taken by the robot
   display::Pose cp2_pose;
   bool cp2_requested = false;
-  int robot_part = -1;      // the robot's current job
+  int robot_part = -1;  // the robot's current job
   int robot_failed_part = -1;
   double robot_failed_since = 0;
 
@@ -61,12 +70,15 @@ struct CellFlow::Impl {
   Stats stats;
 
   Impl(CellPlan p, FlowConfig c)
-      : plan(std::move(p)), config(c), oracle(static_cast<int>(plan.parts.size()), plan.before, product_mask(plan)) {
+      : plan(std::move(p)),
+        config(c),
+        oracle(static_cast<int>(plan.parts.size()), plan.before, product_mask(plan)) {
     if (plan.base < 0 || plan.base >= static_cast<int>(plan.parts.size())) {
       throw std::invalid_argument("cell plan: base index out of range");
     }
     for (int s : plan.sequence) {
-      if (s < 0 || s >= static_cast<int>(plan.parts.size())) throw std::invalid_argument("cell plan: sequence index out of range");
+      if (s < 0 || s >= static_cast<int>(plan.parts.size()))
+        throw std::invalid_argument("cell plan: sequence index out of range");
     }
     sequence = plan.sequence;
   }
@@ -93,9 +105,12 @@ struct CellFlow::Impl {
     }
     return -1;
   }
-  bool complete() const { return (assembled & oracle.product()) == oracle.product() && finish_part < 0; }
+  bool complete() const {
+    return (assembled & oracle.product()) == oracle.product() && finish_part < 0;
+  }
 
-  void emit(std::vector<Decision>& out, double t, std::string kind, int part, std::string text) const {
+  void emit(std::vector<Decision>& out, double t, std::string kind, int part,
+            std::string text) const {
     out.push_back({t, std::move(kind), part >= 0 ? name(part) : std::string(), std::move(text)});
   }
 
@@ -109,13 +124,15 @@ struct CellFlow::Impl {
   void finish_confirmed(std::vector<Decision>& out, std::vector<RobotRequest>* requests, double t);
   // The human step the display's "Done" confirms now ("" when none).
   std::string confirm_id() const;
-  void on_confirm(const std::string& id, std::vector<Decision>& out, std::vector<RobotRequest>* requests, double t);
+  void on_confirm(const std::string& id, std::vector<Decision>& out,
+                  std::vector<RobotRequest>* requests, double t);
   void on_tick(double t, std::vector<Decision>& out, std::vector<RobotRequest>* requests);
 
   // The robot's track (flow_robot.cpp).
   void dispatch_robot(std::vector<Decision>& out, std::vector<RobotRequest>* requests, double t);
   void mark_assembled(int p, std::vector<Decision>& out, double t);
-  void on_robot(const CellInput& in, std::vector<Decision>& out, std::vector<RobotRequest>* requests);
+  void on_robot(const CellInput& in, std::vector<Decision>& out,
+                std::vector<RobotRequest>* requests);
   void retry_robot(std::vector<Decision>& out, std::vector<RobotRequest>* requests, double t);
   std::string robot_retry_id() const { return robot_failed_part >= 0 ? robot_alarm_id : ""; }
 

@@ -13,7 +13,10 @@ void CellFlow::Impl::instruction_view(display::DisplayState* v, int* shown) cons
   for (int p : sequence) {
     const int pick = ++count, place = ++count;
     if ((human == Human::kPick || human == Human::kReturn) && p == e) step = pick;
-    if ((human == Human::kPlaceFixture || human == Human::kPlaceCp2 || human == Human::kAwaitRobot) && p == hand) step = place;
+    if ((human == Human::kPlaceFixture || human == Human::kPlaceCp2 ||
+         human == Human::kAwaitRobot) &&
+        p == hand)
+      step = place;
     for (std::size_t i = 0; i < info(p).finishing.size(); ++i) {
       ++count;
       if (human == Human::kFinish && p == finish_part && i == finish_index) step = count;
@@ -49,7 +52,8 @@ void CellFlow::Impl::instruction_view(display::DisplayState* v, int* shown) cons
       *shown = hand;
       if (cp2_part >= 0) {
         v->action.kind = "wait";
-        ins.text = "Wait until the robot has taken " + name(cp2_part) + ", then place " + name(hand) + " on ASSEMBLY TABLE";
+        ins.text = "Wait until the robot has taken " + name(cp2_part) + ", then place " +
+                   name(hand) + " on ASSEMBLY TABLE";
       } else if (!corrections.empty()) {
         v->action.kind = "correct";
         ins.text = "Correct the pose of " + name(hand) + ": " + corrections.front();
@@ -97,18 +101,24 @@ display::PartView CellFlow::Impl::part_view(int shown) const {
 
 void CellFlow::Impl::alerts_view(display::DisplayState* v) const {
   if (!alarm_id.empty()) v->alerts.push_back({display::Severity::kAlarm, alarm_id, alarm_text});
-  if (!robot_alarm_id.empty()) v->alerts.push_back({display::Severity::kAlarm, robot_alarm_id, robot_alarm_text});
+  if (!robot_alarm_id.empty())
+    v->alerts.push_back({display::Severity::kAlarm, robot_alarm_id, robot_alarm_text});
   if (human == Human::kPlaceCp2 && !corrections.empty()) {
     v->pose_corrections = corrections;
     v->pose_correction = join_lines(corrections, "; ");
     v->alerts.push_back({display::Severity::kWarning, "cp2-pose-" + name(hand),
-                         "WRONG POSE: " + name(hand) + " at control point 2; the robot waits. " + v->pose_correction});
+                         "WRONG POSE: " + name(hand) + " at control point 2; the robot waits. " +
+                             v->pose_correction});
   }
-  if (keep_clear) v->alerts.push_back({display::Severity::kWarning, "keep-clear", "Step back: the robot is moving"});
+  if (keep_clear)
+    v->alerts.push_back(
+        {display::Severity::kWarning, "keep-clear", "Step back: the robot is moving"});
   if (safety == display::SafetyMode::kFault) {
-    v->alerts.push_back({display::Severity::kAlarm, "safety-fault", "SAFETY FAULT: " + safety_detail + ". Operator reset needed."});
+    v->alerts.push_back({display::Severity::kAlarm, "safety-fault",
+                         "SAFETY FAULT: " + safety_detail + ". Operator reset needed."});
   } else if (safety == display::SafetyMode::kStop && safety_ran) {
-    v->alerts.push_back({display::Severity::kWarning, "safety-stop", "ROBOT STOPPED: " + safety_detail});
+    v->alerts.push_back(
+        {display::Severity::kWarning, "safety-stop", "ROBOT STOPPED: " + safety_detail});
   }
 }
 

@@ -70,7 +70,8 @@ Eigen::Vector3d vec3(const json& j, const std::string& where) {
   return v;
 }
 
-Part parse_part(const json& jp, double scale, const std::filesystem::path& dir, const std::string& file) {
+Part parse_part(const json& jp, double scale, const std::filesystem::path& dir,
+                const std::string& file) {
   Part p;
   if (!jp.is_object() || !jp.contains("name") || !jp["name"].is_string()) {
     throw Invalid(file + ": every part needs a string 'name'");
@@ -86,7 +87,8 @@ Part parse_part(const json& jp, double scale, const std::filesystem::path& dir, 
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
   if (jp.contains("quaternion_wxyz")) {
     const json& jq = jp["quaternion_wxyz"];
-    if (!jq.is_array() || jq.size() != 4) throw Invalid(where + ": quaternion_wxyz needs 4 numbers");
+    if (!jq.is_array() || jq.size() != 4)
+      throw Invalid(where + ": quaternion_wxyz needs 4 numbers");
     q = Eigen::Quaterniond(jq[0].get<double>(), jq[1].get<double>(), jq[2].get<double>(),
                            jq[3].get<double>());
     if (!std::isfinite(q.norm()) || q.norm() < 1e-9) throw Invalid(where + ": zero quaternion");
@@ -110,11 +112,13 @@ Part parse_part(const json& jp, double scale, const std::filesystem::path& dir, 
     }
   }
   if (jp.contains("symmetry")) {
-    if (!jp["symmetry"].is_string()) throw Invalid(where + ": malformed \"symmetry\" (not a string)");
+    if (!jp["symmetry"].is_string())
+      throw Invalid(where + ": malformed \"symmetry\" (not a string)");
     p.symmetry = jp["symmetry"].get<std::string>();
   }
   std::string mesh_error;
-  if (!load_mesh(p.mesh_path, scale, &p.mesh, &mesh_error)) throw Invalid(where + ": " + mesh_error);
+  if (!load_mesh(p.mesh_path, scale, &p.mesh, &mesh_error))
+    throw Invalid(where + ": " + mesh_error);
   return p;
 }
 
@@ -220,7 +224,8 @@ bool save_assembly(const Assembly& m, const std::string& path, std::string* erro
     if (!p.features.empty()) jp["features"] = p.features;
     if (!p.human_steps.empty()) {
       jp["human_steps"] = nlohmann::ordered_json::array();
-      for (const HumanStep& s : p.human_steps) jp["human_steps"].push_back({{"verb", s.verb}, {"text", s.text}});
+      for (const HumanStep& s : p.human_steps)
+        jp["human_steps"].push_back({{"verb", s.verb}, {"text", s.text}});
     }
     if (!p.symmetry.empty()) jp["symmetry"] = p.symmetry;
     j["parts"].push_back(jp);

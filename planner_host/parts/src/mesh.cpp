@@ -47,7 +47,8 @@ Box bounding_box(const Points& pts) {
 void append_mesh(TriangleMesh& into, const TriangleMesh& other, const Similarity& pose) {
   const auto base = static_cast<std::uint32_t>(into.vertices.size());
   for (const auto& v : other.vertices) into.vertices.push_back(pose.apply(v));
-  for (const auto& f : other.triangles) into.triangles.push_back({f[0] + base, f[1] + base, f[2] + base});
+  for (const auto& f : other.triangles)
+    into.triangles.push_back({f[0] + base, f[1] + base, f[2] + base});
 }
 
 TriangleMesh make_box(const Eigen::Vector3d& size) {

@@ -84,8 +84,8 @@ bool robot_pose(const std::string& path) {
     std::printf("consumer: tool point %.3f m from the base, reach %.3f m\n", reach, model.reach_m);
     return false;
   }
-  std::printf("consumer: %s, tool point %.3f m from the base at zero posture\n",
-              model.name.c_str(), reach);
+  std::printf("consumer: %s, tool point %.3f m from the base at zero posture\n", model.name.c_str(),
+              reach);
   return true;
 }
 

@@ -38,7 +38,8 @@ struct Box2 {  // axis-aligned in x and y (z ignored), cell frame, m
 // The nearest tracked sphere centre to the control point's region (box), m; 1e9 when nobody is
 // tracked. Centres only: the spheres' safety padding (up to 0.5 m for inferred joints) would
 // keep a worker waiting a step away "near" for ever.
-[[nodiscard]] double nearest_human_m(const protocol::HumanSpheres& hs, const ControlPointConfig& cp);
+[[nodiscard]] double nearest_human_m(const protocol::HumanSpheres& hs,
+                                     const ControlPointConfig& cp);
 
 // A closed top-view rectangle for the display.
 [[nodiscard]] display::Polyline2 rect(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);

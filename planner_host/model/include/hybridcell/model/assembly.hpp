@@ -18,15 +18,16 @@ struct HumanStep {
 };
 
 struct Part {
-  std::string name;                                       // unique within the assembly, not empty
-  std::string mesh_file;                                  // as written in the manifest
-  std::string mesh_path;                                  // mesh_file resolved against the manifest's folder
+  std::string name;       // unique within the assembly, not empty
+  std::string mesh_file;  // as written in the manifest
+  std::string mesh_path;  // mesh_file resolved against the manifest's folder
   Eigen::Isometry3d pose{Eigen::Isometry3d::Identity()};  // assembled pose, m
   bool in_product{true};                                  // false: a bin look-alike, never planned
   std::map<std::string, std::string> features;  // human-visible traits, e.g. blades -> "12"
   std::vector<HumanStep> human_steps;           // finishing steps after the robot places the part
-  std::string symmetry;  // as written, e.g. "cyclic:12:0,0,1:flip"; empty: not stated (parts parses it)
-  Mesh mesh;             // m, part frame
+  std::string
+      symmetry;  // as written, e.g. "cyclic:12:0,0,1:flip"; empty: not stated (parts parses it)
+  Mesh mesh;     // m, part frame
 };
 
 // Settings the manifest carries for the assembly planner (planning::config_from reads them).

@@ -23,17 +23,20 @@ namespace hybridcell::model {
 // false, leaves *out untouched (nothing half-loaded escapes) and sets *error to a text naming the
 // file, the part where there is one, and the problem:
 //   "cannot open manifest <path>", "<path>: not valid JSON: ...",
-//   "<path>: 'format' must be \"hybridcell-assembly/1\"", "<path>: 'units' must be \"m\" or \"mm\"...",
+//   "<path>: 'format' must be \"hybridcell-assembly/1\"", "<path>: 'units' must be \"m\" or
+//   \"mm\"...",
 //   "<path>: 'parts' must be a non-empty array", "<path>: duplicate part name '<name>'",
 //   "<path>: base '<name>' is not a part" / "is not in the product",
 //   "<path>: part '<name>': <mesh error>" (load_mesh's text), a bad pose, tolerance or budget,
 //   "<path>: wrong type in manifest: ..." for a key of the wrong JSON type.
 // On true, every part has a non-empty unique name, a finite pose and a non-empty mesh;
 // tolerances and budgets are > 0 and initial_k >= 1. Cost: the manifest plus its meshes.
-[[nodiscard]] bool load_assembly(const std::string& manifest_path, Assembly* out, std::string* error);
+[[nodiscard]] bool load_assembly(const std::string& manifest_path, Assembly* out,
+                                 std::string* error);
 
 // Writes the manifest JSON (not the meshes) in metres, each part's "symmetry" when it is set.
 // Returns false with *error = "cannot write manifest <path>" on an I/O failure.
-[[nodiscard]] bool save_assembly(const Assembly& assembly, const std::string& path, std::string* error);
+[[nodiscard]] bool save_assembly(const Assembly& assembly, const std::string& path,
+                                 std::string* error);
 
 }  // namespace hybridcell::model

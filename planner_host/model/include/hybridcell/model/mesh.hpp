@@ -17,7 +17,7 @@ using Triangle = std::array<std::uint32_t, 3>;
 
 struct Mesh {
   std::vector<Eigen::Vector3d> vertices;  // m, in the part's own frame
-  std::vector<Triangle> triangles;        // indices into vertices, counter-clockwise seen from outside
+  std::vector<Triangle> triangles;  // indices into vertices, counter-clockwise seen from outside
 
   [[nodiscard]] bool empty() const { return triangles.empty(); }
   // Appends another mesh (vertex indices are shifted). Cost O(size of other).
@@ -57,6 +57,7 @@ struct Bounds {
 // a non-finite vertex ("vertex <i> is not finite"), or no triangle with area ("mesh has no
 // triangles with area"). On true, every vertex is finite and every index is in range.
 // Cost: the file's size, plus O(v log v) for the join.
-[[nodiscard]] bool load_mesh(const std::string& path, double unit_scale, Mesh* out, std::string* error);
+[[nodiscard]] bool load_mesh(const std::string& path, double unit_scale, Mesh* out,
+                             std::string* error);
 
 }  // namespace hybridcell::model

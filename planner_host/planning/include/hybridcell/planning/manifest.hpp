@@ -1,6 +1,7 @@
 // The assembly manifest as the planner sees it: the assembly model's types (hybridcell/model,
 // loaded once by model::load_assembly) under planning's names, and ManifestError, which the
-// planner throws for an assembly it cannot plan. The file format is in hybridcell/model/manifest.hpp.
+// planner throws for an assembly it cannot plan. The file format is in
+// hybridcell/model/manifest.hpp.
 #pragma once
 
 #include "hybridcell/model/manifest.hpp"

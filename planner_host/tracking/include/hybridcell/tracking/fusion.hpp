@@ -155,7 +155,8 @@ class HumanTracker {
   // add_frame's three steps: the frame's admission (its sensor slot, or a refusal), its bodies
   // in the cell frame (those with at least min_joints tracked joints), and their greedy
   // association with the tracks (apply, or spawn a new track).
-  FrameStatus admit(const hw::SkeletonFrame& frame, double t_s, double now_s, std::size_t* slot) const;
+  FrameStatus admit(const hw::SkeletonFrame& frame, double t_s, double now_s,
+                    std::size_t* slot) const;
   std::size_t measure(const hw::SkeletonFrame& frame, std::size_t slot,
                       std::array<Measured, hw::kMaxBodiesPerFrame>* bodies) const;
   void associate(const std::array<Measured, hw::kMaxBodiesPerFrame>& bodies, std::size_t body_count,
