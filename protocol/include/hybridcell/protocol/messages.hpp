@@ -89,31 +89,31 @@ inline constexpr std::uint8_t kSafetyModeCount = 4;
 // Bits of SafetyStatus::reasons: every cause currently holding the robot below RUN.
 enum SafetyReason : std::uint32_t {
   kReasonNone = 0,
-  kReasonSeparation = 1u << 0,       // a human is inside the required separation
-  kReasonNoHumanData = 1u << 1,      // no HumanSpheres accepted yet
-  kReasonHumanDataStale = 1u << 2,   // HumanSpheres captured longer ago than the watchdog, or
-                                     // captured in the future of safety_mcu's clock, or none
-                                     // received for the watchdog (monotonic clock)
-  kReasonTrackingLost = 1u << 3,     // host reports a lost or implausible track
-  kReasonRejectedFrames = 1u << 4,   // repeated rejected frames (latched FAULT)
-  kReasonFieldbus = 1u << 5,         // robot link read/write failed or timed out
-  kReasonOverrun = 1u << 6,          // consecutive cycle overruns
-  kReasonRobotState = 1u << 7,       // robot state absurd or outside limits
-  kReasonHoldTime = 1u << 8,         // separation clear, waiting for the hold time
-  kReasonResetRequired = 1u << 9,    // FAULT latched, waiting for a reset edge
-  kReasonStartup = 1u << 10,         // not yet fully started
+  kReasonSeparation = 1u << 0,          // a human is inside the required separation
+  kReasonNoHumanData = 1u << 1,         // no HumanSpheres accepted yet
+  kReasonHumanDataStale = 1u << 2,      // HumanSpheres captured longer ago than the watchdog, or
+                                        // captured in the future of safety_mcu's clock, or none
+                                        // received for the watchdog (monotonic clock)
+  kReasonTrackingLost = 1u << 3,        // host reports a lost or implausible track
+  kReasonRejectedFrames = 1u << 4,      // repeated rejected frames (latched FAULT)
+  kReasonFieldbus = 1u << 5,            // robot link read/write failed or timed out
+  kReasonOverrun = 1u << 6,             // consecutive cycle overruns
+  kReasonRobotState = 1u << 7,          // robot state absurd or outside limits
+  kReasonHoldTime = 1u << 8,            // separation clear, waiting for the hold time
+  kReasonResetRequired = 1u << 9,       // FAULT latched, waiting for a reset edge
+  kReasonStartup = 1u << 10,            // not yet fully started
   kReasonControllerStopped = 1u << 11,  // the controller braked to drives-off on its own
                                         // (its watchdog, an emergency stop): latched FAULT
-  kReasonStartRequired = 1u << 12,   // reset done: waiting for the separate start command
-  kReasonHumanImplausible = 1u << 13,  // a tracked person is no plausible body (too few
-                                       // spheres, larger than a body, faster than a human)
-  kReasonStopIneffective = 1u << 14,  // a commanded stop was not obeyed (no echo, no stop state,
-                                      // faster than the braking envelope): latched FAULT, and
-                                      // the hardwired stop output opens
-  kReasonSpeedMismatch = 1u << 15,    // reported joint speeds disagree with the motion of the
-                                      // positions: latched FAULT
-  kReasonSpeedNotReduced = 1u << 16,  // speed scaling: the robot is faster than the lowered
-                                      // override allows once it must be in force: STOP
+  kReasonStartRequired = 1u << 12,      // reset done: waiting for the separate start command
+  kReasonHumanImplausible = 1u << 13,   // a tracked person is no plausible body (too few
+                                        // spheres, larger than a body, faster than a human)
+  kReasonStopIneffective = 1u << 14,    // a commanded stop was not obeyed (no echo, no stop state,
+                                        // faster than the braking envelope): latched FAULT, and
+                                        // the hardwired stop output opens
+  kReasonSpeedMismatch = 1u << 15,      // reported joint speeds disagree with the motion of the
+                                        // positions: latched FAULT
+  kReasonSpeedNotReduced = 1u << 16,    // speed scaling: the robot is faster than the lowered
+                                        // override allows once it must be in force: STOP
 };
 
 // Counters are monotonic since safety_mcu start and wrap at 2^32.
