@@ -128,8 +128,13 @@ RowResult run_row(CellRig& rig, const RowPlan& plan) {
     ModeEvent left{};
     if (!settle_in_run(rig, plan.settle_ms, plan.require_released, &r.error, &left)) {
       if (!r.error.empty()) return r;
-      // Out of RUN before any fault was injected: only a stall of the machine may do that.
-      CHECK_TRUE_TEXT(left.t_us == 0 || load_fault(left),
+      // Out of RUN before any fault was injected: only a stall of the machine may do that, a
+      // stall's FAULT, or the watchdog's STOP when the host's data went stale (a tracker still
+      // restarting after the previous attempt, or stalled by the load).
+      const bool stale_stop =
+          left.mode == "STOP" &&
+          (left.reasons & ~(protocol::kReasonHumanDataStale | protocol::kReasonHoldTime)) == 0;
+      CHECK_TRUE_TEXT(left.t_us == 0 || load_fault(left) || stale_stop,
                       "the cell left RUN before the injection, and not for a stall");
       ++r.early_stalls;
       continue;

@@ -208,7 +208,23 @@ TEST(HostFaults, FrozenKinectsMakeTheWorkerImplausibleAndStopWithinTheRepeatBoun
     CHECK_TRUE_TEXT(frozen != 0, "sim_kinects logged no freeze");
     if (load_fault(e)) return stall_sample(rig, a, 1500);
     CHECK_EQUAL(std::string("STOP"), e.mode);
-    CHECK_TRUE_TEXT(e.reasons & protocol::kReasonTrackingLost, "STOP, but not for an implausible track");
+    if ((e.reasons & protocol::kReasonTrackingLost) == 0) {
+      // The tracker stalled on the loaded machine before the third repeat reached safety_mcu:
+      // the data went stale first and the watchdog stopped the robot, the required reaction to
+      // that stall (CI, 2026-12-24). Checked: only the watchdog's causes, and kuka_sim braked.
+      constexpr std::uint32_t kWatchdogOnly =
+          protocol::kReasonHumanDataStale | protocol::kReasonHoldTime;
+      CHECK_TRUE_TEXT((e.reasons & ~kWatchdogOnly) == 0,
+                      "STOP, neither for an implausible track nor for stale data");
+      CHECK_TRUE_TEXT(rig.robot_stop_after(a.t0_us).t_us != 0,
+                      "a watchdog STOP, but kuka_sim logged no stop");
+      std::printf(
+          "Kinects frozen: the data went stale before the repeats were refused (a stall)\n");
+      Sample s;
+      s.outcome = Outcome::kStall;
+      s.pause_ms = 1500;
+      return s;
+    }
     // kuka_sim's own watchdog braked before the freeze (a stall of safety_mcu): checked a stall.
     if (robot_stop_at(rig.robot(), frozen) != "none") return stall_sample(rig, a, 1500);
     const RobotEvent r = rig.robot_stop_after(a.t0_us);
