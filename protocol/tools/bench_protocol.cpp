@@ -30,7 +30,7 @@ struct Result {
 };
 
 Result run(long frames, const Key& key) {
-  const HumanSpheres msg = sample_spheres(4, 32, 1);
+  HumanSpheres msg = sample_spheres(4, 32, 1);
   CheckerConfig cc;
   cc.expected_source_id = kHostId;
   cc.own_id = kSafetyId;
@@ -48,6 +48,10 @@ Result run(long frames, const Key& key) {
   for (long i = 0; i < frames; ++i) {
     h.sequence = static_cast<std::uint32_t>(i + 1);
     h.timestamp_us = 1'000'000 + static_cast<std::uint64_t>(i);
+    // Captured 1 ms before it is sent: the checker refuses a capture later than the send time
+    // (+1 ms) or more than 250 ms before it (protocol v2, issue 18), so a bench frame without a
+    // plausible capture time measured the rejection path only.
+    msg.capture_time_us = h.timestamp_us - 1000;
     std::size_t n = 0;
     const std::uint64_t t0 = now_ns();
     const DecodeStatus es = encode(h, msg, key, buf, &n);
