@@ -8,9 +8,12 @@
 #
 # Usage: scripts/demo_full_cell.sh [--build DIR] [--scenario all|1|2|3|4|none] [--start-after PART]
 #                                  [--headless] [--timeout S] [--link-errors N] [--work DIR] [--hw]
+#                                  [--safety KEY=VALUE]...
 #   --headless  do not open a browser (the display is served either way; its URL is printed)
 #   --work DIR  keep the work files (logs, traces, event log) in DIR instead of a new /tmp folder;
 #               DIR/result then holds "host=RC verify=RC replay=RC" (tests/integration read it)
+#   --safety KEY=VALUE  sets one key of safety_mcu's configuration for this run (e.g. mode=bimodal;
+#               keys and values: docs/safety.md "Configuration"); may be given more than once
 #   --hw        real hardware: only planner_host, with config/cell/jet_engine_hw.json (OpenNI2
 #               depth sensors, the KR C4's motion channel, the real safety_mcu); no simulators.
 # Exit status: 0 assembly complete, ground truth held and the replay matched; 1 otherwise.
@@ -21,6 +24,7 @@ build=$root/build scenario=all start_after="" headless=0 timeout=600 hw=0 work=
 # cycles were measured under load; safety_mcu judges up to 7 from the last good state and adds
 # the 28 ms to its reaction time (docs/safety.md, "Tolerated link errors").
 link_errors=8
+safety_set=()
 while (($#)); do
   case $1 in
     --build) build=$2; shift ;;
@@ -30,6 +34,7 @@ while (($#)); do
     --timeout) timeout=$2; shift ;;
     --link-errors) link_errors=$2; shift ;;
     --work) work=$2; shift ;;
+    --safety) safety_set+=("$2"); shift ;;
     --hw) hw=1 ;;
     *) echo "demo_full_cell: unknown option $1" >&2; exit 2 ;;
   esac
@@ -51,7 +56,7 @@ base=$(free_port_base 7) || exit 1
 modbus=$base motion=$((base + 1)) mcu=$((base + 2)) host=$((base + 3)) skel=$((base + 4)) scan=$((base + 5))
 display=$((base + 6))
 hc_safety_mcu_conf "$work" "$mcu" "$host" "$modbus" "1.9 0 0.8" \
-  "max_consecutive_link_errors=$link_errors"
+  "max_consecutive_link_errors=$link_errors" "${safety_set[@]}"
 config=$root/config/cell/jet_engine_sim.json
 after=()
 [[ -n "$start_after" ]] && after=(--start-after "$start_after")

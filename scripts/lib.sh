@@ -27,6 +27,12 @@ hc_end_pids() {
 # KR 6 R900 sixx, that key, the ports, the robot base at BASE_XYZ turned 180° about z, safety_mcu
 # on the core scripts/quiet_cpu.sh names (exit 2 with its message when it names none), and each
 # KEY=VALUE as "KEY = VALUE".
+# Two product defaults are off in the simulated cell unless a KEY=VALUE turns them on: the
+# payload sweep without a plan (max_payload_m) and the plan-deviation pad
+# (plan_deviation_by_acceleration). The simulated worker waits where only the bare gripper on its
+# planned path clears the separation; with both on (and the held part declared) the full assembly
+# stalled (docs/safety.md "Payload"; again 2026-12-24 in mode = scaling on a loaded VM: 2 of 11
+# parts in 600 s, the worker waiting 0.66 m from the held part). A real cell keeps both on.
 hc_safety_mcu_conf() {
   local work=$1 mcu=$2 host=$3 modbus=$4 base_xyz=$5 rt_cpu kv
   shift 5
@@ -40,7 +46,7 @@ hc_safety_mcu_conf() {
               -e "s|^robot_base.position_m = .*|robot_base.position_m = $base_xyz|"
               -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|"
               -e "s|^cpu = .*|cpu = $rt_cpu  # scripts/quiet_cpu.sh|")
-  for kv; do args+=(-e "s|^${kv%%=*} = .*|${kv%%=*} = ${kv#*=}|"); done
+  for kv in max_payload_m=0 plan_deviation_by_acceleration=false "$@"; do args+=(-e "s|^${kv%%=*} = .*|${kv%%=*} = ${kv#*=}|"); done
   sed "${args[@]}" "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
 }
 
