@@ -106,6 +106,7 @@ void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, 
       });
   h->station = std::make_unique<PartsStation>(config, *h->assembly, temp_dir);
   h->robot = std::make_unique<RobotDriver>(config, *h->assembly, h->safety.get());
+  h->robot->set_people([tracker = h->tracker.get()] { return tracker->latest(); });
   h->tracker->start();
 }
 

@@ -9,6 +9,7 @@
 #include "hybridcell/motion/cell_layout.hpp"
 #include "hybridcell/motion/cell_scene.hpp"
 #include "hybridcell/motion/motion_planner.hpp"
+#include "hybridcell/motion/person_clearance.hpp"
 #include "hybridcell/motion/plan_tracker.hpp"
 #include "hybridcell/motion/robot_plan_window.hpp"
 #include "hybridcell/safety/kinematics.hpp"
@@ -22,6 +23,8 @@ constexpr std::uint32_t kJobsPerTransfer = 5;
 // A measured progress older than this is not extrapolated further (PlanTracker extrapolates at
 // most 0.1 s); the path-rate model takes over.
 constexpr std::uint64_t kMeasuredFreshUs = 100'000;
+// A waiting stretch is re-judged this often (a path_clearance costs about 0.5 ms).
+constexpr std::uint64_t kGateRecheckUs = 100'000;
 
 Eigen::Isometry3d to_iso(const display::Pose& p) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -59,6 +62,15 @@ struct RobotDriver::Impl {
   // over the path-rate model above, which only fills in while no fresh sample is there.
   motion::PlanTracker tracker;
   std::uint64_t measured_us = 0;  // 0: no sample for this transfer yet
+  // The stretches sent so far: jobs [0, next_job) are with the controller, and the path clock
+  // never runs past the end of the last of them (sent_end_s) while the rest waits.
+  std::size_t next_job = 0;
+  std::size_t done_jobs = 0;
+  double sent_end_s = 0;
+  std::function<protocol::HumanSpheres()> people;
+  motion::PersonPredictor predictor;
+  motion::JobGate gate;
+  std::uint64_t next_gate_us = 0;
   std::atomic<bool> stop{false};
   std::thread thread;
 
@@ -111,21 +123,69 @@ struct RobotDriver::Impl {
     std::printf("planner_host: level=info robot=planned part=\"%s\" jobs=%zu duration_s=%.2f planning_s=%.3f\n",
                 r.part.c_str(), plan.jobs.size(), plan.path.duration_s(), plan.planning_time_s);
     std::fflush(stdout);
-    for (const hw::MotionJob& j : plan.jobs) {
-      if (client.send(j) != hw::MotionStatusCode::kOk) {
-        active = true;
-        fail("cannot send the motion job: " + client.last_error());
-        return;
-      }
-    }
     active = true;
     progress_s = 0;
     path_rate = 0;
     tracker = motion::PlanTracker();
     tracker.reset(&plan.path);
     measured_us = 0;
+    next_job = done_jobs = 0;
+    sent_end_s = 0;
+    gate.reset();
+    next_gate_us = 0;
     ++plan_id;
-    set_status("moving " + r.part);
+    advance(tracking::monotonic_us());
+  }
+
+  // Sends the next stretch of the transfer once the one before it is done and the people let
+  // it start (the class comment). Jobs are sent all at once when the plan is not the usual five.
+  void advance(std::uint64_t now_us) {
+    if (!active || next_job >= plan.jobs.size() || next_job > done_jobs) return;
+    const bool five =
+        plan.jobs.size() == kJobsPerTransfer && plan.job_end_s.size() == kJobsPerTransfer;
+    const std::size_t end = !five ? plan.jobs.size() : next_job == 0 ? 2 : plan.jobs.size();
+    if (config.avoid_people && people && five) {
+      if (now_us < next_gate_us) return;
+      next_gate_us = now_us + kGateRecheckUs;
+      predictor.update(people(), now_us);
+      const double from = next_job == 0 ? 0.0 : plan.job_end_s[next_job - 1];
+      const motion::PathClearance c = motion::path_clearance(
+          robot, plan.path, from, plan.job_end_s[end - 1], predictor.spheres(), predictor.config());
+      const bool was_waiting = gate.waiting();
+      const double now_s = static_cast<double>(now_us) * 1e-6;
+      const double waited = gate.waited_s(now_s);
+      const char* stretch = next_job == 0 ? "pick" : "place";
+      if (!gate.may_start(c, now_s)) {
+        if (!was_waiting) {
+          std::printf(
+              "planner_host: level=info robot=waits part=\"%s\" stretch=%s clearance_m=%.2f "
+              "at_path_s=%.2f "
+              "reason=\"a person is in the way of the %s\"\n",
+              part.c_str(), stretch, c.clearance_m, c.at_path_s, stretch);
+          std::fflush(stdout);
+          set_status("waiting: a person is in the way of the " + std::string(stretch) + " of " +
+                     part);
+        }
+        return;
+      }
+      if (was_waiting) {
+        std::printf(
+            "planner_host: level=info robot=goes part=\"%s\" stretch=%s waited_s=%.2f "
+            "clearance_m=%.2f "
+            "total_waited_s=%.1f\n",
+            part.c_str(), stretch, waited, c.clearance_m, gate.total_waited_s());
+        std::fflush(stdout);
+      }
+    }
+    for (std::size_t k = next_job; k < end; ++k) {
+      if (client.send(plan.jobs[k]) != hw::MotionStatusCode::kOk) {
+        fail("cannot send the motion job: " + client.last_error());
+        return;
+      }
+    }
+    next_job = end;
+    sent_end_s = plan.job_end_s.empty() ? plan.path.duration_s() : plan.job_end_s[end - 1];
+    set_status("moving " + part);
   }
 
   void on_status(const hw::MotionStatus& s) {
@@ -141,6 +201,7 @@ struct RobotDriver::Impl {
       }
     } else if (s.state == hw::JobState::kDone) {
       progress_s = plan.job_end_s[k];
+      done_jobs = std::max(done_jobs, k + 1);
       {
         std::lock_guard<std::mutex> lock(mutex);
         for (std::size_t j = 0; j < s.joint_count && j < q.size(); ++j) q[j] = s.q[j];
@@ -241,16 +302,17 @@ struct RobotDriver::Impl {
         }
         // The controller ramps its path rate towards what safety_mcu allows, not in one step.
         const double step = dt / config.timings.controller_ramp_s;
-        path_rate = target > path_rate ? std::min(target, path_rate + step) : std::max(target, path_rate - step);
-        const double end = plan.job_end_s.empty() ? 0 : plan.job_end_s.back();
+        path_rate = target > path_rate ? std::min(target, path_rate + step)
+                                       : std::max(target, path_rate - step);
         const bool measured = measured_us != 0 && tracking::monotonic_us() - measured_us < kMeasuredFreshUs;
-        if (!measured) progress_s = std::min(end, progress_s + path_rate * dt);
+        if (!measured) progress_s = std::min(sent_end_s, progress_s + path_rate * dt);
         hw::JointArray qn{};
         if (plan.path.sample(progress_s, &qn)) {
           std::lock_guard<std::mutex> lock(mutex);
           q = qn;
         }
       }
+      if (active) advance(tracking::monotonic_us());
       if (clock::now() >= next_plan) {
         next_plan = clock::now() + std::chrono::duration_cast<clock::duration>(plan_period);
         send_plan(tracking::monotonic_us());
@@ -278,6 +340,10 @@ RobotDriver::RobotDriver(const CellConfig& config, const planning::Manifest& man
 RobotDriver::~RobotDriver() {
   impl_->stop = true;
   if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+void RobotDriver::set_people(std::function<protocol::HumanSpheres()> latest) {
+  impl_->people = std::move(latest);
 }
 
 void RobotDriver::start() {

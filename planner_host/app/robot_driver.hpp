@@ -8,6 +8,10 @@
 // driver advances the path clock while safety_mcu reports RUN (scaled by the override in SLOW)
 // and holds it in STOP/FAULT; every job start re-synchronises it. A plan that drifts from the
 // robot's measured posture makes safety_mcu fall back to its worst-case roll-out (safe, slower).
+// People (issue 21 §3): a transfer is sent in two stretches, to the pick (jobs 1-2) and to the
+// place and home (jobs 3-5); each starts only while the tracked people, predicted ahead, keep
+// GateConfig::min_clearance_m from it, else the robot waits at rest (home, or the grasp) for at
+// most GateConfig::max_wait_s and then goes, leaving the person to safety_mcu.
 // Failures (no path, unreachable, job aborted or rejected, controller gone) become kRobotFailed
 // events with the reason; the robot is not sent anything after a failure until the next request.
 #pragma once
@@ -15,6 +19,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -25,6 +30,7 @@
 #include "hybridcell/cell/cell_flow.hpp"
 #include "hybridcell/hw/motion_job.hpp"
 #include "hybridcell/planning/manifest.hpp"
+#include "hybridcell/protocol/messages.hpp"
 
 namespace hybridcell::cell {
 
@@ -44,6 +50,10 @@ class RobotDriver {
   RobotDriver(const RobotDriver&) = delete;
   RobotDriver& operator=(const RobotDriver&) = delete;
 
+  // Where the tracked people are (the tracker's latest spheres), read by the driver's thread
+  // while it decides whether a stretch of a transfer may start (CellConfig::avoid_people). Set
+  // before start(); without it every stretch starts at once.
+  void set_people(std::function<protocol::HumanSpheres()> latest);
   void start();
   void submit(const RobotRequest& request);
   [[nodiscard]] std::vector<RobotEvent> take_events();

@@ -14,7 +14,7 @@ hc_target_options_relaxed(hc_motion_ompl)
 
 add_library(hc_motion STATIC src/cell_layout.cpp src/cell_scene.cpp src/ik.cpp src/motion_planner.cpp
                              src/transfer.cpp src/timed_path.cpp src/robot_plan_window.cpp
-                             src/plan_tracker.cpp
+                             src/plan_tracker.cpp src/person_clearance.cpp
                              $<TARGET_OBJECTS:hc_motion_ompl>)
 add_library(hybridcell::motion ALIAS hc_motion)
 target_include_directories(hc_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

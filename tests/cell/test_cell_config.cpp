@@ -183,3 +183,11 @@ TEST(CellConfig, RefusesACountThatIsNotAWholeNumber) {
   j["control_points"][0]["decision"]["agree_scans"] = 1.5;
   STRCMP_CONTAINS("control_points[0].decision.agree_scans: must be a whole number", error_of(j).c_str());
 }
+
+TEST(CellConfig, AvoidsPeopleUnlessTheCellFileSwitchesItOffAndRefusesAnyOtherWord) {
+  CHECK(load_cell_config(kSim).avoid_people);
+  auto j = shipped();
+  j["robot"]["avoid_people"] = "maybe";
+  STRCMP_CONTAINS("robot.avoid_people must be \"on\" or \"off\", got \"maybe\"",
+                  error_of(j).c_str());
+}

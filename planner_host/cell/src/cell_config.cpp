@@ -187,6 +187,12 @@ CellConfig parse_cell_config(const std::string& text, const std::string& origin)
     throw CellConfigError(origin + ": robot.declare_payload must be \"on\" or \"off\", got \"" + payload + "\"");
   }
   c.declare_payload = payload == "on";
+  const std::string avoid = r.string_or(robot, "robot", "avoid_people", "on");
+  if (avoid != "on" && avoid != "off") {
+    throw CellConfigError(origin + ": robot.avoid_people must be \"on\" or \"off\", got \"" +
+                          avoid + "\"");
+  }
+  c.avoid_people = avoid == "on";
   if (c.robot_kind != "kuka_sim" && c.robot_kind != "kuka_krc4") {
     r.fail("robot.controller", "must be \"kuka_sim\" or \"kuka_krc4\", got \"" + c.robot_kind + "\"");
   }

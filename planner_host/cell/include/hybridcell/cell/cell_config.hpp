@@ -105,6 +105,11 @@ struct CellConfig {
   // declared; the simulated cell's worker stands where only the bare gripper clears (issue 21
   // reworks that), so the shipped cells keep it off.
   bool declare_payload = false;
+  // robot.avoid_people "on" (default): the robot driver starts a stretch of a transfer (to the
+  // pick, then to the place) only while the tracked people, predicted ahead, are clear of it
+  // (planner_host/motion person_clearance.hpp), waiting at most a limit; "off": it starts at
+  // once and leaves every person to safety_mcu's slowing and stops.
+  bool avoid_people = true;
   CellTimings timings;
 };
 
