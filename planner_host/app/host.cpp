@@ -174,7 +174,29 @@ struct LoopState {
   std::string last_cp2;
   double complete_at = -1, last_publish = 0;
   std::string last_json;
+  // Where the robot's time went (issue 21's side-by-side figures), summed over the loop's turns.
+  double last_t = -1;
+  double robot_pending_s = 0;   // a robot job was pending (CellFlow::robot_busy)
+  double robot_blocked_s = 0;   // ... and safety_mcu reported STOP or FAULT
+  double reduced_s = 0;         // ... and it reported SLOW (a lowered override)
+  double reduced_lambda_s = 0;  // the integral of the override fraction over reduced_s
 };
+
+// Adds the time since the last turn to the robot's time accounts (status `status`, if any).
+void account_robot_time(LoopState& st, const CellFlow& flow, const protocol::SafetyStatus* status,
+                        double t) {
+  const double dt = st.last_t < 0 ? 0.0 : t - st.last_t;
+  st.last_t = t;
+  if (!flow.robot_busy() || !(dt > 0)) return;
+  st.robot_pending_s += dt;
+  if (status == nullptr || status->mode == protocol::SafetyMode::kStop ||
+      status->mode == protocol::SafetyMode::kFault) {
+    st.robot_blocked_s += dt;
+  } else if (status->mode == protocol::SafetyMode::kSlow) {
+    st.reduced_s += dt;
+    st.reduced_lambda_s += dt * status->speed_override_pct / 100.0;
+  }
+}
 
 // safety_mcu's status: a mode change is an input; silence over 0.5 s reads as STOP. Returns
 // what the display shows of it.
@@ -276,7 +298,8 @@ void publish_display(Host& h, const CellConfig& config, const CellFlow& flow,
   }
 }
 
-void print_summary(const Host& h, const CellFlow& flow, const HostOptions& o, double t0) {
+void print_summary(const Host& h, const CellFlow& flow, const HostOptions& o, const LoopState& ls,
+                   double t0) {
   const CellFlow::Stats st = flow.stats();
   const auto tc = h.tracker->counters();
   nlohmann::json summary = {
@@ -290,6 +313,11 @@ void print_summary(const Host& h, const CellFlow& flow, const HostOptions& o, do
         {"improvement", st.deviations_improvement},
         {"adjustment", st.deviations_adjustment}}},
       {"robot_failures", st.robot_failures},
+      {"robot",
+       {{"pending_s", ls.robot_pending_s},
+        {"blocked_s", ls.robot_blocked_s},
+        {"reduced_s", ls.reduced_s},
+        {"mean_reduced_fraction", ls.reduced_s > 0 ? ls.reduced_lambda_s / ls.reduced_s : 1.0}}},
       {"scans", h.station->scans()},
       {"tracker", {{"frames", tc.frames}, {"refused", tc.refused}, {"published", tc.published}}},
       {"scenario", o.scenario},
@@ -352,6 +380,11 @@ int run_host(const CellConfig& config, const HostOptions& o) {
     poll_robot(h, feed);
     poll_confirmations(h, feed);
     const display::SafetyView sv = poll_safety(h, st, feed, t);
+    {
+      const auto reading = h.safety->latest();
+      const bool fresh = reading && tracking::monotonic_us() - reading->received_us < 500'000;
+      account_robot_time(st, flow, fresh ? &reading->status : nullptr, t);
+    }
     const protocol::HumanSpheres hs = h.tracker->latest();
     poll_tracking(hs, table, st, feed, t);
     CellInput tick;
@@ -372,7 +405,7 @@ int run_host(const CellConfig& config, const HostOptions& o) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  print_summary(h, flow, o, t0);
+  print_summary(h, flow, o, st, t0);
   h.robot.reset();
   h.station.reset();
   h.tracker.reset();
