@@ -14,6 +14,7 @@ SAFETY_PACKAGES=(
   libeigen3-dev       # safety core geometry and kinematics
   libsodium-dev       # HMAC-SHA256 on the host <-> safety_mcu channel
   libmodbus-dev       # Modbus TCP robot link and kuka_sim's server
+  libexpat1-dev       # kuka_sim reads the EthernetKRL channel file (kuka/EthernetKRL/HcJobs.xml)
   libcpputest-dev     # unit and integration test suites
   libfcl-dev          # test oracle for the safety core's distance code; planner collision checks
   libccd-dev          # FCL's GJK/EPA backend

@@ -105,10 +105,11 @@ MotionStatusCode MotionClient::send_fault(const FaultRequest& f) {
 MotionStatusCode MotionClient::receive(int timeout_ms, MotionStatus* status) {
   const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
   for (;;) {
-    const std::size_t nl = buffer_.find('\n');
+    const std::size_t nl = message_length(buffer_);
     if (nl != std::string::npos) {
       const std::string line = buffer_.substr(0, nl);
-      buffer_.erase(0, nl + 1);
+      buffer_.erase(0, nl < buffer_.size() && buffer_[nl] == '\n' ? nl + 1 : nl);
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;  // blank line
       MotionJob job;
       FaultRequest fault;
       if (parse_message(line, &job, status, &fault, &last_error_) == MessageKind::kStatus) {

@@ -241,6 +241,15 @@ bool job_from(const Element& e, MotionJob* job, std::string* error) {
     }
     job->points.push_back(w);
   }
+  // n: the point count, which EthernetKRL needs to split its per-path value memory into jobs
+  // (kuka/README.md). Optional on input; when given it must match.
+  if (const std::string* n = e.attr("n"); n != nullptr) {
+    std::uint32_t count = 0;
+    if (!parse_u32(n, &count) || count != job->points.size()) {
+      return Reader::fail(error, "Job n=\"" + *n + "\" but " +
+                                     std::to_string(job->points.size()) + " Points");
+    }
+  }
   if (job->type != JobType::kAbort && job->points.empty()) {
     return Reader::fail(error, "a move/pick/place Job needs at least one Point");
   }
@@ -309,7 +318,7 @@ std::string encode_job(const MotionJob& job) {
       "<Job id=\"" + std::to_string(job.id) + "\" type=\"" + to_string(job.type) + "\"";
   if (!job.part.empty()) out += " part=\"" + escaped(job.part) + "\"";
   if (job.points.empty()) return out + "/>";
-  out += ">";
+  out += " n=\"" + std::to_string(job.points.size()) + "\">";
   for (const Waypoint& w : job.points) {
     out += "<Point q=\"" + joints_text(w.q, job.joint_count) + "\" speed=\"" +
            number_text(w.speed) + "\"/>";
@@ -321,6 +330,31 @@ std::string encode_status(const MotionStatus& s) {
   return "<Status job=\"" + std::to_string(s.job_id) + "\" state=\"" + to_string(s.state) +
          "\" gripper=\"" + (s.gripper_closed ? "closed" : "open") + "\" q=\"" +
          joints_text(s.q, s.joint_count) + "\" msg=\"" + escaped(s.message) + "\"/>";
+}
+
+std::size_t message_length(std::string_view buf) {
+  int depth = 0;
+  bool seen_element = false;
+  char quote = 0;
+  for (std::size_t i = 0; i < buf.size(); ++i) {
+    const char c = buf[i];
+    if (quote != 0) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '\n') return i;
+    if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '<') {
+      const bool closing = i + 1 < buf.size() && buf[i + 1] == '/';
+      depth += closing ? -1 : 1;
+      seen_element = true;
+    } else if (c == '>' && i > 0 && buf[i - 1] == '/') {
+      --depth;  // a self-closing element opened and closed
+    }
+    if (c == '>' && seen_element && depth <= 0) return i + 1;
+  }
+  return std::string_view::npos;
 }
 
 MessageKind parse_message(std::string_view text, MotionJob* job, MotionStatus* status,

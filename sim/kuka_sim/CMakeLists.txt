@@ -5,11 +5,14 @@ if(NOT TARGET hc_motion_channel)
 endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
+# The EthernetKRL configuration (kuka/EthernetKRL/HcJobs.xml) is read with expat.
+find_package(EXPAT REQUIRED)
 
 add_library(hc_kuka_sim
   src/braking_data.cpp
   src/controller_model.cpp
   src/controller_report.cpp
+  src/eki_config.cpp
   src/kuka_sim.cpp
   src/modbus_server.cpp
   src/can_port.cpp
@@ -17,11 +20,13 @@ add_library(hc_kuka_sim
 target_include_directories(hc_kuka_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(hc_kuka_sim PUBLIC hc_fieldbus hc_motion_channel hc_safety_core
-                                  PRIVATE PkgConfig::MODBUS)
+                                  PRIVATE PkgConfig::MODBUS EXPAT::EXPAT)
 hc_target_options(hc_kuka_sim)
 # The simulated robot's own braking data (not safety_mcu's stopping data).
 target_compile_definitions(hc_kuka_sim PRIVATE
-  HC_KUKA_SIM_BRAKING_FILE="${CMAKE_CURRENT_SOURCE_DIR}/data/kr6r900sixx_braking.txt")
+  HC_KUKA_SIM_BRAKING_FILE="${CMAKE_CURRENT_SOURCE_DIR}/data/kr6r900sixx_braking.txt"
+  # The controller's own channel file, shipped in kuka/: kuka_sim serves what the KR C4 loads.
+  HC_KUKA_SIM_EKI_FILE="${PROJECT_SOURCE_DIR}/kuka/EthernetKRL/HcJobs.xml")
 
 add_executable(kuka_sim src/main.cpp)
 target_compile_definitions(kuka_sim PRIVATE

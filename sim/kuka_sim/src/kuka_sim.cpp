@@ -124,7 +124,7 @@ bool KukaSim::start(std::string* error) {
   start_time_ = Clock::now();
   if ((config_.modbus_port >= 0 && !start_modbus(error)) ||
       (!config_.can_interface.empty() && !start_can(error)) ||
-      (config_.motion_port >= 0 && !start_motion(error))) {
+      (config_.motion_port != -1 && !start_motion(error))) {
     stop();
     return false;
   }

@@ -9,6 +9,8 @@
 //                 [--override-ramp-s S] (a lowered override ramps the path speed down by
 //                 100 % per S seconds; default 0.25)
 //                 [--x11-file FILE] (the hardwired safe stop input: "0" in FILE = STOP 0)
+//                 [--eki-config FILE] (the EthernetKRL channel file; default: the shipped
+//                 kuka/EthernetKRL/HcJobs.xml; its PORT unless --motion-port is given)
 #include <array>
 #include <cmath>
 #include <csignal>
@@ -65,7 +67,7 @@ int usage(const char* why) {
                "[--heartbeat-timeout-ms X] [--rt-priority P] [--log FILE|-] [--trace FILE] "
                "[--command-peer ADDR|any] [--unit-id N] [--initial-q Q1,Q2,... (rad)] "
                "[--braking FILE] [--brake-wear W (0..1]] [--slow-brake-factor F (>= 1)] "
-               "[--override-ramp-s S] [--x11-file FILE]\n",
+               "[--override-ramp-s S] [--x11-file FILE] [--eki-config FILE]\n",
                why);
   return 2;
 }
@@ -125,6 +127,8 @@ int main(int argc, char** argv) {
       config.controller.override_ramp_s = std::strtod(v, &end);
       ok = end != v && *end == '\0' && config.controller.override_ramp_s > 0.0 &&
            config.controller.override_ramp_s <= 10.0;
+    } else if (a == "--eki-config") {
+      config.eki_config_file = v;
     } else if (a == "--x11-file") {
       config.x11_file = v;
     } else if (a == "--initial-q") {

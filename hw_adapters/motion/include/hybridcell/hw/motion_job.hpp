@@ -1,12 +1,15 @@
 // Motion jobs and status on the EKI-style channel (XML over TCP, default port 54600), in the
 // style of KUKA Ethernet KRL. One message per line; the grammar is in docs/kuka-deployment.md:
 //
-//   <Job id="7" type="move"><Point q="0 -1.57 1.57 0 0 0" speed="0.5"/>...</Job>
-//   <Job id="8" type="pick" part="MAIN_FAN"><Point .../></Job>    (move, then close gripper)
-//   <Job id="9" type="place" part="MAIN_FAN"><Point .../></Job>   (move, then open gripper)
+//   <Job id="7" type="move" n="2"><Point q="0 -1.57 1.57 0 0 0" speed="0.5"/>...</Job>
+//   <Job id="8" type="pick" part="MAIN_FAN" n="1"><Point .../></Job>  (move, close gripper)
+//   <Job id="9" type="place" part="MAIN_FAN" n="1"><Point .../></Job> (move, open gripper)
 //   <Job id="10" type="abort"/>                                   (abort current and queued)
 //   <Status job="7" state="running" gripper="open" q="0.1 ..." msg=""/>
 //
+// n is the number of Points (written by encode_job; optional on input, checked when present):
+// EthernetKRL keeps the values of each element path in one FIFO across messages, so the KRL
+// program needs it to know which Point values belong to which job (kuka/README.md).
 // Units: q in rad, speed a fraction (0, 1] of each joint's maximum speed (then scaled by the
 // controller's override). The parser is bounded (kMaxMessageBytes, kMaxWaypoints), never
 // throws, and names the problem in `*error` on bad input. Encoding/parsing allocates: these run
@@ -70,6 +73,12 @@ struct FaultRequest {
   std::string kind;
   std::uint32_t ms = 0;
 };
+
+// Length of the first message in a received stream: up to its newline, or up to the end of its
+// root element when no newline follows (EthernetKRL's EKI_Send ends a message with its closing
+// tag, the host and kuka_sim with a newline). npos while incomplete. A newline right after a
+// message is the caller's to skip.
+std::size_t message_length(std::string_view buf);
 
 // Parses one message (without its trailing newline). On kInvalid, `*error` says why.
 MessageKind parse_message(std::string_view text, MotionJob* job, MotionStatus* status,

@@ -15,17 +15,22 @@
 #include <cstdio>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "hybridcell/hw/motion_job.hpp"
 #include "hybridcell/sim/controller_model.hpp"
+#include "hybridcell/sim/eki_config.hpp"
 
 struct _modbus;
 struct _modbus_mapping_t;
 
 namespace hybridcell::sim {
+
+// KukaSimConfig::motion_port: take INTERNAL/PORT of the EthernetKRL file.
+inline constexpr int kMotionPortFromEki = -2;
 
 struct KukaSimConfig {
   ControllerConfig controller;
@@ -37,7 +42,17 @@ struct KukaSimConfig {
   std::string command_peer = "127.0.0.1";
   int modbus_unit_id = 1;  // requests for any other unit are not answered
   std::string can_interface;                 // empty: no CAN
-  int motion_port = hw::kDefaultMotionPort;  // -1: no motion channel
+  // The motion channel's EthernetKRL file, the one the KR C4 loads (kuka/EthernetKRL/): its
+  // port, its BUFFSIZE (longest message) and BUFFERING (most points a job) limits, and its
+  // element paths, which must declare every field the codec uses (check_codec_paths), else
+  // start() fails naming the file and the element.
+  std::string eki_config_file = default_eki_config_file();
+  int motion_port = kMotionPortFromEki;  // -1: no motion channel; 0: a free port
+  // A client whose queued output has not drained for this long, or has grown past
+  // motion_max_pending_bytes, is dropped; the others are never made to wait for it.
+  double motion_send_timeout_s = 1.0;
+  std::size_t motion_max_pending_bytes = std::size_t{1} << 20;
+  int motion_socket_buffer_bytes = 0;  // > 0: SO_SNDBUF of each client socket (tests)
   std::string log_path;                      // empty: stdout; "-": no log
   // Per-cycle trace for verify_safety (format: sim/verify/include/hybridcell/verify/kuka_trace.hpp):
   // CLOCK_MONOTONIC time, q, qd, requested stop category, stop state, drives. Empty: none.
@@ -112,6 +127,8 @@ class KukaSim {
   std::uint64_t bad_commands() const { return bad_commands_.load(); }
   // Modbus writes refused because the client is not the command peer.
   std::uint64_t rejected_writes() const { return rejected_writes_.load(); }
+  // Motion clients dropped because they did not read their status lines in time.
+  std::uint64_t slow_motion_clients_dropped() const { return slow_motion_clients_dropped_.load(); }
 
  private:
   struct ActiveFault {
@@ -140,6 +157,8 @@ class KukaSim {
   static constexpr std::uint32_t kCanErrRestarted = 0x100;  // CAN_ERR_RESTARTED
   bool start_motion(std::string* error);
   void motion_loop();
+  // The reply to one line from a motion client; none for a fault request.
+  std::optional<hw::MotionStatus> answer(const std::string& line);
 
   KukaSimConfig config_;
   mutable std::mutex model_mutex_;
@@ -180,6 +199,8 @@ class KukaSim {
   int motion_port_ = -1;
   std::mutex events_mutex_;
   std::vector<hw::MotionStatus> pending_events_;
+  EkiConfig eki_;
+  std::atomic<std::uint64_t> slow_motion_clients_dropped_{0};
 
   std::atomic<std::uint64_t> commands_{0};
   std::atomic<std::uint64_t> bad_commands_{0};
