@@ -19,3 +19,9 @@ hc_add_suite(NAME test_modbus_peer
   SOURCES test_modbus_peer.cpp
   LIBS hc_kuka_sim hc_fieldbus LABELS integration TIMEOUT 120 NO_LEAK_CHECK)
 target_compile_definitions(test_modbus_peer PRIVATE HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Motion clients that never read must cost the others nothing (issue 22 part 5).
+hc_add_suite(NAME test_motion_slow_client
+  SOURCES test_motion_slow_client.cpp
+  LIBS hc_kuka_sim hc_motion_channel hc_fieldbus LABELS integration TIMEOUT 120 NO_LEAK_CHECK)
+target_compile_definitions(test_motion_slow_client PRIVATE HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
