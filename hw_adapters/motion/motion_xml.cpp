@@ -316,7 +316,10 @@ const char* to_string(JobState s) {
 std::string encode_job(const MotionJob& job) {
   std::string out =
       "<Job id=\"" + std::to_string(job.id) + "\" type=\"" + to_string(job.type) + "\"";
-  if (!job.part.empty()) out += " part=\"" + escaped(job.part) + "\"";
+  // Every move/pick/place carries part and n, an abort neither: EthernetKRL stores each
+  // attribute path in its own FIFO, so an attribute some jobs lack would shift the values of
+  // the ones after it (kuka/README.md).
+  if (job.type != JobType::kAbort) out += " part=\"" + escaped(job.part) + "\"";
   if (job.points.empty()) return out + "/>";
   out += " n=\"" + std::to_string(job.points.size()) + "\">";
   for (const Waypoint& w : job.points) {

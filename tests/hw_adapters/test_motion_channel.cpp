@@ -74,6 +74,36 @@ TEST(MotionXml, RejectsPointsWithDifferentJointCounts) {
             &job, &error) == hw::MessageKind::kInvalid);
 }
 
+TEST(MotionXml, AJobWhosePointCountDisagreesWithItsPointsIsRejected) {
+  CHECK(parse("<Job id=\"1\" type=\"move\" part=\"\" n=\"2\"><Point q=\"0\" speed=\"1\"/></Job>",
+              &job, &error) == hw::MessageKind::kInvalid);
+  STRCMP_CONTAINS("n=\"2\" but 1 Points", error.c_str());
+}
+
+TEST(MotionXml, EveryMoveCarriesPartAndPointCountAndAnAbortNeither) {
+  // EthernetKRL keeps one FIFO per attribute path: an attribute only some jobs carry would
+  // shift the values of the jobs after it.
+  const std::string move = hw::encode_job(one_point_job(3, 0.1));
+  STRCMP_CONTAINS("part=\"\" n=\"1\"", move.c_str());
+  hw::MotionJob abort;
+  abort.id = 4;
+  abort.type = hw::JobType::kAbort;
+  abort.part = "MAIN FAN";
+  STRCMP_EQUAL("<Job id=\"4\" type=\"abort\"/>", hw::encode_job(abort).c_str());
+}
+
+TEST(MotionXml, MessagesWithoutNewlinesAreSplitAtTheEndOfTheirRootElement) {
+  // EthernetKRL's EKI_Send ends a Status with its closing tag, no newline.
+  const std::string two = "<Status job=\"1\" state=\"done\" gripper=\"open\" q=\"0\" msg=\"a/>b\"/>"
+                          "<Job id=\"2\" type=\"move\" part=\"\" n=\"1\"><Point q=\"0\" speed=\"1\"/></Job>";
+  const std::size_t first = hw::message_length(two);
+  CHECK(first != std::string::npos);
+  STRCMP_CONTAINS("msg=\"a/>b\"/>", two.substr(0, first).c_str());  // '/>' in a value is text
+  LONGS_EQUAL(two.size() - first, hw::message_length(std::string_view(two).substr(first)));
+  LONGS_EQUAL(4, hw::message_length("junk\nmore"));  // a newline still ends a message
+  CHECK(hw::message_length("<Job id=\"2\"><Point q=\"0\"/>") == std::string::npos);
+}
+
 // The robot only moves while the safety side releases it: a thread plays safety_mcu over Modbus.
 TEST_GROUP(MotionClient) {
   std::unique_ptr<sim::KukaSim> s;

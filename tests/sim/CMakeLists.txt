@@ -35,3 +35,10 @@ hc_add_suite(NAME test_kuka_sim_behaviour_faults SOURCES test_kuka_sim_behaviour
   LIBS hc_kuka_sim LABELS integration TIMEOUT 60 NO_LEAK_CHECK)
 target_compile_definitions(test_kuka_sim_behaviour_faults PRIVATE
   HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The controller package (kuka/) against the codec, and kuka_sim reading its EthernetKRL file.
+hc_add_suite(NAME test_kuka_package SOURCES test_kuka_package.cpp
+  LIBS hc_kuka_sim LABELS unit TIMEOUT 60 NO_LEAK_CHECK)
+target_compile_definitions(test_kuka_package PRIVATE HC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HC_KUKA_SIM="$<TARGET_FILE:kuka_sim>")
+add_dependencies(test_kuka_package kuka_sim)

@@ -161,7 +161,22 @@ bool parse_eki_config(std::string_view text, const std::string& name, EkiConfig*
       return false;
     }
     const std::string* t = attr(r, "Type");
-    (rx ? c.receive : c.send).push_back({*tag, t != nullptr ? *t : std::string()});
+    std::size_t flag = 0;
+    if (const std::string* f = attr(r, "Set_Flag"); f != nullptr && !parse_count(*f, 1, 1024, &flag)) {
+      *error = name + ": " + r.path + " Tag=\"" + *tag + "\" Set_Flag '" + *f + "' is not 1..1024";
+      return false;
+    }
+    (rx ? c.receive : c.send)
+        .push_back({*tag, t != nullptr ? *t : std::string(), static_cast<int>(flag)});
+  }
+  if (const Record* alive = find(rs, std::string(kInternal) + "/ALIVE"); alive != nullptr) {
+    std::size_t flag = 0;
+    const std::string* f = attr(*alive, "Set_Flag");
+    if (f != nullptr && !parse_count(*f, 1, 1024, &flag)) {
+      *error = name + ": INTERNAL/ALIVE Set_Flag '" + *f + "' is not 1..1024";
+      return false;
+    }
+    c.alive_flag = static_cast<int>(flag);
   }
   if (c.receive.empty() || c.send.empty()) {
     *error = name + ": RECEIVE/XML and SEND/XML each need at least one ELEMENT";

@@ -1,13 +1,14 @@
 // Motion jobs and status on the EKI-style channel (XML over TCP, default port 54600), in the
 // style of KUKA Ethernet KRL. One message per line; the grammar is in docs/kuka-deployment.md:
 //
-//   <Job id="7" type="move" n="2"><Point q="0 -1.57 1.57 0 0 0" speed="0.5"/>...</Job>
+//   <Job id="7" type="move" part="" n="2"><Point q="0 -1.57 1.57 0 0 0" speed="0.5"/>...</Job>
 //   <Job id="8" type="pick" part="MAIN_FAN" n="1"><Point .../></Job>  (move, close gripper)
 //   <Job id="9" type="place" part="MAIN_FAN" n="1"><Point .../></Job> (move, open gripper)
 //   <Job id="10" type="abort"/>                                   (abort current and queued)
 //   <Status job="7" state="running" gripper="open" q="0.1 ..." msg=""/>
 //
-// n is the number of Points (written by encode_job; optional on input, checked when present):
+// encode_job writes part and n on every move/pick/place (part may be empty on a move) and
+// neither on an abort. n is the number of Points (optional on input, checked when present):
 // EthernetKRL keeps the values of each element path in one FIFO across messages, so the KRL
 // program needs it to know which Point values belong to which job (kuka/README.md).
 // Units: q in rad, speed a fraction (0, 1] of each joint's maximum speed (then scaled by the

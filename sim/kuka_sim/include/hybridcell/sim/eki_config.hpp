@@ -19,6 +19,7 @@ namespace hybridcell::sim {
 struct EkiElement {
   std::string tag;   // element path, e.g. "Job/Point/@q"
   std::string type;  // RECEIVE only: "INT", "REAL", "STRING", "BOOL"; empty otherwise
+  int set_flag = 0;  // RECEIVE only: the $FLAG set when this element arrives; 0 = none
 };
 
 struct EkiConfig {
@@ -28,6 +29,7 @@ struct EkiConfig {
   std::uint16_t port = 0;               // CONFIGURATION/INTERNAL/PORT
   std::size_t buffering_limit = 0;      // INTERNAL/BUFFERING@Limit: values held per element path
   std::size_t buffsize_bytes = 0;       // INTERNAL/BUFFSIZE@Limit: bytes of one unread message
+  int alive_flag = 0;                   // INTERNAL/ALIVE@Set_Flag: $FLAG while connected; 0 = none
   std::vector<EkiElement> receive;      // RECEIVE/XML/ELEMENT (what the controller reads)
   std::vector<EkiElement> send;         // SEND/XML/ELEMENT (what the controller writes)
 
