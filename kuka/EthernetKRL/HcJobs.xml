@@ -20,7 +20,7 @@
            job with full-precision numbers ~46 kB. 65534 is EKI's maximum. -->
       <BUFFSIZE Limit="65534"/>
       <ALIVE Set_Flag="64"/>              <!-- $FLAG[64]: the host is connected -->
-      <IP>172.31.1.147</IP>               <!-- the controller's KLI address: set on site -->
+      <IP>192.168.10.30</IP>               <!-- the controller's KLI address = jet_engine_hw.json "motion" -->
       <PORT>54600</PORT>                  <!-- EKI server ports are 54600..54615 -->
       <PROTOCOL>TCP</PROTOCOL>
     </INTERNAL>

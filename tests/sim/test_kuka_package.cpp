@@ -87,6 +87,14 @@ TEST(KukaPackage, TheShippedEkiFileDeclaresEveryFieldTheHostSendsAndReads) {
   STRCMP_EQUAL("Client", c.external_type.c_str());  // the host connects to the controller
 }
 
+TEST(KukaPackage, TheEkiFileServesTheAddressTheHardwareCellConnectsTo) {
+  const sim::EkiConfig c = shipped();
+  const std::string cell = read_text(HC_SOURCE_DIR "/config/cell/jet_engine_hw.json");
+  std::smatch m;
+  CHECK_TRUE(std::regex_search(cell, m, std::regex("\"motion\"\\s*:\\s*\"([^\"]+)\"")));
+  STRCMP_EQUAL((c.ip + ":" + std::to_string(c.port)).c_str(), m[1].str().c_str());
+}
+
 TEST(KukaPackage, TheKrlReadsEveryJobFieldAndWritesEveryStatusFieldAndNothingUndeclared) {
   const sim::EkiConfig c = shipped();
   const std::string code = krl_code(".SRC");

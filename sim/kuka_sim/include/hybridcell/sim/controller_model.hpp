@@ -16,7 +16,10 @@
 //   stop 1 requested  -> the same ramp with the STOP 1 data, then drives off (kStop1Off);
 //                        leaving it needs stop 1 released and a reset edge (acknowledge).
 //   heartbeat frozen  -> the controller's own watchdog: stop 1, latched until reset.
-//   bad command block -> treated as both stops requested (fail-safe map).
+//   bad command block -> stop 2 (drives on): its bits are not trusted, so its stop 1 bit
+//                        neither drops nor restores the drives and its reset is ignored. A
+//                        bad block does not feed the heartbeat watchdog either, so bad blocks
+//                        for longer than heartbeat_timeout_s end in stop 1 (latched).
 // Before the first valid command the robot holds (kStop2Holding).
 //
 // Behaviour faults (issue 19 §3: to prove safety_mcu's stop-effect monitor branch by branch),
