@@ -246,8 +246,8 @@ bool job_from(const Element& e, MotionJob* job, std::string* error) {
   if (const std::string* n = e.attr("n"); n != nullptr) {
     std::uint32_t count = 0;
     if (!parse_u32(n, &count) || count != job->points.size()) {
-      return Reader::fail(error, "Job n=\"" + *n + "\" but " +
-                                     std::to_string(job->points.size()) + " Points");
+      return Reader::fail(
+          error, "Job n=\"" + *n + "\" but " + std::to_string(job->points.size()) + " Points");
     }
   }
   if (job->type != JobType::kAbort && job->points.empty()) {

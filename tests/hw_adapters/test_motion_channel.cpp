@@ -94,8 +94,9 @@ TEST(MotionXml, EveryMoveCarriesPartAndPointCountAndAnAbortNeither) {
 
 TEST(MotionXml, MessagesWithoutNewlinesAreSplitAtTheEndOfTheirRootElement) {
   // EthernetKRL's EKI_Send ends a Status with its closing tag, no newline.
-  const std::string two = "<Status job=\"1\" state=\"done\" gripper=\"open\" q=\"0\" msg=\"a/>b\"/>"
-                          "<Job id=\"2\" type=\"move\" part=\"\" n=\"1\"><Point q=\"0\" speed=\"1\"/></Job>";
+  const std::string two =
+      "<Status job=\"1\" state=\"done\" gripper=\"open\" q=\"0\" msg=\"a/>b\"/>"
+      "<Job id=\"2\" type=\"move\" part=\"\" n=\"1\"><Point q=\"0\" speed=\"1\"/></Job>";
   const std::size_t first = hw::message_length(two);
   CHECK(first != std::string::npos);
   STRCMP_CONTAINS("msg=\"a/>b\"/>", two.substr(0, first).c_str());  // '/>' in a value is text

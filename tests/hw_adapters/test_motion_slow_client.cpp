@@ -108,7 +108,7 @@ TEST(MotionSlowClient, ClientsThatNeverReadAreDroppedAndCostTheOthersNoReport) {
   std::printf("\nslow-client test: %d running reports, longest gap %.1f ms, %llu stuck dropped\n",
               reports, static_cast<double>(worst_gap) / 1000.0,
               static_cast<unsigned long long>(s->slow_motion_clients_dropped()));
-  CHECK_FALSE(done);  // the job was still running: the window saw reports, not the end
+  CHECK_FALSE(done);          // the job was still running: the window saw reports, not the end
   CHECK_TRUE(reports >= 50);  // nominally 175 at 20 ms
   // The host falls back after 0.1 s without a report; a stuck client used to cost >= 1 s.
   CHECK_TRUE(static_cast<double>(worst_gap) < 400'000.0 * timing_slack());

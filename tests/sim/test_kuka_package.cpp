@@ -46,7 +46,8 @@ std::string krl_code(const std::string& ext) {
 // The element paths of EKI_<verb>Int/Real/String/Bool("HcJobs", "<path>", ...) calls.
 std::set<std::string> eki_paths(const std::string& code, const std::string& verb) {
   std::set<std::string> out;
-  const std::regex call("EKI_" + verb + "(Int|Real|String|Bool)\\(\\s*\"HcJobs\"\\s*,\\s*\"([^\"]+)\"");
+  const std::regex call("EKI_" + verb +
+                        "(Int|Real|String|Bool)\\(\\s*\"HcJobs\"\\s*,\\s*\"([^\"]+)\"");
   for (auto it = std::sregex_iterator(code.begin(), code.end(), call); it != std::sregex_iterator();
        ++it) {
     out.insert((*it)[2]);
@@ -133,7 +134,8 @@ TEST(KukaPackage, TheBuffersTakeTheLargestJobTheHostMayWrite) {
   const std::string dat = krl_code(".DAT");
   const long max_points = krl_number(dat, "HC_MAX_POINTS=(\\d+)");
   const long ring = krl_number(dat, "HC_RING_SIZE=(\\d+)");
-  LONGS_EQUAL(static_cast<long>(hw::kMaxWaypoints), max_points);  // the KRL takes what the codec allows
+  LONGS_EQUAL(static_cast<long>(hw::kMaxWaypoints),
+              max_points);  // the KRL takes what the codec allows
   LONGS_EQUAL(ring, krl_number(dat, "HC_RING_Q\\[(\\d+)\\]"));
   LONGS_EQUAL(ring, krl_number(dat, "HC_RING_SPD\\[(\\d+)\\]"));
   const long slots = krl_number(dat, "HC_JOB_SLOTS=(\\d+)");
@@ -220,7 +222,8 @@ TEST(EkiConfigFile, KukaSimServesThePortTheFileNames) {
   const int port = probe->motion_port();
   probe.reset();
   replace("<PORT>54600</PORT>", "<PORT>" + std::to_string(port) + "</PORT>");
-  const std::string file = fs::temp_directory_path() / ("hc_eki_port_" + std::to_string(port) + ".xml");
+  const std::string file =
+      fs::temp_directory_path() / ("hc_eki_port_" + std::to_string(port) + ".xml");
   std::ofstream(file) << text;
   sim::KukaSimConfig k;
   k.modbus_port = -1;
@@ -239,8 +242,8 @@ TEST(EkiConfigFile, KukaSimServesThePortTheFileNames) {
 namespace {
 // Runs the kuka_sim executable (bounded by coreutils' timeout) and returns its exit status.
 int run_kuka_sim(const std::string& args, std::string* output) {
-  const std::string cmd = "timeout 20 " HC_KUKA_SIM " --modbus-port -1 --motion-port 0 --log - " +
-                          args + " 2>&1";
+  const std::string cmd =
+      "timeout 20 " HC_KUKA_SIM " --modbus-port -1 --motion-port 0 --log - " + args + " 2>&1";
   std::FILE* p = ::popen(cmd.c_str(), "r");
   if (p == nullptr) return -1;
   char buf[512];

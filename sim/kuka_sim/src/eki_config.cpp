@@ -51,7 +51,7 @@ struct Flattener {
 bool flatten(std::string_view text, const std::string& name, std::vector<Record>* out,
              std::string* error) {
   std::unique_ptr<XML_ParserStruct, decltype(&XML_ParserFree)> p(XML_ParserCreate(nullptr),
-                                                                  &XML_ParserFree);
+                                                                 &XML_ParserFree);
   if (!p) {
     *error = name + ": cannot create an XML parser";
     return false;
@@ -60,8 +60,7 @@ bool flatten(std::string_view text, const std::string& name, std::vector<Record>
   XML_SetUserData(p.get(), &f);
   XML_SetElementHandler(p.get(), &Flattener::on_start, &Flattener::on_end);
   XML_SetCharacterDataHandler(p.get(), &Flattener::on_text);
-  if (XML_Parse(p.get(), text.data(), static_cast<int>(text.size()), XML_TRUE) !=
-      XML_STATUS_OK) {
+  if (XML_Parse(p.get(), text.data(), static_cast<int>(text.size()), XML_TRUE) != XML_STATUS_OK) {
     *error = name + ":" + std::to_string(XML_GetCurrentLineNumber(p.get())) + ": " +
              XML_ErrorString(XML_GetErrorCode(p.get()));
     return false;
@@ -102,7 +101,8 @@ constexpr std::string_view kInternal = "ETHERNETKRL/CONFIGURATION/INTERNAL";
 }  // namespace
 
 bool EkiConfig::receives(std::string_view tag) const {
-  return std::any_of(receive.begin(), receive.end(), [&](const EkiElement& e) { return e.tag == tag; });
+  return std::any_of(receive.begin(), receive.end(),
+                     [&](const EkiElement& e) { return e.tag == tag; });
 }
 bool EkiConfig::sends(std::string_view tag) const {
   return std::any_of(send.begin(), send.end(), [&](const EkiElement& e) { return e.tag == tag; });
@@ -121,8 +121,7 @@ bool parse_eki_config(std::string_view text, const std::string& name, EkiConfig*
     if (r == nullptr) *error = name + ": " + path + " is missing";
     return r;
   };
-  const auto limit = [&](const std::string& path, std::size_t lo, std::size_t hi,
-                         std::size_t* v) {
+  const auto limit = [&](const std::string& path, std::size_t lo, std::size_t hi, std::size_t* v) {
     const Record* r = required(path);
     if (r == nullptr) return false;
     const std::string* l = attr(*r, "Limit");
@@ -162,7 +161,8 @@ bool parse_eki_config(std::string_view text, const std::string& name, EkiConfig*
     }
     const std::string* t = attr(r, "Type");
     std::size_t flag = 0;
-    if (const std::string* f = attr(r, "Set_Flag"); f != nullptr && !parse_count(*f, 1, 1024, &flag)) {
+    if (const std::string* f = attr(r, "Set_Flag");
+        f != nullptr && !parse_count(*f, 1, 1024, &flag)) {
       *error = name + ": " + r.path + " Tag=\"" + *tag + "\" Set_Flag '" + *f + "' is not 1..1024";
       return false;
     }

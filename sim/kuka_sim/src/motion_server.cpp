@@ -27,7 +27,7 @@ using Clock = std::chrono::steady_clock;
 struct Client {
   int fd = -1;
   std::string in;
-  std::string out;             // queued, not yet accepted by the kernel
+  std::string out;                  // queued, not yet accepted by the kernel
   Clock::time_point stuck_since{};  // when `out` last stopped draining (valid while non-empty)
 };
 
@@ -65,8 +65,7 @@ bool flush(Client* c, Clock::time_point now) {
 }  // namespace
 
 bool KukaSim::start_motion(std::string* error) {
-  if (!load_eki_config(config_.eki_config_file, &eki_, error) ||
-      !check_codec_paths(eki_, error)) {
+  if (!load_eki_config(config_.eki_config_file, &eki_, error) || !check_codec_paths(eki_, error)) {
     *error = "kuka_sim: " + *error;
     return false;
   }
@@ -126,7 +125,8 @@ std::optional<hw::MotionStatus> KukaSim::answer(const std::string& line) {
     }
     reply.message = "unknown fault kind '" + fault.kind + "'";
   } else {
-    reply.message = kind == hw::MessageKind::kStatus ? "a controller takes jobs, not status" : error;
+    reply.message =
+        kind == hw::MessageKind::kStatus ? "a controller takes jobs, not status" : error;
   }
   if (reply.joint_count == 0) {
     const hw::ControllerReport r = report();

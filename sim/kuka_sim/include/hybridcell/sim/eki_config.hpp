@@ -23,15 +23,15 @@ struct EkiElement {
 };
 
 struct EkiConfig {
-  std::string file;                     // the path it was read from (for messages)
-  std::string external_type;            // CONFIGURATION/EXTERNAL/TYPE: "Client" = the host connects
-  std::string ip;                       // CONFIGURATION/INTERNAL/IP (the controller's KLI address)
-  std::uint16_t port = 0;               // CONFIGURATION/INTERNAL/PORT
-  std::size_t buffering_limit = 0;      // INTERNAL/BUFFERING@Limit: values held per element path
-  std::size_t buffsize_bytes = 0;       // INTERNAL/BUFFSIZE@Limit: bytes of one unread message
-  int alive_flag = 0;                   // INTERNAL/ALIVE@Set_Flag: $FLAG while connected; 0 = none
-  std::vector<EkiElement> receive;      // RECEIVE/XML/ELEMENT (what the controller reads)
-  std::vector<EkiElement> send;         // SEND/XML/ELEMENT (what the controller writes)
+  std::string file;                 // the path it was read from (for messages)
+  std::string external_type;        // CONFIGURATION/EXTERNAL/TYPE: "Client" = the host connects
+  std::string ip;                   // CONFIGURATION/INTERNAL/IP (the controller's KLI address)
+  std::uint16_t port = 0;           // CONFIGURATION/INTERNAL/PORT
+  std::size_t buffering_limit = 0;  // INTERNAL/BUFFERING@Limit: values held per element path
+  std::size_t buffsize_bytes = 0;   // INTERNAL/BUFFSIZE@Limit: bytes of one unread message
+  int alive_flag = 0;               // INTERNAL/ALIVE@Set_Flag: $FLAG while connected; 0 = none
+  std::vector<EkiElement> receive;  // RECEIVE/XML/ELEMENT (what the controller reads)
+  std::vector<EkiElement> send;     // SEND/XML/ELEMENT (what the controller writes)
 
   bool receives(std::string_view tag) const;
   bool sends(std::string_view tag) const;

@@ -52,7 +52,7 @@ struct KukaSimConfig {
   // motion_max_pending_bytes, is dropped; the others are never made to wait for it.
   double motion_send_timeout_s = 1.0;
   std::size_t motion_max_pending_bytes = std::size_t{1} << 20;
-  int motion_socket_buffer_bytes = 0;  // > 0: SO_SNDBUF of each client socket (tests)
+  int motion_socket_buffer_bytes = 0;        // > 0: SO_SNDBUF of each client socket (tests)
   std::string log_path;                      // empty: stdout; "-": no log
   // Per-cycle trace for verify_safety (format: sim/verify/include/hybridcell/verify/kuka_trace.hpp):
   // CLOCK_MONOTONIC time, q, qd, requested stop category, stop state, drives. Empty: none.
