@@ -1,4 +1,9 @@
 // The motion channel: the XML codec's strictness, and MotionClient against kuka_sim.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <thread>
 
@@ -103,6 +108,35 @@ TEST(MotionXml, MessagesWithoutNewlinesAreSplitAtTheEndOfTheirRootElement) {
   LONGS_EQUAL(two.size() - first, hw::message_length(std::string_view(two).substr(first)));
   LONGS_EQUAL(4, hw::message_length("junk\nmore"));  // a newline still ends a message
   CHECK(hw::message_length("<Job id=\"2\"><Point q=\"0\"/>") == std::string::npos);
+}
+
+// A controller that ends each Status with its closing tag and no newline (EthernetKRL's
+// EKI_Send), played by a plain listening socket.
+TEST(MotionXml, TheClientReadsStatusLinesThatEndWithoutANewline) {
+  const int srv = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof(addr);
+  CHECK(::bind(srv, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0);
+  CHECK(::listen(srv, 1) == 0);
+  CHECK(::getsockname(srv, reinterpret_cast<sockaddr*>(&addr), &len) == 0);
+  hw::MotionClient client;
+  CHECK(client.connect("127.0.0.1", ntohs(addr.sin_port), 1000) == hw::MotionStatusCode::kOk);
+  const int peer = ::accept(srv, nullptr, nullptr);
+  const std::string two =
+      "<Status job=\"5\" state=\"queued\" gripper=\"open\" q=\"0.1 0.2\" msg=\"\"/>"
+      "<Status job=\"5\" state=\"done\" gripper=\"closed\" q=\"1.5E-01 0.2\" msg=\"\"/>";
+  CHECK(::send(peer, two.data(), two.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(two.size()));
+  hw::MotionStatus st;
+  CHECK(client.receive(1000, &st) == hw::MotionStatusCode::kOk);
+  CHECK(st.state == hw::JobState::kQueued);
+  CHECK(client.receive(1000, &st) == hw::MotionStatusCode::kOk);
+  CHECK(st.state == hw::JobState::kDone);
+  CHECK_TRUE(st.gripper_closed);
+  DOUBLES_EQUAL(0.15, st.q[0], 1e-12);  // exponent notation, as KRL may write a REAL
+  ::close(peer);
+  ::close(srv);
 }
 
 // The robot only moves while the safety side releases it: a thread plays safety_mcu over Modbus.

@@ -170,7 +170,7 @@ void KukaSim::motion_loop() {
         continue;
       }
       c.in.append(buf, static_cast<std::size_t>(n));
-      std::size_t nl;
+      std::size_t nl = 0;
       while ((nl = c.in.find('\n')) != std::string::npos) {
         const std::string line = c.in.substr(0, nl);
         c.in.erase(0, nl + 1);
