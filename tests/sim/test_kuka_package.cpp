@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "hybridcell/hw/motion_client.hpp"
 #include "hybridcell/hw/motion_job.hpp"
 #include "hybridcell/sim/eki_config.hpp"
 #include "hybridcell/sim/kuka_sim.hpp"
@@ -235,6 +236,44 @@ TEST(EkiConfigFile, KukaSimServesThePortTheFileNames) {
   sim::KukaSim s(k, m);
   CHECK_TRUE_TEXT(s.start(&error), error.c_str());
   LONGS_EQUAL(port, s.motion_port());
+  s.stop();
+  fs::remove(file);
+}
+
+TEST(EkiConfigFile, KukaSimRejectsAJobLongerThanTheFilesBufferingLimit) {
+  replace("<BUFFERING Mode=\"FIFO\" Limit=\"512\"/>", "<BUFFERING Mode=\"FIFO\" Limit=\"4\"/>");
+  const std::string file = fs::temp_directory_path() / "hc_eki_limit4.xml";
+  std::ofstream(file) << text;
+  sim::KukaSimConfig k;
+  k.modbus_port = -1;
+  k.motion_port = 0;
+  k.log_path = "-";
+  k.eki_config_file = file;
+  safety::RobotModel m;
+  std::string e;
+  CHECK_TRUE(safety::load_robot_model(HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot", &m, &e));
+  sim::KukaSim s(k, m);
+  CHECK_TRUE_TEXT(s.start(&error), error.c_str());
+  hw::MotionClient client;
+  CHECK(client.connect("127.0.0.1", static_cast<std::uint16_t>(s.motion_port()), 1000) ==
+        hw::MotionStatusCode::kOk);
+  hw::MotionJob job;
+  job.id = 31;
+  job.part = "MAIN FAN";
+  job.joint_count = 6;
+  for (int i = 0; i < 5; ++i) job.points.push_back(hw::Waypoint{{0.01 * i, 0, 0, 0, 0, 0, 0}, 0.5});
+  CHECK(client.send(job) == hw::MotionStatusCode::kOk);
+  hw::MotionStatus st;
+  CHECK(client.receive(2000, &st) == hw::MotionStatusCode::kOk);
+  LONGS_EQUAL(31, st.job_id);
+  CHECK(st.state == hw::JobState::kRejected);
+  STRCMP_CONTAINS("job has 5 points; the BUFFERING Limit", st.message.c_str());
+  job.points.resize(4);
+  job.id = 32;
+  CHECK(client.send(job) == hw::MotionStatusCode::kOk);
+  CHECK(client.receive(2000, &st) == hw::MotionStatusCode::kOk);
+  CHECK(st.state == hw::JobState::kQueued);  // four fit
+  client.close();
   s.stop();
   fs::remove(file);
 }

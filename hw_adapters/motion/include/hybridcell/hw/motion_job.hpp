@@ -1,5 +1,6 @@
 // Motion jobs and status on the EKI-style channel (XML over TCP, default port 54600), in the
-// style of KUKA Ethernet KRL. One message per line; the grammar is in docs/kuka-deployment.md:
+// style of KUKA Ethernet KRL (the KR C4's side ships in kuka/). One message per line, though a
+// receiver also ends one at its root element's closing tag (message_length); the grammar:
 //
 //   <Job id="7" type="move" part="" n="2"><Point q="0 -1.57 1.57 0 0 0" speed="0.5"/>...</Job>
 //   <Job id="8" type="pick" part="MAIN_FAN" n="1"><Point .../></Job>  (move, close gripper)
