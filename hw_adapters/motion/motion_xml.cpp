@@ -221,7 +221,8 @@ bool job_from(const Element& e, MotionJob* job, std::string* error) {
   }
   if (!known) return Reader::fail(error, "unknown Job type '" + *type + "'");
   const std::string* part = e.attr("part");
-  job->part = part != nullptr ? *part : std::string();
+  // An abort names no part (encode_job writes none): ignored, so a round trip keeps the job.
+  job->part = part != nullptr && job->type != JobType::kAbort ? *part : std::string();
   job->points.clear();
   job->joint_count = 0;
   for (const Element& c : e.children) {
