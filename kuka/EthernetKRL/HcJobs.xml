@@ -14,9 +14,9 @@
       <ENVIRONMENT>Submit</ENVIRONMENT>   <!-- opened and read by the submit interpreter (HC_SPS) -->
       <!-- Values held per element path until KRL reads them. HC_SPS reads a job into the ring
            only while the ring has room for the largest job (256 points), so up to two
-           256-point jobs (or three of the 134 measured) wait here: 512, EKI's maximum. -->
+           256-point jobs (or three of the 135-point jobs measured) wait here: 512, EKI's maximum. -->
       <BUFFERING Mode="FIFO" Limit="512"/>
-      <!-- Bytes of one message not yet parsed: measured jobs are up to 19.4 kB, a 256-point
+      <!-- Bytes of one message not yet parsed: measured jobs are up to 19.6 kB, a 256-point
            job with full-precision numbers ~46 kB. 65534 is EKI's maximum. -->
       <BUFFSIZE Limit="65534"/>
       <ALIVE Set_Flag="64"/>              <!-- $FLAG[64]: the host is connected -->

@@ -146,9 +146,9 @@ TEST(KukaPackage, TheBuffersTakeTheLargestJobTheHostMayWrite) {
   // job that waits for ring room.
   CHECK_TRUE(ring >= 2 * max_points);
   CHECK_TRUE(c.buffering_limit >= hw::kMaxWaypoints);
-  // A transfer is five jobs sent at once (docs/motion.md): 5 x 134 measured points fit the
+  // A transfer is five jobs sent at once (docs/motion.md): 5 x 135 measured points fit the
   // ring; five of the largest fit the ring and the EKI memory together.
-  CHECK_TRUE(ring >= 5 * 134);
+  CHECK_TRUE(ring >= 5 * 135);  // motion_planning_test JobsFitKuka measures the real ones
   CHECK_TRUE(static_cast<std::size_t>(ring) + c.buffering_limit >= 5 * hw::kMaxWaypoints);
   // The largest job with full-precision joint values fits one EKI message (BUFFSIZE).
   hw::MotionJob job;
