@@ -26,9 +26,7 @@ long krl_dat_number(const std::string& name) {
 }
 }  // namespace
 
-TEST_GROUP(JobsFitKuka) {
-  test::MotionCell c;
-};
+TEST_GROUP(JobsFitKuka) { test::MotionCell c; };
 
 TEST(JobsFitKuka, EveryJetEngineTransferFitsTheKrlRingAndTheEthernetKrlLimits) {
   sim::EkiConfig eki;
@@ -66,8 +64,9 @@ TEST(JobsFitKuka, EveryJetEngineTransferFitsTheKrlRingAndTheEthernetKrlLimits) {
     // Sent at once (planner_host's robot driver): the ring and the EthernetKRL memory hold it.
     CHECK_TRUE(transfer_points <= static_cast<std::size_t>(ring) + eki.buffering_limit);
   }
-  std::printf("\n%zu jobs: %zu..%zu points (%zu above 64), largest %.1f kB; ring %ld, "
-              "BUFFERING %zu, BUFFSIZE %zu\n",
-              jobs, fewest_points, most_points, over_64, static_cast<double>(most_bytes) / 1000.0,
-              ring, eki.buffering_limit, eki.buffsize_bytes);
+  std::printf(
+      "\n%zu jobs: %zu..%zu points (%zu above 64), largest %.1f kB; ring %ld, "
+      "BUFFERING %zu, BUFFSIZE %zu\n",
+      jobs, fewest_points, most_points, over_64, static_cast<double>(most_bytes) / 1000.0, ring,
+      eki.buffering_limit, eki.buffsize_bytes);
 }

@@ -240,8 +240,9 @@ TEST(EkiConfigFile, KukaSimServesThePortTheFileNames) {
   fs::remove(file);
 }
 
-TEST(EkiConfigFile, KukaSimRejectsAJobLongerThanTheFilesBufferingLimit) {
+TEST(EkiConfigFile, KukaSimRejectsJobsBeyondTheFilesBufferingAndBuffsizeLimits) {
   replace("<BUFFERING Mode=\"FIFO\" Limit=\"512\"/>", "<BUFFERING Mode=\"FIFO\" Limit=\"4\"/>");
+  replace("<BUFFSIZE Limit=\"65534\"/>", "<BUFFSIZE Limit=\"400\"/>");
   const std::string file = fs::temp_directory_path() / "hc_eki_limit4.xml";
   std::ofstream(file) << text;
   sim::KukaSimConfig k;
@@ -273,6 +274,12 @@ TEST(EkiConfigFile, KukaSimRejectsAJobLongerThanTheFilesBufferingLimit) {
   CHECK(client.send(job) == hw::MotionStatusCode::kOk);
   CHECK(client.receive(2000, &st) == hw::MotionStatusCode::kOk);
   CHECK(st.state == hw::JobState::kQueued);  // four fit
+  job.id = 33;
+  job.part.assign(300, 'P');  // the same job, now longer than 400 bytes
+  CHECK(client.send(job) == hw::MotionStatusCode::kOk);
+  CHECK(client.receive(2000, &st) == hw::MotionStatusCode::kOk);
+  CHECK(st.state == hw::JobState::kRejected);
+  STRCMP_CONTAINS("exceeds the BUFFSIZE Limit 400", st.message.c_str());
   client.close();
   s.stop();
   fs::remove(file);

@@ -97,12 +97,13 @@ void KukaSim::close_motion() {
 }
 
 std::optional<hw::MotionStatus> KukaSim::answer(const std::string& line) {
+  hw::MotionStatus reply;
+  reply.state = hw::JobState::kRejected;
   hw::MotionJob job;
   hw::MotionStatus status;
   hw::FaultRequest fault;
   std::string error;
-  hw::MotionStatus reply;
-  reply.state = hw::JobState::kRejected;
+  // The limits of the EthernetKRL file: a real controller could not hold more.
   const hw::MessageKind kind = line.size() > eki_.buffsize_bytes
                                    ? hw::MessageKind::kInvalid
                                    : hw::parse_message(line, &job, &status, &fault, &error);
