@@ -112,6 +112,9 @@ TEST(MotionSlowClient, ClientsThatNeverReadAreDroppedAndCostTheOthersNoReport) {
   CHECK_TRUE(reports >= 50);  // nominally 175 at 20 ms
   // The host falls back after 0.1 s without a report; a stuck client used to cost >= 1 s.
   CHECK_TRUE(static_cast<double>(worst_gap) < 400'000.0 * timing_slack());
+  // Dropped once their queues stop draining for the 1 s send timeout (bounded wait for a
+  // loaded machine; nominally both are gone within ~2.5 s of the first report).
+  for (int i = 0; i < 100 && s->slow_motion_clients_dropped() < 2; ++i) sleep_ms(50);
   LONGS_EQUAL(2, s->slow_motion_clients_dropped());
   // The job goes on to its end and the reading client still gets it.
   hw::MotionStatus st;
