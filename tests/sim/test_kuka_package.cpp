@@ -3,6 +3,7 @@
 // undeclared), its flags and buffer sizes match the file and the host's limits, and kuka_sim,
 // which serves the same file, refuses a broken one by name (issue 22 parts 1-2).
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -70,6 +71,11 @@ sim::EkiConfig shipped() {
 }
 
 bool valued(const std::string& p) { return p.find("/@") != std::string::npos; }
+
+// A file name of this process only (other build trees may run this suite at the same time).
+std::string temp_file(const std::string& what) {
+  return fs::temp_directory_path() / ("hc_eki_" + what + "_" + std::to_string(::getpid()) + ".xml");
+}
 
 }  // namespace
 
@@ -223,8 +229,7 @@ TEST(EkiConfigFile, KukaSimServesThePortTheFileNames) {
   const int port = probe->motion_port();
   probe.reset();
   replace("<PORT>54600</PORT>", "<PORT>" + std::to_string(port) + "</PORT>");
-  const std::string file =
-      fs::temp_directory_path() / ("hc_eki_port_" + std::to_string(port) + ".xml");
+  const std::string file = temp_file("port_" + std::to_string(port));
   std::ofstream(file) << text;
   sim::KukaSimConfig k;
   k.modbus_port = -1;
@@ -243,7 +248,7 @@ TEST(EkiConfigFile, KukaSimServesThePortTheFileNames) {
 TEST(EkiConfigFile, KukaSimRejectsJobsBeyondTheFilesBufferingAndBuffsizeLimits) {
   replace("<BUFFERING Mode=\"FIFO\" Limit=\"512\"/>", "<BUFFERING Mode=\"FIFO\" Limit=\"4\"/>");
   replace("<BUFFSIZE Limit=\"65534\"/>", "<BUFFSIZE Limit=\"400\"/>");
-  const std::string file = fs::temp_directory_path() / "hc_eki_limit4.xml";
+  const std::string file = temp_file("limit4");
   std::ofstream(file) << text;
   sim::KukaSimConfig k;
   k.modbus_port = -1;
@@ -302,7 +307,7 @@ int run_kuka_sim(const std::string& args, std::string* output) {
 
 TEST(EkiConfigFile, KukaSimRefusesToStartWithABrokenFileAndSaysWhy) {
   replace("</RECEIVE>", "");
-  const std::string file = fs::temp_directory_path() / "hc_eki_broken.xml";
+  const std::string file = temp_file("broken");
   std::ofstream(file) << text;
   std::string out;
   LONGS_EQUAL(1, run_kuka_sim("--eki-config " + file, &out));
