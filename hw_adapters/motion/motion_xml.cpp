@@ -221,7 +221,8 @@ bool job_from(const Element& e, MotionJob* job, std::string* error) {
   }
   if (!known) return Reader::fail(error, "unknown Job type '" + *type + "'");
   const std::string* part = e.attr("part");
-  job->part = part != nullptr ? *part : std::string();
+  // An abort names no part (encode_job writes none): ignored, so a round trip keeps the job.
+  job->part = part != nullptr && job->type != JobType::kAbort ? *part : std::string();
   job->points.clear();
   job->joint_count = 0;
   for (const Element& c : e.children) {
@@ -240,6 +241,15 @@ bool job_from(const Element& e, MotionJob* job, std::string* error) {
       return Reader::fail(error, "Point speed must be a fraction in (0, 1]");
     }
     job->points.push_back(w);
+  }
+  // n: the point count, which EthernetKRL needs to split its per-path value memory into jobs
+  // (kuka/README.md). Optional on input; when given it must match.
+  if (const std::string* n = e.attr("n"); n != nullptr) {
+    std::uint32_t count = 0;
+    if (!parse_u32(n, &count) || count != job->points.size()) {
+      return Reader::fail(
+          error, "Job n=\"" + *n + "\" but " + std::to_string(job->points.size()) + " Points");
+    }
   }
   if (job->type != JobType::kAbort && job->points.empty()) {
     return Reader::fail(error, "a move/pick/place Job needs at least one Point");
@@ -307,9 +317,12 @@ const char* to_string(JobState s) {
 std::string encode_job(const MotionJob& job) {
   std::string out =
       "<Job id=\"" + std::to_string(job.id) + "\" type=\"" + to_string(job.type) + "\"";
-  if (!job.part.empty()) out += " part=\"" + escaped(job.part) + "\"";
+  // Every move/pick/place carries part and n, an abort neither: EthernetKRL stores each
+  // attribute path in its own FIFO, so an attribute some jobs lack would shift the values of
+  // the ones after it (kuka/README.md).
+  if (job.type != JobType::kAbort) out += " part=\"" + escaped(job.part) + "\"";
   if (job.points.empty()) return out + "/>";
-  out += ">";
+  out += " n=\"" + std::to_string(job.points.size()) + "\">";
   for (const Waypoint& w : job.points) {
     out += "<Point q=\"" + joints_text(w.q, job.joint_count) + "\" speed=\"" +
            number_text(w.speed) + "\"/>";
@@ -321,6 +334,31 @@ std::string encode_status(const MotionStatus& s) {
   return "<Status job=\"" + std::to_string(s.job_id) + "\" state=\"" + to_string(s.state) +
          "\" gripper=\"" + (s.gripper_closed ? "closed" : "open") + "\" q=\"" +
          joints_text(s.q, s.joint_count) + "\" msg=\"" + escaped(s.message) + "\"/>";
+}
+
+std::size_t message_length(std::string_view buf) {
+  int depth = 0;
+  bool seen_element = false;
+  char quote = 0;
+  for (std::size_t i = 0; i < buf.size(); ++i) {
+    const char c = buf[i];
+    if (quote != 0) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '\n') return i;
+    if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '<') {
+      const bool closing = i + 1 < buf.size() && buf[i + 1] == '/';
+      depth += closing ? -1 : 1;
+      seen_element = true;
+    } else if (c == '>' && i > 0 && buf[i - 1] == '/') {
+      --depth;  // a self-closing element opened and closed
+    }
+    if (c == '>' && seen_element && depth <= 0) return i + 1;
+  }
+  return std::string_view::npos;
 }
 
 MessageKind parse_message(std::string_view text, MotionJob* job, MotionStatus* status,
