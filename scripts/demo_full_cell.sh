@@ -8,12 +8,13 @@
 #
 # Usage: scripts/demo_full_cell.sh [--build DIR] [--scenario all|1|2|3|4|none] [--start-after PART]
 #                                  [--headless] [--timeout S] [--link-errors N] [--work DIR] [--hw]
-#                                  [--safety KEY=VALUE]...
+#                                  [--safety KEY=VALUE]... [--seed N]
 #   --headless  do not open a browser (the display is served either way; its URL is printed)
 #   --work DIR  keep the work files (logs, traces, event log) in DIR instead of a new /tmp folder;
 #               DIR/result then holds "host=RC verify=RC replay=RC" (tests/integration read it)
 #   --safety KEY=VALUE  sets one key of safety_mcu's configuration for this run (e.g. mode=bimodal;
 #               keys and values: docs/safety.md "Configuration"); may be given more than once
+#   --seed N    the simulated world's seed (default 1: the worker's timing, the scans' noise)
 #   --hw        real hardware: only planner_host, with config/cell/jet_engine_hw.json (OpenNI2
 #               depth sensors, the KR C4's motion channel, the real safety_mcu); no simulators.
 # Exit status: 0 assembly complete, ground truth held and the replay matched; 1 otherwise.
@@ -25,6 +26,7 @@ build=$root/build scenario=all start_after="" headless=0 timeout=600 hw=0 work=
 # the 28 ms to its reaction time (docs/safety.md, "Tolerated link errors").
 link_errors=8
 safety_set=()
+seed=1
 while (($#)); do
   case $1 in
     --build) build=$2; shift ;;
@@ -35,6 +37,7 @@ while (($#)); do
     --link-errors) link_errors=$2; shift ;;
     --work) work=$2; shift ;;
     --safety) safety_set+=("$2"); shift ;;
+    --seed) seed=$2; shift ;;
     --hw) hw=1 ;;
     *) echo "demo_full_cell: unknown option $1" >&2; exit 2 ;;
   esac
@@ -108,7 +111,7 @@ alive "$mcu_pid" safety_mcu "$work/safety_mcu.err"
 url=$(sed -n 's/^planner_host: display=\([^ ]*\).*/\1/p' "$work/planner_host.out")
 echo "-- operator display: $url"
 if ((!headless)) && command -v xdg-open >/dev/null && [[ -n "${DISPLAY:-}" ]]; then xdg-open "$url" >/dev/null 2>&1 || true; fi
-"${confine[@]}" "$bin/sim_world" --config "$config" --scenario "$scenario" --seed 1 --skeleton-to "127.0.0.1:$skel" \
+"${confine[@]}" "$bin/sim_world" --config "$config" --scenario "$scenario" --seed "$seed" --skeleton-to "127.0.0.1:$skel" \
   --scan-port "$scan" --display-url "ws://127.0.0.1:$display/ws" --truth "$work/truth.log" \
   --log "$work/world.log" "${after[@]}" >"$work/sim_world.out" 2>&1 &
 world_pid=$!
