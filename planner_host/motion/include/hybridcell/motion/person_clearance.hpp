@@ -37,11 +37,11 @@ struct PersonSphere {
 };
 
 struct PredictionConfig {
-  double max_speed_m_s = 2.0;     // a sphere's velocity is clamped to this (ISO 13855's K near)
-  double min_dt_s = 0.02;         // snapshots closer than this keep the previous velocity
-  double max_dt_s = 0.5;          // snapshots farther apart than this give velocity zero
-  double horizon_s = 1.0;         // no sphere is predicted farther ahead than this
-  double growth_m_per_s = 0.5;    // radius growth per second of prediction (turns, starts)
+  double max_speed_m_s = 2.0;   // a sphere's velocity is clamped to this (ISO 13855's K near)
+  double min_dt_s = 0.02;       // snapshots closer than this keep the previous velocity
+  double max_dt_s = 0.5;        // snapshots farther apart than this give velocity zero
+  double horizon_s = 1.0;       // no sphere is predicted farther ahead than this
+  double growth_m_per_s = 0.5;  // radius growth per second of prediction (turns, starts)
 };
 
 class PersonPredictor {
@@ -86,8 +86,12 @@ struct PathClearance {
 // stops handle the person, as they would without this gate). The robot waits where it is, which
 // is a rest posture: home before a transfer, the grasp after a pick.
 struct GateConfig {
-  double min_clearance_m = 0.7;  // beyond safety_mcu's required separation at rest (~0.4-0.6 m)
-  double max_wait_s = 20.0;
+  // About safety_mcu's required separation while the robot moves on its plan (0.45-0.65 m):
+  // closer, the robot would be stopped anyway, so waiting at rest costs nothing and saves the
+  // stop-and-hold churn. Farther, it goes and safety_mcu slows or stops it as the person moves.
+  // Chosen on the full demo's seed 1 (0.7 m and a 1 s, 0.5 m/s prediction waited 74 s of 334 s).
+  double min_clearance_m = 0.5;
+  double max_wait_s = 10.0;
 };
 
 class JobGate {
