@@ -253,7 +253,7 @@ void publish_display(Host& h, const CellConfig& config, const CellFlow& flow,
   display::DisplayState v = flow.view();
   if (v.part) v.part->mesh_url = h.server->mesh_url(v.part->name).value_or("");
   for (auto& a : v.assembled) a.mesh_url = h.server->mesh_url(a.name).value_or("");
-  v.safety = sv;
+  display::show_safety(sv, &v);  // the panel and the banner give the same reason
   display::TopView top;
   for (std::size_t p = 0; p < hs.human_count; ++p) {
     for (std::size_t k = 0; k < hs.humans[p].sphere_count; ++k) {

@@ -16,10 +16,22 @@ hc_add_suite(NAME test_display_server
   LABELS unit TIMEOUT 120 NO_LEAK_CHECK)
 target_compile_definitions(test_display_server PRIVATE ${display_test_defs})
 
-# Drives the real page in headless Chromium (Debian's chromium package) and saves screenshots.
+# The browser bench (browser_page.hpp): demo states served to the real page in headless Chromium
+# (Debian's chromium package); screenshots go to build/display_screenshots.
+add_library(hc_display_test_browser STATIC browser_page.cpp)
+target_include_directories(hc_display_test_browser PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hc_display_test_browser PUBLIC hc_display_demo hc_display_test_net
+                                              nlohmann_json::nlohmann_json)
+target_compile_definitions(hc_display_test_browser PRIVATE ${display_test_defs}
+  HC_DISPLAY_SCREENSHOT_DIR="${CMAKE_BINARY_DIR}/display_screenshots")
+hc_target_options(hc_display_test_browser)
+
+# What the page shows for each state.
 hc_add_suite(NAME test_display_browser
   SOURCES test_display_browser.cpp
-  LIBS hc_display_demo hc_display_test_net nlohmann_json::nlohmann_json
-  LABELS integration TIMEOUT 300 NO_LEAK_CHECK)
-target_compile_definitions(test_display_browser PRIVATE ${display_test_defs}
-  HC_DISPLAY_SCREENSHOT_DIR="${CMAKE_BINARY_DIR}/display_screenshots")
+  LIBS hc_display_test_browser LABELS integration TIMEOUT 300 NO_LEAK_CHECK)
+
+# What the operator does on the page: confirm a step, turn the sound on, see the end of a run.
+hc_add_suite(NAME test_display_operator
+  SOURCES test_display_operator.cpp
+  LIBS hc_display_test_browser LABELS integration TIMEOUT 300 NO_LEAK_CHECK)

@@ -45,7 +45,7 @@ std::string base64_decode(const std::string& in) {
 
 }  // namespace
 
-Chromium::Chromium(int width, int height) {
+Chromium::Chromium(int width, int height, bool autoplay) {
   const char* env = std::getenv("HC_CHROMIUM");
   const std::string exe = env != nullptr ? env : "/usr/bin/chromium";
   if (access(exe.c_str(), X_OK) != 0) {
@@ -56,16 +56,17 @@ Chromium::Chromium(int width, int height) {
   if (mkdtemp(tmpl) == nullptr)
     throw std::runtime_error("cannot create a chromium profile directory");
   profile_ = tmpl;
-  const std::vector<std::string> args = {
+  std::vector<std::string> args = {
       exe, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
       "--disable-component-update", "--disable-sync", "--no-first-run",
       "--no-default-browser-check", "--user-data-dir=" + profile_.string(),
       "--remote-debugging-port=0",
       "--window-size=" + std::to_string(width) + "," + std::to_string(height),
-      // Software WebGL for three.js, sound without a user gesture (the cell screen has no
-      // keyboard).
-      "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-      "--autoplay-policy=no-user-gesture-required", "--hide-scrollbars", "about:blank"};
+      // Software WebGL for three.js.
+      "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--hide-scrollbars"};
+  // Sound without a user gesture, as the cell's kiosk browser is started (docs/display.md).
+  if (autoplay) args.emplace_back("--autoplay-policy=no-user-gesture-required");
+  args.emplace_back("about:blank");
   const std::string log = (profile_ / "chromium.log").string();
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error("fork failed");
@@ -173,6 +174,13 @@ bool Chromium::wait_for(const std::string& expression, std::chrono::milliseconds
     std::this_thread::sleep_for(50ms);
   }
   return false;
+}
+
+void Chromium::tap(int x, int y) {
+  for (const char* type : {"mousePressed", "mouseReleased"}) {
+    call("Input.dispatchMouseEvent",
+         {{"type", type}, {"x", x}, {"y", y}, {"button", "left"}, {"clickCount", 1}});
+  }
 }
 
 void Chromium::screenshot(const std::filesystem::path& png) {

@@ -19,7 +19,9 @@ namespace hybridcell::display::test {
 class Chromium {
  public:
   // Throws std::runtime_error naming the problem (no chromium binary, it exited, no DevTools port).
-  Chromium(int width, int height);
+  // `autoplay`: start with --autoplay-policy=no-user-gesture-required (sound without a touch, as
+  // a kiosk would); false: the browser's default policy, which blocks sound until a gesture.
+  Chromium(int width, int height, bool autoplay = true);
   ~Chromium();  // SIGTERM then SIGKILL to its process group; removes the profile
   Chromium(const Chromium&) = delete;
   Chromium& operator=(const Chromium&) = delete;
@@ -33,6 +35,9 @@ class Chromium {
   nlohmann::json evaluate(const std::string& expression);
   // Polls the expression every 50 ms until it is true; false after `timeout`.
   bool wait_for(const std::string& expression, std::chrono::milliseconds timeout);
+  // A real mouse press and release at page pixel (x, y), as a touch would give: unlike a
+  // script's click() it counts as a user gesture.
+  void tap(int x, int y);
   void screenshot(const std::filesystem::path& png);
   [[nodiscard]] std::string log_tail() const;  // chromium's own stderr, for failure messages
 

@@ -67,7 +67,10 @@ DisplayState sample_state() {
   DisplayState s;
   s.instruction = {3, 22, "Place MAIN FAN on FRONT SHROUD SAFETY", "MAIN FAN", "", ""};
   s.alerts = {{Severity::kAlarm, "a1", "Wrong part"}};
-  s.safety = {SafetyMode::kSlow, 0.7, 0.6, "human near"};
+  s.safety.mode = SafetyMode::kSlow;
+  s.safety.min_separation_m = 0.7;
+  s.safety.required_separation_m = 0.6;
+  s.safety.reason = "human near";
   s.top_view.human_spheres = {{1.0, -1.0, 0.2}};
   return s;
 }

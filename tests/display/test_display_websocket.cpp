@@ -51,7 +51,10 @@ DisplayServerConfig config_for(Recorder& r, bool allow_control) {
 DisplayState state_with(const std::string& text, SafetyMode mode) {
   DisplayState s;
   s.instruction = {4, 22, text, "SHROUD", "", ""};
-  s.safety = {mode, 0.4, 0.62, "human inside the required separation"};
+  s.safety.mode = mode;
+  s.safety.min_separation_m = 0.4;
+  s.safety.required_separation_m = 0.62;
+  s.safety.reason = "human inside the required separation";
   s.top_view.human_spheres = {{0.6, -0.5, 0.12}};
   s.top_view.robot_links = {{{0, 0}, {0.4, -0.1}}};
   return s;

@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hybridcell/display/safety_view.hpp"
+
 namespace hybridcell::display {
 namespace {
 
@@ -13,6 +15,18 @@ namespace {
 // kTable, the human's side of the table at negative y.
 constexpr std::array<double, 3> kTable{0.70, 0.0, 0.78};
 constexpr int kSteps = 22;  // pick + place for each of the 11 product parts
+
+// safety_mcu's status as the cell would receive it, through the same words the cell uses.
+SafetyView safety(protocol::SafetyMode mode, float min_m, float required_m, std::uint32_t reasons,
+                  std::uint8_t speed_pct) {
+  protocol::SafetyStatus st;
+  st.mode = mode;
+  st.min_separation_m = min_m;
+  st.required_separation_m = required_m;
+  st.reasons = reasons;
+  st.speed_override_pct = speed_pct;
+  return to_safety_view(st);
+}
 
 using Poses = std::map<std::string, Pose, std::less<>>;
 
@@ -108,7 +122,7 @@ std::vector<NamedState> demo_states(const std::filesystem::path& manifest,
   s.part = b.part("FIRST COMPRESSOR", {"SECOND COMPRESSOR", "THIRD COMPRESSOR"});
   s.assembled = b.assembled(base);
   s.alerts = {{Severity::kInfo, "plan", "Plan: 11 parts, robot assembles after control point 2"}};
-  s.safety = {SafetyMode::kRun, 1.34, 0.62, ""};
+  s.safety = safety(protocol::SafetyMode::kRun, 1.34f, 0.62f, 0, 100);
   s.top_view = top_view(human_at(0.75, -1.05, {0.85, -0.80}), arm_at_table);
   out.push_back({"instruction", s});
 
@@ -121,7 +135,7 @@ std::vector<NamedState> demo_states(const std::filesystem::path& manifest,
   s.alerts = {{Severity::kAlarm, "cp1-wrong-part-19",
                "WRONG PART: THIRD COMPRESSOR cannot go next. Return it to its bin and pick EXHAUST "
                "TURBINE."}};
-  s.safety = {SafetyMode::kRun, 1.10, 0.62, ""};
+  s.safety = safety(protocol::SafetyMode::kRun, 1.10f, 0.62f, 0, 100);
   s.top_view = top_view(human_at(1.30, -1.25, {1.30, -1.05}), arm_at_table);
   out.push_back({"alarm", s});
 
@@ -137,7 +151,7 @@ std::vector<NamedState> demo_states(const std::filesystem::path& manifest,
       {Severity::kWarning, "cp2-pose-8", "Robot waits: FRONT SHAFT is not in the expected pose"}};
   s.pose_correction =
       "Stand FRONT SHAFT upright (it lies tilted 90 deg), flange down, then step back";
-  s.safety = {SafetyMode::kSlow, 0.71, 0.62, "human near the robot"};
+  s.safety = safety(protocol::SafetyMode::kSlow, 0.71f, 0.62f, protocol::kReasonSeparation, 40);
   s.top_view = top_view(human_at(0.70, -0.95, {0.66, -0.55}), arm_at_table);
   out.push_back({"pose_correction", s});
 
@@ -146,9 +160,31 @@ std::vector<NamedState> demo_states(const std::filesystem::path& manifest,
   s.part = b.part("REAR SHAFT");
   s.assembled =
       b.assembled({"FRONT SHROUD SAFETY", "MAIN FAN", "SHROUD", "FRONT SHAFT", "FIRST COMPRESSOR"});
-  s.safety = {SafetyMode::kStop, 0.21, 0.62, "human inside the required separation"};
+  s.safety = safety(protocol::SafetyMode::kStop, 0.21f, 0.62f, protocol::kReasonSeparation, 0);
   s.top_view = top_view(human_at(0.62, -0.90, {0.58, -0.50}), arm_at_cp2);
   out.push_back({"safety_stop", s});
+
+  // A finishing step done by hand: the worker confirms it with the large "Done" button while
+  // the robot waits at its own table (the separation held, full speed).
+  s = {};
+  s.instruction = {18, kSteps, "Secure REAR BEARING on the REAR SHAFT by hand", "REAR BEARING", "",
+                   ""};
+  s.action.kind = "finish";
+  s.action.confirm_id = "finish-8-0";
+  s.part = b.part("REAR BEARING");
+  s.assembled = b.assembled(base);
+  s.safety = safety(protocol::SafetyMode::kRun, 1.05f, 0.62f, 0, 100);
+  s.top_view = top_view(human_at(0.75, -1.05, {0.85, -0.80}), arm_at_table);
+  out.push_back({"human_step", s});
+
+  // The last state of a run: planner_host stops serving shortly after it.
+  s = {};
+  s.instruction = {kSteps, kSteps, "Assembly complete", "", "", ""};
+  s.action.kind = "done";
+  s.assembled = b.assembled(base);
+  s.safety = safety(protocol::SafetyMode::kRun, 1.60f, 0.62f, 0, 100);
+  s.top_view = top_view(human_at(0.75, -1.25, {0.85, -1.00}), arm_at_table);
+  out.push_back({"complete", s});
   return out;
 }
 

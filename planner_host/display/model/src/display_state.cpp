@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hybridcell/display/display_state.hpp"
+#include "hybridcell/display/safety_view.hpp"
 
 namespace hybridcell::display {
 namespace {
@@ -117,7 +118,12 @@ std::string to_json(const DisplayState& s) {
        {{"mode", to_string(s.safety.mode)},
         {"min_separation_m", num(s.safety.min_separation_m)},
         {"required_separation_m", num(s.safety.required_separation_m)},
-        {"reason", s.safety.reason}}},
+        {"reason", s.safety.reason},
+        {"separation_text", separation_text(s.safety)},
+        {"speed_pct", s.safety.speed_pct >= 0 ? json(s.safety.speed_pct) : json(nullptr)},
+        {"speed_text", speed_text(s.safety)},
+        {"reasons", s.safety.reasons},
+        {"action", s.safety.action}}},
       {"top_view", top_view(s.top_view)},
   };
   // Invalid UTF-8 in a part name from a file is replaced, not thrown on.

@@ -1,6 +1,9 @@
 #include "hybridcell/display/safety_view.hpp"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdio>
 #include <utility>
 
 namespace hybridcell::display {
@@ -26,6 +29,12 @@ constexpr std::array<std::pair<std::uint32_t, const char*>, 15> kReasonText{{
     {p::kReasonStartup, "starting up"},
     {p::kReasonControllerStopped, "robot controller stopped on its own: reset required"},
 }};
+
+std::string metres(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f m", v);
+  return buf;
+}
 
 }  // namespace
 
@@ -58,7 +67,52 @@ SafetyView to_safety_view(const protocol::SafetyStatus& status) {
   v.min_separation_m = status.min_separation_m;
   v.required_separation_m = status.required_separation_m;
   v.reason = describe_reasons(status.reasons);
+  v.reasons = status.reasons;
+  v.speed_pct = std::min<int>(status.speed_override_pct, 100);
+  v.action = worker_action(v.mode, status.reasons);
   return v;
+}
+
+std::string worker_action(SafetyMode mode, std::uint32_t reasons) {
+  if (mode == SafetyMode::kFault) return "Call the supervisor: the safety system needs a reset";
+  if (mode != SafetyMode::kStop) return "";
+  if ((reasons & p::kReasonSeparation) != 0) return "Step back from the robot";
+  if ((reasons & p::kReasonStartRequired) != 0) return "Press start to let the robot resume";
+  return "";
+}
+
+std::string separation_text(const SafetyView& v) {
+  const double have = v.min_separation_m, need = v.required_separation_m;
+  if (!std::isfinite(have) || !std::isfinite(need)) return "separation: no data";
+  if (have >= need) return "separation " + metres(have) + ", needs " + metres(need);
+  return "inside the separation by " + metres(need - have) + " (needs " + metres(need) + ")";
+}
+
+std::string speed_text(const SafetyView& v) {
+  if (v.speed_pct < 0) return "";
+  std::string out = "speed " + std::to_string(v.speed_pct) + " %";
+  if (v.mode == SafetyMode::kStop || v.mode == SafetyMode::kFault) return out + ": stopped";
+  if (v.speed_pct >= 100) return out;
+  // In SLOW the only reason safety_mcu sets is the separation: the robot runs as fast as the
+  // person's distance allows.
+  if ((v.reasons & ~p::kReasonSeparation) == 0) return out + ": slowed, a person is near the robot";
+  return out + ": slowed, " + describe_reasons(v.reasons);
+}
+
+void show_safety(const SafetyView& view, DisplayState* state) {
+  state->safety = view;
+  auto& alerts = state->alerts;
+  alerts.erase(std::remove_if(alerts.begin(), alerts.end(),
+                              [](const Alert& a) { return a.id.rfind("safety-", 0) == 0; }),
+               alerts.end());
+  const bool fault = view.mode == SafetyMode::kFault;
+  if (!fault && view.mode != SafetyMode::kStop) return;
+  Alert a;
+  a.id = fault ? "safety-fault" : "safety-stop";
+  a.text = (fault ? "SAFETY FAULT: " : "ROBOT STOPPED: ") + view.reason;
+  if (!view.action.empty()) a.text += ". " + view.action;
+  a.severity = view.action.empty() ? Severity::kInfo : fault ? Severity::kAlarm : Severity::kWarning;
+  alerts.push_back(std::move(a));
 }
 
 }  // namespace hybridcell::display

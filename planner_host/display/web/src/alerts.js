@@ -1,38 +1,26 @@
 // Warnings and alarms the operator cannot miss: a full-width banner in the alert's colour, a tone
-// through WebAudio and the text spoken through speechSynthesis. Each alert id, instruction and
-// safety stop is announced once, when it first appears.
+// through WebAudio and the text spoken through speechSynthesis (sound.js unlocks both). Each alert
+// id, instruction and safety stop the worker must act on is announced once, when it first appears.
+// After a completed run whose server went away (`finished`), a green banner says so.
 const RANK = { info: 0, warning: 1, alarm: 2 };
 
 export class Alerts {
-  constructor(status) {
+  constructor(status, sound) {
     this.status = status;
+    this.sound = sound;
     status.spoken = [];
     status.tones = [];
     this.announced = new Set();
     this.lastInstruction = '';
     this.lastMode = '';
-    this.audio = null;
-    const button = document.getElementById('sound');
-    button.onclick = () => { this.ensureAudio(); button.classList.add('hidden'); };
-  }
-
-  ensureAudio() {
-    const Ctx = window.AudioContext || window.webkitAudioContext;
-    if (!Ctx) return null;
-    if (!this.audio) this.audio = new Ctx();
-    // Browsers start audio suspended until a user gesture; offer the button instead of failing silently.
-    if (this.audio.state === 'suspended') {
-      this.audio.resume().catch(() => {});
-      document.getElementById('sound').classList.remove('hidden');
-    }
-    return this.audio;
   }
 
   tone(kind) {
     const pattern = kind === 'alarm' ? [880, 660, 880, 660] : [660];
     this.status.tones.push(kind);
-    const ctx = this.ensureAudio();
-    if (!ctx) return;
+    const ctx = this.sound.context;
+    if (!ctx || ctx.state !== 'running') return;
+    this.status.tonesPlayed = (this.status.tonesPlayed || 0) + 1;  // scheduled on a running context
     pattern.forEach((hz, i) => {
       const osc = ctx.createOscillator();
       const gain = ctx.createGain();
@@ -49,11 +37,7 @@ export class Alerts {
   speak(text, urgent) {
     if (!text) return;
     this.status.spoken.push(text);
-    if (!('speechSynthesis' in window)) return;
-    if (urgent) window.speechSynthesis.cancel();  // an alarm must not wait behind an instruction
-    const u = new SpeechSynthesisUtterance(text);
-    u.rate = 0.95;
-    window.speechSynthesis.speak(u);
+    this.sound.speak(text, urgent);
   }
 
   update(state) {
@@ -62,12 +46,17 @@ export class Alerts {
     for (const a of state.alerts) {
       if (a.severity !== 'info' && (!top || RANK[a.severity] > RANK[top.severity])) top = a;
     }
+    // The cell's "safety-*" alert carries the stop and its reason (planner_host's show_safety);
+    // a state without one (display_demo) raises the banner here, and only when the worker must act.
     const mode = state.safety.mode;
     const stopped = mode === 'STOP' || mode === 'FAULT';
-    if (!top && stopped) {
-      top = { severity: 'alarm', id: 'safety-' + mode,
-        text: mode === 'FAULT' ? 'ROBOT FAULT: call the supervisor' : 'ROBOT STOPPED: keep clear of the robot' };
+    const action = state.safety.action || '';
+    const cellSaysIt = state.alerts.some((a) => a.id.startsWith('safety-'));
+    if (!top && stopped && action && !cellSaysIt) {
+      top = { severity: mode === 'FAULT' ? 'alarm' : 'warning', id: 'safety-' + mode,
+        text: (mode === 'FAULT' ? 'ROBOT FAULT: ' : 'ROBOT STOPPED: ') + action };
     }
+    if (!top && this.finished) top = { severity: 'done', id: 'run-finished', text: 'RUN FINISHED: assembly complete' };
     banner.className = top ? 'banner ' + top.severity : 'banner hidden';
     banner.textContent = top ? top.text : '';
     document.body.dataset.alert = top ? top.severity : 'none';
@@ -82,9 +71,9 @@ export class Alerts {
     // Forget cleared alerts so the same condition announces again if it returns.
     for (const id of [...this.announced]) if (!ids.has(id)) this.announced.delete(id);
 
-    if (stopped && this.lastMode !== mode) {
+    if (stopped && action && !cellSaysIt && this.lastMode !== mode) {
       this.tone('alarm');
-      this.speak(mode === 'FAULT' ? 'Robot fault' : 'Robot stopped', true);
+      this.speak(mode === 'FAULT' ? 'Robot fault' : 'Robot stopped. ' + action, true);
     }
     this.lastMode = mode;
 

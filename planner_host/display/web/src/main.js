@@ -1,10 +1,13 @@
 // Entry point of the operator display: keeps one WebSocket to the cell and renders each state.
 // The page holds no state of its own beyond the last message; window.hcDisplay exposes what it
-// did (for the browser tests and for a technician's console).
+// did (for the browser tests and for a technician's console). When the server goes away after a
+// completed assembly, the last state stays on screen marked "run finished" instead of the
+// "not connected" cover: planner_host exits once the assembly is done.
 import { renderPanels } from './panels.js';
 import { drawTopView } from './topview.js';
 import { View3d } from './view3d.js';
 import { Alerts } from './alerts.js';
+import { Sound } from './sound.js';
 
 const RECONNECT_MIN_MS = 250;
 const RECONNECT_MAX_MS = 4000;
@@ -12,7 +15,7 @@ const RECONNECT_MAX_MS = 4000;
 const status = { state: null, received: 0, ignored: 0, connected: false, replies: [], view3d: 'starting' };
 window.hcDisplay = status;
 
-const alerts = new Alerts(status);
+const alerts = new Alerts(status, new Sound(status));
 let view3d = null;
 try {
   view3d = new View3d(document.getElementById('view3d'), status);
@@ -29,6 +32,7 @@ function validState(msg) {
 function render(state) {
   status.state = state;
   renderPanels(state);
+  renderDone(state);
   drawTopView(document.getElementById('topview'), state.top_view, state.safety);
   alerts.update(state);
   if (view3d) view3d.update(state);
@@ -53,6 +57,8 @@ function connect() {
   socket.onopen = () => {
     delay = RECONNECT_MIN_MS;
     status.connected = true;
+    status.finished = alerts.finished = false;
+    document.body.classList.remove('finished');
     document.body.classList.add('online');
     const c = document.getElementById('connection');
     c.textContent = 'connected to ' + location.host;
@@ -63,8 +69,12 @@ function connect() {
     status.connected = false;
     document.body.classList.remove('online');
     const c = document.getElementById('connection');
-    c.textContent = 'connection lost, retrying';
-    c.className = 'connection lost';
+    const done = !!status.state && status.state.instruction.kind === 'done';
+    status.finished = alerts.finished = done;
+    document.body.classList.toggle('finished', done);
+    c.textContent = done ? 'run finished: planner_host has stopped' : 'connection lost, retrying';
+    c.className = done ? 'connection ok' : 'connection lost';
+    if (done) render(status.state);
     setTimeout(connect, delay);
     delay = Math.min(delay * 2, RECONNECT_MAX_MS);
   };
@@ -76,7 +86,26 @@ function sendControl(action, extra) {
   }
 }
 status.sendControl = sendControl;
+// Confirming the human's current step (its confirm_id) is what the cell waits for; an alarm is
+// acknowledged only when no step waits for confirmation.
+function confirmStep() {
+  const id = status.state && status.state.instruction.confirm_id;
+  if (!id) return false;
+  sendControl('acknowledge', { alert_id: id });
+  status.confirmed = id;
+  renderDone(status.state);
+  return true;
+}
+function renderDone(state) {
+  const id = state.instruction.confirm_id;
+  const button = document.getElementById('done');
+  button.classList.toggle('hidden', !id || status.finished);
+  button.disabled = !!id && status.confirmed === id;  // sent; the step changes when the cell takes it
+  button.textContent = button.disabled ? 'Sent\u2026' : 'Done \u2713';
+}
+document.getElementById('done').onclick = confirmStep;
 document.getElementById('acknowledge').onclick = () => {
+  if (confirmStep()) return;
   const alarm = status.state && status.state.alerts.find((a) => a.severity !== 'info');
   if (alarm) sendControl('acknowledge', { alert_id: alarm.id });
 };

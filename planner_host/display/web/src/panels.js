@@ -7,10 +7,6 @@ function show(id, visible) {
   document.getElementById(id).classList.toggle('hidden', !visible);
 }
 
-function metres(v) {
-  return typeof v === 'number' ? v.toFixed(2) + ' m' : 'no data';
-}
-
 const MODES = ['RUN', 'SLOW', 'STOP', 'FAULT'];
 
 export function renderPanels(state) {
@@ -31,11 +27,13 @@ export function renderPanels(state) {
   const panel = document.getElementById('safety');
   panel.className = 'panel safety mode-' + mode;
   setText('safety-mode', mode);
-  setText('separation', 'separation ' + metres(s.min_separation_m) + ', needs ' + metres(s.required_separation_m));
+  // The texts come from the cell (safety_view.cpp), so panel and banner cannot disagree.
+  setText('separation', s.separation_text || 'separation: no data');
+  setText('safety-speed', s.speed_text || '');
   setText('safety-reason', s.reason || '');
   const scale = Math.max(2 * (s.required_separation_m || 0), s.min_separation_m || 0, 0.5);
   const fill = document.getElementById('separation-fill');
-  fill.style.width = Math.min(100, 100 * (s.min_separation_m || 0) / scale) + '%';
+  fill.style.width = Math.max(0, Math.min(100, 100 * (s.min_separation_m || 0) / scale)) + '%';
   fill.style.background = (s.min_separation_m || 0) < (s.required_separation_m || 0) ? '#d7263d' : '#3fd07f';
   document.getElementById('separation-required').style.left =
     Math.min(100, 100 * (s.required_separation_m || 0) / scale) + '%';

@@ -75,11 +75,20 @@ struct Alert {
   std::string text;
 };
 
+// safety_mcu's state as the screen shows it; built by to_safety_view() (safety_view.hpp), the one
+// source of the stop reason for both the safety panel and the banner (show_safety()).
 struct SafetyView {
   SafetyMode mode = SafetyMode::kStop;
-  double min_separation_m = 0;       // smallest human-to-robot distance safety_mcu measured
-  double required_separation_m = 0;  // what it was compared with
-  std::string reason;                // e.g. "human inside separation"; empty in RUN
+  // Smallest sphere-to-swept-robot distance safety_mcu measured (m); negative when a sphere
+  // reaches into the robot's swept volume. The page never shows it negative (separation_text()).
+  double min_separation_m = 0;
+  double required_separation_m = 0;  // what it was compared with (m)
+  std::string reason;                // e.g. "human inside the required separation"; empty in RUN
+  int speed_pct = -1;                // commanded speed override 0..100 %; -1 = unknown
+  std::uint32_t reasons = 0;         // protocol::SafetyReason bits behind `reason`
+  // What the worker must do now, e.g. "Step back from the robot"; empty = nothing (a hold time,
+  // start-up, slow motion): then no banner is raised for the safety state.
+  std::string action;
 };
 
 struct Circle2 {

@@ -1,7 +1,9 @@
-// Turns safety_mcu's SafetyStatus (protocol message) into what the display shows. Pure, cheap
-// (no allocation beyond the reason text), never throws.
+// Turns safety_mcu's SafetyStatus (protocol message) into what the display shows, and puts it into
+// a DisplayState so the safety panel and the banner tell the same reason. Pure, never throws;
+// allocates only the texts.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "hybridcell/display/display_state.hpp"
@@ -9,11 +11,32 @@
 
 namespace hybridcell::display {
 
-// Mode mapped one to one; an out-of-range mode byte becomes FAULT. Separations copied (m).
-// `reason` lists the active SafetyReason bits in words, most urgent first, joined by "; ".
+// Mode mapped one to one; an out-of-range mode byte becomes FAULT. Separations copied (m), the
+// override copied (a value above 100 reads 100). `reason` lists the active SafetyReason bits in
+// words, most urgent first, joined by "; "; `action` is what the worker must do (see below).
 [[nodiscard]] SafetyView to_safety_view(const protocol::SafetyStatus& status);
 
 // Words for the SafetyReason bits set in `reasons`, e.g. "human inside the required separation".
 [[nodiscard]] std::string describe_reasons(std::uint32_t reasons);
+
+// What the worker must do in this mode for these reasons, "" when nothing: FAULT -> call the
+// supervisor; STOP for the separation -> step back; STOP waiting for start -> press start.
+// A hold time, start-up, stale data or SLOW ask nothing of the worker.
+[[nodiscard]] std::string worker_action(SafetyMode mode, std::uint32_t reasons);
+
+// The separation in words, never negative: "separation 1.34 m, needs 0.62 m" when clear,
+// "inside the separation by 0.41 m (needs 0.62 m)" when not (by required - measured),
+// "separation: no data" for a non-finite value.
+[[nodiscard]] std::string separation_text(const SafetyView& view);
+
+// The speed and why it is lower than full: "speed 100 %", "speed 40 %: slowed, a person is near
+// the robot", "speed 0 %: stopped"; "" when the override is unknown (speed_pct < 0).
+[[nodiscard]] std::string speed_text(const SafetyView& view);
+
+// Sets state->safety and makes the safety alerts from it: the cell's own alerts with an id
+// starting "safety-" are replaced by one "safety-stop" or "safety-fault" alert whose text is this
+// view's reason. It is an alarm (FAULT) or a warning (STOP) only when the worker must act
+// (`action` set), otherwise an info line: the banner is up only when the worker must act.
+void show_safety(const SafetyView& view, DisplayState* state);
 
 }  // namespace hybridcell::display
