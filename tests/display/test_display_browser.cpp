@@ -60,8 +60,8 @@ TEST(DisplayBrowser, ShowsThePoseCorrectionTheHumanMustMakeAndHowFastTheRobotMay
   STRCMP_EQUAL("banner warning", p["bannerClass"].get<std::string>().c_str());
   STRCMP_CONTAINS("Robot waits", p["banner"].get<std::string>().c_str());
   STRCMP_EQUAL("SLOW", p["mode"].get<std::string>().c_str());
-  STRCMP_EQUAL("speed 40 %: slowed, a person is near the robot",
-               p["speed"].get<std::string>().c_str());  // issue 21: the fraction and why
+  STRCMP_EQUAL("speed 40 %: slowed", p["speed"].get<std::string>().c_str());  // issue 21:
+  STRCMP_EQUAL("a person is near the robot", p["reason"].get<std::string>().c_str());  // and why
   CHECK_TRUE(has(p["spoken"], "Stand FRONT SHAFT upright"));
   CHECK_TRUE(has(p["tones"], "warning"));
 }

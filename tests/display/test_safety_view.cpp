@@ -1,6 +1,9 @@
 // safety_mcu's status as the display shows it.
+#include <cmath>
 #include <cstring>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "hybridcell/display/safety_view.hpp"
 
@@ -41,4 +44,103 @@ TEST(SafetyView, ShowsAnOutOfRangeModeByteAsFault) {
   s.reasons = 0;
   CHECK_TRUE(to_safety_view(s).mode == SafetyMode::kRun);
   STRCMP_EQUAL("", to_safety_view(s).reason.c_str());
+}
+
+TEST(SafetyView, NeverShowsANegativeSeparationButHowFarInsideThePersonIs) {
+  SafetyView v;
+  v.min_separation_m = -0.91;  // a sphere reaching into the robot's swept volume
+  v.required_separation_m = 0.60;
+  STRCMP_EQUAL("inside the separation by 1.51 m (needs 0.60 m)", separation_text(v).c_str());
+  v.min_separation_m = 0.21;
+  v.required_separation_m = 0.62;
+  STRCMP_EQUAL("inside the separation by 0.41 m (needs 0.62 m)", separation_text(v).c_str());
+  v.min_separation_m = 1.34;
+  STRCMP_EQUAL("separation 1.34 m, needs 0.62 m", separation_text(v).c_str());
+  v.min_separation_m = std::nan("");
+  STRCMP_EQUAL("separation: no data", separation_text(v).c_str());
+}
+
+TEST(SafetyView, ShowsTheSpeedFractionAndThatAPersonNearbySlowsTheRobot) {
+  p::SafetyStatus s;
+  s.mode = p::SafetyMode::kSlow;
+  s.reasons = p::kReasonSeparation;
+  s.speed_override_pct = 40;
+  const auto v = to_safety_view(s);
+  LONGS_EQUAL(40, v.speed_pct);
+  STRCMP_EQUAL("speed 40 %: slowed", speed_text(v).c_str());
+  STRCMP_EQUAL("a person is near the robot", v.reason.c_str());
+  STRCMP_EQUAL("", v.action.c_str());  // slow motion asks nothing of the worker
+  s.mode = p::SafetyMode::kRun;
+  s.reasons = 0;
+  s.speed_override_pct = 250;  // out of range on the wire: never more than full speed
+  STRCMP_EQUAL("speed 100 %", speed_text(to_safety_view(s)).c_str());
+  s.mode = p::SafetyMode::kStop;
+  s.reasons = p::kReasonHoldTime;
+  s.speed_override_pct = 0;
+  STRCMP_EQUAL("speed 0 %: stopped", speed_text(to_safety_view(s)).c_str());
+  STRCMP_EQUAL("", speed_text(SafetyView{}).c_str());  // no status: no speed claimed
+}
+
+TEST(SafetyView, AsksTheWorkerToActOnlyWhenTheyCanEndTheStop) {
+  STRCMP_EQUAL("Step back from the robot",
+               worker_action(SafetyMode::kStop, p::kReasonSeparation | p::kReasonHoldTime).c_str());
+  STRCMP_CONTAINS("Press start", worker_action(SafetyMode::kStop, p::kReasonStartRequired).c_str());
+  STRCMP_CONTAINS("supervisor", worker_action(SafetyMode::kFault, p::kReasonFieldbus).c_str());
+  STRCMP_EQUAL("", worker_action(SafetyMode::kStop, p::kReasonHoldTime).c_str());
+  STRCMP_EQUAL("", worker_action(SafetyMode::kStop, p::kReasonStartup).c_str());
+  STRCMP_EQUAL("", worker_action(SafetyMode::kSlow, p::kReasonSeparation).c_str());
+}
+
+TEST(SafetyView, GivesTheBannerTheSameStopReasonAsThePanel) {
+  DisplayState s;
+  s.alerts = {{Severity::kWarning, "safety-stop", "ROBOT STOPPED: human tracking lost"},
+              {Severity::kAlarm, "cp1-wrong-part-3", "WRONG PART"}};
+  p::SafetyStatus st;
+  st.mode = p::SafetyMode::kStop;
+  st.reasons = p::kReasonSeparation;
+  show_safety(to_safety_view(st), &s);
+  LONGS_EQUAL(2, s.alerts.size());
+  STRCMP_EQUAL("cp1-wrong-part-3", s.alerts[0].id.c_str());  // other alerts stay
+  STRCMP_EQUAL("safety-stop", s.alerts[1].id.c_str());
+  STRCMP_EQUAL("ROBOT STOPPED: human inside the required separation. Step back from the robot",
+               s.alerts[1].text.c_str());
+  CHECK_TRUE(s.alerts[1].severity == Severity::kWarning);
+  STRCMP_EQUAL(s.safety.reason.c_str(), "human inside the required separation");
+}
+
+TEST(SafetyView, ListsAStopTheWorkerNeedNotActOnWithoutRaisingTheBanner) {
+  DisplayState s;
+  p::SafetyStatus st;
+  st.mode = p::SafetyMode::kStop;
+  st.reasons = p::kReasonHoldTime;
+  show_safety(to_safety_view(st), &s);
+  LONGS_EQUAL(1, s.alerts.size());
+  CHECK_TRUE(s.alerts[0].severity == Severity::kInfo);  // info: list only, no banner, no tone
+  st.mode = p::SafetyMode::kRun;
+  st.reasons = 0;
+  show_safety(to_safety_view(st), &s);
+  LONGS_EQUAL(0, s.alerts.size());
+  st.mode = p::SafetyMode::kFault;
+  st.reasons = p::kReasonFieldbus | p::kReasonResetRequired;
+  show_safety(to_safety_view(st), &s);
+  CHECK_TRUE(s.alerts[0].severity == Severity::kAlarm);
+  STRCMP_EQUAL("safety-fault", s.alerts[0].id.c_str());
+}
+
+TEST(SafetyView, WritesTheTextsAndTheSpeedIntoThePagesJson) {
+  DisplayState s;
+  p::SafetyStatus st;
+  st.mode = p::SafetyMode::kStop;
+  st.reasons = p::kReasonSeparation;
+  st.min_separation_m = -0.5f;
+  st.required_separation_m = 0.5f;
+  show_safety(to_safety_view(st), &s);
+  const auto j = nlohmann::json::parse(to_json(s))["safety"];
+  STRCMP_EQUAL("inside the separation by 1.00 m (needs 0.50 m)",
+               j["separation_text"].get<std::string>().c_str());
+  LONGS_EQUAL(0, j["speed_pct"].get<int>());
+  STRCMP_EQUAL("speed 0 %: stopped", j["speed_text"].get<std::string>().c_str());
+  LONGS_EQUAL(p::kReasonSeparation, j["reasons"].get<std::uint32_t>());
+  STRCMP_EQUAL("Step back from the robot", j["action"].get<std::string>().c_str());
+  CHECK_TRUE(nlohmann::json::parse(to_json(DisplayState{}))["safety"]["speed_pct"].is_null());
 }

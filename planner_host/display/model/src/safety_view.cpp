@@ -66,7 +66,11 @@ SafetyView to_safety_view(const protocol::SafetyStatus& status) {
   }
   v.min_separation_m = status.min_separation_m;
   v.required_separation_m = status.required_separation_m;
-  v.reason = describe_reasons(status.reasons);
+  // In SLOW the separation holds: the bit means "near", not "inside" (safety_monitor.cpp sets
+  // only it while scaling the speed).
+  v.reason = v.mode == SafetyMode::kSlow && status.reasons == p::kReasonSeparation
+                 ? "a person is near the robot"
+                 : describe_reasons(status.reasons);
   v.reasons = status.reasons;
   v.speed_pct = std::min<int>(status.speed_override_pct, 100);
   v.action = worker_action(v.mode, status.reasons);
@@ -90,13 +94,9 @@ std::string separation_text(const SafetyView& v) {
 
 std::string speed_text(const SafetyView& v) {
   if (v.speed_pct < 0) return "";
-  std::string out = "speed " + std::to_string(v.speed_pct) + " %";
+  const std::string out = "speed " + std::to_string(v.speed_pct) + " %";
   if (v.mode == SafetyMode::kStop || v.mode == SafetyMode::kFault) return out + ": stopped";
-  if (v.speed_pct >= 100) return out;
-  // In SLOW the only reason safety_mcu sets is the separation: the robot runs as fast as the
-  // person's distance allows.
-  if ((v.reasons & ~p::kReasonSeparation) == 0) return out + ": slowed, a person is near the robot";
-  return out + ": slowed, " + describe_reasons(v.reasons);
+  return v.speed_pct >= 100 ? out : out + ": slowed";  // why: `reason`, on the line below it
 }
 
 void show_safety(const SafetyView& view, DisplayState* state) {

@@ -13,7 +13,8 @@ namespace hybridcell::display {
 
 // Mode mapped one to one; an out-of-range mode byte becomes FAULT. Separations copied (m), the
 // override copied (a value above 100 reads 100). `reason` lists the active SafetyReason bits in
-// words, most urgent first, joined by "; "; `action` is what the worker must do (see below).
+// words, most urgent first, joined by "; " (in SLOW for the separation alone: "a person is near
+// the robot"); `action` is what the worker must do (see below).
 [[nodiscard]] SafetyView to_safety_view(const protocol::SafetyStatus& status);
 
 // Words for the SafetyReason bits set in `reasons`, e.g. "human inside the required separation".
@@ -29,8 +30,9 @@ namespace hybridcell::display {
 // "separation: no data" for a non-finite value.
 [[nodiscard]] std::string separation_text(const SafetyView& view);
 
-// The speed and why it is lower than full: "speed 100 %", "speed 40 %: slowed, a person is near
-// the robot", "speed 0 %: stopped"; "" when the override is unknown (speed_pct < 0).
+// The commanded speed: "speed 100 %", "speed 40 %: slowed", "speed 0 %: stopped"; "" when the
+// override is unknown (speed_pct < 0). Why it is slow is `reason` ("a person is near the robot"
+// in SLOW), shown under it.
 [[nodiscard]] std::string speed_text(const SafetyView& view);
 
 // Sets state->safety and makes the safety alerts from it: the cell's own alerts with an id
