@@ -16,6 +16,7 @@
 #include "hybridcell/cell/cell_plan.hpp"
 #include "hybridcell/cell/event_log.hpp"
 #include "hybridcell/cell/zones.hpp"
+#include "hybridcell/display/confirm_button.hpp"
 #include "hybridcell/display/display_server.hpp"
 #include "hybridcell/display/safety_view.hpp"
 #include "hybridcell/planning/instructions.hpp"
@@ -61,12 +62,35 @@ struct Host {
   // Before the server: its I/O thread may still tap "Done" while it shuts down.
   std::mutex control_mutex;
   std::vector<std::string> confirmations;  // display "Done" taps, under control_mutex
+  int button_presses = 0;                  // the physical button's, under control_mutex
   std::unique_ptr<display::DisplayServer> server;
+  std::unique_ptr<display::ConfirmButton> button;  // null without "confirm_button"
   std::unique_ptr<SafetyLink> safety;
   std::unique_ptr<tracking::LiveTracker> tracker;
   std::unique_ptr<PartsStation> station;
   std::unique_ptr<RobotDriver> robot;
 };
+
+// The physical "Done" button: each press is counted for the main loop, which turns it into a
+// confirmation of whatever step is current then.
+display::ConfirmButtonConfig button_config(const CellConfig& config, Host* h) {
+  const ConfirmButtonSettings& b = config.confirm_button;
+  display::ConfirmButtonConfig bc;
+  bc.host = b.modbus.host;
+  bc.port = b.modbus.port;
+  bc.unit_id = b.unit_id;
+  bc.discrete_input = b.discrete_input;
+  bc.poll_period_s = b.poll_period_s;
+  bc.on_press = [h] {
+    std::lock_guard<std::mutex> lock(h->control_mutex);
+    ++h->button_presses;
+  };
+  bc.log = [](std::string_view line) {
+    std::printf("planner_host: %.*s\n", static_cast<int>(line.size()), line.data());
+    std::fflush(stdout);
+  };
+  return bc;
+}
 
 // Loads the assembly once (planner, display, control points and robot driver all work on it),
 // plans it, and starts the display server, the safety link and the tracker. Throws with the
@@ -86,6 +110,7 @@ void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, 
     h->confirmations.push_back(a.alert_id);
   };
   h->server = std::make_unique<display::DisplayServer>(dc);
+  if (config.confirm_button.enabled) h->button = std::make_unique<display::ConfirmButton>(button_config(config, h));
   SafetyLinkConfig sc;
   sc.bind_address = config.endpoints.host_bind.host;
   sc.bind_port = config.endpoints.host_bind.port;
@@ -145,12 +170,14 @@ void poll_robot(Host& h, Feeder& feed) {
   }
 }
 
-// The display's "Done" taps as confirmations.
-void poll_confirmations(Host& h, Feeder& feed) {
+// The display's "Done" taps (each names the step it confirms) and the button's presses (they
+// confirm the step current now; with none, the flow logs the press as ignored) as confirmations.
+void poll_confirmations(Host& h, const CellFlow& flow, Feeder& feed) {
   std::vector<std::string> ids;
   {
     std::lock_guard<std::mutex> lock(h.control_mutex);
     ids.swap(h.confirmations);
+    for (; h.button_presses > 0; --h.button_presses) ids.push_back(flow.pending_confirm_id());
   }
   for (const std::string& id : ids) {
     CellInput in;
@@ -349,7 +376,7 @@ int run_host(const CellConfig& config, const HostOptions& o) {
     const double t = now_s();
     for (const CellInput& in : h.station->take_inputs()) feed(in, true);
     poll_robot(h, feed);
-    poll_confirmations(h, feed);
+    poll_confirmations(h, flow, feed);
     const display::SafetyView sv = poll_safety(h, st, feed, t);
     const protocol::HumanSpheres hs = h.tracker->latest();
     poll_tracking(hs, table, st, feed, t);

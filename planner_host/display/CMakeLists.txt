@@ -47,6 +47,7 @@ add_custom_target(hc_display_web ALL
   DEPENDS ${HC_DISPLAY_WEB_ROOT}/app.js ${HC_DISPLAY_WEB_ROOT}/index.html ${HC_DISPLAY_WEB_ROOT}/app.css)
 
 add_subdirectory(model)
+add_subdirectory(button)
 
 # hc_display: the operator page's server (HTTP + WebSocket on Boost.Beast) and the bundle.
 add_library(hc_display STATIC src/file_table.cpp src/client_message.cpp

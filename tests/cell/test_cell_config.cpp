@@ -53,6 +53,27 @@ TEST(CellConfig, LoadsTheHardwareCellWithTheSameLayout) {
   DOUBLES_EQUAL(0, hw.timings.human_step_confirm_s, 0);  // a person confirms on the screen
 }
 
+TEST(CellConfig, LoadsTheHardwareCellsConfirmButtonAndNoneForTheSimulatedCell) {
+  const CellConfig hw = load_cell_config(std::string(HC_SOURCE_DIR) + "/config/cell/jet_engine_hw.json");
+  CHECK_TRUE(hw.confirm_button.enabled);
+  STRCMP_EQUAL("192.168.10.40", hw.confirm_button.modbus.host.c_str());
+  LONGS_EQUAL(502, hw.confirm_button.modbus.port);
+  LONGS_EQUAL(0, hw.confirm_button.discrete_input);
+  CHECK_FALSE(load_cell_config(kSim).confirm_button.enabled);
+}
+
+TEST(CellConfig, RefusesAConfirmButtonWithoutAModuleOrWithABadInput) {
+  auto j = shipped();
+  j["confirm_button"] = {{"discrete_input", 3}};
+  STRCMP_CONTAINS("confirm_button.modbus: missing", error_of(j).c_str());
+  j["confirm_button"] = {{"modbus", "10.0.0.5:502"}, {"discrete_input", -1}};
+  STRCMP_CONTAINS("confirm_button.discrete_input", error_of(j).c_str());
+  j["confirm_button"] = {{"modbus", "10.0.0.5:502"}, {"unit_id", 0}};
+  STRCMP_CONTAINS("confirm_button.unit_id", error_of(j).c_str());
+  j["confirm_button"] = "10.0.0.5:502";
+  STRCMP_CONTAINS("confirm_button: must be an object", error_of(j).c_str());
+}
+
 TEST(CellConfig, NamesTheFileWhenItIsMissing) {
   try {
     (void)load_cell_config("/nonexistent/cell.json");

@@ -35,3 +35,10 @@ hc_add_suite(NAME test_display_browser
 hc_add_suite(NAME test_display_operator
   SOURCES test_display_operator.cpp
   LIBS hc_display_test_browser LABELS integration TIMEOUT 300 NO_LEAK_CHECK)
+
+# The physical "Done" button against a libmodbus I/O module started by the test.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
+hc_add_suite(NAME test_confirm_button
+  SOURCES test_confirm_button.cpp modbus_io_module.cpp
+  LIBS hc_confirm_button PkgConfig::MODBUS LABELS integration TIMEOUT 120 NO_LEAK_CHECK)

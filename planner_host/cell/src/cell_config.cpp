@@ -258,6 +258,16 @@ CellConfig parse_cell_config(const std::string& text, const std::string& origin)
     m.controller_ramp_s = r.number_or(t, "timings", "controller_ramp_s", m.controller_ramp_s, 0.01, 5);
     m.spheres_period_s = r.number_or(t, "timings", "spheres_period_s", m.spheres_period_s, 0.005, 0.05);
   }
+  if (j.contains("confirm_button")) {
+    const json& b = j["confirm_button"];
+    if (!b.is_object()) r.fail("confirm_button", "must be an object");
+    ConfirmButtonSettings& m = c.confirm_button;
+    m.enabled = true;
+    m.modbus = r.endpoint(b, "confirm_button", "modbus");
+    m.unit_id = r.whole_or(b, "confirm_button", "unit_id", m.unit_id, 1, 247);
+    m.discrete_input = r.whole_or(b, "confirm_button", "discrete_input", m.discrete_input, 0, 65535);
+    m.poll_period_s = r.number_or(b, "confirm_button", "poll_period_s", m.poll_period_s, 0.005, 0.1);
+  }
   return c;
 }
 

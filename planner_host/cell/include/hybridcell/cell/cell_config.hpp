@@ -82,6 +82,16 @@ struct CellTimings {
   double spheres_period_s = 1.0 / 30;  // HumanSpheres at least this often
 };
 
+// The physical "Done" button (docs/operation.md, "Confirming a step"): a discrete input of a
+// Modbus TCP I/O module that planner_host polls; a rising edge confirms the current human step.
+struct ConfirmButtonSettings {
+  bool enabled = false;         // the "confirm_button" object is present
+  Endpoint modbus;              // the I/O module, "HOST:PORT" (Modbus TCP, usually port 502)
+  int unit_id = 1;              // 1..247
+  int discrete_input = 0;       // 0-based address of the button's input (function 02)
+  double poll_period_s = 0.02;  // 0.005..0.1
+};
+
 struct CellConfig {
   std::string file;  // as given to the loader
   std::string name;
@@ -106,6 +116,7 @@ struct CellConfig {
   // reworks that), so the shipped cells keep it off.
   bool declare_payload = false;
   CellTimings timings;
+  ConfirmButtonSettings confirm_button;  // optional
 };
 
 // Reads and checks the file. Throws CellConfigError naming the file and the key path for a
