@@ -100,31 +100,30 @@ TEST(SafetyView, GivesTheBannerTheSameStopReasonAsThePanel) {
   st.reasons = p::kReasonSeparation;
   show_safety(to_safety_view(st), &s);
   LONGS_EQUAL(2, s.alerts.size());
-  STRCMP_EQUAL("cp1-wrong-part-3", s.alerts[0].id.c_str());  // other alerts stay
-  STRCMP_EQUAL("safety-stop", s.alerts[1].id.c_str());
   STRCMP_EQUAL("ROBOT STOPPED: human inside the required separation. Step back from the robot",
-               s.alerts[1].text.c_str());
-  CHECK_TRUE(s.alerts[1].severity == Severity::kWarning);
+               s.alerts[0].text.c_str());  // the stale reason is gone
+  CHECK_TRUE(s.alerts[0].severity == Severity::kWarning);
+  STRCMP_EQUAL("WRONG PART", s.alerts[1].text.c_str());  // other alerts stay as they are
   STRCMP_EQUAL(s.safety.reason.c_str(), "human inside the required separation");
 }
 
 TEST(SafetyView, ListsAStopTheWorkerNeedNotActOnWithoutRaisingTheBanner) {
   DisplayState s;
+  s.alerts = {{Severity::kWarning, "safety-stop", "ROBOT STOPPED: human inside the separation"}};
   p::SafetyStatus st;
   st.mode = p::SafetyMode::kStop;
   st.reasons = p::kReasonHoldTime;
   show_safety(to_safety_view(st), &s);
   LONGS_EQUAL(1, s.alerts.size());
   CHECK_TRUE(s.alerts[0].severity == Severity::kInfo);  // info: list only, no banner, no tone
-  st.mode = p::SafetyMode::kRun;
-  st.reasons = 0;
-  show_safety(to_safety_view(st), &s);
-  LONGS_EQUAL(0, s.alerts.size());
+  STRCMP_EQUAL("ROBOT STOPPED: clear, waiting for the hold time", s.alerts[0].text.c_str());
+  s.alerts = {{Severity::kAlarm, "safety-fault", "SAFETY FAULT: ..."}};
   st.mode = p::SafetyMode::kFault;
   st.reasons = p::kReasonFieldbus | p::kReasonResetRequired;
   show_safety(to_safety_view(st), &s);
   CHECK_TRUE(s.alerts[0].severity == Severity::kAlarm);
-  STRCMP_EQUAL("safety-fault", s.alerts[0].id.c_str());
+  STRCMP_CONTAINS("SAFETY FAULT: robot link failed", s.alerts[0].text.c_str());
+  STRCMP_CONTAINS("supervisor", s.alerts[0].text.c_str());
 }
 
 TEST(SafetyView, WritesTheTextsAndTheSpeedIntoThePagesJson) {

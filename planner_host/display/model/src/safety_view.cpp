@@ -1,6 +1,5 @@
 #include "hybridcell/display/safety_view.hpp"
 
-#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -101,18 +100,14 @@ std::string speed_text(const SafetyView& v) {
 
 void show_safety(const SafetyView& view, DisplayState* state) {
   state->safety = view;
-  auto& alerts = state->alerts;
-  alerts.erase(std::remove_if(alerts.begin(), alerts.end(),
-                              [](const Alert& a) { return a.id.rfind("safety-", 0) == 0; }),
-               alerts.end());
   const bool fault = view.mode == SafetyMode::kFault;
-  if (!fault && view.mode != SafetyMode::kStop) return;
-  Alert a;
-  a.id = fault ? "safety-fault" : "safety-stop";
-  a.text = (fault ? "SAFETY FAULT: " : "ROBOT STOPPED: ") + view.reason;
-  if (!view.action.empty()) a.text += ". " + view.action;
-  a.severity = view.action.empty() ? Severity::kInfo : fault ? Severity::kAlarm : Severity::kWarning;
-  alerts.push_back(std::move(a));
+  for (Alert& a : state->alerts) {
+    if (a.id.rfind("safety-", 0) != 0) continue;
+    a.text = (fault ? "SAFETY FAULT: " : "ROBOT STOPPED: ") + view.reason;
+    if (!view.action.empty()) a.text += ". " + view.action;
+    a.severity =
+        view.action.empty() ? Severity::kInfo : fault ? Severity::kAlarm : Severity::kWarning;
+  }
 }
 
 }  // namespace hybridcell::display

@@ -35,10 +35,11 @@ namespace hybridcell::display {
 // in SLOW), shown under it.
 [[nodiscard]] std::string speed_text(const SafetyView& view);
 
-// Sets state->safety and makes the safety alerts from it: the cell's own alerts with an id
-// starting "safety-" are replaced by one "safety-stop" or "safety-fault" alert whose text is this
-// view's reason. It is an alarm (FAULT) or a warning (STOP) only when the worker must act
-// (`action` set), otherwise an info line: the banner is up only when the worker must act.
+// Sets state->safety and words the cell's safety alerts (those whose id starts "safety-", which
+// the cell raises while it is stopped) from this view, so the banner gives the panel's reason:
+// "ROBOT STOPPED: <reason>[. <action>]". Such an alert is an alarm (FAULT) or a warning (STOP)
+// only when the worker must act (`action` set), otherwise an info line: the banner is up only
+// when the worker must act. Other alerts are left as they are.
 void show_safety(const SafetyView& view, DisplayState* state);
 
 }  // namespace hybridcell::display
