@@ -100,6 +100,7 @@ if(NOT HC_SAFETY_ONLY)
                       ${hc_src}/planner_host/cell/src/flow_view.cpp
                       ${hc_src}/planner_host/planning/src/precedence.cpp
                       ${hc_src}/planner_host/display/model/src/display_state.cpp
+                      ${hc_src}/planner_host/display/model/src/safety_view.cpp
               ARGS -I${hc_src}/planner_host/cell/include -I${hc_src}/planner_host/planning/include
                    -I${hc_src}/planner_host/model/include
                    -I${hc_src}/planner_host/display/model/include ${safety_inc} ${eigen}

@@ -1,7 +1,8 @@
-// The four display states the demo cycles through and the browser tests check, built from the
+// The display states the demo cycles through and the browser tests check, built from the
 // jet-engine manifest (part poses) and the server's mesh URLs: an instruction with a look-alike
 // hint, a wrong-part alarm at control point 1 (paper 6.2, scenario 1), a pose correction at
-// control point 2 (scenario 3) and a safety stop with a human reaching into the robot's path.
+// control point 2 (scenario 3), a safety stop with a human reaching into the robot's path, a
+// finishing step the worker confirms with "Done", and the completed assembly.
 #pragma once
 
 #include <filesystem>
