@@ -130,6 +130,7 @@ TEST(DisplayOperator, KeepsTheFinalStateMarkedRunFinishedWhenTheCellStopsAfterTh
   STRCMP_CONTAINS("RUN FINISHED", p["banner"].get<std::string>().c_str());
   STRCMP_EQUAL("none", p["offline"].get<std::string>().c_str());
   STRCMP_CONTAINS("run finished", p["connection"].get<std::string>().c_str());
+  page.browser->screenshot(test::screenshot_dir() / "display_run_finished.png");
 }
 
 TEST(DisplayOperator, RaisesNoBannerForAStopTheWorkerNeedNotActOn) {

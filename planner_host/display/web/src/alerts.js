@@ -56,7 +56,7 @@ export class Alerts {
       top = { severity: mode === 'FAULT' ? 'alarm' : 'warning', id: 'safety-' + mode,
         text: (mode === 'FAULT' ? 'ROBOT FAULT: ' : 'ROBOT STOPPED: ') + action };
     }
-    if (!top && this.finished) top = { severity: 'done', id: 'run-finished', text: 'RUN FINISHED: assembly complete' };
+    if (!top && this.finished) top = { severity: 'finished', id: 'run-finished', text: 'RUN FINISHED: assembly complete' };
     banner.className = top ? 'banner ' + top.severity : 'banner hidden';
     banner.textContent = top ? top.text : '';
     document.body.dataset.alert = top ? top.severity : 'none';

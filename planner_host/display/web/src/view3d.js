@@ -88,7 +88,16 @@ export class View3d {
         this.group.add(m);
       }).catch(() => {});
     }
-    if (!p) return;
+    if (!p) {
+      // No current part (the assembly is complete, or the cell waits): frame what is built.
+      if (state.assembled.length) {
+        const centre = new THREE.Vector3();
+        for (const a of state.assembled) centre.add(vec(a.pose.position_m));
+        centre.divideScalar(state.assembled.length);
+        this.frameCamera(centre, 0.3);
+      }
+      return;
+    }
     const target = vec(p.target.position_m);
     this.turn = p.observed_pose ? { from: quat(p.observed_pose.quaternion_wxyz), to: quat(p.target.quaternion_wxyz),
       fromPos: vec(p.observed_pose.position_m), toPos: target } : null;
