@@ -110,7 +110,8 @@ void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, 
     h->confirmations.push_back(a.alert_id);
   };
   h->server = std::make_unique<display::DisplayServer>(dc);
-  if (config.confirm_button.enabled) h->button = std::make_unique<display::ConfirmButton>(button_config(config, h));
+  if (config.confirm_button.enabled)
+    h->button = std::make_unique<display::ConfirmButton>(button_config(config, h));
   SafetyLinkConfig sc;
   sc.bind_address = config.endpoints.host_bind.host;
   sc.bind_port = config.endpoints.host_bind.port;

@@ -54,7 +54,8 @@ TEST(CellConfig, LoadsTheHardwareCellWithTheSameLayout) {
 }
 
 TEST(CellConfig, LoadsTheHardwareCellsConfirmButtonAndNoneForTheSimulatedCell) {
-  const CellConfig hw = load_cell_config(std::string(HC_SOURCE_DIR) + "/config/cell/jet_engine_hw.json");
+  const CellConfig hw =
+      load_cell_config(std::string(HC_SOURCE_DIR) + "/config/cell/jet_engine_hw.json");
   CHECK_TRUE(hw.confirm_button.enabled);
   STRCMP_EQUAL("192.168.10.40", hw.confirm_button.modbus.host.c_str());
   LONGS_EQUAL(502, hw.confirm_button.modbus.port);

@@ -60,7 +60,7 @@ TEST(DisplayBrowser, ShowsThePoseCorrectionTheHumanMustMakeAndHowFastTheRobotMay
   STRCMP_EQUAL("banner warning", p["bannerClass"].get<std::string>().c_str());
   STRCMP_CONTAINS("Robot waits", p["banner"].get<std::string>().c_str());
   STRCMP_EQUAL("SLOW", p["mode"].get<std::string>().c_str());
-  STRCMP_EQUAL("speed 40 %: slowed", p["speed"].get<std::string>().c_str());  // issue 21:
+  STRCMP_EQUAL("speed 40 %: slowed", p["speed"].get<std::string>().c_str());           // issue 21:
   STRCMP_EQUAL("a person is near the robot", p["reason"].get<std::string>().c_str());  // and why
   CHECK_TRUE(has(p["spoken"], "Stand FRONT SHAFT upright"));
   CHECK_TRUE(has(p["tones"], "warning"));
@@ -85,21 +85,24 @@ TEST(DisplayBrowser, SaysItIsNotConnectedWhenTheServerGoesAway) {
   page->server.reset();
   CHECK_TRUE(page->browser->wait_for(
       "!hcDisplay.connected && !document.body.classList.contains('online')", 10s));
-  STRCMP_CONTAINS(
-      "DISPLAY NOT CONNECTED",
-      page->browser->evaluate("document.getElementById('offline').innerText").get<std::string>().c_str());
-  STRCMP_EQUAL("flex",
-               page->browser->evaluate("getComputedStyle(document.getElementById('offline')).display")
-                   .get<std::string>()
-                   .c_str());
+  STRCMP_CONTAINS("DISPLAY NOT CONNECTED",
+                  page->browser->evaluate("document.getElementById('offline').innerText")
+                      .get<std::string>()
+                      .c_str());
+  STRCMP_EQUAL(
+      "flex",
+      page->browser->evaluate("getComputedStyle(document.getElementById('offline')).display")
+          .get<std::string>()
+          .c_str());
 }
 
 TEST(DisplayBrowser, GetsARefusalWhenTheOperatorPressesAcknowledgeOnAReadOnlyDisplay) {
   page->browser->navigate(page->server->url() + "?controls");
   CHECK_TRUE(page->browser->wait_for("window.hcDisplay && hcDisplay.connected", 15s));
   show("alarm", false);
-  CHECK_TRUE(page->browser->evaluate("!document.getElementById('controls').classList.contains('hidden')")
-                 .get<bool>());
+  CHECK_TRUE(
+      page->browser->evaluate("!document.getElementById('controls').classList.contains('hidden')")
+          .get<bool>());
   page->browser->evaluate("document.getElementById('acknowledge').click(), true");
   CHECK_TRUE(page->browser->wait_for("hcDisplay.replies.length > 0", 5s));
   STRCMP_EQUAL("control_refused",

@@ -58,8 +58,9 @@ TEST(DisplayOperator, ConfirmsTheCurrentStepWhenTheWorkerTapsTheLargeDoneButton)
   const auto p = page.show("human_step");
   STRCMP_CONTAINS("Done", p["done"].get<std::string>().c_str());
   const auto [x, y] = centre_of(page, "done");
-  CHECK_TRUE(page.browser->evaluate("document.getElementById('done').getBoundingClientRect().height")
-                 .get<double>() >= 60);  // large enough to hit with a gloved hand
+  CHECK_TRUE(
+      page.browser->evaluate("document.getElementById('done').getBoundingClientRect().height")
+          .get<double>() >= 60);  // large enough to hit with a gloved hand
   page.browser->tap(x, y);
   CHECK_TRUE_TEXT(wait_delivered(page, "finish-8-0"), "the step's confirm_id never arrived");
   // Sent once; the button waits for the cell to move on instead of confirming twice.
@@ -94,8 +95,9 @@ TEST(DisplayOperator, AsksForATapBeforeItCanSoundAndSpeaksAfterTheTap) {
   CHECK_TRUE_TEXT(p["tapToStart"].get<bool>(), p.dump().c_str());
   STRCMP_EQUAL("blocked", page.browser->evaluate("hcDisplay.sound").get<std::string>().c_str());
   // What the browser does to speech before the tap: it refuses it.
-  CHECK_TRUE_TEXT(page.browser->wait_for("hcDisplay.speechResults.includes('error:not-allowed')", 10s),
-                  page.browser->evaluate("hcDisplay.speechResults").dump().c_str());
+  CHECK_TRUE_TEXT(
+      page.browser->wait_for("hcDisplay.speechResults.includes('error:not-allowed')", 10s),
+      page.browser->evaluate("hcDisplay.speechResults").dump().c_str());
   page.browser->screenshot(test::screenshot_dir() / "display_tap_to_start.png");
   CHECK_EQUAL(0, page.browser->evaluate("hcDisplay.tonesPlayed || 0").get<int>());
   const int before = page.browser->evaluate("hcDisplay.speechResults.length").get<int>();
@@ -108,8 +110,10 @@ TEST(DisplayOperator, AsksForATapBeforeItCanSoundAndSpeaksAfterTheTap) {
   // and the stop's words reach the speech engine ("end", or "synthesis-failed" on a machine
   // without a voice, as this headless one).
   CHECK_TRUE(page.browser->wait_for("hcDisplay.tonesPlayed > 0", 10s));
-  CHECK_TRUE(page.browser->wait_for("hcDisplay.speechResults.length >= " + std::to_string(before + 2), 10s));
-  const auto results = page.browser->evaluate("hcDisplay.speechResults.slice(" + std::to_string(before) + ")");
+  CHECK_TRUE(page.browser->wait_for(
+      "hcDisplay.speechResults.length >= " + std::to_string(before + 2), 10s));
+  const auto results =
+      page.browser->evaluate("hcDisplay.speechResults.slice(" + std::to_string(before) + ")");
   for (const auto& r : results) {
     CHECK_TEXT(r.get<std::string>() != "error:not-allowed", results.dump().c_str());
   }

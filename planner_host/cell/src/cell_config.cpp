@@ -265,8 +265,10 @@ CellConfig parse_cell_config(const std::string& text, const std::string& origin)
     m.enabled = true;
     m.modbus = r.endpoint(b, "confirm_button", "modbus");
     m.unit_id = r.whole_or(b, "confirm_button", "unit_id", m.unit_id, 1, 247);
-    m.discrete_input = r.whole_or(b, "confirm_button", "discrete_input", m.discrete_input, 0, 65535);
-    m.poll_period_s = r.number_or(b, "confirm_button", "poll_period_s", m.poll_period_s, 0.005, 0.1);
+    m.discrete_input =
+        r.whole_or(b, "confirm_button", "discrete_input", m.discrete_input, 0, 65535);
+    m.poll_period_s =
+        r.number_or(b, "confirm_button", "poll_period_s", m.poll_period_s, 0.005, 0.1);
   }
   return c;
 }

@@ -167,8 +167,8 @@ std::vector<NamedState> demo_states(const std::filesystem::path& manifest,
   // A finishing step done by hand: the worker confirms it with the large "Done" button while
   // the robot waits at its own table (the separation held, full speed).
   s = {};
-  s.instruction = {18, kSteps, "Secure REAR BEARING on the REAR SHAFT by hand", "REAR BEARING", "",
-                   ""};
+  s.instruction = {18, kSteps, "Secure REAR BEARING on the REAR SHAFT by hand", "REAR BEARING",
+                   "", ""};
   s.action.kind = "finish";
   s.action.confirm_id = "finish-8-0";
   s.part = b.part("REAR BEARING");

@@ -53,8 +53,8 @@ struct ConfirmButton::Impl {
     if (modbus_set_slave(ctx, config.unit_id) == 0 && modbus_connect(ctx) == 0) return ctx;
     if (!*outage_logged) {
       log("confirm_button level=warn event=connect_failed module=" + config.host + ":" + port +
-          " error=\"" + modbus_strerror(errno) + "\" retry_s=" +
-          std::to_string(config.reconnect_period_s));
+          " error=\"" + modbus_strerror(errno) +
+          "\" retry_s=" + std::to_string(config.reconnect_period_s));
       *outage_logged = true;
     }
     modbus_free(ctx);

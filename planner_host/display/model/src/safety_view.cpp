@@ -105,8 +105,9 @@ void show_safety(const SafetyView& view, DisplayState* state) {
     if (a.id.rfind("safety-", 0) != 0) continue;
     a.text = (fault ? "SAFETY FAULT: " : "ROBOT STOPPED: ") + view.reason;
     if (!view.action.empty()) a.text += ". " + view.action;
-    a.severity =
-        view.action.empty() ? Severity::kInfo : fault ? Severity::kAlarm : Severity::kWarning;
+    a.severity = view.action.empty() ? Severity::kInfo
+                 : fault             ? Severity::kAlarm
+                                     : Severity::kWarning;
   }
 }
 

@@ -21,22 +21,22 @@
 namespace hybridcell::display {
 
 struct ConfirmButtonConfig {
-  std::string host;                  // the I/O module's address (IPv4, IPv6 or a name)
-  std::uint16_t port = 502;          // Modbus TCP
-  int unit_id = 1;                   // 1..247; most TCP couplers ignore it
-  int discrete_input = 0;            // 0-based input address (function 02)
-  double poll_period_s = 0.02;       // 20 ms: a deliberate press lasts well over 100 ms
-  double response_timeout_s = 0.2;   // per request
-  double reconnect_period_s = 1.0;   // after a failed connect or request
-  std::function<void()> on_press;    // on the button's thread, once per rising edge
+  std::string host;                 // the I/O module's address (IPv4, IPv6 or a name)
+  std::uint16_t port = 502;         // Modbus TCP
+  int unit_id = 1;                  // 1..247; most TCP couplers ignore it
+  int discrete_input = 0;           // 0-based input address (function 02)
+  double poll_period_s = 0.02;      // 20 ms: a deliberate press lasts well over 100 ms
+  double response_timeout_s = 0.2;  // per request
+  double reconnect_period_s = 1.0;  // after a failed connect or request
+  std::function<void()> on_press;   // on the button's thread, once per rising edge
   std::function<void(std::string_view line)> log;  // default: one line to stderr
 };
 
 struct ConfirmButtonCounters {
-  std::uint64_t presses = 0;      // rising edges reported
-  std::uint64_t reads = 0;        // successful polls
-  std::uint64_t errors = 0;       // failed connects and requests
-  std::uint64_t connects = 0;     // successful connects
+  std::uint64_t presses = 0;   // rising edges reported
+  std::uint64_t reads = 0;     // successful polls
+  std::uint64_t errors = 0;    // failed connects and requests
+  std::uint64_t connects = 0;  // successful connects
   bool connected = false;
 };
 
