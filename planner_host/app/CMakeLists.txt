@@ -1,7 +1,8 @@
 # planner_host: the host as one process. Loads the assembly once and wires tracking, the cell's
-# decisions, the safety link, the control-point scans, the robot driver and the display (threads:
-# display I/O, tracking, safety link receive, control-point scans, robot driver; CellFlow on the
-# main thread). One function per input source (host.cpp).
+# decisions, the safety link, the control-point scans, the robot driver, the display and the Done
+# button (threads: display I/O, the button's Modbus poll, tracking, safety link receive,
+# control-point scans, robot driver; CellFlow on the main thread). One function per input source
+# (host.cpp).
 find_package(nlohmann_json REQUIRED)
 
 add_executable(planner_host main.cpp host.cpp safety_link.cpp scan_client.cpp parts_station.cpp

@@ -52,44 +52,44 @@ TEST_GROUP(ConfirmButton) {
     const auto target = button->counters().reads + reads;
     CHECK_TRUE(eventually([&] { return button->counters().reads >= target; }));
   }
+  void start(const ConfirmButtonConfig& c, std::uint64_t reads = 3) {
+    button = std::make_unique<ConfirmButton>(c);
+    CHECK_TRUE(eventually([&] { return button->counters().connected; }));
+    let_it_read(reads);
+  }
+  // Releases the button until it is seen released, presses it, and waits for press number `n`.
+  void release_and_press(std::uint64_t n) {
+    module->set_input(2, false);
+    let_it_read();
+    module->set_input(2, true);
+    CHECK_TRUE(eventually([&] { return button->counters().presses == n; }));
+  }
 };
 
 TEST(ConfirmButton, ReportsOnePressPerRisingEdgeOfTheInput) {
-  button = std::make_unique<ConfirmButton>(config_for(module->port()));
-  CHECK_TRUE(eventually([&] { return button->counters().connected; }));
-  let_it_read();
+  start(config_for(module->port()));
   LONGS_EQUAL(0, button->counters().presses);
   module->set_input(2, true);
   CHECK_TRUE(eventually([&] { return button->counters().presses == 1; }));
   let_it_read(10);  // held down: still one press
   LONGS_EQUAL(1, button->counters().presses);
-  module->set_input(2, false);
-  let_it_read();
-  module->set_input(2, true);
-  CHECK_TRUE(eventually([&] { return button->counters().presses == 2; }));
+  release_and_press(2);
 }
 
 TEST(ConfirmButton, CallsOnPressForEachPress) {
   std::atomic<int> calls{0};
   auto c = config_for(module->port());
   c.on_press = [&calls] { ++calls; };
-  button = std::make_unique<ConfirmButton>(c);
-  CHECK_TRUE(eventually([&] { return button->counters().connected; }));
-  let_it_read();
+  start(c);
   module->set_input(2, true);
   CHECK_TRUE(eventually([&] { return calls == 1; }));
 }
 
 TEST(ConfirmButton, TakesAButtonAlreadyHeldWhenTheLinkComesUpForNoPress) {
   module->set_input(2, true);
-  button = std::make_unique<ConfirmButton>(config_for(module->port()));
-  CHECK_TRUE(eventually([&] { return button->counters().connected; }));
-  let_it_read(10);
+  start(config_for(module->port()), 10);
   LONGS_EQUAL(0, button->counters().presses);
-  module->set_input(2, false);
-  let_it_read();
-  module->set_input(2, true);
-  CHECK_TRUE(eventually([&] { return button->counters().presses == 1; }));
+  release_and_press(1);
 }
 
 TEST(ConfirmButton, ReportsNothingWhileTheModuleIsDownAndResumesWhenItReturns) {
