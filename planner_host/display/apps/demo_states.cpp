@@ -76,6 +76,7 @@ struct Builder {
 
   std::vector<PlacedPart> assembled(const std::vector<std::string>& names) const {
     std::vector<PlacedPart> out;
+    out.reserve(names.size());
     for (const auto& n : names) out.push_back({n, server.mesh_url(n).value_or(""), pose(n)});
     return out;
   }
@@ -87,6 +88,7 @@ TopView top_view(const std::vector<Circle2>& human, const Polyline2& arm) {
   t.zones = {{{1.05, -1.55}, {1.55, -1.55}, {1.55, -1.05}, {1.05, -1.05}},  // control point 1: bins
              {{0.45, -0.60}, {0.85, -0.60}, {0.85, -0.30}, {0.45, -0.30}},  // control point 2
              {{0.50, -0.20}, {0.90, -0.20}, {0.90, 0.20}, {0.50, 0.20}}};   // assembly table
+  t.robot_links.reserve(arm.size());
   for (std::size_t i = 1; i < arm.size(); ++i) t.robot_links.push_back({arm[i - 1], arm[i]});
   t.human_spheres = human;
   return t;

@@ -29,10 +29,13 @@ constexpr std::array<std::pair<std::uint32_t, const char*>, 15> kReasonText{{
     {p::kReasonControllerStopped, "robot controller stopped on its own: reset required"},
 }};
 
+// Callers pass finite values only (separation_text checks), so the text always fits.
 std::string metres(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f m", v);
-  return buf;
+  const int n = std::snprintf(buf, sizeof buf, "%.2f m", v);
+  return n > 0 && static_cast<std::size_t>(n) < sizeof buf
+             ? std::string(buf, static_cast<std::size_t>(n))
+             : std::string("? m");
 }
 
 }  // namespace
