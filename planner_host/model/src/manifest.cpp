@@ -136,6 +136,7 @@ Assembly parse(const json& j, const std::string& path) {
   } else if (units != "m") {
     throw Invalid(path + ": 'units' must be \"m\" or \"mm\", not \"" + units + "\"");
   }
+  m.units = units;
   m.base = j.value("base", std::string());
   m.table = j.value("table", m.table);
   if (j.contains("tolerances")) {

@@ -1,8 +1,11 @@
-// plan_assembly <manifest.json> [--json] [--svg FILE] [--quiet]
+// plan_assembly <manifest.json> [--json] [--svg FILE] [--quiet] [--strict]
 // Prints the precedence constraints, the disassembly layers, the default sequence with its
 // alternatives, the exploration matrix and the instructions; --json prints one JSON object.
+// Geometry findings (open or inside-out meshes, zero volume, degenerate triangles, implausible
+// size for the units, overlap or containment in the assembled pose, unsupported parts) are
+// listed in both forms; errors refuse the plan, and so do warnings with --strict.
 // Progress goes to stderr. Exit: 0 complete, 3 planning incomplete (parts UNKNOWN),
-// 1 bad input (message names the problem), 2 usage.
+// 1 bad input (message names the problem; refused geometry too), 2 usage.
 #include "hybridcell/planning/instructions.hpp"
 #include "hybridcell/planning/precedence.hpp"
 
@@ -22,6 +25,22 @@ nlohmann::ordered_json pose_json(const Eigen::Isometry3d& p) {
           {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
 }
 
+const char* status_name(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kComplete:
+      return "complete";
+    case PlanStatus::kUnknown:
+      return "unknown";
+    case PlanStatus::kInvalidGeometry:
+      return "invalid geometry";
+  }
+  return "?";
+}
+
+int exit_code(PlanStatus s) {
+  return s == PlanStatus::kComplete ? 0 : s == PlanStatus::kUnknown ? 3 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -29,23 +48,28 @@ int main(int argc, char** argv) {
   std::string svg;
   bool json = false;
   bool quiet = false;
+  bool strict = false;
+  const char* const usage =
+      "usage: plan_assembly <manifest.json> [--json] [--svg FILE] [--quiet] [--strict]\n";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--json") {
       json = true;
     } else if (a == "--quiet") {
       quiet = true;
+    } else if (a == "--strict") {
+      strict = true;
     } else if (a == "--svg" && i + 1 < argc) {
       svg = argv[++i];
     } else if (path.empty() && a.rfind("--", 0) != 0) {
       path = a;
     } else {
-      std::cerr << "usage: plan_assembly <manifest.json> [--json] [--svg FILE] [--quiet]\n";
+      std::cerr << usage;
       return 2;
     }
   }
   if (path.empty()) {
-    std::cerr << "usage: plan_assembly <manifest.json> [--json] [--svg FILE] [--quiet]\n";
+    std::cerr << usage;
     return 2;
   }
   Manifest m;
@@ -57,7 +81,9 @@ int main(int argc, char** argv) {
   }
   std::unique_ptr<Planner> planner;
   try {
-    planner = std::make_unique<Planner>(m, config_from(m));
+    PlannerConfig config = config_from(m);
+    config.strict_geometry = strict;
+    planner = std::make_unique<Planner>(m, config);
   } catch (const std::exception& e) {
     std::cerr << "plan_assembly: " << e.what() << "\n";
     return 1;
@@ -94,7 +120,7 @@ int main(int argc, char** argv) {
   if (json) {
     nlohmann::ordered_json j;
     j["manifest"] = path;
-    j["status"] = r.status == PlanStatus::kComplete ? "complete" : "unknown";
+    j["status"] = status_name(r.status);
     j["message"] = r.message;
     j["base"] = name(r.base);
     j["k"] = r.k_used;
@@ -109,6 +135,16 @@ int main(int argc, char** argv) {
       j["constraints"].push_back({{"before", name(a)}, {"after", name(b)}});
     j["unknown"] = nlohmann::ordered_json::array();
     for (int p : r.unknown) j["unknown"].push_back(name(p));
+    j["unknown_reasons"] = nlohmann::ordered_json::object();
+    for (int p : r.unknown) j["unknown_reasons"][name(p)] = r.removal[static_cast<std::size_t>(p)].note;
+    j["geometry"] = nlohmann::ordered_json::array();
+    for (const GeometryIssue& g : r.issues) {
+      j["geometry"].push_back({{"severity", hybridcell::model::to_string(g.severity)},
+                               {"kind", g.kind},
+                               {"part", g.part},
+                               {"file", g.file},
+                               {"message", g.message}});
+    }
     if (r.status == PlanStatus::kComplete) {
       j["sequence"] = nlohmann::ordered_json::array();
       for (int p : sequence) j["sequence"].push_back(name(p));
@@ -146,7 +182,17 @@ int main(int argc, char** argv) {
     j["timing_s"] = {
         {"layers", r.layers_s}, {"recursion", r.recursion_s}, {"refinement", r.refine_s}};
     std::cout << j.dump() << "\n";
-    return r.status == PlanStatus::kComplete ? 0 : 3;
+    return exit_code(r.status);
+  }
+  if (!r.issues.empty()) {
+    std::cout << "geometry:\n";
+    for (const GeometryIssue& g : r.issues)
+      std::cout << "  " << hybridcell::model::to_string(g.severity) << ": " << g.message << "\n";
+    std::cout << "\n";
+  }
+  if (r.status == PlanStatus::kInvalidGeometry) {
+    std::cerr << "plan_assembly: " << r.message << "\n";
+    return 1;
   }
   std::cout << "assembly: " << m.name << "\nbase: " << name(r.base) << "\nstatus: " << r.message
             << " (k = " << r.k_used << ", " << r.removal_tests

@@ -52,6 +52,7 @@ struct Planner::Impl {
   Clock::time_point start;
   long tests{0};
   std::vector<RemovalResult> last_failure;  // per manifest index, to say why a part is UNKNOWN
+  std::vector<GeometryIssue> issues;
 
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
   double left() const { return cfg.time_budget_s - elapsed(); }
@@ -97,7 +98,7 @@ struct Planner::Impl {
 };
 
 Planner::Planner(const Manifest& manifest, PlannerConfig config)
-    : impl_(std::make_unique<Impl>(Impl{manifest, config, {}, -1, {}, {}, 0, {}})) {
+    : impl_(std::make_unique<Impl>(Impl{manifest, config, {}, -1, {}, {}, 0, {}, {}})) {
   std::vector<const Mesh*> meshes;
   std::vector<Eigen::Isometry3d> poses;
   double largest = -1.0;
@@ -124,10 +125,15 @@ Planner::Planner(const Manifest& manifest, PlannerConfig config)
   } catch (const std::invalid_argument& e) {
     throw ManifestError(std::string("manifest '") + manifest.name + "': " + e.what());
   }
+  impl_->issues = model::check_meshes(manifest);
+  const std::vector<GeometryIssue> overlaps = check_overlaps(manifest, *impl_->scene);
+  impl_->issues.insert(impl_->issues.end(), overlaps.begin(), overlaps.end());
   seed_motion_planner(config.seed);
 }
 
 Planner::~Planner() = default;
+
+const std::vector<GeometryIssue>& Planner::geometry_issues() const { return impl_->issues; }
 
 PlanResult Planner::plan(const ProgressFn& progress) {
   Impl& s = *impl_;
@@ -139,6 +145,16 @@ PlanResult Planner::plan(const ProgressFn& progress) {
   out.parts = s.parts;
   out.removal.assign(s.manifest.parts.size(), {});
   out.context.assign(s.manifest.parts.size(), {});
+  out.issues = s.issues;
+  if (model::refuses(s.issues, s.cfg.strict_geometry)) {
+    out.status = PlanStatus::kInvalidGeometry;
+    const auto first = std::find_if(s.issues.begin(), s.issues.end(), [&](const auto& i) {
+      return s.cfg.strict_geometry || i.severity == IssueSeverity::kError;
+    });
+    out.message = "geometry not plannable (" + std::string(model::to_string(first->severity)) +
+                  "): " + first->message;
+    return out;
+  }
   const int n = static_cast<int>(s.parts.size());
   std::vector<Eigen::Vector3d> centroids;
   for (int p : s.parts) {

@@ -41,6 +41,7 @@ struct PlanningSettings {
 struct Assembly {
   std::string source;  // the manifest file it was loaded from; empty for a generated assembly
   std::string name;
+  std::string units{"m"};  // as the manifest declared them ("m" or "mm"); values here are in m
   std::string base;  // empty: largest part by volume
   std::string table{"ASSEMBLY TABLE"};
   double contact_tolerance_m{0.0005};  // touching within this is not colliding

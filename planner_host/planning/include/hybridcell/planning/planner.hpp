@@ -8,6 +8,7 @@
 // refinement. Bounded by PlannerConfig::time_budget_s; parts left when it runs out are kUnknown.
 #pragma once
 
+#include "hybridcell/planning/geometry.hpp"
 #include "hybridcell/planning/manifest.hpp"
 #include "hybridcell/planning/removal.hpp"
 
@@ -25,6 +26,7 @@ struct PlannerConfig {
   bool refine{true};
   RemovalConfig removal;
   double contact_tolerance_m{0.0005};
+  bool strict_geometry{false};  // geometry warnings refuse the plan too (plan_assembly --strict)
 };
 [[nodiscard]] PlannerConfig config_from(const Manifest& manifest);
 
@@ -38,7 +40,11 @@ struct Progress {
 };
 using ProgressFn = std::function<void(const Progress&)>;
 
-enum class PlanStatus { kComplete, kUnknown };
+enum class PlanStatus {
+  kComplete,
+  kUnknown,          // some part has no removal path found in the budget (not proven impossible)
+  kInvalidGeometry,  // geometry errors (or warnings, when strict): PlanResult::issues says which
+};
 
 struct PlanResult {
   PlanStatus status{PlanStatus::kUnknown};
@@ -57,6 +63,8 @@ struct PlanResult {
   // Assembly precedence: (a, b) means a must be in before b. Base precedes all.
   std::vector<std::pair<int, int>> before;
   std::vector<int> unknown;  // parts no removal was found for
+  // Mesh and assembly geometry findings (model::check_meshes, check_overlaps), warnings too.
+  std::vector<GeometryIssue> issues;
   // Phase figures.
   double layers_s{0}, recursion_s{0}, refine_s{0};
   long removal_tests{0};
@@ -66,14 +74,19 @@ struct PlanResult {
 class Planner {
  public:
   // Builds the collision scene from the manifest's parts (the manifest is borrowed and must
-  // outlive the planner). Throws ManifestError if the manifest has no in-product part or a
-  // mesh is unusable. Not thread-safe: one plan() or replay() at a time.
+  // outlive the planner) and checks the geometry (geometry_issues()). Throws ManifestError if
+  // the manifest has no in-product part or a mesh is unusable. Not thread-safe: one plan() or
+  // replay() at a time.
   Planner(const Manifest& manifest, PlannerConfig config);
   ~Planner();
   Planner(const Planner&) = delete;
   Planner& operator=(const Planner&) = delete;
 
+  // kInvalidGeometry without planning when model::refuses(geometry_issues(), strict_geometry).
   [[nodiscard]] PlanResult plan(const ProgressFn& progress = {});
+
+  // What the constructor found wrong with the meshes and the assembled pose, manifest order.
+  [[nodiscard]] const std::vector<GeometryIssue>& geometry_issues() const;
 
   // Replays a full assembly sequence (manifest indices, base first or omitted) part by part:
   // each part must be removable (directional or via its planned path) from the parts placed
