@@ -19,7 +19,7 @@ target_link_libraries(hc_planning_ompl PRIVATE hc_model Eigen3::Eigen)
 hc_target_options_relaxed(hc_planning_ompl)
 
 add_library(hc_planning STATIC src/collision.cpp src/removal.cpp src/planner.cpp src/kmeans.cpp src/precedence.cpp
-                               src/similarity.cpp src/instructions.cpp src/synthetic.cpp src/geometry.cpp
+                               src/similarity.cpp src/instructions.cpp src/synthetic.cpp src/geometry.cpp src/interchangeable.cpp src/support.cpp src/support_order.cpp src/gearbox.cpp
                                $<TARGET_OBJECTS:hc_planning_ompl>)
 target_include_directories(hc_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hc_planning PUBLIC hc_planning_model PRIVATE fcl ${OMPL_LIBRARIES})

@@ -6,7 +6,7 @@ hc_add_suite(NAME planning_removal_test SOURCES removal_test.cpp oracle_test.cpp
              LIBS hc_planning LABELS unit NO_LEAK_CHECK TIMEOUT 120)
 hc_add_suite(NAME planning_jet_engine_test SOURCES jet_engine_test.cpp instructions_test.cpp
              LIBS hc_planning LABELS integration NO_LEAK_CHECK TIMEOUT 300)
-hc_add_suite(NAME planning_synthetic_test SOURCES synthetic_test.cpp
+hc_add_suite(NAME planning_synthetic_test SOURCES synthetic_test.cpp gravity_test.cpp
              LIBS hc_planning LABELS integration NO_LEAK_CHECK TIMEOUT 300)
 foreach(t planning_model_test planning_jet_engine_test)
   target_compile_definitions(${t} PRIVATE HC_JET_ENGINE_DIR="${HC_JET_ENGINE_DIR}")

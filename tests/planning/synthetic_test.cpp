@@ -97,7 +97,7 @@ TEST(CurvedPath, APartThatNeedsACurvedPathIsPlannedByTheMotionPlanner) {
 
 TEST_GROUP(BadGeometry){};
 
-TEST(BadGeometry, PartsThatInterpenetrateInTheCadPoseAreReportedUnknownWithTheReason) {
+TEST(BadGeometry, PartsThatInterpenetrateInTheCadPoseAreRefusedWithTheReason) {
   Manifest m;
   m.name = "overlapping";
   m.base = "PLATE";
@@ -111,10 +111,12 @@ TEST(BadGeometry, PartsThatInterpenetrateInTheCadPoseAreReportedUnknownWithTheRe
   m.parts = {plate, block};
   Planner planner(m, config_from(m));
   const PlanResult r = planner.plan();
-  CHECK(r.status == PlanStatus::kUnknown);
+  // Issue 23: refused before planning, not left UNKNOWN after a search.
+  CHECK(r.status == PlanStatus::kInvalidGeometry);
   CHECK(r.before.empty());
-  LONGS_EQUAL(1, r.unknown.size());
-  CHECK_TEXT(r.removal[1].note.find("overlaps") != std::string::npos, r.removal[1].note.c_str());
+  CHECK(!r.issues.empty());
+  STRCMP_EQUAL("overlap", r.issues[0].kind.c_str());
+  STRCMP_CONTAINS("part 'PLATE' (): overlaps part 'BLOCK' ()", r.message.c_str());
 }
 
 TEST(BadGeometry, AManifestWithoutProductPartsIsRejected) {

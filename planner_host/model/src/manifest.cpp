@@ -111,6 +111,12 @@ Part parse_part(const json& jp, double scale, const std::filesystem::path& dir,
       p.human_steps.push_back({s["verb"].get<std::string>(), s["text"].get<std::string>()});
     }
   }
+  if (jp.contains("held")) {
+    const std::string held = jp["held"].is_string() ? jp["held"].get<std::string>() : "";
+    if (held != "fixture" && held != "human")
+      throw Invalid(where + ": 'held' must be \"fixture\" or \"human\"");
+    p.held = held;
+  }
   if (jp.contains("symmetry")) {
     if (!jp["symmetry"].is_string())
       throw Invalid(where + ": malformed \"symmetry\" (not a string)");
@@ -139,6 +145,11 @@ Assembly parse(const json& j, const std::string& path) {
   m.units = units;
   m.base = j.value("base", std::string());
   m.table = j.value("table", m.table);
+  if (j.contains("gravity")) {
+    const Eigen::Vector3d g = vec3(j["gravity"], path + ": 'gravity'");
+    if (!(g.norm() > 1e-9)) throw Invalid(path + ": 'gravity' must be a non-zero direction");
+    m.gravity = g.normalized();
+  }
   if (j.contains("tolerances")) {
     const json& t = j["tolerances"];
     m.contact_tolerance_m = scale * positive(t, "contact", m.contact_tolerance_m / scale, path);
@@ -207,6 +218,8 @@ bool save_assembly(const Assembly& m, const std::string& path, std::string* erro
   j["units"] = "m";
   if (!m.base.empty()) j["base"] = m.base;
   j["table"] = m.table;
+  if (!m.gravity.isApprox(Eigen::Vector3d(0.0, 0.0, -1.0)))
+    j["gravity"] = {m.gravity.x(), m.gravity.y(), m.gravity.z()};
   j["tolerances"] = {{"contact", m.contact_tolerance_m}, {"step", m.step_m}};
   j["planning"] = {{"seed", m.planning.seed},
                    {"time_budget_s", m.planning.time_budget_s},
@@ -229,6 +242,7 @@ bool save_assembly(const Assembly& m, const std::string& path, std::string* erro
         jp["human_steps"].push_back({{"verb", s.verb}, {"text", s.text}});
     }
     if (!p.symmetry.empty()) jp["symmetry"] = p.symmetry;
+    if (!p.held.empty()) jp["held"] = p.held;
     j["parts"].push_back(jp);
   }
   std::ofstream out(path);

@@ -1,5 +1,8 @@
 #include "hybridcell/model/mesh.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace hybridcell::model {
 
 void Mesh::append(const Mesh& other) {
@@ -35,6 +38,24 @@ double area_of(const Mesh& mesh) {
     a += 0.5 * (mesh.vertices[t[1]] - p).cross(mesh.vertices[t[2]] - p).norm();
   }
   return a;
+}
+
+Eigen::Vector3d volume_centroid(const Mesh& mesh) {
+  // Signed tetrahedra from the origin to each triangle: volume-weighted tetrahedron centroids.
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double six_v = 0.0;
+  for (const Triangle& t : mesh.triangles) {
+    const Eigen::Vector3d& p = mesh.vertices[t[0]];
+    const Eigen::Vector3d& q = mesh.vertices[t[1]];
+    const Eigen::Vector3d& r = mesh.vertices[t[2]];
+    const double w = p.dot(q.cross(r));
+    sum += w * (p + q + r) / 4.0;
+    six_v += w;
+  }
+  const Bounds b = bounds_of(mesh, Eigen::Isometry3d::Identity());
+  if (!b.valid() || std::abs(six_v) <= 1e-12 * std::max(b.size().prod(), 1e-300))
+    return surface_centroid(mesh);
+  return sum / six_v;
 }
 
 Eigen::Vector3d surface_centroid(const Mesh& mesh) {

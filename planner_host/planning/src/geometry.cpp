@@ -1,5 +1,6 @@
 #include "hybridcell/planning/geometry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -17,13 +18,30 @@ bool boxes_overlap(const Bounds& a, const Bounds& b) {
   return (a.min.array() <= b.max.array()).all() && (b.min.array() <= a.max.array()).all();
 }
 
-// True if part `inner` lies within part `outer`'s closed mesh: its surface does not cross
-// outer's (checked by the caller), so one vertex decides.
+// True if part `inner` lies within part `outer`'s closed mesh. Its surface does not cross
+// outer's (checked by the caller), so points just inside it are all inside outer or all not,
+// and stepping in by the contact tolerance keeps them off a face both share (a shaft standing
+// on a floor), where the winding number is undefined. Up to 16 triangles, spread over the list.
 bool lies_inside(const Manifest& m, int inner, int outer) {
+  constexpr std::size_t kSamples = 16;
   const PartSpec& pi = m.parts[static_cast<std::size_t>(inner)];
   const PartSpec& po = m.parts[static_cast<std::size_t>(outer)];
-  const Eigen::Vector3d p = po.pose.inverse() * (pi.pose * pi.mesh.vertices.front());
-  return std::abs(winding_number(po.mesh, p)) > 0.5;
+  const Eigen::Isometry3d to_outer = po.pose.inverse() * pi.pose;
+  const std::size_t n = pi.mesh.triangles.size();
+  const std::size_t stride = std::max<std::size_t>(1, n / kSamples);
+  int tested = 0;
+  for (std::size_t t = 0; t < n; t += stride) {
+    const Triangle& tri = pi.mesh.triangles[t];
+    const Eigen::Vector3d& a = pi.mesh.vertices[tri[0]];
+    const Eigen::Vector3d& b = pi.mesh.vertices[tri[1]];
+    const Eigen::Vector3d& c = pi.mesh.vertices[tri[2]];
+    const Eigen::Vector3d normal = (b - a).cross(c - a);
+    if (!(normal.norm() > 0.0)) continue;
+    const Eigen::Vector3d p = (a + b + c) / 3.0 - m.contact_tolerance_m * normal.normalized();
+    if (std::abs(winding_number(po.mesh, to_outer * p)) < 0.5) return false;
+    ++tested;
+  }
+  return tested > 0;
 }
 
 }  // namespace

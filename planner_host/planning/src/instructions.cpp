@@ -1,5 +1,7 @@
 #include "hybridcell/planning/instructions.hpp"
 
+#include "hybridcell/planning/interchangeable.hpp"
+
 #include <algorithm>
 #include <sstream>
 #include <stdexcept>
@@ -17,6 +19,22 @@ int layer_of(const PlanResult& plan, int part) {
   return part == plan.base ? static_cast<int>(plan.layers.size()) : -1;
 }
 
+const std::vector<int>* group_of(const std::vector<std::vector<int>>& groups, int part) {
+  for (const auto& g : groups) {
+    if (std::find(g.begin(), g.end(), part) != g.end()) return &g;
+  }
+  return nullptr;
+}
+
+// "Pick up any of the 4 clips", "... any of the 3 remaining clips", "Pick up the last clip":
+// the operator may take any one of interchangeable parts; `placed` of them are in already.
+std::string pick_any(const Manifest& m, const std::vector<int>& group, int placed) {
+  const auto left = static_cast<int>(group.size()) - placed;
+  if (left <= 1) return "Pick up the last " + group_noun(m, group, false);
+  return "Pick up any of the " + std::to_string(left) + (placed > 0 ? " remaining " : " ") +
+         group_noun(m, group, true);
+}
+
 }  // namespace
 
 InstructionSet make_instructions(const Manifest& m, const PlanResult& plan,
@@ -27,6 +45,7 @@ InstructionSet make_instructions(const Manifest& m, const PlanResult& plan,
   for (const PartSpec& p : m.parts) shapes.push_back(describe(p.mesh, config.seed));
   const std::vector<LookAlike> pairs =
       find_look_alikes(m, config.look_alike_threshold, config.seed);
+  const std::vector<std::vector<int>> groups = interchangeable_groups(m);
   Bounds all;
   for (const PartSpec& p : m.parts) {
     if (!p.in_product) continue;
@@ -37,17 +56,27 @@ InstructionSet make_instructions(const Manifest& m, const PlanResult& plan,
   const double spacing =
       config.exploded_spacing_m > 0 ? config.exploded_spacing_m : 0.25 * all.size().maxCoeff();
   const int layers = static_cast<int>(plan.layers.size());
-  for (int part : sequence) {
+  for (std::size_t pos = 0; pos < sequence.size(); ++pos) {
+    const int part = sequence[pos];
     if (part < 0 || part >= static_cast<int>(m.parts.size()) ||
         !m.parts[static_cast<std::size_t>(part)].in_product) {
       throw std::invalid_argument("make_instructions: index " + std::to_string(part) +
                                   " is not a product part");
     }
     const PartSpec& p = m.parts[static_cast<std::size_t>(part)];
+    const std::vector<int>* group = group_of(groups, part);
+    std::string what = p.name;
     Instruction pick{Actor::kHuman, "Pick up", "Pick up " + p.name, part, false, {}};
+    if (group != nullptr) {
+      const auto placed = std::count_if(sequence.begin(), sequence.begin() + static_cast<std::ptrdiff_t>(pos),
+                                        [&](int q) { return group_of(groups, q) == group; });
+      pick.text = pick_any(m, *group, static_cast<int>(placed));
+      what = "the " + group_noun(m, *group, false);
+    }
     for (const LookAlike& la : pairs) {
       if (la.a != part && la.b != part) continue;
       const int other = la.a == part ? la.b : la.a;
+      if (identical_parts(m, part, other)) continue;  // the same part: no hint tells them apart
       std::string hint = tell_apart(m, part, other, shapes[static_cast<std::size_t>(part)],
                                     shapes[static_cast<std::size_t>(other)]);
       if (!m.parts[static_cast<std::size_t>(other)].in_product)
@@ -57,7 +86,7 @@ InstructionSet make_instructions(const Manifest& m, const PlanResult& plan,
     }
     out.steps.push_back(pick);
     out.steps.push_back(
-        {Actor::kHuman, "Place", "Place " + p.name + " on " + m.table, part, false, {}});
+        {Actor::kHuman, "Place", "Place " + what + " on " + m.table, part, false, {}});
     if (part != plan.base)
       out.steps.push_back(
           {Actor::kRobot, "Assemble", "Robot assembles " + p.name, part, false, {}});

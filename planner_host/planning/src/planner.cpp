@@ -15,6 +15,8 @@ PlannerConfig config_from(const Manifest& m) {
   c.contact_tolerance_m = m.contact_tolerance_m;
   c.removal.step_m = m.step_m;
   c.removal.test_budget_s = m.planning.test_budget_s;
+  c.removal.up = -m.gravity.normalized();
+  c.support.contact_gap_m = 2.0 * m.contact_tolerance_m;
   return c;
 }
 
@@ -53,6 +55,7 @@ struct Planner::Impl {
   long tests{0};
   std::vector<RemovalResult> last_failure;  // per manifest index, to say why a part is UNKNOWN
   std::vector<GeometryIssue> issues;
+  std::vector<PartSupport> support;  // per manifest index, assembled pose
 
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
   double left() const { return cfg.time_budget_s - elapsed(); }
@@ -64,6 +67,23 @@ struct Planner::Impl {
     rc.test_budget_s = std::min(rc.test_budget_s, std::max(0.0, left() / 2.0));
     return rrt ? rrt_removal(*scene, moving, obstacles, rc)
                : directional_removal(*scene, moving, obstacles, rc);
+  }
+
+  // A part that rests on q is never in when q goes in: drop it from q's context, and where that
+  // happened look again for a straight path (the axis against gravity first), so q is shown
+  // dropping in rather than sliding in under parts that cannot be there yet.
+  void drop_resting_from_context(PlanResult& out, const std::vector<std::vector<char>>& below) {
+    for (int q : parts) {
+      auto& ctx = out.context[static_cast<std::size_t>(q)];
+      const auto kept = static_cast<std::ptrdiff_t>(
+          std::remove_if(ctx.begin(), ctx.end(),
+                         [&](int p) { return below[static_cast<std::size_t>(q)][static_cast<std::size_t>(p)] != 0; }) -
+          ctx.begin());
+      if (kept == static_cast<std::ptrdiff_t>(ctx.size())) continue;
+      ctx.erase(ctx.begin() + kept, ctx.end());
+      RemovalResult r = removal({q}, ctx, false);
+      if (r.outcome == RemovalOutcome::kRemovable) out.removal[static_cast<std::size_t>(q)] = std::move(r);
+    }
   }
 
   // One peeling round over `candidates` (part sets). Directional tests first; motion planning
@@ -98,7 +118,7 @@ struct Planner::Impl {
 };
 
 Planner::Planner(const Manifest& manifest, PlannerConfig config)
-    : impl_(std::make_unique<Impl>(Impl{manifest, config, {}, -1, {}, {}, 0, {}, {}})) {
+    : impl_(std::make_unique<Impl>(Impl{manifest, config, {}, -1, {}, {}, 0, {}, {}, {}})) {
   std::vector<const Mesh*> meshes;
   std::vector<Eigen::Isometry3d> poses;
   double largest = -1.0;
@@ -128,6 +148,11 @@ Planner::Planner(const Manifest& manifest, PlannerConfig config)
   impl_->issues = model::check_meshes(manifest);
   const std::vector<GeometryIssue> overlaps = check_overlaps(manifest, *impl_->scene);
   impl_->issues.insert(impl_->issues.end(), overlaps.begin(), overlaps.end());
+  if (config.use_gravity) {
+    impl_->support = analyse_support(manifest, impl_->base, config.support);
+    const std::vector<GeometryIssue> unsupported = support_issues(manifest, impl_->support);
+    impl_->issues.insert(impl_->issues.end(), unsupported.begin(), unsupported.end());
+  }
   seed_motion_planner(config.seed);
 }
 
@@ -268,6 +293,14 @@ PlanResult Planner::plan(const ProgressFn& progress) {
     out.narrow_phase_tests = s.scene->narrow_phase_tests();
     return out;
   }
+  // Gravity: the parts each part rests on go in first; refinement never tries to let a part go
+  // in under one that rests on it (its path would change for an order gravity forbids).
+  out.rests_on.assign(s.manifest.parts.size(), {});
+  if (s.cfg.use_gravity)
+    out.rests_on =
+        rests_on_sets(s.manifest, s.support, s.base, s.parts, out.context, s.cfg.support);
+  const std::vector<std::vector<char>> below = support_closure(out.rests_on);
+  s.drop_resting_from_context(out, below);
   // Refinement: let q go in while p is already there whenever q's path clears p.
   const auto t2 = Clock::now();
   if (s.cfg.refine) {
@@ -275,7 +308,9 @@ PlanResult Planner::plan(const ProgressFn& progress) {
       auto& ctx = out.context[static_cast<std::size_t>(q)];
       auto& rem = out.removal[static_cast<std::size_t>(q)];
       for (int p : s.parts) {
-        if (p == q || contains(ctx, p) || s.left() <= 0.0) continue;
+        if (p == q || contains(ctx, p) || s.left() <= 0.0 ||
+            below[static_cast<std::size_t>(q)][static_cast<std::size_t>(p)])
+          continue;
         const Bounds end = displaced_bounds(*s.scene, {q}, rem.path.back());
         const Bounds& pb = s.scene->assembled_bounds(p);
         const bool clear_at_end =
@@ -300,11 +335,26 @@ PlanResult Planner::plan(const ProgressFn& progress) {
       if (p != q && !contains(out.context[static_cast<std::size_t>(q)], p))
         out.before.emplace_back(q, p);
     }
+    for (int r : out.rests_on[static_cast<std::size_t>(q)]) out.before.emplace_back(r, q);
+  }
+  std::sort(out.before.begin(), out.before.end());  // support repeats many geometric pairs
+  out.before.erase(std::unique(out.before.begin(), out.before.end()), out.before.end());
+  out.removal_tests = s.tests;
+  out.narrow_phase_tests = s.scene->narrow_phase_tests();
+  const std::vector<int> cycle =
+      cyclic_parts(static_cast<int>(s.manifest.parts.size()), out.before);
+  if (!cycle.empty()) {
+    out.status = PlanStatus::kUnknown;
+    out.message = "no order places every part supported: each of";
+    for (int p : cycle) out.message += " '" + s.manifest.parts[static_cast<std::size_t>(p)].name + "'";
+    out.message += " must rest on another that can only go in after it (declare a hold?)";
+    out.unknown = cycle;
+    for (int p : cycle)
+      out.removal[static_cast<std::size_t>(p)].note = "rests on a part that must go in after it";
+    return out;
   }
   out.status = PlanStatus::kComplete;
   out.message = "complete";
-  out.removal_tests = s.tests;
-  out.narrow_phase_tests = s.scene->narrow_phase_tests();
   return out;
 }
 
@@ -333,6 +383,11 @@ int Planner::replay(const std::vector<int>& sequence, const PlanResult& plan) {
       ok = directional_removal(*s.scene, {q}, present, s.cfg.removal).outcome ==
            RemovalOutcome::kRemovable;
     if (!ok) return static_cast<int>(i);
+    if (static_cast<std::size_t>(q) < plan.rests_on.size()) {
+      for (int r : plan.rests_on[static_cast<std::size_t>(q)]) {
+        if (!contains(present, r)) return static_cast<int>(i);  // it would fall
+      }
+    }
     present.push_back(q);
   }
   return -1;

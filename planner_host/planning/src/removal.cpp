@@ -34,15 +34,15 @@ Bounds union_bounds(const CollisionScene& scene, const std::vector<int>& parts) 
   return b;
 }
 
-// Candidate directions: the six axes first (most assemblies are built along them), then both
+// Candidate directions: against gravity first (a part lifted out drops in), then the six axes
+// (most assemblies are built along them), then both
 // signs of the contact normals (where touching faces separate), then of the moving group's
 // dominant face normals, deduplicated to within ~8 degrees.
 std::vector<Eigen::Vector3d> candidate_directions(CollisionScene& scene,
                                                   const std::vector<int>& moving,
-                                                  const std::vector<int>& obstacles) {
-  std::vector<Eigen::Vector3d> dirs = {Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitZ(),
-                                       Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(),
-                                       Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitY()};
+                                                  const std::vector<int>& obstacles,
+                                                  const Eigen::Vector3d& up) {
+  std::vector<Eigen::Vector3d> dirs = {up.normalized()};
   constexpr double kSameDirection = 0.99;
   constexpr std::size_t kMaxDirections = 26;
   const auto add = [&](const Eigen::Vector3d& n) {
@@ -53,6 +53,7 @@ std::vector<Eigen::Vector3d> candidate_directions(CollisionScene& scene,
       if (!known && dirs.size() < kMaxDirections) dirs.push_back(cand);
     }
   };
+  for (int axis = 0; axis < 3; ++axis) add(Eigen::Vector3d::Unit((axis + 2) % 3));  // z, x, y
   for (const Eigen::Vector3d& n : scene.contact_normals(moving, obstacles)) add(n);
   for (int part : moving) {
     for (const Eigen::Vector3d& n : scene.dominant_normals(part)) add(n);
@@ -106,7 +107,7 @@ RemovalResult directional_removal(CollisionScene& scene, const std::vector<int>&
   const double reach = (ob.valid() ? ob.size().norm() : 0.0) + mb.size().norm() + config.margin_m;
   const int max_steps = static_cast<int>(std::ceil(reach / config.step_m)) + 1;
   int blocked = 0;
-  for (const Eigen::Vector3d& dir : candidate_directions(scene, moving, obstacles)) {
+  for (const Eigen::Vector3d& dir : candidate_directions(scene, moving, obstacles, config.up)) {
     bool free = false;
     for (int s = 1; s <= max_steps; ++s) {
       Displacement d = Displacement::Identity();

@@ -49,11 +49,15 @@ Manifest make_tower_assembly(int parts) {
                                                            0.5 * depth - 0.5 * kPitch, 0.005))),
            Eigen::Vector3d::Zero()));
   m.base = "BASE";
+  const auto height = [&](int t) { return std::max(1, rings[static_cast<std::size_t>(t)]) * kRing; };
   std::vector<double> cap_top(static_cast<std::size_t>(towers));
   for (int t = 0; t < towers; ++t) {
     const Eigen::Vector3d at((t % columns) * kPitch, (t / columns) * kPitch, 0.01);
     const int r = rings[static_cast<std::size_t>(t)];
-    const double h = std::max(1, r) * kRing;
+    const double h = height(t);
+    // A bridge must lie on both its caps (gravity, issue 23): the lower tower's cap is thicker.
+    const int partner = t / 2 < pairs ? (t ^ 1) : t;
+    const double top = 0.01 + std::max(0.0, height(partner) - h);
     const std::string id = "T" + std::to_string(t + 1);
     m.parts.push_back(spec(id + " PEG", make_tube(0.0, 0.01, 0.0, h, kSegments), at));
     for (int i = 0; i < r; ++i) {
@@ -62,10 +66,10 @@ Manifest make_tower_assembly(int parts) {
                              at + Eigen::Vector3d(0, 0, i * kRing)));
     }
     // The cap's skirt hangs around the top ring, so the cap comes off upwards only.
-    Mesh cap = make_tube(0.0, 0.036, 0.0, 0.01, kSegments);
+    Mesh cap = make_tube(0.0, 0.036, 0.0, top, kSegments);
     cap.append(make_tube(0.031, 0.036, -std::min(h, 0.008), 0.0, kSegments));
     m.parts.push_back(spec(id + " CAP", cap, at + Eigen::Vector3d(0, 0, h)));
-    cap_top[static_cast<std::size_t>(t)] = 0.01 + h + 0.01;
+    cap_top[static_cast<std::size_t>(t)] = 0.01 + h + top;
   }
   for (int pr = 0; pr < pairs; ++pr) {
     const int a = 2 * pr;

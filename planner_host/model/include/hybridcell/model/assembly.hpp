@@ -25,6 +25,9 @@ struct Part {
   bool in_product{true};                                  // false: a bin look-alike, never planned
   std::map<std::string, std::string> features;  // human-visible traits, e.g. blades -> "12"
   std::vector<HumanStep> human_steps;           // finishing steps after the robot places the part
+  // Who holds the part in place until it is fastened, when it does not rest stably on the parts
+  // below it: "fixture" or "human"; empty: it must be supported (planning/support.hpp).
+  std::string held;
   std::string
       symmetry;  // as written, e.g. "cyclic:12:0,0,1:flip"; empty: not stated (parts parses it)
   Mesh mesh;     // m, part frame
@@ -46,6 +49,7 @@ struct Assembly {
   std::string table{"ASSEMBLY TABLE"};
   double contact_tolerance_m{0.0005};  // touching within this is not colliding
   double step_m{0.002};                // collision-check resolution along paths
+  Eigen::Vector3d gravity{0.0, 0.0, -1.0};  // unit, world (table) frame
   PlanningSettings planning;
   std::vector<Part> parts;  // in manifest order
 

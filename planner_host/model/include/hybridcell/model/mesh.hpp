@@ -44,6 +44,9 @@ struct Bounds {
 // meshes. Overlapping closed pieces are counted once each.
 [[nodiscard]] double volume_of(const Mesh& mesh);
 [[nodiscard]] double area_of(const Mesh& mesh);  // m^2
+// Centroid of the enclosed volume (the centre of mass of a uniform solid), m, for a closed,
+// outward-oriented mesh; the surface centroid where the enclosed volume is ~0.
+[[nodiscard]] Eigen::Vector3d volume_centroid(const Mesh& mesh);
 // Area-weighted centroid of the surface, m; zero for a mesh without area. On the axis of any
 // cyclic symmetry, unlike the bounding-box centre of an odd blade count.
 [[nodiscard]] Eigen::Vector3d surface_centroid(const Mesh& mesh);

@@ -2,7 +2,9 @@
 // style ("Pick up MAIN FAN", "Place MAIN FAN on ASSEMBLY TABLE"), the robot's assembly step,
 // the manifest's human finishing steps (the robot waits for them), look-alike warnings, and
 // per part the display data: target pose, insertion path (the reversed removal path),
-// insertion direction, exploded-view offset. Regenerate after every replanning.
+// insertion direction, exploded-view offset. Identical parts (interchangeable.hpp) are named as
+// interchangeable ("Pick up any of the 4 clips", "Place the clip on ASSEMBLY TABLE") and get no
+// look-alike hints against each other. Regenerate after every replanning.
 #pragma once
 
 #include "hybridcell/planning/planner.hpp"

@@ -11,6 +11,7 @@
 #include "hybridcell/planning/geometry.hpp"
 #include "hybridcell/planning/manifest.hpp"
 #include "hybridcell/planning/removal.hpp"
+#include "hybridcell/planning/support.hpp"
 
 #include <functional>
 #include <memory>
@@ -27,6 +28,10 @@ struct PlannerConfig {
   RemovalConfig removal;
   double contact_tolerance_m{0.0005};
   bool strict_geometry{false};  // geometry warnings refuse the plan too (plan_assembly --strict)
+  // Gravity (support.hpp): a part goes in only after parts it rests on; a part resting on
+  // nothing in its assembled pose, and not declared held, is a geometry error.
+  bool use_gravity{true};
+  SupportConfig support;  // contact_gap_m: config_from sets 2x the contact tolerance
 };
 [[nodiscard]] PlannerConfig config_from(const Manifest& manifest);
 
@@ -60,7 +65,11 @@ struct PlanResult {
   std::vector<RemovalResult> removal;
   // Per manifest index: the parts that may already be in when this part goes in.
   std::vector<std::vector<int>> context;
-  // Assembly precedence: (a, b) means a must be in before b. Base precedes all.
+  // Per manifest index: the parts it must rest on when it goes in (a minimal stable set besides
+  // the base; empty for the base, held parts, or use_gravity off). Each is in `before`.
+  std::vector<std::vector<int>> rests_on;
+  // Assembly precedence: (a, b) means a must be in before b. Base precedes all; a part's
+  // rests_on precede it.
   std::vector<std::pair<int, int>> before;
   std::vector<int> unknown;  // parts no removal was found for
   // Mesh and assembly geometry findings (model::check_meshes, check_overlaps), warnings too.
@@ -90,7 +99,8 @@ class Planner {
 
   // Replays a full assembly sequence (manifest indices, base first or omitted) part by part:
   // each part must be removable (directional or via its planned path) from the parts placed
-  // so far. Returns -1 if feasible, else the position of the first step that fails.
+  // so far and, with gravity, find its rests_on placed. Returns -1 if feasible, else the
+  // position of the first step that fails.
   [[nodiscard]] int replay(const std::vector<int>& sequence, const PlanResult& plan);
 
  private:

@@ -23,6 +23,9 @@ struct RemovalConfig {
   double margin_m{0.02};      // how far past the obstacles' box a path must end
   double test_budget_s{0.3};  // per OMPL stage; 0 disables motion planning
   bool use_motion_planning{true};
+  // Against gravity (unit, world): tried first of all straight directions, so that where several
+  // are free the part is lifted out, and its reversed path (the insertion) drops along gravity.
+  Eigen::Vector3d up{Eigen::Vector3d::UnitZ()};
 };
 
 struct RemovalResult {
