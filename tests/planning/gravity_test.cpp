@@ -78,6 +78,17 @@ TEST(Gravity, NoAdmittedSequencePutsAClipBeforeTheCover) {
   }
 }
 
+TEST(Gravity, EveryAdmittedSequencePlacesEachPartWhereItRestsStably) {
+  const Gearbox with(true);
+  const FloatingCount f = count_floating_sequences(with.m, with.plan.before, with.plan.base, {});
+  LONGS_EQUAL(576, f.sequences);
+  LONGS_EQUAL(0, f.floating);
+  const Gearbox without(false);
+  const FloatingCount g =
+      count_floating_sequences(without.m, without.plan.before, without.plan.base, {});
+  CHECK(g.floating > 0);
+}
+
 TEST(Gravity, AClipBroughtBeforeTheCoverIsAProcessErrorNotAnImprovement) {
   const Gearbox g(true);
   const PartMask in = g.mask(kBelowCover);

@@ -145,6 +145,13 @@ int main(int argc, char** argv) {
                                {"file", g.file},
                                {"message", g.message}});
     }
+    j["rests_on"] = nlohmann::ordered_json::array();
+    for (std::size_t i = 0; i < r.rests_on.size(); ++i) {
+      if (!m.parts[i].in_product || static_cast<int>(i) == r.base) continue;
+      auto on = nlohmann::ordered_json::array();
+      for (int s : r.rests_on[i]) on.push_back(name(s));
+      j["rests_on"].push_back({{"part", m.parts[i].name}, {"on", on}, {"held", m.parts[i].held}});
+    }
     if (r.status == PlanStatus::kComplete) {
       j["sequence"] = nlohmann::ordered_json::array();
       for (int p : sequence) j["sequence"].push_back(name(p));

@@ -1,6 +1,8 @@
 // bench_planning [--json] [--manifest PATH] [--max-parts N]
-// Plans the jet engine and generated tower assemblies of 20, 40 and 80 parts, and times the
-// feasibility oracle. Prints one line per case and, with --json, one JSON object last.
+// Plans the jet engine and generated tower assemblies of 20, 40 and 80 parts, times the
+// feasibility oracle, and counts the gearbox's admitted sequences that place a part where it
+// does not rest stably on the parts already in (gravity_floaters_rejected: must be 0; the same
+// count without gravity is what the planner admitted before issue 23). Prints one line per case and, with --json, one JSON object last.
 // Targets (issue 6): jet engine <= 5 s, 80 parts <= 300 s, oracle <= 1000 ns per query.
 #include "hybridcell/planning/planner.hpp"
 #include "hybridcell/planning/precedence.hpp"
@@ -30,10 +32,11 @@ double cpu_now() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-Case run(const Manifest& m, bool verbose) {
+Case run(const Manifest& m, bool verbose, bool gravity = true) {
   const auto t0 = Clock::now();
   const double c0 = cpu_now();
   PlannerConfig c = config_from(m);
+  c.use_gravity = gravity;
   c.time_budget_s = 600.0;
   Planner planner(m, c);
   auto last = Clock::now();
@@ -145,6 +148,19 @@ int main(int argc, char** argv) {
     std::cout << "oracle: " << ns_jet << " ns per query pair (jet engine), " << ns_64
               << " ns (64 parts)\n";
     j["oracle_ns"] = std::max(ns_jet, ns_64);
+    const Manifest gearbox = make_gearbox_assembly();
+    const Case g = run(gearbox, false);
+    const FloatingCount with = count_floating_sequences(gearbox, g.plan.before, g.plan.base, {});
+    const FloatingCount without = count_floating_sequences(
+        gearbox, run(gearbox, false, false).plan.before, g.plan.base, {});
+    std::cout << "gearbox: " << g.total_s << " s wall, " << with.sequences << " sequences, "
+              << with.floating << " with a floating part (without gravity: " << without.floating
+              << " of " << without.sequences << ")\n";
+    j["gearbox_s"] = g.total_s;
+    j["gearbox_sequences"] = with.sequences;
+    j["gravity_floaters_rejected"] = with.floating;
+    j["gearbox_sequences_without_gravity"] = without.sequences;
+    j["gearbox_floaters_without_gravity"] = without.floating;
     j["oracle_jet_engine_ns"] = ns_jet;
     j["oracle_64_parts_ns"] = ns_64;
   } catch (const std::exception& e) {

@@ -1,5 +1,7 @@
 #include "hybridcell/planning/support.hpp"
 
+#include "hybridcell/planning/precedence.hpp"
+
 #include <algorithm>
 
 namespace hybridcell::planning {
@@ -62,6 +64,28 @@ std::vector<int> cyclic_parts(int n, const std::vector<std::pair<int, int>>& bef
     if (!done[static_cast<std::size_t>(i)]) out.push_back(i);
   }
   return out;
+}
+
+FloatingCount count_floating_sequences(const Manifest& m,
+                                       const std::vector<std::pair<int, int>>& before, int base,
+                                       const SupportConfig& config, std::size_t limit) {
+  const FeasibilityOracle oracle(static_cast<int>(m.parts.size()), before,
+                                 (PartMask{1} << m.parts.size()) - 1);
+  const std::vector<PartSupport> support = analyse_support(m, base, config);
+  FloatingCount f;
+  for (const auto& seq : oracle.enumerate_sequences(limit)) {
+    ++f.sequences;
+    std::vector<int> in;
+    for (int p : seq) {
+      const PartSupport& s = support[static_cast<std::size_t>(p)];
+      if (p != base && !s.held && !stable_on(m, p, s, in, base, config)) {
+        ++f.floating;
+        break;
+      }
+      in.push_back(p);
+    }
+  }
+  return f;
 }
 
 }  // namespace hybridcell::planning

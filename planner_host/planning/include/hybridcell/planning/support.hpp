@@ -74,6 +74,18 @@ struct PartSupport {
 // ordered is removed (Kahn); empty when the constraints are acyclic.
 [[nodiscard]] std::vector<int> cyclic_parts(int n, const std::vector<std::pair<int, int>>& before);
 
+// A check of a plan against gravity that does not trust rests_on: every sequence `before`
+// admits (up to `limit`, manifest indices, all parts in the product), step by step, is a
+// floating one if some part, not held and not the base, is not stable_on the parts already in.
+struct FloatingCount {
+  long sequences{0};  // admitted sequences looked at
+  long floating{0};   // of them, those placing some part where it does not rest stably
+};
+[[nodiscard]] FloatingCount count_floating_sequences(const Manifest& manifest,
+                                                     const std::vector<std::pair<int, int>>& before,
+                                                     int base, const SupportConfig& config,
+                                                     std::size_t limit = 1'000'000);
+
 // "unsupported" (error) for each product part, not held, unstable on all its supporters in the
 // assembled pose.
 [[nodiscard]] std::vector<GeometryIssue> support_issues(const Manifest& manifest,
