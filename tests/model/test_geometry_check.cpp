@@ -60,9 +60,9 @@ TEST_GROUP(GeometryCheck) {
   // Findings for a one-part manifest "m.json" whose part "clip_4" uses `obj` as clip.obj.
   std::vector<GeometryIssue> findings(const std::string& obj, const std::string& units = "m") {
     (void)dir.write("clip.obj", obj);
-    const std::string path = dir.write(
-        "m.json", R"({"format":"hybridcell-assembly/1","units":")" + units +
-                      R"(","parts":[{"name":"clip_4","mesh":"clip.obj"}]})");
+    const std::string path =
+        dir.write("m.json", R"({"format":"hybridcell-assembly/1","units":")" + units +
+                                R"(","parts":[{"name":"clip_4","mesh":"clip.obj"}]})");
     Assembly a;
     std::string error;
     CHECK_TEXT(load_assembly(path, &a, &error), error.c_str());
@@ -110,7 +110,8 @@ TEST(GeometryCheck, AnInsideOutCubeIsAWarning) {
 }
 
 TEST(GeometryCheck, ADoubleSidedSheetEnclosesNoVolumeAndIsAnError) {
-  const std::string sheet = "v 0 0 0\nv 0.05 0 0\nv 0.05 0.05 0\nv 0 0.05 0\nf 1 2 3 4\nf 4 3 2 1\n";
+  const std::string sheet =
+      "v 0 0 0\nv 0.05 0 0\nv 0.05 0.05 0\nv 0 0.05 0\nf 1 2 3 4\nf 4 3 2 1\n";
   const std::vector<GeometryIssue> all = findings(sheet);
   const GeometryIssue i = only(all, "zero-volume");
   CHECK(i.severity == IssueSeverity::kError);

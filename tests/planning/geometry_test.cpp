@@ -10,9 +10,7 @@ using namespace hybridcell::planning;
 namespace {
 
 Eigen::Isometry3d at(double x, double y, double z) {
-  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.translate(Eigen::Vector3d(x, y, z));
-  return p;
+  return Eigen::Isometry3d(Eigen::Translation3d(x, y, z));
 }
 
 // A base plate 0.2 x 0.2 x 0.02 m with its top at z = 0, and one more box part "BOX".
@@ -60,9 +58,10 @@ TEST(GeometryRefusal, PartsOverlappingInTheAssembledPoseAreRefusedNamingBoth) {
   CHECK(r.status == PlanStatus::kInvalidGeometry);
   const GeometryIssue* i = find_kind(r, "overlap");
   CHECK(i != nullptr);
-  STRCMP_EQUAL("test.json: part 'PLATE' (plate.stl): overlaps part 'BOX' (box.stl) in the "
-               "assembled pose by more than the contact tolerance (0.5 mm)",
-               i->message.c_str());
+  STRCMP_EQUAL(
+      "test.json: part 'PLATE' (plate.stl): overlaps part 'BOX' (box.stl) in the "
+      "assembled pose by more than the contact tolerance (0.5 mm)",
+      i->message.c_str());
   STRCMP_CONTAINS("overlaps part 'BOX'", r.message.c_str());
 }
 
@@ -74,9 +73,10 @@ TEST(GeometryRefusal, ABoxEntirelyInsideAnotherPartIsBlamedOnTheOverlapNotOnTheP
   const GeometryIssue* i = find_kind(r, "inside");
   CHECK(i != nullptr);
   STRCMP_EQUAL("BOX", i->part.c_str());
-  STRCMP_EQUAL("test.json: part 'BOX' (box.stl): lies entirely inside part 'PLATE' (plate.stl) "
-               "in the assembled pose",
-               i->message.c_str());
+  STRCMP_EQUAL(
+      "test.json: part 'BOX' (box.stl): lies entirely inside part 'PLATE' (plate.stl) "
+      "in the assembled pose",
+      i->message.c_str());
 }
 
 TEST(GeometryRefusal, AMeshWarningPlansUnlessStrict) {

@@ -47,8 +47,7 @@ struct Gearbox {
   }
 };
 
-const std::vector<std::string> kBelowCover = {"HOUSING", "SHAFT A", "SHAFT B", "GEAR A",
-                                              "GEAR B"};
+const std::vector<std::string> kBelowCover = {"HOUSING", "SHAFT A", "SHAFT B", "GEAR A", "GEAR B"};
 
 }  // namespace
 
@@ -126,7 +125,8 @@ TEST(Gravity, AFloatingPartIsRefusedUnlessTheManifestDeclaresItHeld) {
     Planner planner(m, config_from(m));
     const PlanResult r = planner.plan();
     CHECK(r.status == PlanStatus::kInvalidGeometry);
-    STRCMP_CONTAINS("part 'CLIP 2' (meshes/clip.stl): rests on no part below it", r.message.c_str());
+    STRCMP_CONTAINS("part 'CLIP 2' (meshes/clip.stl): rests on no part below it",
+                    r.message.c_str());
   }
   m.parts[static_cast<std::size_t>(m.find("CLIP 2"))].held = "human";
   Planner planner(m, config_from(m));
@@ -138,7 +138,8 @@ TEST(Gravity, AFloatingPartIsRefusedUnlessTheManifestDeclaresItHeld) {
 TEST(Gravity, APartWhoseCentreOfMassOverhangsItsSupportIsUnstable) {
   Manifest m = make_gearbox_assembly();
   // CLIP 4 moved out so that only its inner quarter lies on the cover's corner.
-  m.parts[static_cast<std::size_t>(m.find("CLIP 4"))].pose.translate(Eigen::Vector3d(0.025, 0.025, 0));
+  m.parts[static_cast<std::size_t>(m.find("CLIP 4"))].pose.translate(
+      Eigen::Vector3d(0.025, 0.025, 0));
   const std::vector<PartSupport> s = analyse_support(m, m.find("HOUSING"), {});
   const auto& clip = s[static_cast<std::size_t>(m.find("CLIP 4"))];
   LONGS_EQUAL(1, clip.supporters.size());
@@ -167,6 +168,7 @@ TEST(Gravity, IdenticalPartsAreNamedAsInterchangeableWithoutLookAlikeHints) {
   CHECK(has("Pick up the last CLIP"));
   CHECK(has("Pick up GEAR A"));
   bool place = false;
-  for (const Instruction& i : set.steps) place = place || i.text == "Place the CLIP on ASSEMBLY TABLE";
+  for (const Instruction& i : set.steps)
+    place = place || i.text == "Place the CLIP on ASSEMBLY TABLE";
   CHECK(place);
 }

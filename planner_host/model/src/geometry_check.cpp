@@ -148,8 +148,9 @@ std::vector<GeometryIssue> check_part_mesh(const Assembly& assembly, const Part&
     const bool big = extent > kLargestPlausiblePartM;
     add(IssueSeverity::kWarning, "implausible-size",
         "part is " + metres(extent) + " across, implausible with \"units\": \"" + assembly.units +
-            "\"; " + (big ? "is the mesh in millimetres (\"units\": \"mm\")?"
-                          : "is the mesh in metres (\"units\": \"m\")?"));
+            "\"; " +
+            (big ? "is the mesh in millimetres (\"units\": \"mm\")?"
+                 : "is the mesh in metres (\"units\": \"m\")?"));
   }
   return out;
 }

@@ -136,7 +136,8 @@ int main(int argc, char** argv) {
     j["unknown"] = nlohmann::ordered_json::array();
     for (int p : r.unknown) j["unknown"].push_back(name(p));
     j["unknown_reasons"] = nlohmann::ordered_json::object();
-    for (int p : r.unknown) j["unknown_reasons"][name(p)] = r.removal[static_cast<std::size_t>(p)].note;
+    for (int p : r.unknown)
+      j["unknown_reasons"][name(p)] = r.removal[static_cast<std::size_t>(p)].note;
     j["geometry"] = nlohmann::ordered_json::array();
     for (const GeometryIssue& g : r.issues) {
       j["geometry"].push_back({{"severity", hybridcell::model::to_string(g.severity)},

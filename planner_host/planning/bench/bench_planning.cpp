@@ -2,8 +2,9 @@
 // Plans the jet engine and generated tower assemblies of 20, 40 and 80 parts, times the
 // feasibility oracle, and counts the gearbox's admitted sequences that place a part where it
 // does not rest stably on the parts already in (gravity_floaters_rejected: must be 0; the same
-// count without gravity is what the planner admitted before issue 23). Prints one line per case and, with --json, one JSON object last.
-// Targets (issue 6): jet engine <= 5 s, 80 parts <= 300 s, oracle <= 1000 ns per query.
+// count without gravity is what the planner admitted before issue 23). Prints one line per case
+// and, with --json, one JSON object last. Targets (issue 6): jet engine <= 5 s, 80 parts <= 300 s,
+// oracle <= 1000 ns per query.
 #include "hybridcell/planning/planner.hpp"
 #include "hybridcell/planning/precedence.hpp"
 #include "hybridcell/planning/synthetic.hpp"
@@ -151,8 +152,8 @@ int main(int argc, char** argv) {
     const Manifest gearbox = make_gearbox_assembly();
     const Case g = run(gearbox, false);
     const FloatingCount with = count_floating_sequences(gearbox, g.plan.before, g.plan.base, {});
-    const FloatingCount without = count_floating_sequences(
-        gearbox, run(gearbox, false, false).plan.before, g.plan.base, {});
+    const FloatingCount without =
+        count_floating_sequences(gearbox, run(gearbox, false, false).plan.before, g.plan.base, {});
     std::cout << "gearbox: " << g.total_s << " s wall, " << with.sequences << " sequences, "
               << with.floating << " with a floating part (without gravity: " << without.floating
               << " of " << without.sequences << ")\n";

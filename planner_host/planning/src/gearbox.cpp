@@ -55,8 +55,8 @@ Manifest make_gearbox_assembly() {
   int k = 1;
   for (const double y : {-0.06, 0.06}) {
     for (const double x : {-0.11, 0.11}) {
-      m.parts.push_back(part("CLIP " + std::to_string(k), "meshes/clip.stl", clip,
-                             at(x, y, kWall + 0.01)));
+      m.parts.push_back(
+          part("CLIP " + std::to_string(k), "meshes/clip.stl", clip, at(x, y, kWall + 0.01)));
       ++k;
     }
   }

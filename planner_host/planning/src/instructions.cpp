@@ -68,8 +68,9 @@ InstructionSet make_instructions(const Manifest& m, const PlanResult& plan,
     std::string what = p.name;
     Instruction pick{Actor::kHuman, "Pick up", "Pick up " + p.name, part, false, {}};
     if (group != nullptr) {
-      const auto placed = std::count_if(sequence.begin(), sequence.begin() + static_cast<std::ptrdiff_t>(pos),
-                                        [&](int q) { return group_of(groups, q) == group; });
+      const auto placed =
+          std::count_if(sequence.begin(), sequence.begin() + static_cast<std::ptrdiff_t>(pos),
+                        [&](int q) { return group_of(groups, q) == group; });
       pick.text = pick_any(m, *group, static_cast<int>(placed));
       what = "the " + group_noun(m, *group, false);
     }

@@ -78,12 +78,13 @@ std::vector<std::vector<int>> interchangeable_groups(const Manifest& m) {
   std::vector<int> group_of(m.parts.size(), -1);
   std::vector<std::vector<int>> groups;
   for (int i = 0; i < n; ++i) {
-    if (!m.parts[static_cast<std::size_t>(i)].in_product || group_of[static_cast<std::size_t>(i)] >= 0)
+    if (!m.parts[static_cast<std::size_t>(i)].in_product ||
+        group_of[static_cast<std::size_t>(i)] >= 0)
       continue;
     std::vector<int> g = {i};
     for (int j = i + 1; j < n; ++j) {
-      if (m.parts[static_cast<std::size_t>(j)].in_product && group_of[static_cast<std::size_t>(j)] < 0 &&
-          identical_parts(m, i, j))
+      if (m.parts[static_cast<std::size_t>(j)].in_product &&
+          group_of[static_cast<std::size_t>(j)] < 0 && identical_parts(m, i, j))
         g.push_back(j);
     }
     if (g.size() < 2) continue;
@@ -106,14 +107,13 @@ std::string group_noun(const Manifest& m, const std::vector<int>& group, bool pl
   while (!prefix.empty() && is_separator(prefix.back())) prefix.pop_back();
   std::string noun = prefix.size() >= 3 ? prefix : !word.empty() ? word : "part";
   if (!plural) return noun;
-  const bool upper = std::none_of(noun.begin(), noun.end(),
-                                  [](char c) { return std::islower(static_cast<unsigned char>(c)); });
+  const bool upper = std::none_of(
+      noun.begin(), noun.end(), [](char c) { return std::islower(static_cast<unsigned char>(c)); });
   const char last = static_cast<char>(std::tolower(static_cast<unsigned char>(noun.back())));
   const bool es = last == 's' || last == 'x' || last == 'z' ||
-                  (noun.size() >= 2 && (noun.substr(noun.size() - 2) == "ch" ||
-                                        noun.substr(noun.size() - 2) == "sh" ||
-                                        noun.substr(noun.size() - 2) == "CH" ||
-                                        noun.substr(noun.size() - 2) == "SH"));
+                  (noun.size() >= 2 &&
+                   (noun.substr(noun.size() - 2) == "ch" || noun.substr(noun.size() - 2) == "sh" ||
+                    noun.substr(noun.size() - 2) == "CH" || noun.substr(noun.size() - 2) == "SH"));
   return noun + (es ? (upper ? "ES" : "es") : (upper ? "S" : "s"));
 }
 

@@ -77,12 +77,16 @@ struct Planner::Impl {
       auto& ctx = out.context[static_cast<std::size_t>(q)];
       const auto kept = static_cast<std::ptrdiff_t>(
           std::remove_if(ctx.begin(), ctx.end(),
-                         [&](int p) { return below[static_cast<std::size_t>(q)][static_cast<std::size_t>(p)] != 0; }) -
+                         [&](int p) {
+                           return below[static_cast<std::size_t>(q)][static_cast<std::size_t>(p)] !=
+                                  0;
+                         }) -
           ctx.begin());
       if (kept == static_cast<std::ptrdiff_t>(ctx.size())) continue;
       ctx.erase(ctx.begin() + kept, ctx.end());
       RemovalResult r = removal({q}, ctx, false);
-      if (r.outcome == RemovalOutcome::kRemovable) out.removal[static_cast<std::size_t>(q)] = std::move(r);
+      if (r.outcome == RemovalOutcome::kRemovable)
+        out.removal[static_cast<std::size_t>(q)] = std::move(r);
     }
   }
 
@@ -346,7 +350,8 @@ PlanResult Planner::plan(const ProgressFn& progress) {
   if (!cycle.empty()) {
     out.status = PlanStatus::kUnknown;
     out.message = "no order places every part supported: each of";
-    for (int p : cycle) out.message += " '" + s.manifest.parts[static_cast<std::size_t>(p)].name + "'";
+    for (int p : cycle)
+      out.message += " '" + s.manifest.parts[static_cast<std::size_t>(p)].name + "'";
     out.message += " must rest on another that can only go in after it (declare a hold?)";
     out.unknown = cycle;
     for (int p : cycle)

@@ -8,9 +8,9 @@ namespace hybridcell::planning {
 
 namespace {
 
-constexpr double kMinUp = 0.2;            // a supporting face's normal . up, at least
-constexpr double kAntiparallel = 0.999;   // touching faces face each other within ~2.6 degrees
-constexpr double kMinOverlapArea = 1e-12; // m^2: corner or edge touches are no contact
+constexpr double kMinUp = 0.2;             // a supporting face's normal . up, at least
+constexpr double kAntiparallel = 0.999;    // touching faces face each other within ~2.6 degrees
+constexpr double kMinOverlapArea = 1e-12;  // m^2: corner or edge touches are no contact
 
 struct Face {
   Eigen::Vector3d a, b, c, n;
@@ -20,8 +20,11 @@ struct Face {
 std::vector<Face> faces(const PartSpec& p, const Eigen::Vector3d& up, bool facing_up) {
   std::vector<Face> out;
   for (const Triangle& t : p.mesh.triangles) {
-    Face f{p.pose * p.mesh.vertices[t[0]], p.pose * p.mesh.vertices[t[1]],
-           p.pose * p.mesh.vertices[t[2]], Eigen::Vector3d::Zero(), {}};
+    Face f{p.pose * p.mesh.vertices[t[0]],
+           p.pose * p.mesh.vertices[t[1]],
+           p.pose * p.mesh.vertices[t[2]],
+           Eigen::Vector3d::Zero(),
+           {}};
     const Eigen::Vector3d n = (f.b - f.a).cross(f.c - f.a);
     if (!(n.norm() > 0.0)) continue;
     f.n = n.normalized();
@@ -33,12 +36,15 @@ std::vector<Face> faces(const PartSpec& p, const Eigen::Vector3d& up, bool facin
 }
 
 bool near(const Bounds& a, const Bounds& b, double gap) {
-  return (a.min.array() <= b.max.array() + gap).all() && (b.min.array() <= a.max.array() + gap).all();
+  return (a.min.array() <= b.max.array() + gap).all() &&
+         (b.min.array() <= a.max.array() + gap).all();
 }
 
 using Polygon = std::vector<Eigen::Vector2d>;
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 double signed_area(const Polygon& p) {
   double a = 0.0;
@@ -130,7 +136,8 @@ bool balances_gravity(const std::vector<const SupportContact*>& contacts, const 
                angles.end());
   if (angles.size() < 2) return false;
   double widest = angles.front() + 2.0 * std::numbers::pi - angles.back();
-  for (std::size_t i = 1; i < angles.size(); ++i) widest = std::max(widest, angles[i] - angles[i - 1]);
+  for (std::size_t i = 1; i < angles.size(); ++i)
+    widest = std::max(widest, angles[i] - angles[i - 1]);
   return widest < std::numbers::pi - 1e-9;
 }
 
@@ -157,11 +164,13 @@ std::vector<PartSupport> analyse_support(const Manifest& m, int base, const Supp
     s.held = !pq.held.empty();
     for (int p = 0; p < n; ++p) {
       if (p == q || !m.parts[static_cast<std::size_t>(p)].in_product ||
-          !near(boxes[static_cast<std::size_t>(q)], boxes[static_cast<std::size_t>(p)], config.contact_gap_m))
+          !near(boxes[static_cast<std::size_t>(q)], boxes[static_cast<std::size_t>(p)],
+                config.contact_gap_m))
         continue;
       const std::size_t before = s.contacts.size();
       for (const Face& fq : down[static_cast<std::size_t>(q)]) {
-        for (const Face& fp : upward[static_cast<std::size_t>(p)]) touch(fq, fp, p, config.contact_gap_m, s.contacts);
+        for (const Face& fp : upward[static_cast<std::size_t>(p)])
+          touch(fq, fp, p, config.contact_gap_m, s.contacts);
       }
       if (s.contacts.size() > before) s.supporters.push_back(p);
     }

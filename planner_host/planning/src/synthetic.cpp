@@ -49,7 +49,9 @@ Manifest make_tower_assembly(int parts) {
                                                            0.5 * depth - 0.5 * kPitch, 0.005))),
            Eigen::Vector3d::Zero()));
   m.base = "BASE";
-  const auto height = [&](int t) { return std::max(1, rings[static_cast<std::size_t>(t)]) * kRing; };
+  const auto height = [&](int t) {
+    return std::max(1, rings[static_cast<std::size_t>(t)]) * kRing;
+  };
   std::vector<double> cap_top(static_cast<std::size_t>(towers));
   for (int t = 0; t < towers; ++t) {
     const Eigen::Vector3d at((t % columns) * kPitch, (t / columns) * kPitch, 0.01);

@@ -45,10 +45,10 @@ struct Assembly {
   std::string source;  // the manifest file it was loaded from; empty for a generated assembly
   std::string name;
   std::string units{"m"};  // as the manifest declared them ("m" or "mm"); values here are in m
-  std::string base;  // empty: largest part by volume
+  std::string base;        // empty: largest part by volume
   std::string table{"ASSEMBLY TABLE"};
-  double contact_tolerance_m{0.0005};  // touching within this is not colliding
-  double step_m{0.002};                // collision-check resolution along paths
+  double contact_tolerance_m{0.0005};       // touching within this is not colliding
+  double step_m{0.002};                     // collision-check resolution along paths
   Eigen::Vector3d gravity{0.0, 0.0, -1.0};  // unit, world (table) frame
   PlanningSettings planning;
   std::vector<Part> parts;  // in manifest order

@@ -28,9 +28,9 @@ struct SupportConfig {
 };
 
 struct SupportContact {
-  int supporter{-1};          // manifest index of the part below
-  Eigen::Vector3d point;      // world, m
-  Eigen::Vector3d normal;     // unit, world, from the supporter into the supported part
+  int supporter{-1};       // manifest index of the part below
+  Eigen::Vector3d point;   // world, m
+  Eigen::Vector3d normal;  // unit, world, from the supporter into the supported part
 };
 
 struct PartSupport {
