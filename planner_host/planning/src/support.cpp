@@ -88,7 +88,10 @@ void touch(const Face& fq, const Face& fp, int supporter, double gap,
   if (fq.n.dot(fp.n) > -kAntiparallel || std::abs((fq.a - fp.a).dot(fp.n)) > gap ||
       !near(fq.box, fp.box, gap))
     return;
-  const auto [u, v] = plane_basis(fp.n);
+  // Named vectors, not a structured binding: clang 14 cannot capture those in a lambda.
+  const std::pair<Eigen::Vector3d, Eigen::Vector3d> basis = plane_basis(fp.n);
+  const Eigen::Vector3d& u = basis.first;
+  const Eigen::Vector3d& v = basis.second;
   const auto flat = [&](const Eigen::Vector3d& x) {
     return Eigen::Vector2d((x - fp.a).dot(u), (x - fp.a).dot(v));
   };
