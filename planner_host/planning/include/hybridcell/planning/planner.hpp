@@ -8,8 +8,10 @@
 // refinement. Bounded by PlannerConfig::time_budget_s; parts left when it runs out are kUnknown.
 #pragma once
 
+#include "hybridcell/planning/geometry.hpp"
 #include "hybridcell/planning/manifest.hpp"
 #include "hybridcell/planning/removal.hpp"
+#include "hybridcell/planning/support.hpp"
 
 #include <functional>
 #include <memory>
@@ -25,6 +27,11 @@ struct PlannerConfig {
   bool refine{true};
   RemovalConfig removal;
   double contact_tolerance_m{0.0005};
+  bool strict_geometry{false};  // geometry warnings refuse the plan too (plan_assembly --strict)
+  // Gravity (support.hpp): a part goes in only after parts it rests on; a part resting on
+  // nothing in its assembled pose, and not declared held, is a geometry error.
+  bool use_gravity{true};
+  SupportConfig support;  // contact_gap_m: config_from sets 2x the contact tolerance
 };
 [[nodiscard]] PlannerConfig config_from(const Manifest& manifest);
 
@@ -38,7 +45,11 @@ struct Progress {
 };
 using ProgressFn = std::function<void(const Progress&)>;
 
-enum class PlanStatus { kComplete, kUnknown };
+enum class PlanStatus {
+  kComplete,
+  kUnknown,          // some part has no removal path found in the budget (not proven impossible)
+  kInvalidGeometry,  // geometry errors (or warnings, when strict): PlanResult::issues says which
+};
 
 struct PlanResult {
   PlanStatus status{PlanStatus::kUnknown};
@@ -54,9 +65,15 @@ struct PlanResult {
   std::vector<RemovalResult> removal;
   // Per manifest index: the parts that may already be in when this part goes in.
   std::vector<std::vector<int>> context;
-  // Assembly precedence: (a, b) means a must be in before b. Base precedes all.
+  // Per manifest index: the parts it must rest on when it goes in (a minimal stable set besides
+  // the base; empty for the base, held parts, or use_gravity off). Each is in `before`.
+  std::vector<std::vector<int>> rests_on;
+  // Assembly precedence: (a, b) means a must be in before b. Base precedes all; a part's
+  // rests_on precede it.
   std::vector<std::pair<int, int>> before;
   std::vector<int> unknown;  // parts no removal was found for
+  // Mesh and assembly geometry findings (model::check_meshes, check_overlaps), warnings too.
+  std::vector<GeometryIssue> issues;
   // Phase figures.
   double layers_s{0}, recursion_s{0}, refine_s{0};
   long removal_tests{0};
@@ -66,18 +83,24 @@ struct PlanResult {
 class Planner {
  public:
   // Builds the collision scene from the manifest's parts (the manifest is borrowed and must
-  // outlive the planner). Throws ManifestError if the manifest has no in-product part or a
-  // mesh is unusable. Not thread-safe: one plan() or replay() at a time.
+  // outlive the planner) and checks the geometry (geometry_issues()). Throws ManifestError if
+  // the manifest has no in-product part or a mesh is unusable. Not thread-safe: one plan() or
+  // replay() at a time.
   Planner(const Manifest& manifest, PlannerConfig config);
   ~Planner();
   Planner(const Planner&) = delete;
   Planner& operator=(const Planner&) = delete;
 
+  // kInvalidGeometry without planning when model::refuses(geometry_issues(), strict_geometry).
   [[nodiscard]] PlanResult plan(const ProgressFn& progress = {});
+
+  // What the constructor found wrong with the meshes and the assembled pose, manifest order.
+  [[nodiscard]] const std::vector<GeometryIssue>& geometry_issues() const;
 
   // Replays a full assembly sequence (manifest indices, base first or omitted) part by part:
   // each part must be removable (directional or via its planned path) from the parts placed
-  // so far. Returns -1 if feasible, else the position of the first step that fails.
+  // so far and, with gravity, find its rests_on placed. Returns -1 if feasible, else the
+  // position of the first step that fails.
   [[nodiscard]] int replay(const std::vector<int>& sequence, const PlanResult& plan);
 
  private:
