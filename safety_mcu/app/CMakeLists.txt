@@ -1,6 +1,7 @@
 # safety_mcu's process: configuration, sockets, loop timing and wiring around hc_safety_core.
 add_library(hc_safety_app STATIC
   app_config.cpp
+  config_check.cpp
   safety_cycle.cpp
   loop_stats.cpp
   realtime.cpp

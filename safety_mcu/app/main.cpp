@@ -1,7 +1,10 @@
 // safety_mcu: the deterministic stop-go safety loop for the industrial PC.
 //
-//   safety_mcu --config FILE [--run-for SECONDS] [--check-config]
+//   safety_mcu --config FILE [--run-for SECONDS]
+//   safety_mcu --check-config FILE     (also: --config FILE --check-config)
 //
+// --check-config validates the file and everything it names (config_check.hpp), prints the
+// separation derivation and exits 0, or 2 naming the field, without opening anything.
 // Loads and validates the configuration (exit 2 with a message naming the problem), loads the
 // key, opens the socket and the robot link, then runs the fixed-period cycle on absolute
 // deadlines until SIGINT/SIGTERM (or --run-for). Reset and start come only through the control
@@ -21,6 +24,7 @@
 #include <string>
 
 #include "app_config.hpp"
+#include "config_check.hpp"
 #include "control_socket.hpp"
 #include "hardwired_stop.hpp"
 #include "hybridcell/protocol/key_file.hpp"
@@ -90,11 +94,19 @@ int main(int argc, char** argv) {
       if (*end != '\0' || !(run_for >= 0)) return fail("--run-for needs seconds >= 0");
     } else if (a == "--check-config") {
       check_only = true;
+      if (i + 1 < argc && argv[i + 1][0] != '-') config_path = argv[++i];
     } else {
       return fail("unknown argument '" + a + "'; usage: safety_mcu --config FILE [--run-for S]");
     }
   }
   if (config_path.empty()) return fail("usage: safety_mcu --config FILE [--run-for S]");
+  if (check_only) {
+    const ConfigCheck check = check_config_file(config_path);
+    std::fputs(check.report.c_str(), stdout);
+    if (!check.ok()) return fail(check.error);
+    std::printf("safety_mcu: config ok: %s\n", config_path.c_str());
+    return 0;
+  }
 
   AppConfig cfg;
   std::string error;
@@ -116,11 +128,6 @@ int main(int argc, char** argv) {
   }
   std::unique_ptr<hw::RobotLink> link = make_robot_link(cfg, &error);
   if (!link) return fail(error);
-  if (check_only) {
-    std::printf("safety_mcu: config ok: robot '%s', %zu joints, cycle %u us\n",
-                cfg.robot.name.c_str(), cfg.robot.joint_count, cfg.cycle_period_us);
-    return 0;
-  }
 
   ControlSocket control;
   if (!cfg.control_socket.empty() &&

@@ -33,7 +33,7 @@ hc_add_suite(NAME safety_cycle_test
   LABELS unit)
 
 hc_add_suite(NAME safety_app_test
-  SOURCES test_app.cpp test_control_socket.cpp
+  SOURCES test_app.cpp test_config_check.cpp test_control_socket.cpp
   LIBS hc_safety_app
   LABELS unit
   TIMEOUT 120)

@@ -1,88 +1,22 @@
 // safety_mcu's configuration and start-up refusals: parsed in process, and the real executable
 // started with bad files (exit status 2 and a message naming the problem).
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdio>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "app_config.hpp"
+#include "app_test_files.hpp"
 
 #include <CppUTest/TestHarness.h>
 
-extern char** environ;
-
 using namespace hybridcell::safety;
+using namespace hybridcell::safety::test;
 
 namespace {
 
-const std::string kConfig = std::string(HC_SOURCE_DIR) + "/config/safety_mcu.conf";
-
-std::string shipped() {
-  std::ifstream in(kConfig);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string replace_line(std::string text, const std::string& key, const std::string& line) {
-  const std::size_t at = text.find("\n" + key);
-  CHECK_TRUE(at != std::string::npos);
-  const std::size_t end = text.find('\n', at + 1);
-  text.replace(at + 1, end - at - 1, line);
-  return text;
-}
-
-std::string temp_dir() {
-  char tmpl[] = "/tmp/safety_app_test.XXXXXX";
-  const char* d = mkdtemp(tmpl);
-  CHECK_TRUE(d != nullptr);
-  return d;
-}
-
-void write_file(const std::string& path, const std::string& text, mode_t mode) {
-  std::ofstream(path) << text;
-  CHECK_EQUAL(0, chmod(path.c_str(), mode));
-}
-
-// Runs safety_mcu with `args`, returns its exit status and what it printed.
+// Runs safety_mcu on `config` for 0.2 s, returns its exit status and what it printed.
 int run_safety_mcu(const std::string& config, std::string* output) {
-  const std::string out_path = config + ".out";
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::string exe = HC_SAFETY_MCU_EXE;
-  std::string a1 = "--config", a3 = "--run-for", a4 = "0.2";
-  char* argv[] = {exe.data(), a1.data(), const_cast<char*>(config.c_str()),
-                  a3.data(),  a4.data(), nullptr};
-  pid_t pid = 0;
-  CHECK_EQUAL(0, posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv, environ));
-  posix_spawn_file_actions_destroy(&fa);
-  int status = 0;
-  CHECK_EQUAL(pid, waitpid(pid, &status, 0));
-  std::ifstream in(out_path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  *output = ss.str();
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-// A config in a fresh folder with the shipped robot file and a key of the given mode.
-std::string make_setup(const std::string& text, mode_t key_mode) {
-  const std::string dir = temp_dir();
-  write_file(dir + "/key", std::string(64, 'a') + "\n", key_mode);
-  std::string t = replace_line(text, "key_file", "key_file = key");
-  t = replace_line(
-      t, "robot_file",
-      "robot_file = " + std::string(HC_SOURCE_DIR) + "/config/robots/kr6r900sixx.robot");
-  write_file(dir + "/safety_mcu.conf", t, 0600);
-  return dir + "/safety_mcu.conf";
+  return test::run_safety_mcu({"--config", config, "--run-for", "0.2"}, config + ".out", output);
 }
 
 }  // namespace
