@@ -4,7 +4,7 @@
 # main thread). One function per input source (host.cpp).
 find_package(nlohmann_json REQUIRED)
 
-add_executable(planner_host main.cpp host.cpp safety_link.cpp scan_client.cpp parts_station.cpp
+add_executable(planner_host main.cpp config_check.cpp host.cpp safety_link.cpp scan_client.cpp parts_station.cpp
                             robot_driver.cpp)
 target_include_directories(planner_host PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(planner_host PRIVATE hc_display hc_cell hc_cell_points hc_tracking hc_parts_pcl

@@ -4,6 +4,7 @@
 //                [--run-for S] [--headless] [--scenario NAME] [--key FILE]
 //                [--endpoint NAME=HOST:PORT]... [--web-root DIR]
 //   planner_host --replay LOG
+//   planner_host --check-config [the options above]
 //
 // Loads the cell configuration, plans the assembly and its instructions, serves the operator
 // display (prints its URL), tracks the humans (skeleton UDP -> HumanSpheres to safety_mcu), shows
@@ -11,7 +12,8 @@
 // writes the event log. Prints a timeline (one "cell t=..." line per decision) and a JSON summary.
 // Exit: 0 assembly complete (or --run-for reached with no failure), 1 replay differs, 2 bad
 // configuration or arguments (message names the problem; nothing was sent to the robot), 3 the
-// run ended incomplete.
+// run ended incomplete. --check-config loads every file the options name (config_check.hpp),
+// exits 0 or 2 and starts nothing.
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +23,7 @@
 
 #include "hybridcell/cell/cell_config.hpp"
 #include "hybridcell/cell/event_log.hpp"
+#include "config_check.hpp"
 #include "host.hpp"
 
 namespace {
@@ -38,6 +41,7 @@ namespace {
 int main(int argc, char** argv) {
   hybridcell::cell::HostOptions o;
   std::string replay;
+  bool check_only = false;
   std::vector<std::string> endpoints;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -59,6 +63,7 @@ int main(int argc, char** argv) {
     else if (a == "--web-root") o.web_root = value();
     else if (a == "--endpoint") endpoints.push_back(value());
     else if (a == "--replay") replay = value();
+    else if (a == "--check-config") check_only = true;
     else if (a == "--help" || a == "-h") usage("help");
     else usage("unknown option " + a);
   }
@@ -98,6 +103,14 @@ int main(int argc, char** argv) {
     else usage("--endpoint: unknown endpoint " + name);
   }
   if (!o.key_file.empty()) config.endpoints.key_file = o.key_file;
+  if (check_only) {
+    std::string report;
+    const std::string error = hybridcell::cell::check_host_config(config, o, &report);
+    std::fputs(report.c_str(), stdout);
+    if (!error.empty()) usage(error);
+    std::printf("planner_host: config ok: %s\n", config.file.c_str());
+    return 0;
+  }
   std::signal(SIGPIPE, SIG_IGN);
   return hybridcell::cell::run_host(config, o);
 }

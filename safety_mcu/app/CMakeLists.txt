@@ -8,7 +8,8 @@ add_library(hc_safety_app STATIC
   log_ring.cpp
   link_factory.cpp
   control_socket.cpp
-  hardwired_stop.cpp)
+  hardwired_stop.cpp
+  sd_notify.cpp)
 target_include_directories(hc_safety_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hc_safety_app PUBLIC hc_safety_core hc_protocol hc_fieldbus)
 hc_target_options(hc_safety_app)

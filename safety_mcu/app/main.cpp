@@ -33,6 +33,7 @@
 #include "loop_stats.hpp"
 #include "realtime.hpp"
 #include "safety_cycle.hpp"
+#include "sd_notify.hpp"
 
 using namespace hybridcell;
 using namespace hybridcell::safety::app;
@@ -111,6 +112,8 @@ int main(int argc, char** argv) {
   AppConfig cfg;
   std::string error;
   if (!load_app_config(config_path, &cfg, &error)) return fail(error);
+  SystemdNotifier systemd;  // Type=notify under systemd; inactive elsewhere
+  if (!systemd.open(&error)) return fail(error);
   if (run_for >= 0) cfg.run_for_s = run_for;
 
   CycleIoConfig io;
@@ -214,6 +217,12 @@ int main(int argc, char** argv) {
       udp.local_port(), cfg.time_base == TimeBase::kMonotonic ? "monotonic" : "realtime",
       stale, control.is_open() ? cfg.control_socket.c_str() : "none");
   std::fflush(stdout);
+  systemd.ready();
+  // WATCHDOG=1 at half systemd's period, from cycles that kept their deadline: a loop that
+  // hangs or overruns for the whole period stops pinging and systemd restarts it (into STOP).
+  const std::uint64_t ping_every =
+      std::max<std::uint64_t>(1, systemd.watchdog_us() / 2 / cfg.cycle_period_us);
+  std::uint64_t since_ping = 0;
 
   const clockid_t proto_clock =
       cfg.time_base == TimeBase::kMonotonic ? CLOCK_MONOTONIC : CLOCK_REALTIME;
@@ -251,6 +260,10 @@ int main(int argc, char** argv) {
     ++stats->cycles;
     next += period;
     overrun = done > next;
+    if (systemd.watchdog_us() != 0 && !overrun && ++since_ping >= ping_every) {
+      systemd.watchdog();
+      since_ping = 0;
+    }
     if (overrun) {
       ++stats->overruns;
       while (next < done) next += period;  // skip the missed deadlines, keep the phase

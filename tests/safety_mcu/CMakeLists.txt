@@ -33,8 +33,8 @@ hc_add_suite(NAME safety_cycle_test
   LABELS unit)
 
 hc_add_suite(NAME safety_app_test
-  SOURCES test_app.cpp test_config_check.cpp test_control_socket.cpp
-  LIBS hc_safety_app
+  SOURCES test_app.cpp test_config_check.cpp test_control_socket.cpp test_sd_notify.cpp
+  LIBS hc_safety_app hc_test_alloc
   LABELS unit
   TIMEOUT 120)
 target_compile_definitions(safety_app_test PRIVATE HC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
