@@ -44,6 +44,8 @@ endforeach()
 if(NOT HC_SAFETY_ONLY AND EXISTS ${CMAKE_SOURCE_DIR}/planner_host/CMakeLists.txt)
   add_subdirectory(planner_host)
 endif()
+# Debian packages (cmake/Packaging.cmake); before HybridcellPackage, whose files go to -dev.
+include(Packaging)
 # find_package(hybridcell): the installed libraries and headers (cmake/HybridcellPackage.cmake).
 include(HybridcellPackage)
 if(HC_BUILD_TESTS)

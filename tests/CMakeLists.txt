@@ -21,7 +21,7 @@ add_library(hc_test_alloc STATIC common/alloc_counter.cpp)
 target_include_directories(hc_test_alloc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 hc_target_options(hc_test_alloc)
 
-foreach(dir protocol impairment safety_mcu hw_adapters sim vm model planning tracking parts motion world cell display integration reliability soak fuzz static package sanitize scripts)
+foreach(dir protocol impairment safety_mcu hw_adapters sim vm model planning tracking parts motion world cell display integration reliability soak fuzz static package packaging sanitize scripts)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     if(HC_SAFETY_ONLY AND dir MATCHES "^(model|planning|tracking|parts|motion|world|cell|display|integration|reliability|soak)$")
       continue()

@@ -20,7 +20,7 @@ step() {  # step NAME COMMAND...: runs COMMAND into WORK_DIR/NAME.log, shows the
   fi
 }
 
-step install "$cmake" --install "$build" --prefix "$prefix"
+step install "$cmake" --install "$build" --prefix "$prefix" --component dev  # not /etc (Packaging.cmake)
 src=$(cd "$consumer/../../.." && pwd) build=$(cd "$build" && pwd)
 if find "$prefix" -name '*.cmake' -exec grep -lF -e "$src/" -e "$build/" {} + | grep .; then
   echo "consume_installed_package: the installed package names the source or build tree"
