@@ -31,6 +31,9 @@ SAFETY_PACKAGES=(
   cpio                # packs the VM's initramfs
   qemu-system-x86     # boots the vcan test VM (this kernel has no AF_CAN)
   kmod                # modinfo/depmod for the VM's module set
+  dpkg-dev            # dpkg-shlibdeps: the Debian packages' dependencies (cmake/Packaging.cmake)
+  lintian             # checks those packages (ctest debian_packages_install_and_run_in_a_clean_root)
+  mmdebstrap          # the clean Debian 12 root that test installs them into
 )
 # The perception workstation adds these (planner_host, simulators, display).
 HOST_PACKAGES=(

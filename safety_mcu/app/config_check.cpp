@@ -1,11 +1,13 @@
 #include "config_check.hpp"
 
+#include <arpa/inet.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
 
 #include "hybridcell/protocol/key_file.hpp"
+#include "link_factory.hpp"
 #include "hybridcell/safety/rollout.hpp"
 #include "hybridcell/safety/separation.hpp"
 
@@ -74,6 +76,32 @@ bool check_robot(const AppConfig& c, ConfigCheck* r) {
   return true;
 }
 
+// The robot link judges its own parameters: a Modbus link's configure() only checks them (the
+// connection is activate()'s). A CAN link's configure() binds its socket, so for CAN only the
+// interface's presence is checked.
+bool check_fieldbus(const AppConfig& c, ConfigCheck* r) {
+  if (c.fieldbus == Fieldbus::kCan) {
+    struct stat st {};
+    if (stat(("/sys/class/net/" + c.can_interface).c_str(), &st) != 0) {
+      r->error = "can.interface: no network interface '" + c.can_interface + "' on this machine";
+      return false;
+    }
+    return true;
+  }
+  std::string e;
+  const std::unique_ptr<hw::RobotLink> link = make_robot_link(c, &e);
+  if (link && link->configure() == hw::LinkStatus::kOk) {
+    (void)link->finalize();
+    return true;
+  }
+  in_addr addr{};
+  r->error = inet_pton(AF_INET, c.modbus_host.c_str(), &addr) != 1
+                 ? "modbus.host: '" + c.modbus_host + "' is no IPv4 address"
+                 : "fieldbus_timeout_us: " + std::to_string(c.fieldbus_timeout_us) +
+                       " refused by the Modbus link (below 2000 us: modbus_link.hpp)";
+  return false;
+}
+
 void derive_separation(const AppConfig& c, ConfigCheck* r) {
   const RobotModel& m = c.robot;
   const RolloutConfig& ro = c.monitor.rollout;
@@ -121,7 +149,9 @@ void add_notices(const AppConfig& c, ConfigCheck* r) {
 
 ConfigCheck check_app_config(const AppConfig& config) {
   ConfigCheck r;
-  if (!check_files(config, &r) || !check_robot(config, &r)) return r;
+  if (!check_files(config, &r) || !check_robot(config, &r) || !check_fieldbus(config, &r)) {
+    return r;
+  }
   derive_separation(config, &r);
   add_notices(config, &r);
   return r;

@@ -2,9 +2,10 @@
 // Runs after parse_app_config (which already checked every key's range and loaded the robot
 // file) and adds what only the running system shows: the key file (present, 64 hex digits,
 // not readable by group or others, readable by this user: the unit runs the check as the
-// service user), the robot file's consistency with the fieldbus and the loop, the folders the
-// control socket and the hardwired stop output are created in, and the CPU the loop is pinned
-// to. It opens no socket, starts no thread and touches neither the fieldbus nor the scheduler.
+// service user), the robot file against the roll-out (its tabulated stops must end within the
+// horizon), the fieldbus parameters as the link itself judges them, the folders the control
+// socket and the hardwired stop output are created in, and the CPU the loop is pinned to.
+// It opens no socket, starts no thread and touches neither the fieldbus nor the scheduler.
 //
 // The report is the separation distance derived term by term for the worst case the loop can
 // meet (every joint at full speed when braking begins, the human data as old as the watchdog

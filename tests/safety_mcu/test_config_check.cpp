@@ -83,6 +83,21 @@ TEST(CheckConfig, RefusesARobotWhoseTabulatedStopOutlastsTheRollOut) {
   check_names(e, "time_s");
 }
 
+TEST(CheckConfig, RefusesAFieldbusTimeoutTheModbusLinkRefuses) {
+  // Within the parser's range (100..100000 us), but the Modbus link wants less than 2 ms: a
+  // start would fail at the link's configure().
+  check_names(error_for(replace_line(shipped(), "fieldbus_timeout_us", "fieldbus_timeout_us = 20000")),
+              "fieldbus_timeout_us");
+  check_names(error_for(replace_line(shipped(), "modbus.host", "modbus.host = robot.local")),
+              "modbus.host");
+}
+
+TEST(CheckConfig, RefusesACanInterfaceThisMachineLacks) {
+  std::string t = replace_line(shipped(), "fieldbus", "fieldbus = can");
+  t = replace_line(t, "can.interface", "can.interface = nosuchcan7");
+  check_names(error_for(t), "can.interface");
+}
+
 TEST(CheckConfig, RefusesAControlSocketInAMissingFolder) {
   check_names(error_for(replace_line(shipped(), "control_socket",
                                      "control_socket = /nonexistent/dir/safety_mcu.ctl")),
