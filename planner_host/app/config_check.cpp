@@ -34,13 +34,16 @@ std::string check_host_config(const CellConfig& c, const HostOptions& o, std::st
     std::string why;
     if (!safety::load_robot_model(c.robot_file, &m, &why)) throw std::runtime_error(why);
   };
-  if (!load("manifest", c.manifest_path, [&] { (void)planning::load_manifest(c.manifest_path); },
-            report, &e) ||
+  if (!load(
+          "manifest", c.manifest_path, [&] { (void)planning::load_manifest(c.manifest_path); },
+          report, &e) ||
       !load("robot.file", c.robot_file, robot, report, &e) ||
-      !load("tracking", c.tracking_path, [&] { (void)tracking::load_tracker_config(c.tracking_path); },
-            report, &e) ||
-      !load("skeleton_sensors", c.skeleton_sensors_path,
-            [&] { (void)tracking::load_calibration(c.skeleton_sensors_path); }, report, &e)) {
+      !load(
+          "tracking", c.tracking_path,
+          [&] { (void)tracking::load_tracker_config(c.tracking_path); }, report, &e) ||
+      !load(
+          "skeleton_sensors", c.skeleton_sensors_path,
+          [&] { (void)tracking::load_calibration(c.skeleton_sensors_path); }, report, &e)) {
     return e;
   }
   if (!c.endpoints.key_file.empty()) {

@@ -7,8 +7,8 @@
 
 #include <string>
 
-#include "hybridcell/cell/cell_config.hpp"
 #include "host.hpp"
+#include "hybridcell/cell/cell_config.hpp"
 
 namespace hybridcell::cell {
 

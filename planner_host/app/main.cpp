@@ -21,10 +21,10 @@
 #include <string>
 #include <vector>
 
-#include "hybridcell/cell/cell_config.hpp"
-#include "hybridcell/cell/event_log.hpp"
 #include "config_check.hpp"
 #include "host.hpp"
+#include "hybridcell/cell/cell_config.hpp"
+#include "hybridcell/cell/event_log.hpp"
 
 namespace {
 
@@ -49,6 +49,10 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc) usage(a + " needs a value");
       return argv[++i];
     };
+    if (a == "--check-config") {
+      check_only = true;
+      continue;
+    }
     if (a == "--config") o.config_path = value();
     else if (a == "--log") o.log_path = value();
     else if (a == "--start-after") o.start_after = value();
@@ -63,7 +67,6 @@ int main(int argc, char** argv) {
     else if (a == "--web-root") o.web_root = value();
     else if (a == "--endpoint") endpoints.push_back(value());
     else if (a == "--replay") replay = value();
-    else if (a == "--check-config") check_only = true;
     else if (a == "--help" || a == "-h") usage("help");
     else usage("unknown option " + a);
   }

@@ -7,9 +7,9 @@
 #include <cstdio>
 
 #include "hybridcell/protocol/key_file.hpp"
-#include "link_factory.hpp"
 #include "hybridcell/safety/rollout.hpp"
 #include "hybridcell/safety/separation.hpp"
+#include "link_factory.hpp"
 
 namespace hybridcell::safety::app {
 namespace {

@@ -20,8 +20,8 @@
 namespace hybridcell::safety::app {
 
 struct ConfigCheck {
-  std::string report;    // one "name = value  (how)" line per derived term, then notices
-  std::string error;     // the first problem, starting with the field's name; empty when ok
+  std::string report;  // one "name = value  (how)" line per derived term, then notices
+  std::string error;   // the first problem, starting with the field's name; empty when ok
   bool ok() const { return error.empty(); }
 };
 

@@ -7,7 +7,9 @@
 
 #include <string>
 
-#include "config_check.hpp"  // before CppUTest: its operator new macros break std headers
+// Before app_test_files.hpp, which includes CppUTest: its operator new macros break Eigen.
+#include "config_check.hpp"
+
 #include "app_test_files.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -37,8 +39,8 @@ TEST_GROUP(CheckConfig){};
 TEST(CheckConfig, AcceptsTheShippedConfigurationAndDerivesItsSeparationTermByTerm) {
   const app::ConfigCheck c = app::check_config_file(make_setup(shipped(), 0600));
   CHECK_TRUE_TEXT(c.ok(), c.error.c_str());
-  for (const char* term : {"T_ctrl", "T_mcu", "T_r", "T_s", "H ", "data age", "K ", "C ",
-                           "S_h + C", "Z_d", "Z_r", "S_p"}) {
+  for (const char* term : {"T_ctrl", "T_mcu", "T_r", "T_s", "H ", "data age", "K ", "C ", "S_h + C",
+                           "Z_d", "Z_r", "S_p"}) {
     CHECK_TRUE_TEXT(c.report.find(term) != std::string::npos, (term + c.report).c_str());
   }
   // docs/safety.md: T_r = 0.042 s for the shipped robot and loop.
@@ -86,8 +88,9 @@ TEST(CheckConfig, RefusesARobotWhoseTabulatedStopOutlastsTheRollOut) {
 TEST(CheckConfig, RefusesAFieldbusTimeoutTheModbusLinkRefuses) {
   // Within the parser's range (100..100000 us), but the Modbus link wants less than 2 ms: a
   // start would fail at the link's configure().
-  check_names(error_for(replace_line(shipped(), "fieldbus_timeout_us", "fieldbus_timeout_us = 20000")),
-              "fieldbus_timeout_us");
+  check_names(
+      error_for(replace_line(shipped(), "fieldbus_timeout_us", "fieldbus_timeout_us = 20000")),
+      "fieldbus_timeout_us");
   check_names(error_for(replace_line(shipped(), "modbus.host", "modbus.host = robot.local")),
               "modbus.host");
 }
@@ -105,8 +108,7 @@ TEST(CheckConfig, RefusesAControlSocketInAMissingFolder) {
 }
 
 TEST(CheckConfig, RefusesAValueOutOfRangeAndAnUnknownKeyByName) {
-  check_names(error_for(replace_line(shipped(), "hold_time_s", "hold_time_s = 99")),
-              "hold_time_s");
+  check_names(error_for(replace_line(shipped(), "hold_time_s", "hold_time_s = 99")), "hold_time_s");
   check_names(error_for(shipped() + "hold_tme_s = 1\n"), "hold_tme_s");
 }
 
@@ -122,7 +124,8 @@ TEST(CheckConfigProcess, ValidatesWithoutOpeningTheSocketsItWouldUse) {
   socklen_t len = sizeof a;
   CHECK_EQUAL(0, bind(taken, reinterpret_cast<sockaddr*>(&a), sizeof a));
   CHECK_EQUAL(0, getsockname(taken, reinterpret_cast<sockaddr*>(&a), &len));
-  std::string t = replace_line(shipped(), "bind_port", "bind_port = " + std::to_string(ntohs(a.sin_port)));
+  std::string t =
+      replace_line(shipped(), "bind_port", "bind_port = " + std::to_string(ntohs(a.sin_port)));
   t = replace_line(t, "modbus.port", "modbus.port = 1");
   const std::string cfg = make_setup(t, 0600);
   std::string out;

@@ -10,8 +10,8 @@
 #include <cstring>
 #include <string>
 
-#include "sd_notify.hpp"  // before CppUTest: its operator new macros break std headers
 #include "alloc_counter.hpp"
+#include "sd_notify.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -48,12 +48,11 @@ std::string unique_name(const char* prefix) {
 
 }  // namespace
 
-TEST_GROUP(SystemdNotifier) {
-  void teardown() override {
-    unsetenv("NOTIFY_SOCKET");
-    unsetenv("WATCHDOG_USEC");
-  }
-};
+TEST_GROUP(SystemdNotifier){void teardown() override{unsetenv("NOTIFY_SOCKET");
+unsetenv("WATCHDOG_USEC");
+}
+}
+;
 
 TEST(SystemdNotifier, DoesNothingWhenNotStartedBySystemd) {
   unsetenv("NOTIFY_SOCKET");
