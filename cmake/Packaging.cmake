@@ -105,6 +105,12 @@ if(TARGET kuka_sim)
   # --robot /etc/hybridcell/robots/kr6r900sixx.robot --braking this file.
   install(FILES ${PROJECT_SOURCE_DIR}/sim/kuka_sim/data/kr6r900sixx_braking.txt
           DESTINATION ${hc_share}/kuka_sim COMPONENT kuka_sim)
+  # The controller's EthernetKRL channel file, where the tree has it (its motion server reads
+  # it: --eki-config /usr/share/hybridcell/kuka_sim/HcJobs.xml).
+  if(EXISTS ${PROJECT_SOURCE_DIR}/kuka/EthernetKRL/HcJobs.xml)
+    install(FILES ${PROJECT_SOURCE_DIR}/kuka/EthernetKRL/HcJobs.xml
+            DESTINATION ${hc_share}/kuka_sim COMPONENT kuka_sim)
+  endif()
   hc_package_docs(kuka_sim hybridcell-kuka-sim)
   list(APPEND hc_components kuka_sim)
 endif()

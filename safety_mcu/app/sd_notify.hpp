@@ -21,8 +21,8 @@ class SystemdNotifier {
   SystemdNotifier(const SystemdNotifier&) = delete;
   SystemdNotifier& operator=(const SystemdNotifier&) = delete;
 
-  // Reads NOTIFY_SOCKET ("/path" or "@abstract") and WATCHDOG_USEC from the environment and
-  // connects. Returns false with `*error` on a malformed variable or a socket that cannot be
+  // Reads NOTIFY_SOCKET ("/path" or "@abstract"), WATCHDOG_USEC and WATCHDOG_PID (another
+  // process's: no watchdog here) from the environment and connects. Returns false with `*error` on a malformed variable or a socket that cannot be
   // reached; true (and inactive) when NOTIFY_SOCKET is unset.
   [[nodiscard]] bool open(std::string* error);
   bool active() const { return fd_ >= 0; }

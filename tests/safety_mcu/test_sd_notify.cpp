@@ -79,6 +79,21 @@ TEST(SystemdNotifier, SendsReadyAndWatchdogToAPathSocketWithTheWatchdogPeriod) {
   STRCMP_EQUAL("WATCHDOG=1", systemd.receive().c_str());
 }
 
+TEST(SystemdNotifier, LeavesTheWatchdogToTheProcessWatchdogPidNames) {
+  FakeSystemd systemd("/tmp/" + unique_name("pid."));
+  setenv("NOTIFY_SOCKET", systemd.path.c_str(), 1);
+  setenv("WATCHDOG_USEC", "500000", 1);
+  setenv("WATCHDOG_PID", std::to_string(getpid() + 1).c_str(), 1);
+  SystemdNotifier other;
+  std::string error;
+  CHECK_TRUE_TEXT(other.open(&error), error.c_str());
+  LONGS_EQUAL(0, other.watchdog_us());
+  setenv("WATCHDOG_PID", std::to_string(getpid()).c_str(), 1);
+  SystemdNotifier own;
+  CHECK_TRUE_TEXT(own.open(&error), error.c_str());
+  LONGS_EQUAL(500000, own.watchdog_us());
+}
+
 TEST(SystemdNotifier, ReachesAnAbstractSocket) {
   FakeSystemd systemd(unique_name("@"));
   setenv("NOTIFY_SOCKET", systemd.path.c_str(), 1);
