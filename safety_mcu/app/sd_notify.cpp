@@ -37,8 +37,8 @@ bool SystemdNotifier::open(std::string* error) {
     watchdog_us_ = us;
   }
   // The watchdog is meant for the process WATCHDOG_PID names, where it names one (sd_notify(3)).
-  if (const char* p = std::getenv("WATCHDOG_PID"); p != nullptr && p[0] != '\0' &&
-                                                    std::strtol(p, nullptr, 10) != getpid()) {
+  if (const char* p = std::getenv("WATCHDOG_PID");
+      p != nullptr && p[0] != '\0' && std::strtol(p, nullptr, 10) != getpid()) {
     watchdog_us_ = 0;
   }
   const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);

@@ -22,8 +22,9 @@ class SystemdNotifier {
   SystemdNotifier& operator=(const SystemdNotifier&) = delete;
 
   // Reads NOTIFY_SOCKET ("/path" or "@abstract"), WATCHDOG_USEC and WATCHDOG_PID (another
-  // process's: no watchdog here) from the environment and connects. Returns false with `*error` on a malformed variable or a socket that cannot be
-  // reached; true (and inactive) when NOTIFY_SOCKET is unset.
+  // process's: no watchdog here) from the environment and connects. Returns false with `*error` on
+  // a malformed variable or a socket that cannot be reached; true (and inactive) when NOTIFY_SOCKET
+  // is unset.
   [[nodiscard]] bool open(std::string* error);
   bool active() const { return fd_ >= 0; }
   // systemd's watchdog period (µs), 0 when none is asked for; ping at half of it or faster.
