@@ -1,13 +1,15 @@
 # safety_mcu's process: configuration, sockets, loop timing and wiring around hc_safety_core.
 add_library(hc_safety_app STATIC
   app_config.cpp
+  config_check.cpp
   safety_cycle.cpp
   loop_stats.cpp
   realtime.cpp
   log_ring.cpp
   link_factory.cpp
   control_socket.cpp
-  hardwired_stop.cpp)
+  hardwired_stop.cpp
+  sd_notify.cpp)
 target_include_directories(hc_safety_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hc_safety_app PUBLIC hc_safety_core hc_protocol hc_fieldbus)
 hc_target_options(hc_safety_app)

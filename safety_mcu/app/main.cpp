@@ -1,7 +1,10 @@
 // safety_mcu: the deterministic stop-go safety loop for the industrial PC.
 //
-//   safety_mcu --config FILE [--run-for SECONDS] [--check-config]
+//   safety_mcu --config FILE [--run-for SECONDS]
+//   safety_mcu --check-config FILE     (also: --config FILE --check-config)
 //
+// --check-config validates the file and everything it names (config_check.hpp), prints the
+// separation derivation and exits 0, or 2 naming the field, without opening anything.
 // Loads and validates the configuration (exit 2 with a message naming the problem), loads the
 // key, opens the socket and the robot link, then runs the fixed-period cycle on absolute
 // deadlines until SIGINT/SIGTERM (or --run-for). Reset and start come only through the control
@@ -21,6 +24,7 @@
 #include <string>
 
 #include "app_config.hpp"
+#include "config_check.hpp"
 #include "control_socket.hpp"
 #include "hardwired_stop.hpp"
 #include "hybridcell/protocol/key_file.hpp"
@@ -29,6 +33,7 @@
 #include "loop_stats.hpp"
 #include "realtime.hpp"
 #include "safety_cycle.hpp"
+#include "sd_notify.hpp"
 
 using namespace hybridcell;
 using namespace hybridcell::safety::app;
@@ -90,15 +95,25 @@ int main(int argc, char** argv) {
       if (*end != '\0' || !(run_for >= 0)) return fail("--run-for needs seconds >= 0");
     } else if (a == "--check-config") {
       check_only = true;
+      if (i + 1 < argc && argv[i + 1][0] != '-') config_path = argv[++i];
     } else {
       return fail("unknown argument '" + a + "'; usage: safety_mcu --config FILE [--run-for S]");
     }
   }
   if (config_path.empty()) return fail("usage: safety_mcu --config FILE [--run-for S]");
+  if (check_only) {
+    const ConfigCheck check = check_config_file(config_path);
+    std::fputs(check.report.c_str(), stdout);
+    if (!check.ok()) return fail(check.error);
+    std::printf("safety_mcu: config ok: %s\n", config_path.c_str());
+    return 0;
+  }
 
   AppConfig cfg;
   std::string error;
   if (!load_app_config(config_path, &cfg, &error)) return fail(error);
+  SystemdNotifier systemd;  // Type=notify under systemd; inactive elsewhere
+  if (!systemd.open(&error)) return fail(error);
   if (run_for >= 0) cfg.run_for_s = run_for;
 
   CycleIoConfig io;
@@ -116,11 +131,6 @@ int main(int argc, char** argv) {
   }
   std::unique_ptr<hw::RobotLink> link = make_robot_link(cfg, &error);
   if (!link) return fail(error);
-  if (check_only) {
-    std::printf("safety_mcu: config ok: robot '%s', %zu joints, cycle %u us\n",
-                cfg.robot.name.c_str(), cfg.robot.joint_count, cfg.cycle_period_us);
-    return 0;
-  }
 
   ControlSocket control;
   if (!cfg.control_socket.empty() &&
@@ -207,6 +217,12 @@ int main(int argc, char** argv) {
       udp.local_port(), cfg.time_base == TimeBase::kMonotonic ? "monotonic" : "realtime",
       stale, control.is_open() ? cfg.control_socket.c_str() : "none");
   std::fflush(stdout);
+  systemd.ready();
+  // WATCHDOG=1 at half systemd's period, from cycles that kept their deadline: a loop that
+  // hangs or overruns for the whole period stops pinging and systemd restarts it (into STOP).
+  const std::uint64_t ping_every =
+      std::max<std::uint64_t>(1, systemd.watchdog_us() / 2 / cfg.cycle_period_us);
+  std::uint64_t since_ping = 0;
 
   const clockid_t proto_clock =
       cfg.time_base == TimeBase::kMonotonic ? CLOCK_MONOTONIC : CLOCK_REALTIME;
@@ -244,6 +260,10 @@ int main(int argc, char** argv) {
     ++stats->cycles;
     next += period;
     overrun = done > next;
+    if (systemd.watchdog_us() != 0 && !overrun && ++since_ping >= ping_every) {
+      systemd.watchdog();
+      since_ping = 0;
+    }
     if (overrun) {
       ++stats->overruns;
       while (next < done) next += period;  // skip the missed deadlines, keep the phase
