@@ -79,7 +79,8 @@ TEST(PersonClearance, APersonStandingOnThePathLeavesNoClearanceAndOneBesideItLea
 TEST(PersonClearance, OnlyTheStretchAskedForCounts) {
   // A person at the sweep's end blocks the whole path but not its first fifth.
   const Eigen::Vector3d end = tool_at(m, p, p.duration_s());
-  const auto first = motion::path_clearance(m, p, 0, 0.2 * p.duration_s(), {still(end, 0.1)}, prediction);
+  const auto first =
+      motion::path_clearance(m, p, 0, 0.2 * p.duration_s(), {still(end, 0.1)}, prediction);
   CHECK(first.clearance_m > 0.3);
 }
 
@@ -105,7 +106,7 @@ TEST(PersonClearance, NobodyInTheCellLeavesThePathClear) {
   CHECK(gate.may_start(c, 0.0));
 }
 
-TEST_GROUP(PersonPredictor) {};
+TEST_GROUP(PersonPredictor){};
 
 TEST(PersonPredictor, GivesASphereTheVelocityOfItsCentreBetweenTwoSnapshots) {
   motion::PersonPredictor pred;
@@ -134,7 +135,7 @@ TEST(PersonPredictor, ANewPersonOrALostOneGetsNoVelocityFromSomeoneElse) {
   CHECK(pred.spheres().empty());
 }
 
-TEST_GROUP(JobGate) {};
+TEST_GROUP(JobGate){};
 
 TEST(JobGate, HoldsAStretchWhileAPersonIsInItsWayAndStartsItWhenTheyLeave) {
   motion::JobGate gate({0.7, 20.0});
