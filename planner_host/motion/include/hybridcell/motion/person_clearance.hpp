@@ -56,8 +56,8 @@ class PersonPredictor {
 
  private:
   struct Keyed {
-    std::uint16_t human_id;
-    std::uint8_t index;
+    std::uint16_t human_id = 0;
+    std::uint8_t index = 0;
     PersonSphere sphere;
   };
   PredictionConfig config_;
