@@ -80,6 +80,10 @@ done
 braking_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/sim/kuka_sim/data"
 mkdir -p "$stage$braking_dir"
 cp "$braking_dir"/* "$stage$braking_dir/"
+# ... and the EthernetKRL channel file its motion server reads (kuka/EthernetKRL, issue 22).
+eki_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/kuka/EthernetKRL"
+mkdir -p "$stage$eki_dir"
+cp "$eki_dir"/*.xml "$stage$eki_dir/"
 if [[ -n "$robot" ]]; then
   cp "$robot" "$stage/robot/robot.robot"
   # The stopping data file the robot description names (relative to it) goes along.
