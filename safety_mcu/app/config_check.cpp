@@ -16,7 +16,7 @@ namespace {
 
 void line(std::string* out, const char* name, double value, const char* unit, const char* how) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "  %-22s = %8.4f %-3s %s\n", name, value, unit, how);
+  (void)std::snprintf(buf, sizeof buf, "  %-22s = %8.4f %-3s %s\n", name, value, unit, how);
   *out += buf;
 }
 
@@ -65,10 +65,11 @@ bool check_robot(const AppConfig& c, ConfigCheck* r) {
       const double t = m.stop[cat].time_s[j];
       if (t <= h + 1e-9) continue;
       char buf[200];
-      std::snprintf(buf, sizeof buf,
-                    "robot_file: stop%zu.time_s of joint %zu is %.3f s, longer than the roll-out "
-                    "horizon at full speed (%.3f s): max_decel of that joint is too optimistic",
-                    cat, j + 1, t, h);
+      (void)std::snprintf(
+          buf, sizeof buf,
+          "robot_file: stop%zu.time_s of joint %zu is %.3f s, longer than the roll-out "
+          "horizon at full speed (%.3f s): max_decel of that joint is too optimistic",
+          cat, j + 1, t, h);
       r->error = buf;
       return false;
     }
@@ -113,8 +114,8 @@ void derive_separation(const AppConfig& c, ConfigCheck* r) {
   const bool near = s.human_speed_near_m_s * (age + h) + s.intrusion_m <= s.approach_transition_m;
   std::string& o = r->report;
   char head[160];
-  std::snprintf(head, sizeof head, "robot '%s': %zu joints, reach %.3f m, cycle %u us\n",
-                m.name.c_str(), m.joint_count, m.reach_m, c.cycle_period_us);
+  (void)std::snprintf(head, sizeof head, "robot '%s': %zu joints, reach %.3f m, cycle %u us\n",
+                      m.name.c_str(), m.joint_count, m.reach_m, c.cycle_period_us);
   o += head;
   o += "separation S_p = S_h + C + Z_d + Z_r (S_r + S_s are the roll-out's swept volume), worst "
        "case (all joints at full speed, data as old as the watchdog allows):\n";
