@@ -9,6 +9,8 @@
 #include "hybridcell/protocol/frame.hpp"
 #include "hybridcell/safety/rollout.hpp"
 
+#include "shipped_robot.hpp"
+
 #include <CppUTest/TestHarness.h>
 
 using namespace hybridcell;
@@ -16,14 +18,7 @@ using motion::JointArray;
 
 namespace {
 
-safety::RobotModel robot() {
-  safety::RobotModel m;
-  std::string err;
-  if (!safety::load_robot_model(HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot", &m, &err)) {
-    FAIL(err.c_str());
-  }
-  return m;
-}
+safety::RobotModel robot() { return test::shipped_robot(); }
 
 motion::TimedPath path(const safety::RobotModel& m) {
   JointArray a{}, b{}, c{};

@@ -5,6 +5,8 @@
 
 #include "hybridcell/motion/timed_path.hpp"
 
+#include "shipped_robot.hpp"
+
 #include <CppUTest/TestHarness.h>
 
 using namespace hybridcell;
@@ -12,14 +14,7 @@ using motion::JointArray;
 
 namespace {
 
-safety::RobotModel robot() {
-  safety::RobotModel m;
-  std::string err;
-  if (!safety::load_robot_model(HC_SOURCE_DIR "/config/robots/kr6r900sixx.robot", &m, &err)) {
-    FAIL(err.c_str());
-  }
-  return m;
-}
+safety::RobotModel robot() { return test::shipped_robot(); }
 
 std::vector<JointArray> random_polyline(const safety::RobotModel& m, int count, unsigned seed) {
   std::mt19937 rng(seed);
