@@ -46,6 +46,10 @@ hc_safety_mcu_conf() {
               -e "s|^robot_base.position_m = .*|robot_base.position_m = $base_xyz|"
               -e "s|^robot_base.rpy_deg = .*|robot_base.rpy_deg = 0 0 180|"
               -e "s|^cpu = .*|cpu = $rt_cpu  # scripts/quiet_cpu.sh|")
+  for kv; do  # a key the file does not have would be ignored silently: refuse it instead
+    grep -q "^${kv%%=*} = " "$root/config/safety_mcu.conf" ||
+      { echo "hc_safety_mcu_conf: config/safety_mcu.conf has no key '${kv%%=*}' (from '$kv')" >&2; exit 2; }
+  done
   for kv in max_payload_m=0 plan_deviation_by_acceleration=false "$@"; do args+=(-e "s|^${kv%%=*} = .*|${kv%%=*} = ${kv#*=}|"); done
   sed "${args[@]}" "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
 }
