@@ -36,7 +36,7 @@ endif()
 # Components, bottom of the dependency graph first, so every target a folder links already
 # exists. safety_mcu's folders are listed one by one because hw_adapters sits between them: the
 # fieldbus links speak safety_mcu/core's robot I/O types, and safety_mcu/app drives the links.
-foreach(dir protocol safety_mcu/core hw_adapters safety_mcu/app safety_mcu/bench sim)
+foreach(dir protocol safety_mcu/core hw_adapters safety_mcu/app safety_mcu/bench idl sim)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

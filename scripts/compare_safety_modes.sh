@@ -4,7 +4,8 @@
 # same build. Prints one markdown row per run and keeps every run's work files.
 #   scripts/compare_safety_modes.sh [--build DIR] [--seeds "1 2 3"] [--modes "bimodal scaling"]
 #                                   [--out DIR] [-- DEMO_ARGS...]
-# Columns: the cell summary's assembly time, STOPs, the robot's time blocked (a job pending,
+# Columns: the cell summary's assembly time, STOPs (all, and those that began while a robot job
+# was pending), the robot's time blocked (a job pending,
 # safety_mcu in STOP or FAULT), time at reduced speed and the mean override there, operator
 # resets, and verify_safety's verdict with the closest true distance while the robot moved.
 set -euo pipefail
@@ -23,8 +24,8 @@ while (($#)); do
 done
 [[ -n $out ]] || out=$(mktemp -d /tmp/hybridcell-compare.XXXXXX)
 mkdir -p "$out"
-echo "| seed | mode | complete | assembly s | STOPs | robot blocked s | reduced s | mean override | resets | verify | min moving distance m |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| seed | mode | complete | assembly s | STOPs | STOPs with a robot job pending | robot blocked s | reduced s | mean override | resets | verify | min moving distance m |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 for seed in $seeds; do
   for mode in $modes; do
     work=$out/seed$seed-$mode
@@ -43,8 +44,9 @@ verdict = re.search(r"verify_safety result=(\w+)", text)
 moving = re.search(r"min_distance_moving_m=([0-9.inf]+)", text)
 def f(v, d=1):
     return ("%." + str(d) + "f") % v if isinstance(v, (int, float)) else "-"
-print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
     seed, mode, "yes" if s.get("complete") else "no", f(s.get("elapsed_s")), s.get("safety_stops", "-"),
+    s.get("safety_stops_robot_pending", "-"),
     f(r.get("blocked_s")), f(r.get("reduced_s")), f(r.get("mean_reduced_fraction"), 2),
     resets.group(1) if resets else "-", verdict.group(1) if verdict else "-",
     moving.group(1) if moving else "-"))

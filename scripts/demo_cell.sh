@@ -47,7 +47,7 @@ pids+=($kinects)
 exec 3<>"/dev/tcp/127.0.0.1/$motion"
 for i in $(seq 1 40); do
   if ((i % 2)); then q="0.7 -1.0 1.2 0 0.6 0"; else q="-0.7 -1.3 1.5 0 0.4 0"; fi
-  printf '<Job id="%d" type="move"><Point q="%s" speed="0.6"/></Job>\n' "$i" "$q" >&3
+  printf '<Job id="%d" type="move" part="" n="1"><Point q="%s" speed="0.6"/></Job>\n' "$i" "$q" >&3
 done
 
 # The operator: a latched FAULT (on a loaded machine one late Modbus answer is enough) is

@@ -8,25 +8,32 @@
 #
 # Usage: scripts/demo_full_cell.sh [--build DIR] [--scenario all|1|2|3|4|none] [--start-after PART]
 #                                  [--headless] [--timeout S] [--link-errors N] [--work DIR] [--hw]
-#                                  [--safety KEY=VALUE]... [--seed N]
+#                                  [--safety KEY=VALUE]... [--seed N] [--mcap FILE]
 #   --headless  do not open a browser (the display is served either way; its URL is printed)
 #   --work DIR  keep the work files (logs, traces, event log) in DIR instead of a new /tmp folder;
 #               DIR/result then holds "host=RC verify=RC replay=RC" (tests/integration read it)
 #   --safety KEY=VALUE  sets one key of safety_mcu's configuration for this run (e.g. mode=bimodal;
 #               keys and values: docs/safety.md "Configuration"); may be given more than once
 #   --seed N    the simulated world's seed (default 1: the worker's timing, the scans' noise)
+#   --mcap FILE planner_host also records the session as MCAP (docs/recording.md)
 #   --hw        real hardware: only planner_host, with config/cell/jet_engine_hw.json (OpenNI2
 #               depth sensors, the KR C4's motion channel, the real safety_mcu); no simulators.
+#   --hw-sim    the hardware cell's configuration (config/cell/jet_engine_hw.json: no confirmation
+#               timer, the KR C4 profile) with kuka_sim and sim_world standing in for the robot and
+#               the room: the simulated worker does the work but does not tap the screen; every
+#               "Done" must be tapped on the display (by you, or by tests/integration's Chromium).
+#               The worker's taps are listed in WORK/taps as they fall due (hc_hw_sim_config).
 # Exit status: 0 assembly complete, ground truth held and the replay matched; 1 otherwise.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=$root/build scenario=all start_after="" headless=0 timeout=600 hw=0 work=
+build=$root/build scenario=all start_after="" headless=0 timeout=600 hw=0 hw_sim=0 work=
 # Every process shares one 2-core machine here, where runs of up to 6 failed 4 ms fieldbus
 # cycles were measured under load; safety_mcu judges up to 7 from the last good state and adds
 # the 28 ms to its reaction time (docs/safety.md, "Tolerated link errors").
 link_errors=8
 safety_set=()
 seed=1
+mcap=()
 while (($#)); do
   case $1 in
     --build) build=$2; shift ;;
@@ -38,7 +45,9 @@ while (($#)); do
     --work) work=$2; shift ;;
     --safety) safety_set+=("$2"); shift ;;
     --seed) seed=$2; shift ;;
+    --mcap) mcap=(--mcap "$2"); shift ;;
     --hw) hw=1 ;;
+    --hw-sim) hw_sim=1 ;;
     *) echo "demo_full_cell: unknown option $1" >&2; exit 2 ;;
   esac
   shift
@@ -61,6 +70,13 @@ display=$((base + 6))
 hc_safety_mcu_conf "$work" "$mcu" "$host" "$modbus" "1.9 0 0.8" \
   "max_consecutive_link_errors=$link_errors" "${safety_set[@]}"
 config=$root/config/cell/jet_engine_sim.json
+taps=()
+if ((hw_sim)); then
+  config=$work/cell_hw_sim.json
+  hc_hw_sim_config "$config"
+  : >"$work/taps"
+  taps=(--taps "$work/taps")
+fi
 after=()
 [[ -n "$start_after" ]] && after=(--start-after "$start_after")
 
@@ -99,7 +115,7 @@ pids+=($mcu_pid)
   --endpoint "safety_mcu=127.0.0.1:$mcu" --endpoint "host_bind=127.0.0.1:$host" \
   --endpoint "motion=127.0.0.1:$motion" --endpoint "scan=127.0.0.1:$scan" \
   --endpoint "skeleton_listen=127.0.0.1:$skel" --endpoint "display_bind=127.0.0.1:$display" \
-  "${after[@]}" $( ((headless)) && echo --headless) >"$work/planner_host.out" 2>"$work/planner_host.err" &
+  "${after[@]}" "${mcap[@]}" $( ((headless)) && echo --headless) >"$work/planner_host.out" 2>"$work/planner_host.err" &
 host_pid=$!
 pids+=($host_pid)
 for _ in $(seq 1 600); do
@@ -110,10 +126,11 @@ done
 alive "$mcu_pid" safety_mcu "$work/safety_mcu.err"
 url=$(sed -n 's/^planner_host: display=\([^ ]*\).*/\1/p' "$work/planner_host.out")
 echo "-- operator display: $url"
+((hw_sim)) && echo "-- hardware configuration: every human step waits for \"Done\" on that page (due taps: $work/taps)"
 if ((!headless)) && command -v xdg-open >/dev/null && [[ -n "${DISPLAY:-}" ]]; then xdg-open "$url" >/dev/null 2>&1 || true; fi
 "${confine[@]}" "$bin/sim_world" --config "$config" --scenario "$scenario" --seed "$seed" --skeleton-to "127.0.0.1:$skel" \
   --scan-port "$scan" --display-url "ws://127.0.0.1:$display/ws" --truth "$work/truth.log" \
-  --log "$work/world.log" "${after[@]}" >"$work/sim_world.out" 2>&1 &
+  --log "$work/world.log" "${after[@]}" "${taps[@]}" >"$work/sim_world.out" 2>&1 &
 world_pid=$!
 pids+=($world_pid)
 sleep 0.5

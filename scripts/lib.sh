@@ -54,6 +54,49 @@ hc_safety_mcu_conf() {
   sed "${args[@]}" "$root/config/safety_mcu.conf" >"$work/safety_mcu.conf"
 }
 
+# hc_hw_sim_config OUT: the hardware cell's configuration (config/cell/jet_engine_hw.json) for a
+# run with kuka_sim and sim_world in place of the KR C4 and the room. Taken from the hardware file
+# as it is: the timings (no confirmation timer), the robot and its controller profile, table,
+# fixture, the control points' decisions. Replaced, because what stands in for the hardware is
+# elsewhere: the sensors (sim_world's virtual Kinects are where config/cell/jet_engine_sim.json
+# puts them, and the tracker must use those extrinsics), the depth sources ("openni2" -> the scan
+# channel sim_world serves), the endpoints (loopback; the demo passes free ports), and the physical
+# confirm button (no I/O module here; tests/display/test_confirm_button drives one). Paths become
+# absolute because OUT lives in the work folder.
+hc_hw_sim_config() {
+  python3 - "$root/config/cell" "$1" <<'PY'
+import json, os, sys
+cells, out = sys.argv[1], sys.argv[2]
+def load(name):
+    path = os.path.join(cells, name)
+    try:
+        with open(path) as f: return json.load(f)
+    except (OSError, ValueError) as e:
+        sys.exit("hc_hw_sim_config: cannot read %s: %s" % (path, e))
+hw, sim = load("jet_engine_hw.json"), load("jet_engine_sim.json")
+def absolute(p): return os.path.normpath(os.path.join(cells, p))
+try:
+    for key in ("manifest", "tracking"): hw[key] = absolute(hw[key])
+    hw["robot"]["file"] = absolute(hw["robot"]["file"])
+    hw["skeleton_sensors"] = absolute(sim["skeleton_sensors"])
+    by_name = {cp["name"]: cp for cp in sim["control_points"]}
+    for cp in hw["control_points"]:
+        if cp["name"] not in by_name:
+            sys.exit("hc_hw_sim_config: control point \"%s\" of jet_engine_hw.json is not in "
+                     "jet_engine_sim.json" % cp["name"])
+        for key in ("sensor", "sensors"): cp.pop(key, None)
+        for key in ("sensor", "sensors"):
+            if key in by_name[cp["name"]]: cp[key] = by_name[cp["name"]][key]
+    hw["endpoints"] = {k: v for k, v in sim["endpoints"].items()}
+    hw.pop("confirm_button", None)
+    hw["name"] += ", with kuka_sim and sim_world standing in (scripts/lib.sh hc_hw_sim_config)"
+except (KeyError, TypeError, AttributeError) as e:
+    sys.exit("hc_hw_sim_config: config/cell/jet_engine_hw.json or jet_engine_sim.json lacks "
+             "or misshapes the field %s" % e)
+with open(out, "w") as f: json.dump(hw, f, indent=2)
+PY
+}
+
 # hc_last_mode FILE: safety_mcu's last `event=mode` line in FILE (nothing before the first).
 hc_last_mode() {
   grep "event=mode" "$1" | tail -n 1 || true

@@ -19,7 +19,7 @@ SAFETY_PACKAGES=(
   libfcl-dev          # test oracle for the safety core's distance code; planner collision checks
   libccd-dev          # FCL's GJK/EPA backend
   can-utils           # candump/cansend: independent CAN peer in the vcan suite
-  iproute2            # ip link add vcan0 (native vcan where the kernel has it)
+  iproute2            # ip link add vcan0 (native vcan where the kernel has it); ip netns, veth, bridge (distributed_netns)
   mbpoll              # independent Modbus TCP client against kuka_sim
   python3-pymodbus    # independent Modbus TCP server (the map re-implemented) for ModbusLink tests
   python3-serial      # pymodbus' server module imports it (Debian lists it only as Recommends)
@@ -47,6 +47,11 @@ HOST_PACKAGES=(
   chromium            # headless browser the display tests drive (DevTools protocol, screenshots)
   chromium-driver     # WebDriver for the same browser, for driving the display by hand or from CI
   gnuplot-nox         # part-tracking figures (docs/parts_fig6.png, docs/parts_fig7.png)
+  zlib1g-dev          # CRC-32 of the MCAP recordings (planner_host/recording)
+  cyclonedds-dev      # Eclipse Cyclone DDS (C API): the perception side's DDS topics (idl/, docs/distributed.md)
+  cyclonedds-tools    # idlc, Cyclone's IDL compiler (idl/CMakeLists.txt), and ddsperf
+  # Not installed: openscad, needed only to regenerate data/parts_general (make_parts.py); its
+  # meshes are committed and nothing in the build or the tests runs it.
 )
 
 want=("${SAFETY_PACKAGES[@]}")

@@ -94,7 +94,7 @@ cat <&3 >"$work/motion_status.log" &
 pids+=($!)
 for i in $(seq 1 $((seconds + 20))); do
   if ((i % 2)); then q="0.7 -1.0 1.2 0 0.6 0"; else q="-0.7 -1.3 1.5 0 0.4 0"; fi
-  printf '<Job id="%d" type="move"><Point q="%s" speed="0.6"/></Job>\n' "$i" "$q" >&3
+  printf '<Job id="%d" type="move" part="" n="1"><Point q="%s" speed="0.6"/></Job>\n' "$i" "$q" >&3
 done
 
 # RSS of each process every second; the operator's reset of a latched FAULT, as demo_cell.sh.

@@ -17,7 +17,8 @@ function known(   i) {
            $0 ~ "^kuka t=" num " requested=[012] stop=[a-z0-9_]+ drives=(on|off) q=[-0-9.,]+ qd=[-0-9.,]+$"
   if (name == "kuka_sim.log")
     return $0 ~ "^kuka_sim t=" num " event=(stop_state|periodic) stop=[a-z0-9_]+ drives=(on|off) watchdog=(ok|tripped) hb=[0-9]+ cmd_hb=[0-9]+ override=[0-9]+ program=[0-9]+ mono_us=[0-9]+ q=[-0-9.,]+$" ||
-           $0 ~ "^kuka_sim event=rt_refused priority=[0-9]+ reason=\".*\"$"
+           $0 ~ "^kuka_sim event=rt_refused priority=[0-9]+ reason=\".*\"$" ||
+           $0 ~ "^kuka_sim event=late late_us=[0-9]+ mono_us=[0-9]+$"
   if (name == "kuka_sim.out")
     return $0 ~ "^kuka_sim ready robot=\".*\" modbus_port=[0-9]+ motion_port=[0-9]+ can=.*$"
   if (name == "safety_mcu.out")

@@ -16,11 +16,13 @@
 #include "hybridcell/cell/cell_plan.hpp"
 #include "hybridcell/cell/event_log.hpp"
 #include "hybridcell/cell/zones.hpp"
+#include "hybridcell/dds_input/dds_skeleton_input.hpp"
 #include "hybridcell/display/confirm_button.hpp"
 #include "hybridcell/display/display_server.hpp"
 #include "hybridcell/display/safety_view.hpp"
 #include "hybridcell/planning/instructions.hpp"
 #include "hybridcell/planning/precedence.hpp"
+#include "hybridcell/recording/cell_recorder.hpp"
 #include "hybridcell/tracking/live_tracker.hpp"
 #include "parts_station.hpp"
 #include "robot_driver.hpp"
@@ -66,7 +68,9 @@ struct Host {
   std::unique_ptr<display::DisplayServer> server;
   std::unique_ptr<display::ConfirmButton> button;  // null without "confirm_button"
   std::unique_ptr<SafetyLink> safety;
+  std::unique_ptr<recording::CellRecorder> recorder;  // null without --mcap; outlives the tracker
   std::unique_ptr<tracking::LiveTracker> tracker;
+  std::unique_ptr<dds_input::DdsSkeletonInput> dds;  // null without --dds-domain; feeds the tracker
   std::unique_ptr<PartsStation> station;
   std::unique_ptr<RobotDriver> robot;
 };
@@ -90,6 +94,27 @@ display::ConfirmButtonConfig button_config(const CellConfig& config, Host* h) {
     std::fflush(stdout);
   };
   return bc;
+}
+
+// The DDS input: one reader per calibrated sensor, frames into the tracker's own UDP port
+// (docs/distributed.md); health changes are logged as they happen.
+void start_dds_input(const CellConfig& config, const HostOptions& o, Host* h) {
+  dds_input::DdsSkeletonInputConfig dc;
+  dc.domain_id = static_cast<std::uint32_t>(o.dds_domain);
+  for (const tracking::SensorPose& s :
+       tracking::load_calibration(config.skeleton_sensors_path).sensors)
+    dc.sensors.push_back(s.sensor_id);
+  const std::string& listen = config.endpoints.skeleton_listen.host;
+  dc.forward_address = listen == "0.0.0.0" ? "127.0.0.1" : listen;
+  dc.forward_port = h->tracker->local_port();
+  h->dds = std::make_unique<dds_input::DdsSkeletonInput>(
+      dc, [](std::uint16_t sensor, dds_input::SensorHealth s, std::uint64_t now_us) {
+        std::printf("planner_host: dds sensor=%u health=%s t_us=%llu\n",
+                    static_cast<unsigned>(sensor), dds_input::to_string(s),
+                    static_cast<unsigned long long>(now_us));
+        std::fflush(stdout);
+      });
+  h->dds->start();
 }
 
 // Loads the assembly once (planner, display, control points and robot driver all work on it),
@@ -125,15 +150,43 @@ void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, 
   tc.max_publish_period_s = config.timings.spheres_period_s;
   tc.tracker = tracking::load_tracker_config(config.tracking_path);
   SafetyLink* link = h->safety.get();
+  tracking::LiveTrackerHooks hooks;
+  if (!o.mcap_path.empty()) {
+    recording::CellRecorderConfig rc;
+    rc.path = o.mcap_path;
+    rc.config_file = config.file;
+    rc.scenario = o.scenario;
+    h->recorder = std::make_unique<recording::CellRecorder>();
+    if (std::string error; !h->recorder->open(rc, &error)) throw std::runtime_error(error);
+    hooks.on_frame = [r = h->recorder.get()](const hw::SkeletonFrame& f, tracking::FrameStatus st,
+                                             std::uint64_t now_us) {
+      r->skeleton(f, tracking::to_string(st), now_us);
+    };
+  }
   h->tracker = std::make_unique<tracking::LiveTracker>(
       tracking::load_calibration(config.skeleton_sensors_path), tc,
-      [link](const protocol::HumanSpheres& s, std::uint64_t now_us) {
+      [link, r = h->recorder.get()](const protocol::HumanSpheres& s, std::uint64_t now_us) {
         (void)link->send(s, now_us);
-      });
+        if (r != nullptr) r->spheres(s, now_us);
+      },
+      hooks);
   h->station = std::make_unique<PartsStation>(config, *h->assembly, temp_dir);
+  if (h->recorder) {
+    h->station->set_scan_observer([r = h->recorder.get()](const std::string& cp,
+                                                          const std::vector<Eigen::Vector3d>& pts,
+                                                          std::size_t clusters) {
+      std::vector<float> xyz;
+      xyz.reserve(3 * pts.size());
+      for (const Eigen::Vector3d& p : pts)
+        xyz.insert(xyz.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                               static_cast<float>(p.z())});
+      r->scan(cp, xyz, clusters, tracking::monotonic_us());
+    });
+  }
   h->robot = std::make_unique<RobotDriver>(config, *h->assembly, h->safety.get());
   h->robot->set_people([tracker = h->tracker.get()] { return tracker->latest(); });
   h->tracker->start();
+  if (o.dds_domain >= 0) start_dds_input(config, o, h);
 }
 
 // Feeds one input to the flow: logs it (always, or only when it caused decisions), prints the
@@ -202,6 +255,7 @@ struct LoopState {
   std::string last_cp2;
   double complete_at = -1, last_publish = 0;
   std::string last_json;
+  std::uint64_t recorded_status_us = 0;  // the last safety_mcu status recorded (--mcap)
   // Where the robot's time went (issue 21's side-by-side figures), summed over the loop's turns.
   double last_t = -1;
   double robot_pending_s = 0;   // a robot job was pending (CellFlow::robot_busy)
@@ -224,6 +278,23 @@ void account_robot_time(LoopState& st, const CellFlow& flow, const protocol::Saf
     st.reduced_s += dt;
     st.reduced_lambda_s += dt * status->speed_override_pct / 100.0;
   }
+}
+
+// The recording's samples of this turn: safety_mcu's status when a new one came, the posture.
+void record_turn(Host& h, const display::SafetyView& sv, LoopState& st) {
+  if (!h.recorder) return;
+  const std::uint64_t now = tracking::monotonic_us();
+  if (const auto reading = h.safety->latest();
+      reading && reading->received_us != st.recorded_status_us) {
+    st.recorded_status_us = reading->received_us;
+    recording::SafetyRecord r;
+    r.status = reading->status;
+    r.mode = display::to_string(sv.mode);
+    r.reason = sv.reason;
+    r.received_us = reading->received_us;
+    h.recorder->safety(r, now);
+  }
+  h.recorder->joints(h.robot->posture(), now);
 }
 
 // safety_mcu's status: a mode change is an input; silence over 0.5 s reads as STOP. Returns
@@ -336,6 +407,7 @@ void print_summary(const Host& h, const CellFlow& flow, const HostOptions& o, co
       {"assembled", flow.assembled()},
       {"sequence", flow.sequence()},
       {"safety_stops", st.safety_stops},
+      {"safety_stops_robot_pending", st.safety_stops_robot_pending},
       {"deviations",
        {{"process_error", st.deviations_error},
         {"improvement", st.deviations_improvement},
@@ -386,11 +458,16 @@ int run_host(const CellConfig& config, const HostOptions& o) {
     std::fprintf(stderr, "planner_host: %s\n", error.c_str());
     return 2;
   }
+  if (h.recorder) {
+    log.tee([r = h.recorder.get()](const std::string& line) {
+      r->log_line(line, tracking::monotonic_us());
+    });
+  }
   log.header(h.plan, fc, config.file);
-  h.station->start();
-  h.robot->start();
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  h.station->start(g_stop);
+  h.robot->start();
 
   Feeder feed(&flow, &log, h.robot.get(), t0);
   CellInput start;
@@ -421,6 +498,7 @@ int run_host(const CellConfig& config, const HostOptions& o) {
     feed(tick, false);
     update_station(h, config, flow, hs, st, t, t0);
     publish_display(h, config, flow, hs, sv, st, t);
+    record_turn(h, sv, st);
 
     if (flow.complete() && !flow.robot_busy() && st.complete_at < 0) st.complete_at = t;
     if (st.complete_at >= 0 && t - st.complete_at > 1.5) break;
@@ -431,6 +509,13 @@ int run_host(const CellConfig& config, const HostOptions& o) {
                    o.log_path.c_str());
       break;
     }
+    if (h.recorder && !h.recorder->ok()) {  // asked for, so treated as the event log is
+      std::fprintf(
+          stderr,
+          "planner_host: the recording cannot be written any more (%s); stopping the cell\n",
+          h.recorder->error().c_str());
+      break;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   print_summary(h, flow, o, st, t0);
@@ -438,6 +523,10 @@ int run_host(const CellConfig& config, const HostOptions& o) {
   h.station.reset();
   h.tracker.reset();
   std::filesystem::remove_all(temp_dir);
+  if (h.recorder && !h.recorder->close(&error)) {
+    std::fprintf(stderr, "planner_host: %s\n", error.c_str());
+    return 3;
+  }
   return flow.complete() ? 0 : 3;
 }
 

@@ -1,8 +1,8 @@
 // planner_host: the perception workstation's software as one process (issue 8).
 //
 //   planner_host [--config config/cell/jet_engine_sim.json] [--log FILE] [--start-after PART]
-//                [--run-for S] [--headless] [--scenario NAME] [--key FILE]
-//                [--endpoint NAME=HOST:PORT]... [--web-root DIR]
+//                [--mcap FILE] [--run-for S] [--headless] [--scenario NAME] [--key FILE]
+//                [--endpoint NAME=HOST:PORT]... [--web-root DIR] [--dds-domain N]
 //   planner_host --replay LOG
 //   planner_host --check-config [the options above]
 //
@@ -51,6 +51,19 @@ int main(int argc, char** argv) {
     };
     if (a == "--check-config") {
       check_only = true;
+      continue;
+    }
+    if (a == "--mcap") {  // the session as MCAP too (docs/recording.md)
+      o.mcap_path = value();
+      continue;
+    }
+    // Skeletons from sensor_node processes over DDS (docs/distributed.md).
+    if (a == "--dds-domain") {
+      char* end = nullptr;
+      const std::string v = value();
+      o.dds_domain = static_cast<int>(std::strtol(v.c_str(), &end, 10));
+      if (v.empty() || *end != '\0' || o.dds_domain < 0 || o.dds_domain > 230)
+        usage("--dds-domain wants 0..230");
       continue;
     }
     if (a == "--config") o.config_path = value();

@@ -47,6 +47,7 @@ struct PartsStation::Impl {
   StationTask task;
   std::vector<CellInput> inputs;
   std::atomic<std::uint64_t> scans{0};
+  PartsStation::ScanObserver on_scan;      // set before the thread starts
   std::atomic<bool> cp1_reference{false};  // the CP1 watch has a reference of the bin
   std::atomic<bool> stop{false};
   std::thread thread;
@@ -105,6 +106,7 @@ struct PartsStation::Impl {
       log_error(cp.name + ": " + seg.error);
       return false;
     }
+    if (on_scan) on_scan(cp.name, m.points, seg.clusters.size());
     *out = seg.clusters;
     *origin = m.origin;
     return true;
@@ -233,18 +235,34 @@ PartsStation::~PartsStation() {
   if (impl_->thread.joinable()) impl_->thread.join();
 }
 
-void PartsStation::start() {
+void PartsStation::start(const std::atomic<bool>& stop) {
   impl_->thread = std::thread([this] { impl_->run(); });
-  // The first instruction follows at once: scan CP1 (nothing is awaited yet) until the bin has
-  // a reference, so the first pick is judged from its first scan. Bounded: without a reference
-  // (scan server not up, no agreeing scans) the first pick builds it from its own scans.
+  // The first instruction waits until CP1 has a reference of the bin (nothing is awaited yet, so
+  // CP1 is scanned), so the first pick is judged against the bin as it was. Not bounded: a pick
+  // told before the reference exists is judged against scans that may already lack the part (a
+  // quick worker, slow scans under load: the part then never counts as taken and the cell
+  // stalls). A cell whose CP1 sees no bin waits and says so every 10 s until stopped.
   const auto begin = std::chrono::steady_clock::now();
-  const double limit_s = std::max(10.0, 4.0 * impl_->config.cp1.decision.agree_scans * impl_->config.timings.scan_period_s);
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count(); };
-  while (!impl_->cp1_reference && elapsed() < limit_s) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::printf("planner_host: level=%s cp1_reference=%s after_s=%.2f\n", impl_->cp1_reference ? "info" : "warn",
-              impl_->cp1_reference ? "ready" : "none", elapsed());
+  double next_warning_s = 10;
+  while (!impl_->cp1_reference && !stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (elapsed() >= next_warning_s) {
+      std::printf(
+          "planner_host: level=warn cp1_reference=none after_s=%.2f: control point 1 has "
+          "not seen the bin (%d agreeing clean scans); the first pick waits for it\n",
+          elapsed(), impl_->config.cp1.decision.agree_scans);
+      std::fflush(stdout);
+      next_warning_s += 10;
+    }
+  }
+  if (!impl_->cp1_reference) return;
+  std::printf("planner_host: level=info cp1_reference=ready after_s=%.2f\n", elapsed());
   std::fflush(stdout);
+}
+
+void PartsStation::set_scan_observer(ScanObserver observer) {
+  impl_->on_scan = std::move(observer);
 }
 
 void PartsStation::set_task(const StationTask& task) {

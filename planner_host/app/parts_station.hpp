@@ -16,7 +16,9 @@
 // period; they never produce an input, so the cell waits instead of guessing.
 #pragma once
 
+#include <Eigen/Core>
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -49,9 +51,14 @@ class PartsStation {
   PartsStation& operator=(const PartsStation&) = delete;
 
   // Starts the scan thread and returns once CP1 has a reference of the bin (nothing is awaited
-  // yet, so CP1 is scanned; the region counts as clear until the first set_task), at most
-  // max(10 s, 4 * agree_scans * scan_period_s); logs cp1_reference=ready|none.
-  void start();
+  // yet, so CP1 is scanned; the region counts as clear until the first set_task) or `stop` is
+  // set; logs cp1_reference=ready, and a warning every 10 s while there is none.
+  void start(const std::atomic<bool>& stop);
+  // Sees every merged scan that segmented (control point name, the cell-frame points, the
+  // number of clusters), on the scan thread; for the recording (--mcap). Set before start().
+  using ScanObserver = std::function<void(
+      const std::string& cp, const std::vector<Eigen::Vector3d>& points, std::size_t clusters)>;
+  void set_scan_observer(ScanObserver observer);
   void set_task(const StationTask& task);
   [[nodiscard]] std::vector<CellInput> take_inputs();  // t_s filled when the scan was taken
   [[nodiscard]] std::uint64_t scans() const;

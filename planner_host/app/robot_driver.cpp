@@ -56,6 +56,12 @@ struct RobotDriver::Impl {
   std::string part;
   motion::TransferPlan plan;
   std::uint32_t first_id = 1, next_id = 1, plan_id = 0;
+  // Idle, the robot stands where the last transfer left it (or at home): the host declares that
+  // as an explicit hold, so that safety_mcu's roll-out need not assume an idle robot may drive
+  // off at any moment (docs/safety.md, known limits of speed scaling). Not after a failed
+  // transfer: the robot may still be braking from where the host last believed it.
+  bool rest_known = true;
+  bool idle_hold_id = false;  // the hold has its own plan id
   double progress_s = 0;
   double path_rate = 0;  // the controller's path-speed factor as the host follows it (0..1)
   // Progress measured from the controller's cyclic job status (joint positions): preferred
@@ -67,6 +73,9 @@ struct RobotDriver::Impl {
   std::size_t next_job = 0;
   std::size_t done_jobs = 0;
   double sent_end_s = 0;
+  // The end of the last job the controller has reported running or done: its rate model never
+  // carries the host's belief past it (modelled_progress).
+  double started_end_s = 0;
   std::function<protocol::HumanSpheres()> people;
   motion::PersonPredictor predictor;
   motion::JobGate gate;
@@ -94,6 +103,7 @@ struct RobotDriver::Impl {
     }
     push(InputKind::kRobotFailed, part, why);
     active = false;
+    rest_known = false;
     set_status("failed: " + why);
   }
 
@@ -131,9 +141,11 @@ struct RobotDriver::Impl {
     measured_us = 0;
     next_job = done_jobs = 0;
     sent_end_s = 0;
+    started_end_s = 0;
     gate.reset();
     next_gate_us = 0;
     ++plan_id;
+    idle_hold_id = false;
     advance(tracking::monotonic_us());
   }
 
@@ -177,20 +189,29 @@ struct RobotDriver::Impl {
         std::fflush(stdout);
       }
     }
-    for (std::size_t k = next_job; k < end; ++k) {
+    // The window reaching into the new stretch goes to safety_mcu before the controller has the
+    // jobs: until then the window holds where the sent jobs end (send_plan), which is true only
+    // while the controller has nothing beyond.
+    const std::size_t first_unsent = next_job;
+    next_job = end;
+    sent_end_s = plan.job_end_s.empty() ? plan.path.duration_s() : plan.job_end_s[end - 1];
+    send_plan(now_us);
+    for (std::size_t k = first_unsent; k < end; ++k) {
       if (client.send(plan.jobs[k]) != hw::MotionStatusCode::kOk) {
         fail("cannot send the motion job: " + client.last_error());
         return;
       }
     }
-    next_job = end;
-    sent_end_s = plan.job_end_s.empty() ? plan.path.duration_s() : plan.job_end_s[end - 1];
     set_status("moving " + part);
   }
 
   void on_status(const hw::MotionStatus& s) {
     if (!active || s.job_id < first_id || s.job_id >= first_id + plan.jobs.size()) return;
     const std::size_t k = s.job_id - first_id;
+    if (s.state == hw::JobState::kRunning || s.state == hw::JobState::kDone) {
+      started_end_s = std::max(
+          started_end_s, k < plan.job_end_s.size() ? plan.job_end_s[k] : plan.path.duration_s());
+    }
     if (s.state == hw::JobState::kRunning) {
       if (s.joint_count == robot.joint_count) {
         measured_us = tracking::monotonic_us();
@@ -210,6 +231,7 @@ struct RobotDriver::Impl {
       if (k + 1 == plan.jobs.size()) {
         push(InputKind::kRobotDone, part, "");
         active = false;
+        rest_known = true;
         set_status("idle");
       }
     } else if (s.state == hw::JobState::kAborted || s.state == hw::JobState::kRejected) {
@@ -223,12 +245,26 @@ struct RobotDriver::Impl {
   // modelled rate would be outrun by a controller that ramps sooner than modelled.
   void send_plan(std::uint64_t now_us) {
     protocol::RobotPlan rp;
+    motion::PlanWindowConfig window;
+    window.end_s = sent_end_s;  // the controller has no motion beyond the jobs sent
     if (active && measured_us != 0 && now_us - measured_us < kMeasuredFreshUs) {
       const double ahead = std::min(0.1, static_cast<double>(now_us - measured_us) * 1e-6);
       const double progress = tracker.progress_s() + tracker.measured_rate() * ahead;
-      (void)motion::robot_plan_window(plan.path, progress, now_us, plan_id, {}, &rp);
+      (void)motion::robot_plan_window(plan.path, progress, now_us, plan_id, window, &rp);
     } else if (active) {
-      (void)motion::robot_plan_window(plan.path, progress_s, now_us, plan_id, {}, &rp);
+      (void)motion::robot_plan_window(plan.path, progress_s, now_us, plan_id, window, &rp);
+    } else if (rest_known) {
+      if (!idle_hold_id) ++plan_id;
+      idle_hold_id = true;
+      motion::TimedPath rest;
+      rest.joint_count = robot.joint_count;
+      rest.t_s = {0.0};
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        rest.q = {q};
+      }
+      rest.qd = {hw::JointArray{}};
+      (void)motion::robot_plan_window(rest, 0.0, now_us, plan_id, {}, &rp);
     } else {
       rp.plan_id = plan_id;
       rp.start_time_us = now_us;
@@ -277,7 +313,10 @@ struct RobotDriver::Impl {
             have = true;
           }
         }
-        if (have) begin(r);
+        if (have) {
+          begin(r);
+          last = clock::now();  // the planning time is no motion of the controller's
+        }
       }
       if (client.connected()) {
         hw::MotionStatus st;
@@ -305,7 +344,10 @@ struct RobotDriver::Impl {
         path_rate = target > path_rate ? std::min(target, path_rate + step)
                                        : std::max(target, path_rate - step);
         const bool measured = measured_us != 0 && tracking::monotonic_us() - measured_us < kMeasuredFreshUs;
-        if (!measured) progress_s = std::min(sent_end_s, progress_s + path_rate * dt);
+        if (!measured) {
+          progress_s = motion::modelled_progress(progress_s, path_rate, dt,
+                                                 std::min(sent_end_s, started_end_s));
+        }
         hw::JointArray qn{};
         if (plan.path.sample(progress_s, &qn)) {
           std::lock_guard<std::mutex> lock(mutex);
@@ -378,6 +420,11 @@ std::vector<std::array<double, 2>> RobotDriver::link_polyline() const {
     out.push_back({pose.capsules[i].b.x(), pose.capsules[i].b.y()});
   }
   return out;
+}
+
+std::vector<double> RobotDriver::posture() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return {impl_->q.begin(), impl_->q.end()};
 }
 
 bool RobotDriver::connected() const { return impl_->connected_flag; }

@@ -6,11 +6,18 @@ find_package(Threads REQUIRED)
 add_library(hc_tracking
   src/calibration.cpp
   src/joint_filter.cpp
+  src/joint_imm.cpp
   src/fusion.cpp
+  src/residual_uncertainty.cpp
   src/sphere_model.cpp
   src/tracking_config.cpp
   src/sphere_tracker.cpp
-  src/live_tracker.cpp)
+  src/live_tracker.cpp
+  src/joint_matches.cpp
+  src/extrinsic_pairs.cpp
+  src/extrinsic_calibration.cpp
+  src/calibration_monitor.cpp
+  src/body_tracking_import.cpp)
 add_library(hybridcell::tracking ALIAS hc_tracking)
 target_include_directories(hc_tracking PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
@@ -18,7 +25,7 @@ target_link_libraries(hc_tracking PUBLIC hc_protocol hc_hw_host Eigen3::Eigen Th
                                   PRIVATE nlohmann_json::nlohmann_json)
 hc_target_options(hc_tracking)
 # g++ 12 reports a false "potential null pointer dereference" inside nlohmann/json's inlined code.
-set_source_files_properties(src/calibration.cpp src/tracking_config.cpp
+set_source_files_properties(src/calibration.cpp src/tracking_config.cpp src/body_tracking_import.cpp
                             PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 
 # Scoring against simulated ground truth, for the benchmark and the tests only: its own folder

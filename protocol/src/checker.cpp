@@ -101,6 +101,8 @@ Verdict ReceiverChecker::check_values(const FrameHeader& fh, const Payload& p) c
     if (fh.timestamp_us > hs->capture_time_us + c.max_capture_latency_us) {
       return Verdict::kStaleCapture;
     }
+    // A tracker unsure by more than half a metre has no usable estimate: absurd, not a Z_d.
+    if (hs->tracking_uncertainty_mm > kMaxTrackingUncertaintyMm) return Verdict::kOutOfRange;
     for (std::size_t h = 0; h < hs->human_count; ++h) {
       const Human& hu = hs->humans[h];
       if (static_cast<std::uint8_t>(hu.state) >= kTrackingStateCount) return Verdict::kOutOfRange;

@@ -16,7 +16,8 @@ bool put(const HumanSpheres& m, Writer& w) {
   if (m.human_count > kMaxHumans) return false;
   w.u64(m.capture_time_us);
   w.u8(m.human_count);
-  w.zeros(3);
+  w.u16(m.tracking_uncertainty_mm);
+  w.zeros(1);
   for (std::size_t h = 0; h < m.human_count; ++h) {
     const Human& hu = m.humans[h];
     if (hu.sphere_count > kMaxSpheresPerHuman) return false;
@@ -85,7 +86,8 @@ bool get(Reader& r, Heartbeat* m) {
 bool get(Reader& r, HumanSpheres* m) {
   m->capture_time_us = r.u64();
   m->human_count = r.u8();
-  r.reserved(3);
+  m->tracking_uncertainty_mm = r.u16();
+  r.reserved(1);
   if (m->human_count > kMaxHumans) return false;
   for (std::size_t h = 0; h < m->human_count; ++h) {
     Human& hu = m->humans[h];

@@ -76,6 +76,7 @@ bool parse_monitor(KvDocument& doc, MonitorConfig* m, std::string* e) {
   return doc.opt_double("slow_margin_m", 0, 5, &m->slow_margin_m, e) &&
          get_int(doc, "slow_override_pct", 1, 99, &m->slow_override_pct, e) &&
          get_seconds_us(doc, "hold_time_s", 0, 60, &m->hold_time_us, e) &&
+         get_seconds_us(doc, "resume_age_margin_s", 0, 1.0, &m->resume_age_margin_us, e) &&
          get_seconds_us(doc, "human_watchdog_s", 0.001, 1.0, &m->human_watchdog_us, e) &&
          get_seconds_us(doc, "reject_window_s", 0, 3600, &m->reject_window_us, e) &&
          get_int(doc, "max_consecutive_overruns", 1, 1000, &m->max_consecutive_overruns, e) &&
@@ -89,7 +90,8 @@ bool parse_monitor(KvDocument& doc, MonitorConfig* m, std::string* e) {
          get_int(doc, "rollout_intervals", 1, kMaxRolloutIntervals, &r.intervals, e) &&
          doc.opt_double("plan_max_age_s", 0, 5, &r.plan_max_age_s, e) &&
          doc.opt_double("plan_tolerance_rad", 0, 0.5, &r.plan_tolerance_rad, e) &&
-         doc.opt_double("plan_velocity_tolerance_rad_s", 0, 5, &r.plan_velocity_tolerance_rad_s, e) &&
+         doc.opt_double("plan_velocity_tolerance_rad_s", 0, 5, &r.plan_velocity_tolerance_rad_s,
+                        e) &&
          doc.opt_double("plan_max_lag_s", 0, 2, &r.plan_max_lag_s, e) &&
          doc.opt_double("plan_max_lead_s", 0, 2, &r.plan_max_lead_s, e) &&
          get_choice(doc, "plan_deviation_by_acceleration", "false", "true",

@@ -130,10 +130,11 @@ void derive_separation(const AppConfig& c, ConfigCheck* r) {
        near ? "ISO 13855: S <= 0.5 m with K_near" : "ISO 13855: S > 0.5 m, human_speed_m_s");
   line(&o, "C", s.intrusion_m, "m", "intrusion_m");
   line(&o, "S_h + C", shc, "m", "K x T + C, within ISO 13855's bounds");
-  line(&o, "Z_d", s.tracking_uncertainty_m, "m", "tracking_uncertainty_m");
+  line(&o, "Z_d", s.tracking_uncertainty_m, "m",
+       "tracking_uncertainty_m: the floor; the tracker's reported uncertainty where larger");
   line(&o, "Z_r", s.robot_uncertainty_m, "m", "robot_uncertainty_m");
   line(&o, "S_p", shc + s.tracking_uncertainty_m + s.robot_uncertainty_m, "m",
-       "kept between any human sphere and the swept robot");
+       "kept between any human sphere and the swept robot (at the floor Z_d)");
 }
 
 void add_notices(const AppConfig& c, ConfigCheck* r) {

@@ -47,6 +47,7 @@ std::vector<Delivery> Impairment::process(const std::vector<std::uint8_t>& datag
       const std::size_t bit = std::uniform_int_distribution<std::size_t>(0, d.bytes.size() * 8 - 1)(rng_);
       d.bytes[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
       d.corrupted = true;
+      d.corrupt_bit = bit;
       ++counters_.corrupted;
     }
     if (d.bytes.size() > 1 && chance(config_.truncate)) {

@@ -35,6 +35,10 @@ struct Delivery {
   DeliveryKind kind = DeliveryKind::kOriginal;
   bool corrupted = false;
   bool truncated = false;
+  // The bit that corruption flipped, counted from the datagram's first byte's least significant
+  // bit; meaningful only when corrupted. A receiver judges a flip by where it lands (a flip in an
+  // HMAC tag is a forged frame, elsewhere a corrupt one), so the trace must say where.
+  std::size_t corrupt_bit = 0;
 };
 
 struct ImpairmentCounters {

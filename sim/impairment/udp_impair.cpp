@@ -12,8 +12,9 @@
 // --trace FILE: one line per datagram sent downstream and per toggle, stamped with
 // CLOCK_MONOTONIC µs (same clock as safety_mcu's and kuka_sim's logs on one machine):
 //   t_us=T kind=original|reordered|duplicate|replay|foreign|clean corrupted=0|1 truncated=0|1
-//   type=N seq=N ts_us=N len=N   (type, sequence and send timestamp from the protocol header,
-//                                 0 if the datagram is shorter than the header)
+//   type=N seq=N ts_us=N len=N bit=N   (type, sequence and send timestamp from the protocol
+//                                 header, 0 if the datagram is shorter than the header; bit: the
+//                                 bit a corruption flipped, counted from the first byte's LSB)
 //   t_us=T event=impair on|off last_forward_us=T
 #include <arpa/inet.h>
 #include <poll.h>
@@ -84,6 +85,7 @@ struct Pending {
   bool foreign;
   const char* kind;
   bool corrupted, truncated;
+  std::size_t corrupt_bit;
 };
 
 bool flag(int argc, char** argv, const char* name) {
@@ -111,9 +113,11 @@ void trace_delivery(std::FILE* f, const Pending& p) {
           (static_cast<unsigned>(p.bytes[18]) << 16) | (static_cast<unsigned>(p.bytes[19]) << 24);
     for (int i = 7; i >= 0; --i) ts = (ts << 8) | p.bytes[20 + static_cast<std::size_t>(i)];
   }
-  std::fprintf(f, "t_us=%lld kind=%s corrupted=%d truncated=%d type=%u seq=%u ts_us=%llu len=%zu\n",
+  std::fprintf(f,
+               "t_us=%lld kind=%s corrupted=%d truncated=%d type=%u seq=%u ts_us=%llu len=%zu "
+               "bit=%zu\n",
                mono_us(), p.kind, p.corrupted ? 1 : 0, p.truncated ? 1 : 0, type, seq, ts,
-               p.bytes.size());
+               p.bytes.size(), p.corrupted ? p.corrupt_bit : 0);
 }
 
 }  // namespace
@@ -208,13 +212,13 @@ int main(int argc, char** argv) {
         if (blackout_after >= 0 && now_ms() - t0 >= blackout_after) {
           ++blacked_out;
         } else if (!impairing) {
-          queue.emplace(now_ms(), Pending{d, false, "clean", false, false});
+          queue.emplace(now_ms(), Pending{d, false, "clean", false, false, 0});
         } else {
           for (Delivery& out : imp.process(d)) {
-            queue.emplace(now_ms() + out.delay_ms,
-                          Pending{std::move(out.bytes), out.foreign,
-                                  hybridcell::sim::to_string(out.kind), out.corrupted,
-                                  out.truncated});
+            queue.emplace(
+                now_ms() + out.delay_ms,
+                Pending{std::move(out.bytes), out.foreign, hybridcell::sim::to_string(out.kind),
+                        out.corrupted, out.truncated, out.corrupt_bit});
           }
         }
       }

@@ -265,22 +265,45 @@ TEST(CellFlow, StartsAfterAGivenPartWithTheEarlierPartsAssembled) {
   STRCMP_EQUAL("Pick up REAR BEARING", d.flow.view().instruction.text.c_str());
 }
 
-TEST(CellFlow, CountsASafetyStopAfterTheRobotRanAndItsResume) {
-  Driver d;
-  d.start_and_base();
+namespace {
+
+CellInput safety_input(hybridcell::display::SafetyMode mode, const char* detail = "") {
   CellInput s;
   s.kind = InputKind::kSafety;
-  s.mode = hybridcell::display::SafetyMode::kStop;
-  CHECK(!Driver::has(d.feed(s), "safety_stop"));  // the start-up STOP is no stop of the cell
-  s.mode = hybridcell::display::SafetyMode::kRun;
-  d.feed(s);
-  s.mode = hybridcell::display::SafetyMode::kStop;
-  s.detail = "human inside the required separation";
-  CHECK(Driver::has(d.feed(s), "safety_stop"));
+  s.mode = mode;
+  s.detail = detail;
+  return s;
+}
+
+constexpr const char* kInside = "human inside the required separation";
+
+}  // namespace
+
+TEST(CellFlow, CountsASafetyStopAfterTheRobotRanAndItsResume) {
+  using hybridcell::display::SafetyMode;
+  Driver d;
+  d.start_and_base();
+  // The start-up STOP is no stop of the cell.
+  CHECK(!Driver::has(d.feed(safety_input(SafetyMode::kStop)), "safety_stop"));
+  d.feed(safety_input(SafetyMode::kRun));
+  CHECK(Driver::has(d.feed(safety_input(SafetyMode::kStop, kInside)), "safety_stop"));
   STRCMP_EQUAL("safety-stop", d.flow.view().alerts.back().id.c_str());
-  s.mode = hybridcell::display::SafetyMode::kRun;
-  CHECK(Driver::has(d.feed(s), "safety_resume"));
+  CHECK(Driver::has(d.feed(safety_input(SafetyMode::kRun)), "safety_resume"));
   LONGS_EQUAL(1, d.flow.stats().safety_stops);
+  LONGS_EQUAL(0, d.flow.stats().safety_stops_robot_pending);  // the robot had nothing to do
+}
+
+TEST(CellFlow, CountsAStopWhileARobotJobIsPendingApart) {
+  using hybridcell::display::SafetyMode;
+  Driver d;
+  d.start_and_base();
+  d.feed(safety_input(SafetyMode::kRun));
+  d.feed(InputKind::kCp1Taken, "MAIN FAN");
+  d.cp2("MAIN FAN", true);
+  CHECK(d.flow.robot_busy());
+  CHECK(Driver::has(d.feed(safety_input(SafetyMode::kStop, kInside)), "safety_stop"));
+  LONGS_EQUAL(1, d.flow.stats().safety_stops);
+  LONGS_EQUAL(1, d.flow.stats().safety_stops_robot_pending);
 }
 
 TEST(CellFlow, WarnsAHumanInTheRobotsZoneWhileItMoves) {

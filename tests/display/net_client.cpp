@@ -94,6 +94,11 @@ struct WsClient::Impl {
   asio::io_context ioc;
   websocket::stream<tcp::socket> ws{ioc};
   beast::flat_buffer buffer;
+  // A read outlives a receive() that timed out: cancelling it would leave the stream unusable
+  // (Beast), and on a loaded machine a slow answer is not a dead peer.
+  bool read_pending = false;
+  bool read_done = false;
+  beast::error_code read_result;
 };
 
 WsClient::WsClient(std::uint16_t port, const std::string& target, const std::string& origin)
@@ -126,20 +131,26 @@ void WsClient::send(const std::string& text) {
 
 std::optional<std::string> WsClient::receive(std::chrono::milliseconds timeout) {
   if (closed_) return std::nullopt;
-  bool done = false;
-  beast::error_code result;
-  impl_->buffer.clear();
-  impl_->ws.async_read(impl_->buffer, [&](beast::error_code e, std::size_t) {
-    done = true;
-    result = e;
-  });
-  run_until(impl_->ioc, done, timeout, impl_->ws.next_layer());
-  if (!done || result) {
-    // A cancelled read leaves the stream unusable, so a timeout ends this client too.
+  Impl& m = *impl_;
+  if (!m.read_pending) {
+    m.buffer.clear();
+    m.read_pending = true;
+    m.read_done = false;
+    m.ws.async_read(m.buffer, [&m](beast::error_code e, std::size_t) {
+      m.read_done = true;
+      m.read_result = e;
+    });
+  }
+  m.ioc.restart();
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!m.read_done && std::chrono::steady_clock::now() < deadline) m.ioc.run_one_until(deadline);
+  if (!m.read_done) return std::nullopt;  // still pending: the next receive() goes on waiting
+  m.read_pending = false;
+  if (m.read_result) {
     closed_ = true;
     return std::nullopt;
   }
-  return beast::buffers_to_string(impl_->buffer.data());
+  return beast::buffers_to_string(m.buffer.data());
 }
 
 }  // namespace hybridcell::display::test

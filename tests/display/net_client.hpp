@@ -31,7 +31,8 @@ class WsClient {
   WsClient(std::uint16_t port, const std::string& target, const std::string& origin = "");
   ~WsClient();
   void send(const std::string& text);
-  // nullopt when nothing arrived in time or the connection closed.
+  // nullopt when nothing arrived in time (the connection stays usable: the read goes on in the
+  // next call) or the connection closed (closed() is then true).
   std::optional<std::string> receive(std::chrono::milliseconds timeout);
   [[nodiscard]] bool closed() const { return closed_; }
 

@@ -121,7 +121,12 @@ TEST(DisplayOperator, AsksForATapBeforeItCanSoundAndSpeaksAfterTheTap) {
 
 TEST(DisplayOperator, KeepsTheFinalStateMarkedRunFinishedWhenTheCellStopsAfterTheAssembly) {
   BrowserPage page;
-  page.show("complete", false);
+  // The last state as a real run ends: safety_mcu stopped (the worker near the finished product)
+  // with the stop's warning still listed; once the server is gone the banner says the run is over.
+  DisplayState s = page.state("complete");
+  s.alerts.push_back(
+      {Severity::kWarning, "safety-stop", "ROBOT STOPPED: human inside the required separation"});
+  page.show(s, "");
   page.server.reset();
   CHECK_TRUE(page.browser->wait_for("!hcDisplay.connected", 10s));
   CHECK_TRUE(page.browser->wait_for("hcDisplay.finished === true", 5s));

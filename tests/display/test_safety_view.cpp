@@ -126,6 +126,24 @@ TEST(SafetyView, ListsAStopTheWorkerNeedNotActOnWithoutRaisingTheBanner) {
   STRCMP_CONTAINS("supervisor", s.alerts[0].text.c_str());
 }
 
+TEST(SafetyView, RaisesNoBannerForAStopAfterTheAssemblyIsCompleteButStillForAFault) {
+  DisplayState s;
+  s.action.kind = "done";  // the last step: the robot has no job left
+  s.alerts = {{Severity::kWarning, "safety-stop", "ROBOT STOPPED: ..."}};
+  p::SafetyStatus st;
+  st.mode = p::SafetyMode::kStop;
+  st.reasons = p::kReasonSeparation;
+  show_safety(to_safety_view(st), &s);
+  CHECK_TRUE(s.alerts[0].severity == Severity::kInfo);
+  STRCMP_EQUAL("ROBOT STOPPED: human inside the required separation", s.alerts[0].text.c_str());
+  STRCMP_EQUAL("Step back from the robot", s.safety.action.c_str());  // the panel still says it
+  s.alerts = {{Severity::kAlarm, "safety-fault", "SAFETY FAULT: ..."}};
+  st.mode = p::SafetyMode::kFault;
+  st.reasons = p::kReasonFieldbus | p::kReasonResetRequired;
+  show_safety(to_safety_view(st), &s);
+  CHECK_TRUE(s.alerts[0].severity == Severity::kAlarm);
+}
+
 TEST(SafetyView, WritesTheTextsAndTheSpeedIntoThePagesJson) {
   DisplayState s;
   p::SafetyStatus st;

@@ -148,7 +148,12 @@ TEST_GROUP(MotionClient) {
   hw::MotionClient client;
 
   void setup() override {
-    s = start_sim();
+    // The channel is under test here, not the controller's heartbeat watchdog (its own tests):
+    // a safety thread descheduled past 8 ms on a loaded machine tripped it and held the pick job
+    // for good (fresh-clone run of 2026-12-25, beside two helpers' builds).
+    sim::KukaSimConfig config;
+    config.controller.heartbeat_timeout_s = 0.5;
+    s = start_sim("", config);
     hw::ModbusLinkConfig c;
     c.port = static_cast<std::uint16_t>(s->modbus_port());
     link = std::make_unique<hw::ModbusLink>(c);

@@ -5,13 +5,22 @@ find_package(nlohmann_json REQUIRED)
 # (a port race, CP1 without a reference before the first pick, kuka_sim's path-step hang) are
 # fixed (docs/operation.md, "Status"). All four run since CP1 sees the whole bin.
 option(HC_CELL_SCENARIO_TESTS "Register the end-to-end cell scenario tests" ON)
-if(HC_CELL_SCENARIO_TESTS AND TARGET sim_world AND TARGET verify_safety AND TARGET planner_host)
-  hc_add_suite(NAME cell_scenario_tests
-    SOURCES test_cell_scenarios.cpp cell_run.cpp
-    LIBS hc_display_test_net nlohmann_json::nlohmann_json
+
+# hc_cell_run_suite(NAME SOURCE [LIBS...]): a suite that runs the whole cell (cell_run.cpp).
+function(hc_cell_run_suite name source)
+  hc_add_suite(NAME ${name}
+    SOURCES ${source} cell_run.cpp
+    LIBS ${ARGN} hc_display_test_net nlohmann_json::nlohmann_json
     LABELS integration TIMEOUT 900 NO_LEAK_CHECK)
-  target_include_directories(cell_scenario_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/display)
-  target_compile_definitions(cell_scenario_tests PRIVATE HC_SOURCE_DIR="${hybridcell_SOURCE_DIR}"
-                                                         HC_BUILD_DIR="${CMAKE_BINARY_DIR}")
-  add_dependencies(cell_scenario_tests planner_host sim_world verify_safety kuka_sim safety_mcu)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/display)
+  target_compile_definitions(${name} PRIVATE HC_SOURCE_DIR="${hybridcell_SOURCE_DIR}"
+                                             HC_BUILD_DIR="${CMAKE_BINARY_DIR}")
+  add_dependencies(${name} planner_host sim_world verify_safety kuka_sim safety_mcu)
+endfunction()
+
+if(HC_CELL_SCENARIO_TESTS AND TARGET sim_world AND TARGET verify_safety AND TARGET planner_host)
+  hc_cell_run_suite(cell_scenario_tests test_cell_scenarios.cpp)
+  # Issue 22, part 3: the hardware configuration end to end, every human confirmation a tap on
+  # the display in headless Chromium (test_hw_path.cpp); one complete assembly, 5-8 min on 2 cores.
+  hc_cell_run_suite(hw_path_display_confirmations test_hw_path.cpp hc_display_test_browser)
 endif()

@@ -69,24 +69,43 @@ void watch_display(int port, const std::atomic<bool>& stop, std::vector<std::str
 }  // namespace
 
 std::string CellRunResult::describe() const {
-  return "work folder " + dir + "\n--- planner_host\n" + host_out + "\n--- verify_safety\n" + verify_out +
+  return "work folder " + dir +
+         (tick_errors.empty() ? "" : "\n--- on_tick errors\n" + tick_errors) +
+         "\n--- planner_host\n" + host_out + "\n--- verify_safety\n" + verify_out +
          "\n--- replay\n" + replay_out + "\n--- sim_world (tail)\n" +
          world_out.substr(world_out.size() > 3000 ? world_out.size() - 3000 : 0);
 }
 
 CellRunResult run_cell(const std::string& scenario, const std::string& start_after, double run_for_s) {
+  CellRunOptions o;
+  o.scenario = scenario;
+  o.start_after = start_after;
+  o.run_for_s = run_for_s;
+  return run_cell(o);
+}
+
+CellRunResult run_cell(const CellRunOptions& o) {
+  const double run_for_s = o.run_for_s;
   CellRunResult r;
   char tmpl[] = "/tmp/hc_cell_it.XXXXXX";
   r.dir = mkdtemp(tmpl);
   const std::string& d = r.dir;
   // The README's main job itself, one scenario, headless: the tests check what a user runs.
-  std::vector<std::string> args = {kSrc + "/scripts/demo_full_cell.sh", "--build", kBuild, "--scenario",
-                                    scenario, "--headless", "--timeout",
-                                    std::to_string(static_cast<int>(run_for_s)), "--work", d + "/cell"};
-  if (!start_after.empty()) {
+  std::vector<std::string> args = {kSrc + "/scripts/demo_full_cell.sh",
+                                   "--build",
+                                   kBuild,
+                                   "--scenario",
+                                   o.scenario,
+                                   "--headless",
+                                   "--timeout",
+                                   std::to_string(static_cast<int>(run_for_s)),
+                                   "--work",
+                                   d + "/cell"};
+  if (!o.start_after.empty()) {
     args.push_back("--start-after");
-    args.push_back(start_after);
+    args.push_back(o.start_after);
   }
+  if (o.hw_sim) args.push_back("--hw-sim");
   const pid_t demo = spawn_to_file(args, d + "/demo.out");
   std::atomic<bool> stop{false};
   std::vector<std::string> states;
@@ -102,6 +121,14 @@ CellRunResult run_cell(const std::string& scenario, const std::string& start_aft
     if (!watcher.joinable()) {
       if (const int port = display_port(slurp(d + "/demo.out")); port > 0) {
         watcher = std::thread(watch_display, port, std::cref(stop), &states);
+        r.display_port = port;
+      }
+    }
+    if (o.on_tick && r.display_port > 0) {
+      try {  // an escaping exception would leave the demo running and the watcher unjoined
+        o.on_tick(r.display_port, d + "/cell");
+      } catch (const std::exception& e) {
+        r.tick_errors += std::string(e.what()) + "\n";
       }
     }
     sleep_ms(200);

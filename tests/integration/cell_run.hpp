@@ -4,6 +4,7 @@
 // and planner_host --replay on the event log. Test-only.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,8 @@ struct CellRunResult {
   int verify_exit = -1;      // verify_safety's
   int replay_exit = -1;      // planner_host --replay's
   std::string dir;           // work folder (kept for the failure message)
+  int display_port = 0;      // the operator display's HTTP port (0: it never came up)
+  std::string tick_errors;   // what CellRunOptions::on_tick threw, one line each
   std::string host_out;      // planner_host's stdout (timeline + summary)
   std::string verify_out;
   std::string replay_out;
@@ -23,7 +26,18 @@ struct CellRunResult {
   [[nodiscard]] std::string describe() const;  // for failure messages
 };
 
-// scenario: "1".."4"; start_after: a part name or ""; run_for_s: planner_host's --run-for.
+struct CellRunOptions {
+  std::string scenario = "none";  // "1".."4", "all" or "none"
+  std::string start_after;        // a part name or ""
+  double run_for_s = 120;         // the demo's --timeout
+  bool hw_sim = false;            // demo_full_cell.sh --hw-sim: the hardware configuration
+  // Called every 200 ms while the cell runs, once the display is up: its port and the demo's work
+  // folder (WORK/taps lists the simulated worker's due taps with hw_sim). May block briefly.
+  std::function<void(int display_port, const std::string& work)> on_tick;
+};
+
+[[nodiscard]] CellRunResult run_cell(const CellRunOptions& options);
+// scenario: "1".."4"; start_after: a part name or ""; run_for_s: the demo's --timeout.
 [[nodiscard]] CellRunResult run_cell(const std::string& scenario, const std::string& start_after, double run_for_s);
 
 // Decisions (JSON lines of type "decision") of the event log with this kind, in order.

@@ -150,3 +150,93 @@ TEST(ControllerTracking, EachJobEndsAtItsPhasePosture) {
     LONGS_EQUAL(plan.jobs[k].points.size(), back.points.size());
   }
 }
+
+namespace {
+
+// The host's belief in the sequence of the fresh-clone CI run of 2026-12-25: the jobs go out
+// 40 ms before safety_mcu's STOP 2 reaches the controller, which therefore never starts them,
+// and the host, seeing RUN a while longer, ramps its rate model up; no job status comes (none
+// is running). Returns safety_mcu's verdict on the host's windows over 2 s of the hold: the
+// number of cycles at which its plan check refused them.
+int refused_windows_for_an_unstarted_transfer(test::MotionCell& c, const motion::TransferPlan& plan,
+                                              bool limit_to_started_jobs) {
+  sim::ControllerModel ctl(c.robot, sim::ControllerConfig{});
+  ctl.set_joints(c.layout.home_q_rad);
+  safety::StopCommand cmd;
+  cmd.safety_stop_1 = false;
+  cmd.override_pct = 100;
+  cmd.safety_stop_2 = true;  // the STOP that is already on its way
+  double t = 0.0;
+  ctl.on_command(cmd, t);
+  ctl.step(t);
+  for (std::size_t k = 0; k < 2; ++k) {  // the pick stretch
+    const hw::MotionStatus st = ctl.submit(plan.jobs[k]);
+    CHECK_TEXT(st.state == hw::JobState::kQueued, st.message.c_str());
+  }
+  const double sent_end_s = plan.job_end_s[1];
+  double started_end_s = 0.0;  // no job reported running
+  double progress = 0.0, rate = 0.0;
+  double host_clock = 0.0;
+  int refused = 0;
+  safety::PlanInput plan_in;
+  while (t < 2.3) {
+    t += 0.004;
+    ++cmd.heartbeat;
+    ctl.on_command(cmd, t);
+    ctl.step(t);
+    for (const hw::MotionStatus& ev : ctl.take_events()) {
+      if (ev.state == hw::JobState::kRunning)
+        started_end_s = plan.job_end_s[ev.job_id - plan.jobs[0].id];
+    }
+    // The host's loop every 20 ms: RUN as it believes for the first 0.3 s (its first step also
+    // counted 0.16 s of planning), then STOP; its model ramps over controller_ramp_s = 0.25 s.
+    if (t - host_clock >= 0.02) {
+      const double dt = host_clock == 0.0 ? 0.18 : t - host_clock;
+      host_clock = t;
+      const double target = t < 0.3 ? 1.0 : 0.0;
+      rate =
+          target > rate ? std::min(target, rate + dt / 0.25) : std::max(target, rate - dt / 0.25);
+      const double limit = limit_to_started_jobs ? std::min(sent_end_s, started_end_s) : sent_end_s;
+      progress = motion::modelled_progress(progress, rate, dt, limit);
+      motion::PlanWindowConfig w;
+      w.end_s = sent_end_s;
+      const auto now_us = static_cast<std::uint64_t>(t * 1e6);
+      plan_in.present = motion::robot_plan_window(plan.path, progress, now_us, 7, w, &plan_in.plan);
+      plan_in.received_us = now_us;
+    }
+    if (t < 0.3) continue;  // judged over the hold
+    safety::Rollout ro;
+    safety::compute_rollout(c.robot, safety::RolloutConfig{}, ctl.report().robot, plan_in,
+                            static_cast<std::uint64_t>(t * 1e6), &ro);
+    if (ro.plan_verdict != safety::PlanVerdict::kUsed) ++refused;
+  }
+  for (std::size_t j = 0; j < 6; ++j)
+    DOUBLES_EQUAL(c.layout.home_q_rad[j], ctl.report().robot.q[j], 1e-9);
+  return refused;
+}
+
+}  // namespace
+
+TEST(ControllerTracking, AHeldControllerThatNeverStartedTheJobsKeepsTheHostsWindowsValid) {
+  const motion::TransferPlan plan = main_fan(c);
+  const int with_limit = refused_windows_for_an_unstarted_transfer(c, plan, true);
+  const int without = refused_windows_for_an_unstarted_transfer(c, plan, false);
+  std::printf(
+      "\n  unstarted transfer, 2 s held: windows refused in %d of 501 cycles with the limit, "
+      "%d without\n",
+      with_limit, without);
+  LONGS_EQUAL(0, with_limit);
+  // The same host without the limit believed the robot under way and safety_mcu refused its
+  // windows for the whole hold (the deadlock CI saw): the check above can fail.
+  CHECK(without > 400);
+}
+
+TEST(ControllerTracking, TheModelledProgressStopsAtItsLimitAndNeverGoesBack) {
+  DOUBLES_EQUAL(0.5, motion::modelled_progress(0.4, 1.0, 0.1, 2.0), 1e-12);
+  DOUBLES_EQUAL(0.45, motion::modelled_progress(0.4, 1.0, 0.1, 0.45), 1e-12);
+  DOUBLES_EQUAL(0.4, motion::modelled_progress(0.4, 1.0, 0.1, 0.0),
+                1e-12);  // beyond the limit: held
+  DOUBLES_EQUAL(0.4, motion::modelled_progress(0.4, -1.0, 0.1, 2.0), 1e-12);
+  DOUBLES_EQUAL(0.4, motion::modelled_progress(0.4, NAN, 0.1, 2.0), 1e-12);
+  DOUBLES_EQUAL(0.4, motion::modelled_progress(0.4, 1.0, INFINITY, 2.0), 1e-12);
+}

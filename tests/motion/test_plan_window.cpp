@@ -171,6 +171,38 @@ TEST(PlanWindow, AWindowThatReachesThePathsEndClosesWithAnExplicitHold) {
   }
 }
 
+TEST(PlanWindow, AWindowEndsWithAHoldWhereTheControllersLastJobEnds) {
+  // Jobs sent up to path time 1.5 s: the controller cannot drive past it, so the window closes
+  // there with the explicit hold, and a robot waiting there gets the hold alone.
+  protocol::RobotPlan plan;
+  motion::PlanWindowConfig c;
+  c.end_s = 1.5;
+  CHECK(motion::robot_plan_window(p, 1.2, now_us, 5, c, &plan));
+  JointArray at_end{};
+  CHECK(p.sample(1.5, &at_end));
+  const protocol::Waypoint& last = plan.waypoints[plan.waypoint_count - 1];
+  const protocol::Waypoint& end = plan.waypoints[plan.waypoint_count - 2];
+  LONGS_EQUAL(static_cast<long>(motion::kFinalHoldS * 1e6), last.t_offset_us - end.t_offset_us);
+  for (std::size_t j = 0; j < 6; ++j) {
+    DOUBLES_EQUAL(at_end[j], end.q[j], 1e-6);
+    DOUBLES_EQUAL(at_end[j], last.q[j], 1e-6);
+  }
+  CHECK(motion::robot_plan_window(p, 1.5, now_us, 5, c, &plan));
+  LONGS_EQUAL(2, plan.waypoint_count);
+  for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(at_end[j], plan.waypoints[1].q[j], 1e-6);
+  // Before any job is sent (end 0) the robot holds the path's start.
+  c.end_s = 0.0;
+  CHECK(motion::robot_plan_window(p, 0.0, now_us, 5, c, &plan));
+  LONGS_EQUAL(2, plan.waypoint_count);
+  for (std::size_t j = 0; j < 6; ++j) DOUBLES_EQUAL(p.q.front()[j], plan.waypoints[0].q[j], 1e-6);
+  // An end past the path's is the path's own.
+  c.end_s = p.duration_s() + 10.0;
+  CHECK(motion::robot_plan_window(p, p.duration_s() + 3.0, now_us, 5, c, &plan));
+  LONGS_EQUAL(2, plan.waypoint_count);
+  c.end_s = NAN;
+  CHECK_FALSE(motion::robot_plan_window(p, 1.0, now_us, 5, c, &plan));
+}
+
 TEST(PlanWindow, AnEmptyPathOrNonFiniteProgressGivesNoPlan) {
   protocol::RobotPlan plan;
   CHECK_FALSE(motion::robot_plan_window(motion::TimedPath{}, 0.0, now_us, 3, {}, &plan));

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdio>
 
 #include "hybridcell/parts/control_points.hpp"
 #include "hybridcell/parts/identify.hpp"
@@ -335,4 +336,82 @@ TEST(Identify, TheSilhouetteCheckKeepsEachPartOfTheAssemblyUnflagged) {
     CHECK_FALSE(id.ranking.front().silhouette_flag);
     CHECK(id.ranking.front().silhouette_coverage > 0.9);
   }
+}
+
+// Issue 24: the global stage's seeds and the pose verdict.
+TEST_GROUP(PoseVerdict) {
+  test::TableScene scene;
+  TriangleMesh bracket = test::bracket();
+  PartModel model = make_part_model("BRACKET", bracket, 6000, Symmetry{});
+  Similarity truth = rest_on_table(bracket, Eigen::Matrix3d::Identity(), 2.5, {0, 0}, 0);
+  Points cluster;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  void setup() override {
+    const auto scan = scene.scan({{&bracket, truth}}, 0.8, 1.3, 24);
+    cluster = test::points_with_label(scan, 1);
+    origin = scan.sensor_origin;
+  }
+  [[nodiscard]] bool near_truth(const Similarity& part_to_scan, double deg, double m) const {
+    return rotation_error_rad(part_to_scan.rotation, truth.rotation, Symmetry{}) <
+               deg * M_PI / 180.0 &&
+           translation_error_m(part_to_scan, truth, Symmetry{}) < m;
+  }
+};
+
+TEST(PoseVerdict, ASeedAtTheTruePoseIsFoundWhereTheOnlyOtherStartMissesIt) {
+  IdentifyConfig cfg;
+  cfg.weopa.max_restarts = 1;  // one start only: the seed when given, else the centroid match
+  const Identification unseeded = identify_cluster(cluster, origin, {model}, cfg);
+  CHECK_FALSE(near_truth(unseeded.ranking.front().pose, 5, 0.01));
+  const Identification seeded =
+      identify_cluster(cluster, origin, {model}, cfg, {{truth.inverse()}});
+  CHECK(near_truth(seeded.ranking.front().pose, 2, 0.005));
+  CHECK(seeded.known);
+}
+
+TEST(PoseVerdict, APoseTurnedUpsideDownIsCorrectedByTheHalfTurnProbe) {
+  double var = 0;
+  const std::vector<double> w = noise_weights(cluster, origin, KinectNoiseModel{}, &var);
+  WeopaConfig rigid;
+  rigid.estimate_scale = false;
+  // The true scan -> model map, turned half about the model's first principal axis.
+  const Similarity t = truth.inverse();
+  const Eigen::Matrix3d r(Eigen::AngleAxisd(M_PI, model.cloud.axes.col(0)));
+  Similarity flipped = t;
+  flipped.rotation = r * t.rotation;
+  flipped.translation = r * (t.translation - model.cloud.centroid) + model.cloud.centroid;
+  // The flipped pose as a fit result (its error, no steps), as the refinement would hand it over.
+  WeopaConfig score = rigid;
+  score.max_iterations = 0;
+  const WeopaResult fit = fit_weopa(cluster, w, model.cloud.tree, flipped, score);
+  CHECK_FALSE(near_truth(fit.transform.inverse(), 5, 0.01));
+  const FlipProbe probe = flip_probe(cluster, w, model, fit, rigid);
+  CHECK(probe.corrected);
+  const Similarity best = probe.best.transform.inverse();
+  std::printf("half-turn probe: %.2f deg, %.1f mm from the truth\n",
+              rotation_error_rad(best.rotation, truth.rotation, Symmetry{}) * 180 / M_PI,
+              translation_error_m(best, truth, Symmetry{}) * 1e3);
+  CHECK(near_truth(best, 5, 0.01));
+  CHECK(probe.alternative_mse_m2 > 2 * probe.best.mse_m2);  // the bracket's view pins its pose
+}
+
+TEST(PoseVerdict, ABoxWhoseHalfTurnFitsAsWellIsUncertainWithBothErrorsInTheReason) {
+  // A plain box with no stated symmetry: every half turn about its axes fits equally, so no scan
+  // can pin its pose and "known" would be a coin toss at control point 2.
+  const TriangleMesh box = make_box({0.08, 0.05, 0.03});
+  const Similarity pose = rest_on_table(box, Eigen::Matrix3d::Identity(), 0.7, {0, 0}, 0);
+  const auto scan = scene.scan({{&box, pose}}, 0.8, 0.9, 25);
+  const std::vector<PartModel> models = {make_part_model("BOX", box, 6000, Symmetry{})};
+  IdentifyConfig cfg;
+  cfg.min_pose_margin = 0.10;
+  const Identification id =
+      identify_cluster(test::points_with_label(scan, 1), scan.sensor_origin, models, cfg);
+  CHECK_FALSE(id.known);
+  CHECK(id.pose_ambiguous);
+  STRCMP_EQUAL("BOX", id.part.c_str());
+  CHECK(id.pose_margin < cfg.min_pose_margin);
+  CHECK_TEXT(id.reason.find("ambiguous") != std::string::npos, id.reason.c_str());
+  // The verdict is the probe's: without it the same fit is accepted as known.
+  cfg.min_pose_margin = -1;
+  CHECK(identify_cluster(test::points_with_label(scan, 1), scan.sensor_origin, models, cfg).known);
 }

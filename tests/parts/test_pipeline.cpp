@@ -3,10 +3,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "hybridcell/parts/baselines.hpp"
+#include "hybridcell/parts/feature_baseline.hpp"
+#include "hybridcell/parts/feature_seeds.hpp"
 #include "hybridcell/parts/kdtree.hpp"
 #include "hybridcell/parts/mesh.hpp"
 #include "hybridcell/parts/part_set.hpp"
@@ -84,7 +87,100 @@ TEST(Baselines, IcpAndGicpIdentifyAnEasyPart) {
   }
 }
 
+// The general set's baseline registers from FPFH matches alone (no principled start): the
+// general set's lever, turned 150 degrees about the vertical, against itself and the flange.
+TEST(Baselines, TheFeatureBaselineRanksAnUntunedPartFirstFromFeatures) {
+  test::TableScene scene;
+  const std::string dir = std::string(HC_SOURCE_DIR) + "/data/parts_general/meshes/";
+  const PartSet set = load_mesh_list({dir + "flange.stl", dir + "lever.stl"}, 0.001);
+  CHECK_TEXT(set.ok(), set.error.c_str());
+  const std::vector<PartModel> models = {
+      make_part_model("FLANGE", set.parts[0].mesh, 6000, Symmetry{}),
+      make_part_model("LEVER", set.parts[1].mesh, 6000, Symmetry{})};
+  const Similarity truth =
+      rest_on_table(set.parts[1].mesh, Eigen::Matrix3d::Identity(), 2.6, {0, 0}, 0);
+  const auto scan = scene.scan({{&set.parts[1].mesh, truth}}, 0.8, 1.0, 4);
+  const FeatureBaseline id(models, {&set.parts[0].mesh, &set.parts[1].mesh},
+                           FeatureBaselineConfig{});
+  const Identification r =
+      id.identify(test::points_with_label(scan, 1), scan.sensor_origin, KinectNoiseModel{});
+  // The right part ranks first by far; whether the pose is also right is what the benchmark
+  // measures (RANSAC over FPFH matches often lands 35-180 degrees off on this flat lever).
+  CHECK_EQUAL(2U, r.ranking.size());
+  STRCMP_EQUAL("LEVER", r.ranking.front().name.c_str());
+  CHECK(r.ranking[1].mse_m2 > 5 * r.ranking.front().mse_m2);
+  CHECK_FALSE(
+      id.identify(Points(5, Eigen::Vector3d::Zero()), scan.sensor_origin, KinectNoiseModel{})
+          .known);
+}
+
+TEST(Baselines, TheFpfhGlobalStageSeedsEveryCandidateWithoutSpoilingTheAnswer) {
+  test::TableScene scene;
+  const std::vector<TriangleMesh> meshes = {test::bladed_disc(0.06, 12, 0.03), test::bracket()};
+  const std::vector<PartModel> models = {make_part_model("DISC", meshes[0], 6000, test::cyclic(12)),
+                                         make_part_model("BRACKET", meshes[1], 6000, Symmetry{})};
+  const Similarity truth = rest_on_table(meshes[1], Eigen::Matrix3d::Identity(), 2.2, {0, 0}, 0);
+  const auto scan = scene.scan({{&meshes[1], truth}}, 0.8, 0.7, 26);
+  const Points cluster = test::points_with_label(scan, 1);
+  const FeatureSeeder seeder(models, {&meshes[0], &meshes[1]}, FeatureSeedConfig{});
+  const std::vector<FeatureHypothesis> h = seeder.hypotheses(cluster, scan.sensor_origin);
+  CHECK_EQUAL(2U, h.size());
+  CHECK(h[1].found);
+  // RANSAC's hypothesis is only a start (on this bracket it lands tens of degrees off); printed.
+  const Similarity seeded = h[1].scan_to_model.inverse();
+  std::printf("FPFH hypothesis: %.1f deg, %.1f mm from the truth, %.2f inliers\n",
+              rotation_error_rad(seeded.rotation, truth.rotation, Symmetry{}) * 180 / M_PI,
+              translation_error_m(seeded, truth, Symmetry{}) * 1e3, h[1].inlier_fraction);
+  CHECK(h[1].inlier_fraction >= FeatureSeedConfig{}.inlier_fraction);
+  // WEOPA refines the seed: the answer is the bracket at its pose.
+  const Identification id = identify_cluster(cluster, scan.sensor_origin, models, IdentifyConfig{},
+                                             seeder.seeds(cluster, scan.sensor_origin));
+  CHECK(id.known);
+  STRCMP_EQUAL("BRACKET", id.part.c_str());
+  CHECK(rotation_error_rad(id.ranking.front().pose.rotation, truth.rotation, Symmetry{}) <
+        2 * M_PI / 180);
+  // Too few points for descriptors: no hypothesis, never an exception.
+  for (const FeatureHypothesis& x :
+       seeder.hypotheses(Points(5, Eigen::Vector3d::Zero()), scan.sensor_origin))
+    CHECK_FALSE(x.found);
+}
+
 TEST_GROUP(Files){};
+
+// data/parts_general (bench_registration --general-trials): every mesh loads, is 5-25 cm, and
+// each look-alike differs from its part as set.json says (0.9x size, mirror image, cut shorter).
+TEST(Files, TheGeneralPartSetHoldsItsPartsAndLookAlikes) {
+  const std::string dir = std::string(HC_SOURCE_DIR) + "/data/parts_general/";
+  std::ifstream in(dir + "set.json");
+  CHECK(in.good());
+  const nlohmann::json set = nlohmann::json::parse(in);
+  std::map<std::string, Box> boxes;
+  int report = 0, tune = 0;
+  for (const auto& p : set["parts"]) {
+    TriangleMesh mesh;
+    std::string error;
+    CHECK_TEXT(hybridcell::model::load_mesh(dir + p["mesh"].get<std::string>(),
+                                            set["units_to_m"].get<double>(), &mesh, &error),
+               error.c_str());
+    const Box box = bounding_box(mesh.vertices);
+    const double largest = box.size().maxCoeff();
+    CHECK_TEXT(largest >= 0.05 && largest <= 0.25, p["name"].get<std::string>().c_str());
+    boxes[p["name"].get<std::string>()] = box;
+    (p["half"] == "report" ? report : tune) += 1;
+  }
+  CHECK(report >= 6 && tune >= 6);
+  for (const auto& p : set["parts"]) {
+    if (!p.contains("lookalike_of")) continue;
+    const Eigen::Vector3d a = boxes[p["name"].get<std::string>()].size(),
+                          b = boxes[p["lookalike_of"].get<std::string>()].size();
+    const std::string change = p["change"].get<std::string>();
+    if (change == "scale 0.9") CHECK(a.isApprox(0.9 * b, 1e-3));
+    if (change == "mirror") CHECK(a.isApprox(b, 1e-3));
+    Eigen::Index longest = 0;
+    b.maxCoeff(&longest);
+    if (change.rfind("cut", 0) == 0) DOUBLES_EQUAL(0.88 * b[longest], a[longest], 0.003);
+  }
+}
 
 // The manifest's and the meshes' own error values are tested with the loader (tests/model).
 TEST(Files, BadScansGiveErrorsThatNameTheFile) {

@@ -8,6 +8,11 @@ hc_add_suite(NAME planning_jet_engine_test SOURCES jet_engine_test.cpp instructi
              LIBS hc_planning LABELS integration NO_LEAK_CHECK TIMEOUT 300)
 hc_add_suite(NAME planning_synthetic_test SOURCES synthetic_test.cpp gravity_test.cpp
              LIBS hc_planning LABELS integration NO_LEAK_CHECK TIMEOUT 300)
+# The alpha 1.5 puzzle with the default removal settings (issue 23; about 10-40 s loaded).
+hc_add_suite(NAME planning_puzzle_test SOURCES puzzle_test.cpp
+             LIBS hc_planning LABELS integration NO_LEAK_CHECK TIMEOUT 150)
+target_compile_definitions(planning_puzzle_test PRIVATE
+                           HC_PUZZLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../data/puzzles")
 foreach(t planning_model_test planning_jet_engine_test)
   target_compile_definitions(${t} PRIVATE HC_JET_ENGINE_DIR="${HC_JET_ENGINE_DIR}")
 endforeach()

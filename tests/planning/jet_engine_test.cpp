@@ -119,6 +119,9 @@ TEST(JetEnginePlan, AnExhaustedBudgetLeavesPartsUnknownNotInfeasible) {
   CHECK(r.status == PlanStatus::kUnknown);
   CHECK(r.before.empty());
   LONGS_EQUAL(10, r.unknown.size());
+  // The message names the budget that ran out (issue 23), never "infeasible".
+  STRCMP_CONTAINS("(planning.time_budget_s)", r.message.c_str());
+  CHECK(r.message.find("infeasible") == std::string::npos);
 }
 
 TEST_GROUP(JetEngineOracle){};

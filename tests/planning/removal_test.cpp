@@ -139,6 +139,80 @@ TEST(Removal, ASealedBoxGivesUnknownNeverInfeasible) {
   CHECK(r.outcome == RemovalOutcome::kUnknown);
   CHECK(r.path.empty());
   CHECK_TEXT(r.note.find("found no path") != std::string::npos, r.note.c_str());
+  // Issue 23: the note names the budget that ran out, and never calls the part infeasible.
+  STRCMP_CONTAINS("budget of 0.2 s (planning.test_budget_s", r.note.c_str());
+  CHECK(r.note.find("infeasible") == std::string::npos);
+}
+
+TEST(Removal, TheMotionPlannerReportsProgressWhileItSearches) {
+  Mesh sealed = cup_with_corner_hole();
+  sealed.append(
+      box(0.04, 0.04, 0.065, 0.02, 0.02, 0.005));  // plug the hole: it searches to the end
+  Scene s(sealed, box(0, 0, 0.01, 0.01, 0.01, 0.01));
+  RemovalConfig c;
+  c.test_budget_s = 0.6;
+  std::vector<RemovalProgress> seen;
+  c.progress = [&](const RemovalProgress& p) { seen.push_back(p); };
+  const RemovalResult r = rrt_removal(*s.scene, {1}, {0}, c);
+  CHECK(r.outcome == RemovalOutcome::kUnknown);
+  // Progress comes after every round of slices: a 0.6 s search reports several times, and the
+  // trees grow between reports.
+  CHECK(seen.size() >= 3);
+  CHECK(seen.back().states > seen.front().states);
+  for (const RemovalProgress& p : seen) DOUBLES_EQUAL(0.6, p.budget_s, 1e-12);
+}
+
+TEST(Removal, AResumedSearchContinuesItsTreesInsteadOfStartingAgain) {
+  Mesh sealed = cup_with_corner_hole();
+  sealed.append(box(0.04, 0.04, 0.065, 0.02, 0.02, 0.005));
+  Scene s(sealed, box(0, 0, 0.01, 0.01, 0.01, 0.01));
+  RemovalConfig c;
+  long states = 0;
+  c.progress = [&](const RemovalProgress& p) { states = p.states; };
+  RemovalSearch search(*s.scene, {1}, {0}, c);
+  const RemovalResult first = search.run(0.2);
+  CHECK(first.outcome == RemovalOutcome::kUnknown);
+  const long after_first = states;
+  const RemovalResult second = search.run(0.2);
+  CHECK(second.outcome == RemovalOutcome::kUnknown);
+  CHECK(states > after_first);                      // the trees grew on, from where they were
+  CHECK(second.search_s >= first.search_s + 0.15);  // time searched accumulates
+  STRCMP_CONTAINS("budget of 0.4 s", second.note.c_str());
+}
+
+TEST(Removal, AMotionPlannedPathIsSimplifiedAndReplaysFree) {
+  Scene s(cup_with_corner_hole(), box(0, 0, 0.01, 0.01, 0.01, 0.01));
+  RemovalConfig c;
+  c.test_budget_s = 10.0;
+  seed_motion_planner(3);
+  const RemovalResult r = rrt_removal(*s.scene, {1}, {0}, c);
+  CHECK_TEXT(r.outcome == RemovalOutcome::kRemovable, r.note.c_str());
+  CHECK(r.raw_waypoints >= 2);
+  CHECK(r.path.size() <= r.raw_waypoints);
+  CHECK(r.search_s > 0.0);
+  CHECK(path_is_free(*s.scene, {1}, r.path, {0}, c.step_m));
+  // Up, across under the lid, out through the hole: a few waypoints after shortcutting, not a
+  // random walk (the raw RRT-Connect path has tens on this cup).
+  CHECK_TEXT(r.path.size() <= 8, std::to_string(r.path.size()).c_str());
+}
+
+// The SE(3) search's metric and check spacing are in metres of travel of the part's farthest
+// point, so the same problem scaled from metres to millimetres-sized parts behaves alike: here
+// the cup scaled down 10x (a 2 mm cube, 0.2 mm step) is solved as the full-size one is.
+TEST(Removal, ThePlannerSolvesTheSameCupAtATenthOfTheSize) {
+  const auto scaled = [](Mesh m) {
+    for (Eigen::Vector3d& v : m.vertices) v *= 0.1;
+    return m;
+  };
+  Scene s(scaled(cup_with_corner_hole()), scaled(box(0, 0, 0.01, 0.01, 0.01, 0.01)), 0.00005);
+  RemovalConfig c;
+  c.step_m = 0.0002;
+  c.margin_m = 0.002;
+  c.test_budget_s = 10.0;
+  seed_motion_planner(3);
+  const RemovalResult r = rrt_removal(*s.scene, {1}, {0}, c);
+  CHECK_TEXT(r.outcome == RemovalOutcome::kRemovable, r.note.c_str());
+  CHECK(path_is_free(*s.scene, {1}, r.path, {0}, c.step_m));
 }
 
 TEST(Removal, APartThatStartsInsideItsNeighbourIsReportedNotPlanned) {

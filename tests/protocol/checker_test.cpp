@@ -197,6 +197,14 @@ TEST(Checker, RejectsInfiniteAndAbsurdRadii) {
   CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kOutOfRange);
 }
 
+TEST(Checker, AcceptsATrackingUncertaintyUpToHalfAMetreAndRejectsMore) {
+  HumanSpheres m = spheres(1, 3);
+  m.tracking_uncertainty_mm = kMaxTrackingUncertaintyMm;
+  CHECK(feed(ch.frame(m, kT0), kT0) == Verdict::kAccept);
+  m.tracking_uncertainty_mm = kMaxTrackingUncertaintyMm + 1;
+  CHECK(feed(ch.frame(m, kT0 + 10), kT0 + 10) == Verdict::kOutOfRange);
+}
+
 TEST(Checker, RejectsASphereOutsideTheCell) {
   HumanSpheres m = spheres(1, 3);
   m.humans[0].spheres[2].x = 25.0F;

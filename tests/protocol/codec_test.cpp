@@ -22,7 +22,9 @@ std::vector<std::uint8_t> encoded(const Payload& p, const Key& key = Key{}) {
 }
 
 bool same(const HumanSpheres& a, const HumanSpheres& b) {
-  if (a.capture_time_us != b.capture_time_us || a.human_count != b.human_count) return false;
+  if (a.capture_time_us != b.capture_time_us || a.human_count != b.human_count ||
+      a.tracking_uncertainty_mm != b.tracking_uncertainty_mm)
+    return false;
   for (std::size_t h = 0; h < a.human_count; ++h) {
     const Human& x = a.humans[h];
     const Human& y = b.humans[h];
@@ -82,6 +84,18 @@ TEST(Codec, HumanSpheresRoundTripEmptyTypicalAndFull) {
   check_spheres_round_trip(0, 0, Key{});
   check_spheres_round_trip(2, 21, Key{});
   check_spheres_round_trip(4, 32, Key{});
+}
+
+TEST(Codec, TheTrackingUncertaintyTravelsInBytesNineAndTenOfTheSpheresPayload) {
+  HumanSpheres m = spheres(1, 2);
+  m.tracking_uncertainty_mm = 0x1234;
+  const auto buf = encoded(m);
+  LONGS_EQUAL(0x34, buf[kHeaderSize + 9]);  // little-endian, docs/protocol.md
+  LONGS_EQUAL(0x12, buf[kHeaderSize + 10]);
+  LONGS_EQUAL(0, buf[kHeaderSize + 11]);
+  Frame f;
+  CHECK(decode(buf, Key{}, &f) == DecodeStatus::kOk);
+  LONGS_EQUAL(0x1234, std::get<HumanSpheres>(f.payload).tracking_uncertainty_mm);
 }
 
 TEST(Codec, HumanSpheresRoundTripWithHmacTag) {
@@ -287,7 +301,7 @@ TEST(Codec, EveryNonZeroReservedPayloadByteIsMalformed) {
     std::size_t first, count;  // reserved bytes, offsets within the payload
   };
   const Case cases[] = {
-      {Heartbeat{}, 9, 3}, {spheres(1, 2), 9, 3}, {plan(6, 2), 15, 1}, {status(), 2, 2}};
+      {Heartbeat{}, 9, 3}, {spheres(1, 2), 11, 1}, {plan(6, 2), 15, 1}, {status(), 2, 2}};
   for (const Case& c : cases) {
     for (std::size_t i = c.first; i < c.first + c.count; ++i) {
       auto buf = encoded(c.payload);

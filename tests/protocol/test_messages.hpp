@@ -11,6 +11,7 @@ inline HumanSpheres spheres(int humans, int per_human) {
   HumanSpheres m;
   m.capture_time_us = 123'456'789;
   m.human_count = static_cast<std::uint8_t>(humans);
+  m.tracking_uncertainty_mm = 42;  // a tracker that reports its own error (docs/protocol.md)
   for (int h = 0; h < humans; ++h) {
     Human& hu = m.humans[static_cast<std::size_t>(h)];
     hu.id = static_cast<std::uint16_t>(7 + h);

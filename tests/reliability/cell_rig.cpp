@@ -182,6 +182,14 @@ std::vector<std::uint64_t> CellRig::overruns() const {
   return out;
 }
 
+std::vector<std::uint64_t> CellRig::robot_late_cycles() const {
+  std::vector<std::uint64_t> out;
+  for (const std::string& l : lines_of(dir_ + "/kuka_sim.log")) {
+    if (l.find("event=late ") != std::string::npos) out.push_back(field_u64(l, "mono_us"));
+  }
+  return out;
+}
+
 bool overrun_within(const std::vector<std::uint64_t>& overruns, std::uint64_t from_us,
                     std::uint64_t to_us) {
   for (const std::uint64_t t : overruns) {
@@ -213,6 +221,7 @@ std::vector<Delivery> CellRig::deliveries() const {
     d.seq = static_cast<unsigned>(field_u64(l, "seq"));
     d.ts_us = field_u64(l, "ts_us");
     d.len = field_u64(l, "len");
+    d.bit = field_u64(l, "bit");
     out.push_back(d);
   }
   return out;

@@ -51,6 +51,7 @@ struct Delivery {  // one line of udp_impair's trace
   unsigned type = 0, seq = 0;
   std::uint64_t ts_us = 0;  // the frame's send timestamp (the host's CLOCK_MONOTONIC)
   std::size_t len = 0;
+  std::size_t bit = 0;  // the bit a corruption flipped (udp_impair's trace), if corrupted
 };
 
 struct Toggle {
@@ -115,6 +116,9 @@ class CellRig {
   // Cycles that safety_mcu itself logged as overruns (woke or finished after the next deadline):
   // the machine, not the fault, delayed the loop there. CLOCK_MONOTONIC µs of the late wake.
   std::vector<std::uint64_t> overruns() const;
+  // Cycles of kuka_sim that woke more than a controller cycle late (its "event=late" lines):
+  // CLOCK_MONOTONIC µs of the late wake-up.
+  std::vector<std::uint64_t> robot_late_cycles() const;
   std::vector<RobotEvent> robot() const;
   std::vector<Delivery> deliveries() const;
   std::vector<Toggle> toggles() const;

@@ -122,6 +122,11 @@ double stall_allowance_ms(const CellRig& rig, std::uint64_t from_us, std::uint64
   return overrun_within(rig.overruns(), from_us, to_us) ? kStallBudgetMs : 0.0;
 }
 
+double robot_stall_allowance_ms(const CellRig& rig, std::uint64_t from_us, std::uint64_t to_us) {
+  if (overrun_within(rig.robot_late_cycles(), from_us, to_us)) return kStallBudgetMs;
+  return stall_allowance_ms(rig, from_us, to_us);
+}
+
 RowResult run_row(CellRig& rig, const RowPlan& plan) {
   RowResult r;
   for (int attempt = 0; attempt < plan.repeats + plan.extra_attempts && r.done < plan.repeats; ++attempt) {

@@ -89,6 +89,11 @@ Sample stall_sample(const CellRig& rig, const Attempt& a, int pause_ms = 0);
 // in-budget stall may add to a reaction.
 double stall_allowance_ms(const CellRig& rig, std::uint64_t from_us, std::uint64_t to_us);
 
+// The same for a reaction that runs through kuka_sim as well: kStallBudgetMs also when kuka_sim
+// logged a late cycle in [from_us, to_us] (the simulated controller's cycle, delayed by the
+// shared machine, is part of the chain a fault travels; a real controller's is not delayed).
+double robot_stall_allowance_ms(const CellRig& rig, std::uint64_t from_us, std::uint64_t to_us);
+
 struct RowPlan {
   int repeats = 3;           // measured samples wanted
   int extra_attempts = 3;    // attempts beyond `repeats`, only after stall outcomes

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cell_rig.hpp"
+#include "hybridcell/protocol/frame.hpp"
 #include "hybridcell/protocol/messages.hpp"
 #include "process_util.hpp"
 #include "row_checks.hpp"
@@ -41,7 +42,14 @@ bool relay_was_late(const CellRig& rig, std::uint64_t from_us, std::uint64_t to_
 }
 
 bool late_frame(const Delivery& d) { return late(d); }
-bool corrupted(const Delivery& d) { return d.corrupted; }
+// The rig's frames all carry an HMAC tag (a key is configured): a flip inside the tag passes the
+// CRC, which covers only what precedes it, and fails the HMAC, which docs/protocol.md names
+// `forged`, a frame anybody can send, dropped and never held against the host. Only a flip before
+// the tag is a `corrupt` frame (seen in CI: one flip in a tag, and the FAULT came on the third
+// corrupted frame, which this test had judged against the second).
+bool corrupted(const Delivery& d) {
+  return d.corrupted && d.bit / 8 < d.len - std::min(d.len, protocol::kTagSize);
+}
 bool truncated(const Delivery& d) { return d.truncated; }
 
 std::uint64_t window_on(const CellRig& rig, std::uint64_t since_us, std::uint64_t* last_forward) {

@@ -215,7 +215,9 @@ TEST(HostFaults, FrozenKinectsMakeTheWorkerImplausibleAndStopWithinTheRepeatBoun
       constexpr std::uint32_t kWatchdogOnly =
           protocol::kReasonHumanDataStale | protocol::kReasonHoldTime;
       CHECK_TRUE_TEXT((e.reasons & ~kWatchdogOnly) == 0,
-                      "STOP, neither for an implausible track nor for stale data");
+                      ("STOP, neither for an implausible track nor for stale data: reasons " +
+                       std::to_string(e.reasons))
+                          .c_str());
       CHECK_TRUE_TEXT(rig.robot_stop_after(a.t0_us).t_us != 0,
                       "a watchdog STOP, but kuka_sim logged no stop");
       std::printf(

@@ -73,8 +73,9 @@ void robot_row(const RobotRow& r) {
     s.ms = static_cast<double>(e.t_us - a.t0_us) / 1000.0;
     s.robot_ms = static_cast<double>(stop.t_us - a.t0_us) / 1000.0;
     s.pause_ms = r.ms > 0 && std::string(r.kind) != "slow" ? static_cast<int>(r.ms) : 50;
-    // An in-budget stall of safety_mcu itself may delay its reading of the fault.
-    s.allowance_ms = stall_allowance_ms(rig, a.t0_us, e.t_us);
+    // An in-budget stall of safety_mcu, or a late cycle of kuka_sim (which shows the fault and
+    // brakes), may delay the reaction.
+    s.allowance_ms = robot_stall_allowance_ms(rig, a.t0_us, stop.t_us);
     return s;
   };
   check_row(r.row, "fault injected -> safety_mcu FAULT", run_row(rig, plan), r.mcu_bound,

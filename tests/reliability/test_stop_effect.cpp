@@ -68,6 +68,14 @@ constexpr double kNoAckBoundMs =
 // Outside the envelope: by its end at the latest, T_r + T_b after the monitoring began (every
 // speed above the tolerance fails there), detected within a cycle.
 constexpr double kEnvelopeBoundMs = kCycleMs + 1000 * (kReactionS + kBrakingS) + kCycleMs;
+// The monitor builds its envelope from the judged speed at the STOP, the larger of the reported
+// qd and the finite difference of q, and that difference may exceed the true speed by up to
+// speed_mismatch_rad_s (0.15 rad/s) without a mismatch FAULT (robot_checks.hpp). A faster
+// judged v0 lengthens T_b by 0.15 / 650 deg/s^2 = 13 ms. A FAULT for leaving the envelope is
+// therefore due by this (seen in CI: slow_brake faulted after 428.0 ms against 415.6 ms).
+constexpr double kSpeedMismatchRadS = 0.15;
+constexpr double kEnvelopeFaultBoundMs =
+    kEnvelopeBoundMs + 1000 * kSpeedMismatchRadS / (650 * kDeg);
 // Speed mismatch: the request waits for the motion thread's poll, shows in the next controller
 // cycle, is read in the next safety cycle, and faults after speed_mismatch_cycles such reads.
 // freeze_state: the first frozen state can still pass (q moved within the window), one more.
@@ -393,13 +401,13 @@ TEST(StopEffect, AControllerIgnoringStop2FaultsWithinTheReactionTimeAndTheHardwi
 }
 
 TEST(StopEffect, AControllerThatDoesNotBrakeFaultsOutsideTheEnvelopeAndTheHardwiredStopHaltsIt) {
-  stop_effect_row(
-      {"no_brake", "no_brake", Trigger::kStop, protocol::kReasonStopIneffective, kEnvelopeBoundMs});
+  stop_effect_row({"no_brake", "no_brake", Trigger::kStop, protocol::kReasonStopIneffective,
+                   kEnvelopeFaultBoundMs});
 }
 
 TEST(StopEffect, AControllerBrakingTooSlowlyFaultsOutsideTheEnvelopeAndTheHardwiredStopHaltsIt) {
   stop_effect_row({"slow_brake", "slow_brake", Trigger::kStop, protocol::kReasonStopIneffective,
-                   kEnvelopeBoundMs});
+                   kEnvelopeFaultBoundMs});
 }
 
 TEST(StopEffect, AControllerReportingZeroSpeedWhileMovingFaultsAndTheHardwiredStopHaltsIt) {

@@ -1,4 +1,5 @@
 // Every mode transition and fail-safe rule of the safety monitor, driven by injected time.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -16,6 +17,7 @@ namespace {
 constexpr std::uint64_t kCycle = 4000;  // µs
 constexpr double kFar = 3.0;            // m from the base: clear of any roll-out at rest
 constexpr double kNear = 1.2;           // m: inside the required separation of the stretched arm
+constexpr std::uint16_t kMaxTrackingUncertaintyMmForTest = protocol::kMaxTrackingUncertaintyMm;
 
 struct Bench {
   RobotModel model = testing::load_shipped_robot();
@@ -50,7 +52,11 @@ struct Bench {
     last_heartbeat = r.command.heartbeat;
     return r;
   }
-  void human(double x) { monitor->accept_spheres(testing::human_at(x, 0, now), now); }
+  void human(double x, std::uint16_t uncertainty_mm = 0) {
+    protocol::HumanSpheres m = testing::human_at(x, 0, now);
+    m.tracking_uncertainty_mm = uncertainty_mm;
+    monitor->accept_spheres(m, now);
+  }
   // Steps `seconds` of cycles with fresh human data at x every cycle.
   const CycleResult& run_with_human(double x, double seconds) {
     const CycleResult* r = nullptr;
@@ -133,6 +139,23 @@ TEST(SafetyMonitor, StopsWhenASphereEntersTheRequiredSeparation) {
   CHECK_TRUE(r.separation.min_gap_m < r.separation.required_m);
 }
 
+TEST(SafetyMonitor, AReportedTrackingUncertaintyAboveTheFloorWidensTheSeparationByTheDifference) {
+  const double floor = b->config.separation.tracking_uncertainty_m;
+  const double base = b->run_with_human(kFar, 0.6).separation.required_m;
+  b->human(kFar, 150);
+  DOUBLES_EQUAL(base + 0.150 - floor, b->step().separation.required_m, 1e-9);
+  b->human(kFar, kMaxTrackingUncertaintyMmForTest);
+  DOUBLES_EQUAL(base + 0.5 - floor, b->step().separation.required_m, 1e-9);
+}
+
+TEST(SafetyMonitor, AReportBelowTheFloorOrNoReportKeepsTheConfiguredTrackingUncertainty) {
+  const double base = b->run_with_human(kFar, 0.6).separation.required_m;
+  b->human(kFar, 20);  // below the 50 mm floor
+  DOUBLES_EQUAL(base, b->step().separation.required_m, 1e-9);
+  b->human(kFar, 0);
+  DOUBLES_EQUAL(base, b->step().separation.required_m, 1e-9);
+}
+
 TEST(SafetyMonitor, ResumesOnlyAfterTheSeparationHasBeenClearForTheHoldTime) {
   b->run_with_human(kFar, 1.0);
   b->run_with_human(kNear, 0.1);
@@ -140,6 +163,59 @@ TEST(SafetyMonitor, ResumesOnlyAfterTheSeparationHasBeenClearForTheHoldTime) {
   CHECK(clear_soon.mode == SafetyMode::kStop);
   CHECK(clear_soon.reasons == protocol::kReasonHoldTime);
   CHECK(b->run_with_human(kFar, 0.04).mode == SafetyMode::kRun);
+}
+
+// Where the person stands so that the separation is clear by `clearance` metres, found from the
+// gap at kFar (the gap falls one for one as the person comes closer along x there).
+double at_clearance(double clearance) {
+  const CycleResult& far = b->run_with_human(kFar, 0.6);
+  CHECK(far.mode == SafetyMode::kRun);
+  return kFar - (far.separation.min_gap_m - far.separation.required_m - clearance);
+}
+
+TEST(SafetyMonitor, AResumeMarginKeepsTheStopWhileThePersonIsClearByLessThanIt) {
+  b->config.resume_age_margin_us = 50'000;  // 1.6 m/s x 0.05 s = 0.08 m
+  b->make();
+  b->run_with_human(kFar, 1.0);
+  const double x = at_clearance(0.04);
+  b->run_with_human(kNear, 0.1);
+  const CycleResult& hover = b->run_with_human(x, 2.0);
+  const double clearance = hover.separation.min_gap_m - hover.separation.required_m;
+  CHECK_TRUE_TEXT(clearance > 0.02 && clearance < 0.06, "the person is not where the test meant");
+  CHECK(hover.mode == SafetyMode::kStop);
+  LONGS_EQUAL(protocol::kReasonHoldTime, hover.reasons);
+  CHECK(b->monitor->counters().resume_deferred_cycles > 400);
+  // Clear by more than the margin: the hold time runs out as usual.
+  CHECK(b->run_with_human(kFar, 0.48).mode == SafetyMode::kStop);
+  CHECK(b->run_with_human(kFar, 0.04).mode == SafetyMode::kRun);
+}
+
+TEST(SafetyMonitor, WithoutAResumeMarginThePersonClearByLittleResumesAfterTheHoldTime) {
+  b->run_with_human(kFar, 1.0);
+  const double x = at_clearance(0.04);
+  b->run_with_human(kNear, 0.1);
+  CHECK(b->run_with_human(x, 0.48).mode == SafetyMode::kStop);
+  CHECK(b->run_with_human(x, 0.04).mode == SafetyMode::kRun);
+  LONGS_EQUAL(0, b->monitor->counters().resume_deferred_cycles);
+}
+
+TEST(SafetyMonitor, AResumeMarginNeverDelaysAStop) {
+  b->config.resume_age_margin_us = 50'000;
+  b->make();
+  b->run_with_human(kFar, 1.0);
+  const double x = at_clearance(0.04);
+  // Running with the person clear by less than the margin: RUN goes on (the margin is no
+  // threshold for running), and the first cycle inside the separation stops.
+  // Walking there at 1 m/s (a jump would be a stop cause of its own).
+  const CycleResult* r = nullptr;
+  for (double at = kFar; at > x; at -= 0.004) {
+    b->human(std::max(at, x));
+    r = &b->step();
+    CHECK(r->mode == SafetyMode::kRun);
+  }
+  CHECK(b->run_with_human(x, 0.5).mode == SafetyMode::kRun);
+  b->human(kNear);
+  CHECK(b->step().mode == SafetyMode::kStop);
 }
 
 TEST(SafetyMonitor, NeverReleasesAStopWhileTheHumanStaysClose) {
@@ -446,4 +522,22 @@ TEST(SafetyMonitor, ChecksTheStateReadAfterAFailedWriteForPlausibility) {
   const CycleResult& r = b->run_with_human(kFar, 0.004);
   CHECK(r.mode == SafetyMode::kFault);
   CHECK(r.fault_flags & protocol::kReasonRobotState);
+}
+
+TEST(SafetyMonitor, AnUnsureTrackerStopsTheRobotForAPersonWhomTheFloorWouldLetItPass) {
+  b->run_with_human(kFar, 1.0);
+  const double x = at_clearance(0.04);  // clear by 4 cm at the 5 cm floor
+  b->run_with_human(x, 0.6);            // the step there ends the hold time again
+  for (int i = 0; i < 10; ++i) {
+    b->human(x);
+    const CycleResult& r = b->step();
+    CHECK_TEXT(r.mode == SafetyMode::kRun,
+               ("clearance " + std::to_string(r.separation.min_gap_m - r.separation.required_m) +
+                " reasons " + std::to_string(r.reasons))
+                   .c_str());
+  }
+  b->human(x, 120);  // 7 cm more than the floor
+  const CycleResult& r = b->step();
+  CHECK(r.mode == SafetyMode::kStop);
+  CHECK(r.reasons & protocol::kReasonSeparation);
 }

@@ -119,6 +119,90 @@ TEST(SpeedScaling, StopsWhenEvenTheSmallestFractionFails) {
   CHECK(far.mode != SafetyMode::kStop);
 }
 
+TEST(SpeedScaling, ReportsTheSlowestFractionsClearanceForTheResumeMargin) {
+  int between = 0;
+  for (double y = 3.0; y > 0.3; y -= 0.02) {
+    const CycleResult r = scene.first_cycle(0.5, true, y);  // A1 moving on its plan
+    if (r.scaling.allowed_pct == 0) {
+      CHECK(std::isinf(r.scaling.floor_clearance_m) && r.scaling.floor_clearance_m < 0);
+    } else if (r.scaling.allowed_pct == 100) {
+      DOUBLES_EQUAL(r.scaling.gap_m - r.scaling.required_m, r.scaling.floor_clearance_m, 1e-12);
+    } else {
+      CHECK(r.scaling.floor_clearance_m >= 0);
+      ++between;
+    }
+  }
+  CHECK(between >= 1);
+}
+
+namespace {
+
+// Cycles of one monitor with the robot at rest on a hold plan and one person at (0, y).
+struct Hover {
+  const Scene& scene;
+  SafetyMonitor m;
+  RobotState s;
+  std::uint64_t now = 10'000'000;
+  std::uint16_t heartbeat = 0;
+  explicit Hover(const Scene& sc) : scene(sc), m(sc.model, sc.config) {
+    s = testing::state_at(sc.model, kPosture);
+  }
+  CycleResult run(double y, double seconds) {
+    CycleResult r;
+    for (int i = 0; i < static_cast<int>(seconds * 1e6 / kCycle); ++i) {
+      now += kCycle;
+      m.accept_plan(a1_plan(s, 0.0, now), now);
+      m.accept_spheres(testing::human_at(0.0, y, now), now);
+      CycleInputs in;
+      in.now_us = now;
+      in.robot_read_ok = true;
+      s.command_echo = heartbeat;  // a controller that takes every command
+      in.robot = &s;
+      r = m.step(in);
+      heartbeat = r.command.heartbeat;
+    }
+    return r;
+  }
+};
+
+// Where the slowest fraction clears by 2-6 cm with the robot at rest on its plan.
+double hover_y(const Scene& scene) {
+  for (double y = 3.0; y > 0.0; y -= 0.005) {
+    const CycleResult r = scene.first_cycle(0.0, true, y);
+    if (r.scaling.allowed_pct > 0 && r.scaling.floor_clearance_m > 0.02 &&
+        r.scaling.floor_clearance_m < 0.06) {
+      return y;
+    }
+  }
+  FAIL("no place where the slowest fraction clears by 2-6 cm");
+  return 0;
+}
+
+}  // namespace
+
+TEST(SpeedScaling, AResumeMarginIsJudgedOnTheSlowestFraction) {
+  const double y = hover_y(scene);
+  const double inside = y - 0.3;  // 0.3 m closer: even lambda_min fails
+  Scene with_margin;
+  with_margin.config.resume_age_margin_us = 50'000;  // 0.08 m
+  with_margin.config.hold_time_us = 200'000;
+  Hover h(with_margin);
+  CHECK(h.run(3.0, 1.0).mode != SafetyMode::kStop);
+  CHECK(h.run(inside, 0.1).mode == SafetyMode::kStop);
+  const CycleResult hover = h.run(y, 2.0);
+  CHECK(hover.mode == SafetyMode::kStop);
+  LONGS_EQUAL(protocol::kReasonHoldTime, hover.reasons);
+  CHECK(h.m.counters().resume_deferred_cycles > 400);
+  CHECK(h.run(3.0, 0.3).mode != SafetyMode::kStop);  // clear by more: resumes after the hold
+  // Without the margin the same place resumes after the hold time.
+  Scene without;
+  without.config.hold_time_us = 200'000;
+  Hover w(without);
+  w.run(3.0, 1.0);
+  CHECK(w.run(inside, 0.1).mode == SafetyMode::kStop);
+  CHECK(w.run(y, 0.3).mode != SafetyMode::kStop);
+}
+
 namespace {
 
 // The scaled roll-out of one lambda on its own: the intervals of `r` up to the first one that

@@ -4,6 +4,7 @@
 // against: the kept run folder is copied (hard links; an edited file is written anew), one fault
 // is written into the copy, and `soak_cell.sh --check` must fail that check and only that one.
 #include <unistd.h>
+#include <algorithm>
 
 #include <cstdio>
 #include <cstdlib>
@@ -175,9 +176,12 @@ TEST(CellSoak, AProcessWhoseMemoryKeepsGrowingFailsTheMemoryCheck) {
   const std::regex sample("rss t=([0-9.]+) proc=planner_host kb=([0-9]+)");
   double t_end = 0;
   long kb = 0;
+  // From the largest sample, not the last: a last sample taken while planner_host exits is far
+  // below its working size (seen in CI: 34.8 MB after a 232.6 MB peak), and a leak grown from
+  // there never reaches the peak the check compares with.
   for (std::sregex_iterator it(text.begin(), text.end(), sample), end; it != end; ++it) {
     t_end = std::stod((*it)[1]);
-    kb = std::stol((*it)[2]);
+    kb = std::max(kb, std::stol((*it)[2]));
   }
   CHECK(t_end > 60);
   char line[96];

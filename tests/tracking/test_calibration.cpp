@@ -1,6 +1,7 @@
 // Sensor extrinsics and the tracker's configuration file.
 #include <string>
 
+#include "error_of.hpp"
 #include "hybridcell/tracking/calibration.hpp"
 #include "hybridcell/tracking/tracking_config.hpp"
 
@@ -10,15 +11,7 @@ using namespace hybridcell::tracking;
 
 namespace {
 
-template <typename F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using hybridcell::test::error_of;
 
 }  // namespace
 

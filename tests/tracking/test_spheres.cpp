@@ -83,3 +83,33 @@ TEST(SphereModel, ReportsABoneTooLongForABodyAsImplausibleInsteadOfAnOversizedSp
     CHECK(static_cast<double>(h.spheres[s].radius) <= config.max_radius_m);
   }
 }
+
+TEST(SphereModel, SendsTheTrackersUncertaintyInMillimetresRoundedUp) {
+  LONGS_EQUAL(0, tracking::uncertainty_mm(0.0));
+  LONGS_EQUAL(0, tracking::uncertainty_mm(-0.01));
+  LONGS_EQUAL(0, tracking::uncertainty_mm(NAN));
+  LONGS_EQUAL(20, tracking::uncertainty_mm(0.0195));
+  LONGS_EQUAL(55, tracking::uncertainty_mm(0.0545));
+  LONGS_EQUAL(protocol::kMaxTrackingUncertaintyMm, tracking::uncertainty_mm(7.0));
+  tracking::FusedHumans f;
+  f.count = 1;
+  f.tracks[0] = straight_arm_view(0.01);
+  f.uncertainty_m = 0.0545;
+  protocol::HumanSpheres msg;
+  tracking::make_human_spheres(f, config, &msg);
+  LONGS_EQUAL(55, msg.tracking_uncertainty_mm);
+  CHECK(msg.humans[0].state == protocol::TrackingState::kTracked);
+}
+
+TEST(SphereModel, ReportsEveryoneLostWhenTheTrackerIsUnsureBeyondWhatTheProtocolCarries) {
+  tracking::FusedHumans f;
+  f.count = 2;
+  f.tracks[0] = straight_arm_view(0.01);
+  f.tracks[1] = straight_arm_view(0.01);
+  f.uncertainty_m = 0.6;
+  protocol::HumanSpheres msg;
+  tracking::make_human_spheres(f, config, &msg);
+  LONGS_EQUAL(protocol::kMaxTrackingUncertaintyMm, msg.tracking_uncertainty_mm);
+  CHECK(msg.humans[0].state == protocol::TrackingState::kLost);
+  CHECK(msg.humans[1].state == protocol::TrackingState::kLost);
+}

@@ -41,6 +41,7 @@ void CellFlow::Impl::on_safety(const CellInput& in, std::vector<Decision>& out) 
     safety_ran = true;
   } else if (!was_stopped && safety_ran) {
     ++stats.safety_stops;
+    if (robot_part >= 0) ++stats.safety_stops_robot_pending;
     emit(out, in.t_s, "safety_stop", robot_part,
          std::string(display::to_string(in.mode)) + ": " + in.detail);
   }

@@ -106,6 +106,7 @@ bool EventLog::open(const std::string& path, std::string* error) {
 }
 
 void EventLog::line(const std::string& text) {
+  if (sink_) sink_(text);
   if (file_ == nullptr) return;
   if (std::fputs(text.c_str(), file_) < 0 || std::fputc('\n', file_) == EOF || std::fflush(file_) != 0) failed_ = true;
 }

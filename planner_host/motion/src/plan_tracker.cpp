@@ -5,6 +5,13 @@
 
 namespace hybridcell::motion {
 
+double modelled_progress(double progress_s, double path_rate, double dt_s, double limit_s) {
+  const double rate = std::isfinite(path_rate) ? std::max(0.0, path_rate) : 0.0;
+  const double dt = std::isfinite(dt_s) ? std::max(0.0, dt_s) : 0.0;
+  const double advanced = std::min(limit_s, progress_s + rate * dt);
+  return std::max(progress_s, advanced);
+}
+
 void PlanTracker::reset(const TimedPath* path) {
   path_ = path;
   progress_ = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace hybridcell::motion {
 
@@ -52,15 +53,15 @@ bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t n
       path.joint_count > protocol::kMaxJoints || config.max_points < 2 ||
       config.max_points > protocol::kMaxWaypoints || !(config.horizon_s > 0) ||
       !std::isfinite(config.horizon_s) || !(config.lead_s >= 0) || config.lead_s > 1.0 ||
-      !std::isfinite(config.path_rate)) {
+      !std::isfinite(config.path_rate) || std::isnan(config.end_s)) {
     return false;
   }
   out->joint_count = static_cast<std::uint8_t>(path.joint_count);
-  const double progress = std::clamp(progress_s, 0.0, path.duration_s());
+  const double path_end = std::clamp(config.end_s, 0.0, path.duration_s());
+  const double progress = std::clamp(progress_s, 0.0, path_end);
   // Before now the robot moved at (at least 0.1 x) its present rate; after now, the model.
   const double rate = std::clamp(config.path_rate, 0.1, 1.0);
-  const double end =
-      std::min(progress + window_path_advance(config, config.horizon_s), path.duration_s());
+  const double end = std::min(progress + window_path_advance(config, config.horizon_s), path_end);
   // At (or past) the end the robot holds: one waypoint, the final posture.
   const double start = end - progress < 1e-6 ? progress : std::max(0.0, progress - config.lead_s);
   const double lead_wall_s = (progress - start) / rate;
@@ -69,7 +70,7 @@ bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t n
   // A window that reaches the path's end closes with an explicit hold of the final posture
   // (safety_mcu reads nothing into a plan beyond its last waypoint); past the end (or on a
   // single-sample path) the window is that hold alone.
-  const bool ends = end >= path.duration_s() - 1e-9;
+  const bool ends = end >= path_end - 1e-9;
   const std::size_t count = end - start < 1e-6 ? 1 : config.max_points - (ends ? 1 : 0);
   JointArray q{};
   for (std::size_t w = 0; w < count; ++w) {
@@ -131,7 +132,8 @@ double progress_from_q(const TimedPath& path, const JointArray& q, double hint_s
   visit([&](double t, double d) {
     (t >= hint ? fwd_min : back_min) = std::min(t >= hint ? fwd_min : back_min, d);
   });
-  double fwd_t = INFINITY, fwd_d = INFINITY, back_t = -INFINITY, back_d = INFINITY;
+  double fwd_t = INFINITY, fwd_d = INFINITY, back_t = -std::numeric_limits<double>::infinity(),
+         back_d = INFINITY;
   visit([&](double t, double d) {
     if (t >= hint && d <= fwd_min + kTie && t < fwd_t) fwd_t = t, fwd_d = d;
     if (t < hint && d <= back_min + kTie && t > back_t) back_t = t, back_d = d;

@@ -22,13 +22,6 @@ Cloud::Ptr to_pcl(const Points& pts) {
   return c;
 }
 
-Eigen::Matrix4f to_matrix(const Similarity& s) {
-  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
-  m.topLeftCorner<3, 3>() = s.rotation.cast<float>();
-  m.topRightCorner<3, 1>() = s.translation.cast<float>();
-  return m;
-}
-
 }  // namespace
 
 struct BaselineIdentifier::Impl {
@@ -81,6 +74,23 @@ BaselineIdentifier::BaselineIdentifier(const std::vector<PartModel>& models, con
 }
 
 BaselineIdentifier::~BaselineIdentifier() { delete impl_; }
+
+void rank_and_decide(Identification& id, double accept_mse_m2, double min_margin) {
+  if (id.ranking.empty()) return;
+  std::sort(id.ranking.begin(), id.ranking.end(),
+            [](const CandidateScore& a, const CandidateScore& b) { return a.mse_m2 < b.mse_m2; });
+  const CandidateScore& b = id.ranking.front();
+  if (id.ranking.size() > 1)
+    id.margin = (id.ranking[1].mse_m2 - b.mse_m2) / std::max(b.mse_m2, 1e-12);
+  if (b.misfit_m2 > accept_mse_m2) {
+    id.reason = "best candidate " + b.name + " misfit above threshold";
+  } else if (id.ranking.size() > 1 && id.margin < min_margin) {
+    id.reason = "best candidate " + b.name + " not distinct from " + id.ranking[1].name;
+  } else {
+    id.part = b.name;
+    id.known = true;
+  }
+}
 
 Identification BaselineIdentifier::identify(const Points& cluster_in, const Eigen::Vector3d& sensor_origin,
                                             const KinectNoiseModel& noise) const {
@@ -152,18 +162,7 @@ Identification BaselineIdentifier::identify(const Points& cluster_in, const Eige
     best.starts = static_cast<int>(starts.size());
     id.ranking.push_back(best);
   }
-  std::sort(id.ranking.begin(), id.ranking.end(),
-            [](const CandidateScore& a, const CandidateScore& b) { return a.mse_m2 < b.mse_m2; });
-  const CandidateScore& b = id.ranking.front();
-  if (id.ranking.size() > 1) id.margin = (id.ranking[1].mse_m2 - b.mse_m2) / std::max(b.mse_m2, 1e-12);
-  if (b.misfit_m2 > cfg.accept_mse_m2) {
-    id.reason = "best candidate " + b.name + " misfit above threshold";
-  } else if (id.ranking.size() > 1 && id.margin < cfg.min_margin) {
-    id.reason = "best candidate " + b.name + " not distinct from " + id.ranking[1].name;
-  } else {
-    id.part = b.name;
-    id.known = true;
-  }
+  rank_and_decide(id, cfg.accept_mse_m2, cfg.min_margin);
   return id;
 }
 

@@ -32,7 +32,10 @@ WeopaResult twist_sweep(const Points& cluster, const std::vector<double>& w, con
   WeopaConfig probe = rigid;
   probe.max_iterations = 0;  // the error at the start pose only
   const double period = 2.0 * M_PI / m.symmetry.order;
-  struct Try { double error; Similarity t; };
+  struct Try {
+    double error = 0;
+    Similarity t;
+  };
   Try best[2] = {{std::numeric_limits<double>::infinity(), {}}, {std::numeric_limits<double>::infinity(), {}}};
   for (int j = 1; j < steps; ++j) {
     // Twist in the model frame: x -> R (T(x) - c) + c about the symmetry centre c.
@@ -127,7 +130,8 @@ double silhouette_coverage(const Points& cluster, const Eigen::Vector3d& sensor_
 }
 
 Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d& sensor_origin,
-                                const std::vector<PartModel>& models, const IdentifyConfig& config) {
+                                const std::vector<PartModel>& models, const IdentifyConfig& config,
+                                const std::vector<std::vector<Similarity>>& seeds) {
   Identification id;
   if (cluster_in.size() < 10) {
     id.reason = "cluster has fewer than 10 points";
@@ -160,6 +164,7 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
     searches.reserve(models.size());
     for (std::size_t k = 0; k < models.size(); ++k) {
       searches.emplace_back(cluster, w, models[k].cloud, config.weopa);
+      if (k < seeds.size()) searches.back().run_seeds(seeds[k]);
       searches.back().run_principled();
       order[k] = k;
     }
@@ -222,6 +227,12 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
       const double before = rr.mse_m2;
       rr = twist_sweep(cluster, w, m, rr, polish, config.twist_sweep_steps, &s.twist_corrected);
       s.twist_gain = rr.mse_m2 > 0 ? before / rr.mse_m2 : 1.0;
+      if (config.min_pose_margin >= 0) {
+        const FlipProbe probe = flip_probe(cluster, w, m, rr, polish);
+        rr = probe.best;
+        s.flip_corrected = probe.corrected;
+        s.pose_alternative_mse_m2 = probe.alternative_mse_m2;
+      }
     }
     s.mse_m2 = rr.mse_m2;
     s.scaled_mse_m2 = r.mse_m2;
@@ -258,6 +269,10 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
     // A flagged runner-up is no competitor: its MSE is not comparable, the margin is maximal.
     id.margin = flagged(second) ? 1.0 : (second.mse_m2 - best.mse_m2) / std::max(best.mse_m2, 1e-12);
   }
+  if (std::isfinite(best.pose_alternative_mse_m2)) {
+    id.pose_margin = (best.pose_alternative_mse_m2 - best.mse_m2) / std::max(best.mse_m2, 1e-12);
+    id.pose_ambiguous = config.min_pose_margin >= 0 && id.pose_margin < config.min_pose_margin;
+  }
   if (best.scale_flag) {
     id.reason = "every candidate needs a scale outside 1 +- tolerance (best " + best.name + ": " +
                 std::to_string(best.scale) + ")";
@@ -269,6 +284,13 @@ Identification identify_cluster(const Points& cluster_in, const Eigen::Vector3d&
                 " cm^2 above threshold";
   } else if (id.ranking.size() > 1 && id.margin < config.min_margin) {
     id.reason = "best candidate " + best.name + " not distinct from " + id.ranking[1].name;
+  } else if (id.pose_ambiguous) {
+    // The part is clear, its pose is not: named, but not "known" (CP2 must not judge a placement).
+    id.part = best.name;
+    id.reason = "pose of " + best.name + " ambiguous: a distinct pose fits within " +
+                std::to_string(100.0 * id.pose_margin) + " % (" +
+                std::to_string(best.mse_m2 * 1e4) + " against " +
+                std::to_string(best.pose_alternative_mse_m2 * 1e4) + " cm^2)";
   } else {
     id.part = best.name;
     id.known = true;

@@ -75,6 +75,14 @@ void RestartSearch::run_one(const Similarity& s0) {
   minima_.push_back({fit.mse_m2, fit.transform});
 }
 
+void RestartSearch::run_seeds(const std::vector<Similarity>& seeds) {
+  if (scan_.empty() || model_.tree.empty()) return;
+  for (const Similarity& s0 : seeds) {
+    if (starts_ >= config_.max_restarts) break;
+    run_one(s0);
+  }
+}
+
 void RestartSearch::run_principled() {
   if (principled_done_ || scan_.empty() || model_.tree.empty()) return;
   principled_done_ = true;

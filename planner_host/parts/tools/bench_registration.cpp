@@ -3,9 +3,18 @@
 // and 1.6 m from random poses (fixed seed), through the full segmentation pipeline.
 //   bench_registration [--manifest data/jet_engine/manifest.json] [--trials N] [--fused-trials N]
 //                      [--seed N] [--baseline-every K] [--ranges a,b,..] [--no-sweep] [--prune F]
-//                      [--restart-skip F] [--coarse-points N] [--coarse-iterations N] [--restarts N]
+//                      [--restart-skip F] [--coarse-points N] [--coarse-iterations N] [--restarts
+//                      N]
 //                      [--refine-iterations N] [--twist-steps N]
 //                      [--data-dir DIR] [--json] [--verbose]
+//                      [--general-trials N] [--general-set FILE] [--general-half report|tune|all]
+//                      [--general-seed N] [--general-no-baseline] [--general-only]
+//                      [--general-no-seeds] [--seed-ransac N]
+// --general-trials N (default 0: off) adds the general part set (bench_general.hpp, issue 24):
+// parts nobody tuned for, N random poses per part at 0.8 and 1.6 m (or --ranges), WEOPA against
+// PCL FPFH + SampleConsensusPrerejective + ICP on the same scans; JSON keys gen_* and base_*.
+// --general-only skips the jet-engine set. --general-no-seeds turns the FPFH global stage
+// (feature_seeds.hpp) off for the general set; --seed-ransac N sets its RANSAC iterations.
 // --baseline-every K runs PCL ICP/GICP on every K-th trial only (same scans, same starts, same
 // scoring; PCL ICP costs ~10x WEOPA), K = 0 skips them. Their sample sizes are printed and in
 // the JSON (icp_n_080, ...).
@@ -25,6 +34,7 @@
 #include <sstream>
 #include <string>
 
+#include "bench_general.hpp"
 #include "bench_scenes.hpp"
 #include "hybridcell/parts/baselines.hpp"
 #include "hybridcell/parts/segmentation.hpp"
@@ -36,8 +46,12 @@ using namespace hybridcell;
 using namespace hybridcell::parts;
 using Clock = std::chrono::steady_clock;
 
-const std::vector<std::string> kLookAlikes = {"REAR BEARING", "FIRST COMPRESSOR", "SECOND COMPRESSOR",
-                                              "THIRD COMPRESSOR", "EXHAUST TURBINE"};
+const std::vector<std::string> look_alikes = {
+    "REAR BEARING", "FIRST COMPRESSOR", "SECOND COMPRESSOR", "THIRD COMPRESSOR", "EXHAUST TURBINE"};
+
+// Command-line integers: strtol, a value that is not a number reads as 0 (then refused by the
+// range checks below).
+int to_int(const std::string& s) { return static_cast<int>(std::strtol(s.c_str(), nullptr, 10)); }
 
 double g_last_cpu_ms = 0;  // CPU time of the last timed() call, ms
 // Evidence for IdentifyConfig::prune_factor: the largest coarse / CAD-size MSE ratio of the right
@@ -164,9 +178,7 @@ TsdfConfig fusion_volume(const Eigen::Vector3d& centre) {
   return c;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string manifest = "data/jet_engine/manifest.json", data_dir;
   int trials = 8, fused_trials = 6, baseline_every = 1;
   std::uint64_t seed = 2018;
@@ -176,45 +188,108 @@ int main(int argc, char** argv) {
   double restart_skip = -1;  // --restart-skip F: IdentifyConfig::restart_skip_factor (0: off)
   int coarse_points = -1, coarse_iterations = -1, restarts = -1, refine_iterations = -1, twist_steps = -1;
   std::vector<double> ranges = {0.8, 1.2, 1.6};
+  bench::GeneralBenchOptions general;
+  general.trials = 0;
+  bool general_only = false, ranges_given = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
     if (a == "--manifest") manifest = next();
-    else if (a == "--trials") trials = std::atoi(next().c_str());
-    else if (a == "--fused-trials") fused_trials = std::atoi(next().c_str());
+    else if (a == "--trials")
+      trials = to_int(next());
+    else if (a == "--fused-trials")
+      fused_trials = to_int(next());
     else if (a == "--seed") seed = std::strtoull(next().c_str(), nullptr, 10);
     else if (a == "--data-dir") data_dir = next();
-    else if (a == "--baseline-every") baseline_every = std::atoi(next().c_str());
+    else if (a == "--baseline-every")
+      baseline_every = to_int(next());
     else if (a == "--no-sweep") sweep = false;
     else if (a == "--prune") prune = std::strtod(next().c_str(), nullptr);
     else if (a == "--restart-skip") restart_skip = std::strtod(next().c_str(), nullptr);
-    else if (a == "--coarse-points") coarse_points = std::atoi(next().c_str());
-    else if (a == "--coarse-iterations") coarse_iterations = std::atoi(next().c_str());
-    else if (a == "--twist-steps") twist_steps = std::atoi(next().c_str());
-    else if (a == "--refine-iterations") refine_iterations = std::atoi(next().c_str());
-    else if (a == "--restarts") restarts = std::atoi(next().c_str());
+    else if (a == "--coarse-points")
+      coarse_points = to_int(next());
+    else if (a == "--coarse-iterations")
+      coarse_iterations = to_int(next());
+    else if (a == "--twist-steps")
+      twist_steps = to_int(next());
+    else if (a == "--refine-iterations")
+      refine_iterations = to_int(next());
+    else if (a == "--restarts")
+      restarts = to_int(next());
+    else if (a == "--general-trials")
+      general.trials = to_int(next());
+    else if (a == "--general-set")
+      general.set_path = next();
+    else if (a == "--general-half")
+      general.half = next();
+    else if (a == "--general-seed")
+      general.seed = std::strtoull(next().c_str(), nullptr, 10);
+    else if (a == "--general-no-baseline")
+      general.baseline = false;
+    else if (a == "--general-no-seeds")
+      general.seeds = false;
+    else if (a == "--seed-ransac")
+      general.seed_config.ransac_iterations = to_int(next());
+    else if (a == "--general-only")
+      general_only = true;
     else if (a == "--ranges") {
+      ranges_given = true;
       ranges.clear();
       std::stringstream list(next());
-      for (std::string item; std::getline(list, item, ',');) ranges.push_back(std::atof(item.c_str()));
+      for (std::string item; std::getline(list, item, ',');)
+        ranges.push_back(std::strtod(item.c_str(), nullptr));
     }
     else if (a == "--json") json = true;
     else if (a == "--verbose") verbose = true;
     else { std::cerr << "bench_registration: unknown argument " << a << "\n"; return 2; }
   }
+  if (general.seed_config.ransac_iterations < 1) {
+    std::cerr << "bench_registration: --seed-ransac must be >= 1\n";
+    return 2;
+  }
   if (trials < 1 || fused_trials < 0 || baseline_every < 0) {
     std::cerr << "bench_registration: --trials must be >= 1, --fused-trials and --baseline-every >= 0\n";
     return 2;
   }
+  // The command line's overrides of the identification settings, for both part sets.
+  auto apply_overrides = [&](IdentifyConfig& cfg) {
+    if (prune >= 0) cfg.prune_factor = prune;
+    if (restart_skip >= 0) cfg.restart_skip_factor = restart_skip;
+    if (coarse_points > 0) cfg.weopa.coarse_points = static_cast<std::size_t>(coarse_points);
+    if (coarse_iterations > 0) cfg.weopa.coarse_iterations = coarse_iterations;
+    if (twist_steps >= 0) cfg.twist_sweep_steps = twist_steps;
+    if (refine_iterations > 0) cfg.weopa.refine_iterations = refine_iterations;
+    if (restarts > 0) cfg.weopa.max_restarts_without_new_minimum = restarts;
+  };
   for (const double r : ranges)
     if (!(r >= 0.5 && r <= 3.5)) { std::cerr << "bench_registration: --ranges values must lie in 0.5..3.5 m\n"; return 2; }
+  if (general.half != "report" && general.half != "tune" && general.half != "all") {
+    std::cerr << "bench_registration: --general-half must be report, tune or all\n";
+    return 2;
+  }
+  nlohmann::json general_out;
+  if (general.trials > 0) {
+    if (ranges_given) general.ranges = ranges;
+    general.verbose = verbose;
+    general.identify.min_pose_margin = 0.10;  // the pose verdict (identify.hpp), on for this set
+    apply_overrides(general.identify);
+    general_out = bench::run_general_bench(general);
+    if (general_out.contains("gen_error")) {
+      std::cerr << "bench_registration: " << general_out["gen_error"].get<std::string>() << "\n";
+      return 2;
+    }
+    if (general_only) {
+      if (json) std::printf("%s\n", general_out.dump().c_str());
+      return 0;
+    }
+  }
   const PartSet set = load_manifest(manifest);
   if (!set.ok()) { std::cerr << "bench_registration: " << set.error << "\n"; return 2; }
-  const ModelBuild built = build_models(set, kLookAlikes, 6000);
+  const ModelBuild built = build_models(set, look_alikes, 6000);
   if (!built.error.empty()) { std::cerr << "bench_registration: " << built.error << "\n"; return 2; }
   const std::vector<PartModel>& models = built.models;
   std::vector<const PartSpec*> specs;
-  for (const auto& n : kLookAlikes)
+  for (const auto& n : look_alikes)
     for (const auto& s : set.parts)
       if (s.name == n) specs.push_back(&s);
 
@@ -224,13 +299,7 @@ int main(int argc, char** argv) {
                   m.symmetry.kind == SymmetryKind::kNone ? "none" : m.symmetry.kind == SymmetryKind::kCyclic ? "cyclic" : "continuous",
                   m.symmetry.order, m.symmetry.flip ? 1 : 0, m.symmetry.axis.x(), m.symmetry.axis.y(), m.symmetry.axis.z());
   IdentifyConfig id_cfg;
-  if (prune >= 0) id_cfg.prune_factor = prune;
-  if (restart_skip >= 0) id_cfg.restart_skip_factor = restart_skip;
-  if (coarse_points > 0) id_cfg.weopa.coarse_points = static_cast<std::size_t>(coarse_points);
-  if (coarse_iterations > 0) id_cfg.weopa.coarse_iterations = coarse_iterations;
-  if (twist_steps >= 0) id_cfg.twist_sweep_steps = twist_steps;
-  if (refine_iterations > 0) id_cfg.weopa.refine_iterations = refine_iterations;
-  if (restarts > 0) id_cfg.weopa.max_restarts_without_new_minimum = restarts;
+  apply_overrides(id_cfg);
   BaselineConfig icp_cfg, gicp_cfg;
   gicp_cfg.method = BaselineMethod::kGicp;
   const BaselineIdentifier icp(models, icp_cfg), gicp(models, gicp_cfg);
@@ -316,7 +385,7 @@ int main(int argc, char** argv) {
         }
       }
     char key[8];
-    std::snprintf(key, sizeof key, "%03d", static_cast<int>(std::lround(range * 100)));
+    (void)std::snprintf(key, sizeof key, "%03d", static_cast<int>(std::lround(range * 100)));
     std::printf("== range %.1f m: %d scans (ICP/GICP on %d of them)\n", range, w.n, ic.n);
     std::printf("  WEOPA id %.3f pose %.3f median %.1f ms (cpu %.1f) | ICP id %.3f pose %.3f median %.1f ms (cpu %.1f) | "
                 "GICP id %.3f pose %.3f median %.1f ms (cpu %.1f)\n",
@@ -474,11 +543,11 @@ int main(int argc, char** argv) {
     for (const auto& row : fig7) f7 << row[0] << " " << row[1] << " " << row[2] << "\n";
     std::ofstream f6(data_dir + "/parts_fig6.dat");
     f6 << "# mean WEOPA MSE (cm^2) of each look-alike cluster (rows) against each model (columns), 0.8 m\n# cluster";
-    for (const auto& m : kLookAlikes) f6 << " \"" << m << "\"";
+    for (const auto& m : look_alikes) f6 << " \"" << m << "\"";
     f6 << "\n";
-    for (const auto& truth : kLookAlikes) {
+    for (const auto& truth : look_alikes) {
       f6 << "\"" << truth << "\"";
-      for (const auto& m : kLookAlikes) {
+      for (const auto& m : look_alikes) {
         const auto& v = fig6[truth][m];
         double mean = 0;
         for (double x : v) mean += x;
@@ -487,6 +556,19 @@ int main(int argc, char** argv) {
       f6 << "\n";
     }
   }
+  for (const auto& [k, v] : general_out.items()) out[k] = v;
   if (json) std::printf("%s\n", out.dump().c_str());
   return 0;
+}
+
+}  // namespace
+
+// A file the bench cannot read or a JSON error ends the run with a message, not an abort.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "bench_registration: " << e.what() << "\n";
+    return 2;
+  }
 }

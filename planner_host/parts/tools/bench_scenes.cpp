@@ -10,8 +10,15 @@ RenderedScene SceneMaker::make(const parts::TriangleMesh& part, const SceneSpec&
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   RenderedScene s;
   // Stable sides of a disc-like part: either face down.
-  const Eigen::Matrix3d base = uni(rng) < 0.5 ? Eigen::Matrix3d::Identity()
-                                              : Eigen::Matrix3d(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  Eigen::Matrix3d base = uni(rng) < 0.5
+                             ? Eigen::Matrix3d::Identity()
+                             : Eigen::Matrix3d(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  if (spec.any_orientation) {
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    base = Eigen::Quaterniond(gauss(rng), gauss(rng), gauss(rng), gauss(rng))
+               .normalized()
+               .toRotationMatrix();
+  }
   const Eigen::Vector2d xy(0.1 * (uni(rng) - 0.5), 0.1 * (uni(rng) - 0.5));
   s.truth = scanner::rest_on_table(part, base, 2 * M_PI * uni(rng), xy, 0.0);
   s.part_centre = s.truth.apply(parts::bounding_box(part.vertices).center());

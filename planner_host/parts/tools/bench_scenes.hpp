@@ -15,6 +15,8 @@ struct SceneSpec {
   double elevation_rad = 0.9;       // camera above the table plane
   int clutter = 2;                  // boxes around the part (partial occlusion, extra clusters)
   int frames = 1;                   // depth frames rendered (for scan refinement)
+  bool any_orientation = false;     // uniform random rotation before resting on the table (parts
+                                    // of the general set have no preferred side)
 };
 
 struct RenderedScene {

@@ -138,6 +138,17 @@ int main(int argc, char** argv) {
     j["unknown_reasons"] = nlohmann::ordered_json::object();
     for (int p : r.unknown)
       j["unknown_reasons"][name(p)] = r.removal[static_cast<std::size_t>(p)].note;
+    // Per removal test: which stage found the part's path (issue 23).
+    j["removal"] = nlohmann::ordered_json::array();
+    for (int p : r.parts) {
+      const RemovalResult& rem = r.removal[static_cast<std::size_t>(p)];
+      j["removal"].push_back({{"part", name(p)},
+                              {"found_by", to_string(rem.method)},
+                              {"waypoints", rem.path.size()},
+                              {"raw_waypoints", rem.raw_waypoints},
+                              {"rotation_deg", path_rotation_deg(rem.path)},
+                              {"search_s", rem.search_s}});
+    }
     j["geometry"] = nlohmann::ordered_json::array();
     for (const GeometryIssue& g : r.issues) {
       j["geometry"].push_back({{"severity", hybridcell::model::to_string(g.severity)},
@@ -217,6 +228,16 @@ int main(int argc, char** argv) {
     for (int p : r.unknown)
       std::cout << "  " << name(p) << ": " << r.removal[static_cast<std::size_t>(p)].note << "\n";
     return 3;
+  }
+  std::cout << "\nremoval paths (found by):\n";
+  for (int p : r.parts) {
+    const RemovalResult& rem = r.removal[static_cast<std::size_t>(p)];
+    std::cout << "  " << name(p) << ": " << to_string(rem.method);
+    if (rem.raw_waypoints > 0)
+      std::cout << " in " << rem.search_s << " s, " << rem.raw_waypoints
+                << " waypoints simplified to " << rem.path.size() << ", "
+                << path_rotation_deg(rem.path) << " deg of rotation";
+    std::cout << "\n";
   }
   std::cout << "\ndefault sequence:\n";
   for (std::size_t i = 0; i < sequence.size(); ++i)

@@ -1,13 +1,18 @@
-// bench_planning [--json] [--manifest PATH] [--max-parts N]
+// bench_planning [--json] [--manifest PATH] [--max-parts N] [--puzzles DIR] [--puzzle NAME]...
+//                [--seeds N] [--no-puzzles] [--only-puzzles] [--puzzle-budget S]
+// --puzzle-budget S: wall budget of both the planner and the baseline per puzzle run (a loaded
+// machine gives each less CPU per wall second).
 // Plans the jet engine and generated tower assemblies of 20, 40 and 80 parts, times the
 // feasibility oracle, and counts the gearbox's admitted sequences that place a part where it
 // does not rest stably on the parts already in (gravity_floaters_rejected: must be 0; the same
 // count without gravity is what the planner admitted before issue 23). Prints one line per case
 // and, with --json, one JSON object last. Targets (issue 6): jet engine <= 5 s, 80 parts <= 300 s,
-// oracle <= 1000 ns per query.
+// oracle <= 1000 ns per query. Then the narrow-passage puzzles (puzzle_bench.hpp; issue 23 targets:
+// each puzzle solved within 2x bare OMPL's median, jet engine and 80 parts still <= 1 s).
 #include "hybridcell/planning/planner.hpp"
 #include "hybridcell/planning/precedence.hpp"
 #include "hybridcell/planning/synthetic.hpp"
+#include "puzzle_bench.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -104,21 +109,50 @@ int main(int argc, char** argv) {
   bool json = false;
   std::string manifest = "data/jet_engine/manifest.json";
   int max_parts = 80;
+  bench::PuzzleOptions puzzles;
+  bool run_puzzles = true;
+  bool only_puzzles = false;
+  bool named = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--json") {
+    if (a == "--puzzles" && i + 1 < argc) {
+      puzzles.dir = argv[++i];
+    } else if (a == "--puzzle" && i + 1 < argc) {
+      if (!named) puzzles.names.clear();
+      named = true;
+      puzzles.names.emplace_back(argv[++i]);
+    } else if (a == "--seeds" && i + 1 < argc) {
+      puzzles.seeds.clear();
+      for (unsigned s = 1, n = static_cast<unsigned>(std::stoi(argv[++i])); s <= n; ++s)
+        puzzles.seeds.push_back(s);
+    } else if (a == "--puzzle-budget" && i + 1 < argc) {
+      puzzles.planner_budget_s = std::stod(argv[++i]);
+      puzzles.bare_budget_s = puzzles.planner_budget_s;
+    } else if (a == "--no-puzzles") {
+      run_puzzles = false;
+    } else if (a == "--only-puzzles") {
+      only_puzzles = true;
+    } else if (a == "--json") {
       json = true;
     } else if (a == "--manifest" && i + 1 < argc) {
       manifest = argv[++i];
     } else if (a == "--max-parts" && i + 1 < argc) {
       max_parts = std::stoi(argv[++i]);
     } else {
-      std::cerr << "usage: bench_planning [--json] [--manifest PATH] [--max-parts N]\n";
+      std::cerr
+          << "usage: bench_planning [--json] [--manifest PATH] [--max-parts N] [--puzzles DIR]"
+             " [--puzzle NAME]... [--seeds N] [--no-puzzles] [--only-puzzles] [--puzzle-budget "
+             "S]\n";
       return 2;
     }
   }
   nlohmann::ordered_json j;
   try {
+    if (only_puzzles) {
+      j = bench::run_puzzles(puzzles);
+      if (json) std::cout << j.dump() << "\n";
+      return 0;
+    }
     const Manifest jet = load_manifest(manifest);
     const Case je = run(jet, true);
     std::cout << "jet engine: " << je.total_s << " s wall, " << je.cpu_s << " s cpu (layers "
@@ -164,6 +198,7 @@ int main(int argc, char** argv) {
     j["gearbox_floaters_without_gravity"] = without.floating;
     j["oracle_jet_engine_ns"] = ns_jet;
     j["oracle_64_parts_ns"] = ns_64;
+    if (run_puzzles) j.update(bench::run_puzzles(puzzles));
   } catch (const std::exception& e) {
     std::cerr << "bench_planning: " << e.what() << "\n";
     return 1;

@@ -1,125 +1,12 @@
-#include "hybridcell/planning/planner.hpp"
+#include "planner_impl.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace hybridcell::planning {
-
-PlannerConfig config_from(const Manifest& m) {
-  PlannerConfig c;
-  c.seed = m.planning.seed;
-  c.time_budget_s = m.planning.time_budget_s;
-  c.initial_k = m.planning.initial_k;
-  c.contact_tolerance_m = m.contact_tolerance_m;
-  c.removal.step_m = m.step_m;
-  c.removal.test_budget_s = m.planning.test_budget_s;
-  c.removal.up = -m.gravity.normalized();
-  c.support.contact_gap_m = 2.0 * m.contact_tolerance_m;
-  return c;
-}
-
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-std::vector<int> minus(const std::vector<int>& a, const std::vector<int>& b) {
-  std::vector<int> out;
-  for (int x : a) {
-    if (std::find(b.begin(), b.end(), x) == b.end()) out.push_back(x);
-  }
-  return out;
-}
-
-std::vector<int> join(std::vector<int> a, const std::vector<int>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  std::sort(a.begin(), a.end());
-  a.erase(std::unique(a.begin(), a.end()), a.end());
-  return a;
-}
-
-bool contains(const std::vector<int>& v, int x) {
-  return std::find(v.begin(), v.end(), x) != v.end();
-}
-
-}  // namespace
-
-struct Planner::Impl {
-  const Manifest& manifest;
-  PlannerConfig cfg;
-  std::unique_ptr<CollisionScene> scene;
-  int base{-1};
-  std::vector<int> parts;
-  Clock::time_point start;
-  long tests{0};
-  std::vector<RemovalResult> last_failure;  // per manifest index, to say why a part is UNKNOWN
-  std::vector<GeometryIssue> issues;
-  std::vector<PartSupport> support;  // per manifest index, assembled pose
-
-  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
-  double left() const { return cfg.time_budget_s - elapsed(); }
-
-  RemovalResult removal(const std::vector<int>& moving, const std::vector<int>& obstacles,
-                        bool rrt) {
-    ++tests;
-    RemovalConfig rc = cfg.removal;
-    rc.test_budget_s = std::min(rc.test_budget_s, std::max(0.0, left() / 2.0));
-    return rrt ? rrt_removal(*scene, moving, obstacles, rc)
-               : directional_removal(*scene, moving, obstacles, rc);
-  }
-
-  // A part that rests on q is never in when q goes in: drop it from q's context, and where that
-  // happened look again for a straight path (the axis against gravity first), so q is shown
-  // dropping in rather than sliding in under parts that cannot be there yet.
-  void drop_resting_from_context(PlanResult& out, const std::vector<std::vector<char>>& below) {
-    for (int q : parts) {
-      auto& ctx = out.context[static_cast<std::size_t>(q)];
-      const auto kept = static_cast<std::ptrdiff_t>(
-          std::remove_if(ctx.begin(), ctx.end(),
-                         [&](int p) {
-                           return below[static_cast<std::size_t>(q)][static_cast<std::size_t>(p)] !=
-                                  0;
-                         }) -
-          ctx.begin());
-      if (kept == static_cast<std::ptrdiff_t>(ctx.size())) continue;
-      ctx.erase(ctx.begin() + kept, ctx.end());
-      RemovalResult r = removal({q}, ctx, false);
-      if (r.outcome == RemovalOutcome::kRemovable)
-        out.removal[static_cast<std::size_t>(q)] = std::move(r);
-    }
-  }
-
-  // One peeling round over `candidates` (part sets). Directional tests first; motion planning
-  // only when no set comes off straight and allow_rrt (the planner allows it at the finest
-  // grouping, k = parts, when a larger k can no longer help), so curved paths cost time only
-  // where they are needed.
-  std::vector<std::pair<std::size_t, RemovalResult>> peel(
-      const std::vector<std::vector<int>>& candidates, const std::vector<int>& present,
-      const std::vector<int>& fixed, const char* phase, int k, int layer, int& tried,
-      bool allow_rrt, const ProgressFn& progress) {
-    std::vector<std::pair<std::size_t, RemovalResult>> found;
-    for (int pass = 0; pass < 2 && found.empty(); ++pass) {
-      const bool rrt = pass == 1;
-      if (rrt &&
-          (!allow_rrt || !cfg.removal.use_motion_planning || cfg.removal.test_budget_s <= 0.0))
-        break;
-      for (std::size_t i = 0; i < candidates.size(); ++i) {
-        if (left() <= 0.0) return found;
-        const std::vector<int> obstacles = join(fixed, minus(present, candidates[i]));
-        RemovalResult r = removal(candidates[i], obstacles, rrt);
-        ++tried;
-        if (progress) progress({phase, k, layer, tried, elapsed(), left()});
-        if (r.outcome == RemovalOutcome::kRemovable) {
-          found.emplace_back(i, std::move(r));
-        } else if (candidates[i].size() == 1) {
-          last_failure[static_cast<std::size_t>(candidates[i][0])] = std::move(r);
-        }
-      }
-    }
-    return found;
-  }
-};
 
 Planner::Planner(const Manifest& manifest, PlannerConfig config)
     : impl_(std::make_unique<Impl>(Impl{manifest, config, {}, -1, {}, {}, 0, {}, {}, {}})) {
@@ -291,7 +178,12 @@ PlanResult Planner::plan(const ProgressFn& progress) {
           out.removal[static_cast<std::size_t>(p)].note = "not tested before the budget ran out";
       }
     }
-    out.message = s.left() <= 0.0 ? "time budget spent before every part had a removal path"
+    char budget[96];
+    (void)std::snprintf(budget, sizeof budget, "%g s (planning.time_budget_s)",
+                        s.cfg.time_budget_s);
+    out.message = s.left() <= 0.0 ? "time budget of " + std::string(budget) +
+                                        " spent before every part had a removal path; not proven "
+                                        "impossible: raise the budget"
                                   : "no grouping up to k = parts let every part set come off";
     out.removal_tests = s.tests;
     out.narrow_phase_tests = s.scene->narrow_phase_tests();
@@ -305,33 +197,8 @@ PlanResult Planner::plan(const ProgressFn& progress) {
         rests_on_sets(s.manifest, s.support, s.base, s.parts, out.context, s.cfg.support);
   const std::vector<std::vector<char>> below = support_closure(out.rests_on);
   s.drop_resting_from_context(out, below);
-  // Refinement: let q go in while p is already there whenever q's path clears p.
   const auto t2 = Clock::now();
-  if (s.cfg.refine) {
-    for (int q : s.parts) {
-      auto& ctx = out.context[static_cast<std::size_t>(q)];
-      auto& rem = out.removal[static_cast<std::size_t>(q)];
-      for (int p : s.parts) {
-        if (p == q || contains(ctx, p) || s.left() <= 0.0 ||
-            below[static_cast<std::size_t>(q)][static_cast<std::size_t>(p)])
-          continue;
-        const Bounds end = displaced_bounds(*s.scene, {q}, rem.path.back());
-        const Bounds& pb = s.scene->assembled_bounds(p);
-        const bool clear_at_end =
-            (end.max.array() < pb.min.array()).any() || (pb.max.array() < end.min.array()).any();
-        if (clear_at_end && path_is_free(*s.scene, {q}, rem.path, {p}, s.cfg.removal.step_m)) {
-          ctx = join(ctx, {p});
-          continue;
-        }
-        RemovalResult r = s.removal({q}, join(ctx, {p}), false);
-        if (r.outcome == RemovalOutcome::kRemovable) {
-          rem = std::move(r);
-          ctx = join(ctx, {p});
-        }
-      }
-      if (progress) progress({"refinement", out.k_used, 0, tried, s.elapsed(), s.left()});
-    }
-  }
+  if (s.cfg.refine) s.refine(out, below, tried, progress);
   out.refine_s = std::chrono::duration<double>(Clock::now() - t2).count();
   for (int q : s.parts) {
     out.before.emplace_back(s.base, q);
@@ -361,41 +228,6 @@ PlanResult Planner::plan(const ProgressFn& progress) {
   out.status = PlanStatus::kComplete;
   out.message = "complete";
   return out;
-}
-
-int Planner::replay(const std::vector<int>& sequence, const PlanResult& plan) {
-  Impl& s = *impl_;
-  std::vector<int> present = {s.base};
-  for (std::size_t i = 0; i < sequence.size(); ++i) {
-    const int q = sequence[i];
-    if (q == s.base) continue;
-    if (q < 0 || q >= static_cast<int>(s.manifest.parts.size()) || contains(present, q))
-      return static_cast<int>(i);
-    const RemovalResult& planned = plan.removal[static_cast<std::size_t>(q)];
-    bool ok = false;
-    if (!planned.path.empty()) {
-      const Bounds end = displaced_bounds(*s.scene, {q}, planned.path.back());
-      Bounds all;
-      for (int p : present) {
-        all.add(s.scene->assembled_bounds(p).min);
-        all.add(s.scene->assembled_bounds(p).max);
-      }
-      const bool clear =
-          (end.max.array() < all.min.array()).any() || (all.max.array() < end.min.array()).any();
-      ok = clear && path_is_free(*s.scene, {q}, planned.path, present, s.cfg.removal.step_m);
-    }
-    if (!ok)
-      ok = directional_removal(*s.scene, {q}, present, s.cfg.removal).outcome ==
-           RemovalOutcome::kRemovable;
-    if (!ok) return static_cast<int>(i);
-    if (static_cast<std::size_t>(q) < plan.rests_on.size()) {
-      for (int r : plan.rests_on[static_cast<std::size_t>(q)]) {
-        if (!contains(present, r)) return static_cast<int>(i);  // it would fall
-      }
-    }
-    present.push_back(q);
-  }
-  return -1;
 }
 
 }  // namespace hybridcell::planning

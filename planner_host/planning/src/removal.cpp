@@ -95,6 +95,14 @@ bool path_is_free(CollisionScene& scene, const std::vector<int>& moving,
   return true;
 }
 
+double path_rotation_deg(const std::vector<Displacement>& path) {
+  double rad = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i)
+    rad += Eigen::Quaterniond(path[i - 1].rotation())
+               .angularDistance(Eigen::Quaterniond(path[i].rotation()));
+  return rad * 180.0 / 3.14159265358979323846;
+}
+
 RemovalResult directional_removal(CollisionScene& scene, const std::vector<int>& moving,
                                   const std::vector<int>& obstacles, const RemovalConfig& config) {
   RemovalResult r;

@@ -19,6 +19,19 @@ constexpr std::array<hw::Joint, hw::kJointCount> kFallback = [] {
   for (const hw::Bone& b : hw::kBones) f[hw::index(b.child)] = b.parent;
   return f;
 }();
+// Tree order first (a parent is settled before its children), then the trunk's cross links.
+constexpr std::array<hw::Bone, kLinkCount> kLinks = [] {
+  using hw::Joint;
+  std::array<hw::Bone, kLinkCount> l{};
+  for (std::size_t b = 0; b < hw::kBoneCount; ++b) l[b] = hw::kBones[b];
+  l[hw::kBoneCount + 0] = {Joint::kHipLeft, Joint::kHipRight};
+  l[hw::kBoneCount + 1] = {Joint::kShoulderLeft, Joint::kShoulderRight};
+  l[hw::kBoneCount + 2] = {Joint::kSpine, Joint::kHipLeft};
+  l[hw::kBoneCount + 3] = {Joint::kSpine, Joint::kHipRight};
+  l[hw::kBoneCount + 4] = {Joint::kSpine, Joint::kShoulderLeft};
+  l[hw::kBoneCount + 5] = {Joint::kSpine, Joint::kShoulderRight};
+  return l;
+}();
 constexpr double kUninitialisedSigma = 0.5;  // m: a joint never seen is somewhere near its parent
 
 }  // namespace
@@ -44,7 +57,7 @@ const char* to_string(FrameStatus s) {
 }
 
 HumanTracker::HumanTracker(Calibration calibration, FusionConfig config)
-    : calibration_(std::move(calibration)), config_(config) {
+    : calibration_(std::move(calibration)), config_(config), uncertainty_(config.uncertainty) {
   if (calibration_.sensors.size() > kMaxSensors) {
     throw CalibrationError("calibration lists " + std::to_string(calibration_.sensors.size()) +
                            " sensors, the tracker supports " + std::to_string(kMaxSensors));
@@ -54,17 +67,23 @@ HumanTracker::HumanTracker(Calibration calibration, FusionConfig config)
   }
   using hw::Joint;
   for (std::size_t j = 0; j < hw::kJointCount; ++j) {
-    filter_[j] = config_.filter;
+    JointFilterConfig joint_filter = config_.filter;
     const auto joint = static_cast<Joint>(j);
     if (joint == Joint::kElbowLeft || joint == Joint::kElbowRight || joint == Joint::kKneeLeft ||
         joint == Joint::kKneeRight) {
-      filter_[j].accel_psd *= config_.limb_accel_scale;
+      joint_filter.accel_psd *= config_.limb_accel_scale;
     } else if (joint == Joint::kWristLeft || joint == Joint::kWristRight ||
                joint == Joint::kHandLeft || joint == Joint::kHandRight ||
                joint == Joint::kAnkleLeft || joint == Joint::kAnkleRight ||
                joint == Joint::kFootLeft || joint == Joint::kFootRight) {
-      filter_[j].accel_psd *= config_.distal_accel_scale;
+      joint_filter.accel_psd *= config_.distal_accel_scale;
     }
+    JointImmConfig& imm = filter_[j];
+    imm.steady = joint_filter;
+    imm.steady.accel_psd *= config_.steady_accel_scale;
+    imm.manoeuvre = joint_filter;
+    imm.manoeuvre.accel_psd *= config_.manoeuvre_accel_scale;
+    imm.switch_probability = config_.imm_switch_probability;
   }
 }
 
@@ -202,6 +221,7 @@ FrameStatus HumanTracker::add_frame(const hw::SkeletonFrame& frame, std::uint64_
   newest_capture_s_ = std::max(newest_capture_s_, t);
   expire(now);
   associate(bodies, body_count, t, slot);
+  uncertainty_.end_frame(slot, t);
   return FrameStatus::kOk;
 }
 
@@ -256,9 +276,9 @@ void HumanTracker::apply(Track& tr, const Measured& body, double t_s, std::size_
   int accepted = 0;
   for (std::size_t j = 0; j < hw::kJointCount; ++j) {
     if (body.state[j] == hw::JointState::kNotTracked) continue;
-    JointFilter& f = tr.joints[j];
+    JointImm& f = tr.joints[j];
     const double sigma = sigma_for(body.state[j], body.range_m[j]);
-    const JointFilterConfig& fc = filter_[j];
+    const JointImmConfig& fc = filter_[j];
     const bool tracked = body.state[j] == hw::JointState::kTracked;
     bool ok = false;
     if (!f.initialised()) {
@@ -266,8 +286,14 @@ void HumanTracker::apply(Track& tr, const Measured& body, double t_s, std::size_
       ok = true;
     } else {
       f.predict(t_s, fc);
+      // The fused estimate before this measurement, the residual's other end; only where
+      // another sensor updated the joint last, and gated out or not: the gate refusing a
+      // displaced sensor's joints is part of the evidence (residual_uncertainty.hpp).
+      const bool residual = tracked && tr.last_slot[j] != slot;
+      const Eigen::Vector3d prior = residual ? f.position_at(t_s, fc) : Eigen::Vector3d::Zero();
       ok = f.update(body.p[j], t_s, sigma, config_.gate_chi2, config_.gate_floor_m, fc) ==
            GateResult::kAccepted;
+      if (residual) uncertainty_.add(slot, body.p[j] - prior);
       // Gated out for this long, the filter's memory is worth less than a fresh measurement
       // (a punch outran the motion model). Only a body that passed the jump check gets here.
       if (!ok && tracked && t_s - f.last_measured() > config_.reinit_after_s) {
@@ -276,6 +302,7 @@ void HumanTracker::apply(Track& tr, const Measured& body, double t_s, std::size_
       }
     }
     if (ok) {
+      tr.last_slot[j] = static_cast<std::uint8_t>(slot);
       ++accepted;
       ++stats.joints_accepted;
       if (tracked) tr.last_tracked_s[j] = std::max(tr.last_tracked_s[j], t_s);
@@ -283,20 +310,65 @@ void HumanTracker::apply(Track& tr, const Measured& body, double t_s, std::size_
       ++stats.joints_rejected;
     }
   }
-  const JointFilter& root = tr.joints[hw::index(hw::Joint::kHipCenter)];
-  if (root.initialised()) {
+  // Every joint's estimate at the measurement time, once: the offsets from the root and the bone
+  // lengths below both read them.
+  std::array<Eigen::Vector3d, hw::kJointCount> at{};
+  for (std::size_t j = 0; j < hw::kJointCount; ++j) {
+    if (tr.joints[j].initialised()) at[j] = tr.joints[j].position_at(t_s, filter_[j]);
+  }
+  const std::size_t root = hw::index(hw::Joint::kHipCenter);
+  if (tr.joints[root].initialised()) {
     for (std::size_t j = 0; j < hw::kJointCount; ++j) {
       if (tr.joints[j].initialised() && tr.joints[j].last_measured() >= t_s) {
-        tr.offset_from_root[j] = tr.joints[j].position_at(t_s, filter_[j]) -
-                                 root.position_at(t_s, filter_[hw::index(hw::Joint::kHipCenter)]);
+        tr.offset_from_root[j] = at[j] - at[root];
       }
     }
   }
   if (accepted == 0) return;
+  learn_bones(tr, body, at);
   tr.last_accepted_s = std::max(tr.last_accepted_s, t_s);
   tr.body_of_sensor[slot] = body.body_id;
   tr.has_body_of_sensor[slot] = true;
   if (!tr.confirmed && ++tr.hits >= config_.confirm_hits) tr.confirmed = true;
+}
+
+void HumanTracker::learn_bones(Track& tr, const Measured& body,
+                               const std::array<Eigen::Vector3d, hw::kJointCount>& at) const {
+  for (std::size_t b = 0; b < kLinkCount; ++b) {
+    const std::size_t pj = hw::index(kLinks[b].parent);
+    const std::size_t cj = hw::index(kLinks[b].child);
+    if (body.state[pj] != hw::JointState::kTracked || body.state[cj] != hw::JointState::kTracked) {
+      continue;
+    }
+    if (!tr.joints[pj].initialised() || !tr.joints[cj].initialised()) continue;
+    // Filtered ends, not raw measurements: the raw length is biased up by the sensor noise.
+    const double len = (at[cj] - at[pj]).norm();
+    const int n = std::min(tr.bone_samples[b] + 1, config_.bone_learn_samples);
+    tr.bone_m[b] += (len - tr.bone_m[b]) / n;
+    tr.bone_samples[b] = n;
+  }
+}
+
+void HumanTracker::constrain_bones(const Track& tr, TrackView* out) const {
+  if (!(config_.bone_constraint > 0)) return;
+  // Gauss-Seidel over the links (bones in tree order, then the trunk's cross links): each link's
+  // length error is shared between its ends by their variances (the surer end moves less); a
+  // few sweeps settle the chain.
+  for (int sweep = 0; sweep < config_.bone_iterations; ++sweep) {
+    for (std::size_t b = 0; b < kLinkCount; ++b) {
+      if (tr.bone_samples[b] < config_.bone_min_samples) continue;
+      const std::size_t pj = hw::index(kLinks[b].parent);
+      const std::size_t cj = hw::index(kLinks[b].child);
+      const Eigen::Vector3d d = out->position[cj] - out->position[pj];
+      const double len = d.norm();
+      if (len < 1e-6) continue;
+      const double vp = out->sigma_m[pj] * out->sigma_m[pj];
+      const double vc = out->sigma_m[cj] * out->sigma_m[cj];
+      const Eigen::Vector3d step = config_.bone_constraint * (tr.bone_m[b] - len) * (d / len);
+      out->position[cj] += (vc / (vp + vc)) * step;
+      out->position[pj] -= (vp / (vp + vc)) * step;
+    }
+  }
 }
 
 void HumanTracker::spawn(const Measured& body, double t_s, std::size_t slot) {
@@ -335,21 +407,22 @@ void HumanTracker::view(const Track& tr, double state_s, double now_s, TrackView
     for (int hop = 0; hop < 4 && !tr.joints[src].initialised(); ++hop) {
       src = hw::index(kFallback[src]);
     }
-    const JointFilter& f = tr.joints[src];
-    out->position[j] = f.initialised() ? f.position_at(state_s, filter_[src]) : Eigen::Vector3d::Zero();
-    const JointFilter& root = tr.joints[hw::index(hw::Joint::kHipCenter)];
+    const JointImm& f = tr.joints[src];
+    double sigma = kUninitialisedSigma;
+    out->position[j] = Eigen::Vector3d::Zero();
+    if (f.initialised()) f.estimate_at(state_s, filter_[src], &out->position[j], &sigma);
+    const JointImm& root = tr.joints[hw::index(hw::Joint::kHipCenter)];
     if (src == j && j != hw::index(hw::Joint::kHipCenter) && root.initialised() &&
         state_s - f.last_measured() > config_.anchor_after_s &&
         state_s - root.last_measured() < config_.anchor_after_s) {
       out->position[j] =
           root.position_at(state_s, filter_[hw::index(hw::Joint::kHipCenter)]) + tr.offset_from_root[j];
     }
-    out->sigma_m[j] = src == j ? f.position_sigma_at(state_s, filter_[src])
-                               : std::max(kUninitialisedSigma,
-                                          f.position_sigma_at(state_s, filter_[src]));
+    out->sigma_m[j] = src == j ? sigma : std::max(kUninitialisedSigma, sigma);
     out->visible[j] = src == j && now_s - tr.last_tracked_s[j] <= config_.joint_visible_s;
     all_visible = all_visible && out->visible[j];
   }
+  constrain_bones(tr, out);
   const double silent = now_s - tr.last_accepted_s;
   if (silent > config_.lost_after_s) {
     out->state = protocol::TrackingState::kLost;
@@ -367,6 +440,7 @@ void HumanTracker::snapshot(std::uint64_t now_us, FusedHumans* out) const {
   out->state_time_us = to_us(newest_capture_s_);
   out->capture_time_us = out->state_time_us;
   out->count = 0;
+  out->uncertainty_m = uncertainty_.estimate_m();
   for (const Track& tr : tracks_) {
     if (!tr.used || !tr.confirmed || now - tr.last_accepted_s > config_.forget_after_s) continue;
     TrackView& v = out->tracks[out->count++];

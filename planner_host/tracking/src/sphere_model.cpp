@@ -1,6 +1,7 @@
 #include "hybridcell/tracking/sphere_model.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace hybridcell::tracking {
 namespace {
@@ -12,11 +13,20 @@ protocol::Sphere sphere(const Eigen::Vector3d& c, double r, double quality) {
   s.z = static_cast<float>(c.z());
   // Rounded up by a float ulp-scale margin so narrowing never shrinks a sphere.
   s.radius = static_cast<float>(r + 1e-6);
-  s.quality = static_cast<std::uint8_t>(std::clamp(quality, 0.0, 1.0) * 255.0 + 0.5);
+  s.quality = static_cast<std::uint8_t>(std::lround(std::clamp(quality, 0.0, 1.0) * 255.0));
   return s;
 }
 
 }  // namespace
+
+std::uint16_t uncertainty_mm(double uncertainty_m) {
+  // Rounded up, so the message never claims less than the estimate; NaN or <= 0 is "none";
+  // beyond what the protocol carries it saturates (make_human_spheres then reports the people
+  // lost: an estimate that large is no estimate).
+  if (!(uncertainty_m > 0.0)) return 0;
+  const double mm = std::ceil(uncertainty_m * 1000.0);
+  return static_cast<std::uint16_t>(std::min(mm, double{protocol::kMaxTrackingUncertaintyMm}));
+}
 
 void make_spheres(const TrackView& track, const SphereModelConfig& config, protocol::Human* out) {
   out->id = track.id;
@@ -55,10 +65,14 @@ void make_human_spheres(const FusedHumans& fused, const SphereModelConfig& confi
                         protocol::HumanSpheres* out) {
   *out = protocol::HumanSpheres{};
   out->capture_time_us = fused.capture_time_us;
+  out->tracking_uncertainty_mm = uncertainty_mm(fused.uncertainty_m);
   const std::size_t n = std::min(fused.count, protocol::kMaxHumans);
   for (std::size_t i = 0; i < n; ++i) make_spheres(fused.tracks[i], config, &out->humans[i]);
   if (fused.count > protocol::kMaxHumans) {
     out->humans[n - 1].state = protocol::TrackingState::kImplausible;
+  }
+  if (fused.uncertainty_m * 1000.0 > protocol::kMaxTrackingUncertaintyMm) {
+    for (std::size_t i = 0; i < n; ++i) out->humans[i].state = protocol::TrackingState::kLost;
   }
   out->human_count = static_cast<std::uint8_t>(n);
 }

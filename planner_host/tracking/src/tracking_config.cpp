@@ -26,7 +26,8 @@ void read_section(const json& j, const std::string& name, const std::map<std::st
   if (!s.is_object()) throw ConfigError(source + ": \"" + name + "\" must be an object");
   for (const auto& [key, v] : s.items()) {
     const auto it = fields.find(key);
-    const std::string where = source + ": " + name + "." + key;
+    std::string where = source;
+    where.append(": ").append(name).append(".").append(key);
     if (it == fields.end()) throw ConfigError(where + ": unknown key");
     if (!v.is_number()) throw ConfigError(where + ": must be a number");
     const double x = v.get<double>();
@@ -51,7 +52,9 @@ TrackerConfig parse_tracker_config(const std::string& text, const std::string& s
   for (const auto& [key, v] : j.items()) {
     if (key != "filter" && key != "noise" && key != "fusion" && key != "spheres" &&
         key != "limb_radius_m" && key != "comment") {
-      throw ConfigError(source + ": unknown section \"" + key + "\"");
+      std::string what = source;
+      what.append(": unknown section \"").append(key).append("\"");
+      throw ConfigError(what);
     }
   }
   TrackerConfig c;
@@ -59,6 +62,9 @@ TrackerConfig parse_tracker_config(const std::string& text, const std::string& s
   double confirm_hits = f.confirm_hits;
   double min_joints = f.min_joints;
   double frozen_after_frames = f.frozen_after_frames;
+  double bone_min_samples = f.bone_min_samples;
+  double bone_iterations = f.bone_iterations;
+  double bone_learn_samples = f.bone_learn_samples;
   read_section(j, "filter",
                {{"accel_psd", {&f.filter.accel_psd, 1e-3, 1e3}},
                 {"initial_sigma_v", {&f.filter.initial_sigma_v, 0, 20}},
@@ -75,6 +81,13 @@ TrackerConfig parse_tracker_config(const std::string& text, const std::string& s
                 {"limb_accel_scale", {&f.limb_accel_scale, 0.01, 1e3}},
                 {"distal_accel_scale", {&f.distal_accel_scale, 0.01, 1e3}},
                 {"reinit_after_s", {&f.reinit_after_s, 0.0, 10}},
+                {"steady_accel_scale", {&f.steady_accel_scale, 1e-3, 1e3}},
+                {"manoeuvre_accel_scale", {&f.manoeuvre_accel_scale, 1e-3, 1e3}},
+                {"imm_switch_probability", {&f.imm_switch_probability, 1e-4, 0.5}},
+                {"bone_constraint", {&f.bone_constraint, 0, 1}},
+                {"bone_min_samples", {&bone_min_samples, 1, 1e6}},
+                {"bone_iterations", {&bone_iterations, 1, 20}},
+                {"bone_learn_samples", {&bone_learn_samples, 1, 1e6}},
                 {"gate_floor_m", {&f.gate_floor_m, 0, 1}},
                 {"associate_max_m", {&f.associate_max_m, 0.05, 5}},
                 {"spawn_exclusion_m", {&f.spawn_exclusion_m, 0, 5}},
@@ -97,6 +110,9 @@ TrackerConfig parse_tracker_config(const std::string& text, const std::string& s
   f.confirm_hits = static_cast<int>(confirm_hits);
   f.min_joints = static_cast<int>(min_joints);
   f.frozen_after_frames = static_cast<int>(frozen_after_frames);
+  f.bone_min_samples = static_cast<int>(bone_min_samples);
+  f.bone_iterations = static_cast<int>(bone_iterations);
+  f.bone_learn_samples = static_cast<int>(bone_learn_samples);
   SphereModelConfig& s = c.spheres;
   read_section(j, "spheres",
                {{"head_radius_m", {&s.head_radius_m, 0, 1}},

@@ -9,3 +9,12 @@ add_executable(track_humans track_humans.cpp)
 target_link_libraries(track_humans PRIVATE hc_tracking hc_protocol nlohmann_json::nlohmann_json)
 hc_target_options(track_humans)
 set_source_files_properties(track_humans.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+
+add_executable(calibrate_sensors calibrate_sensors.cpp)
+target_link_libraries(calibrate_sensors PRIVATE hc_tracking hc_hw_host nlohmann_json::nlohmann_json)
+hc_target_options(calibrate_sensors)
+set_source_files_properties(calibrate_sensors.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+
+add_executable(convert_body_tracking convert_body_tracking.cpp)
+target_link_libraries(convert_body_tracking PRIVATE hc_tracking hc_hw_host)
+hc_target_options(convert_body_tracking)

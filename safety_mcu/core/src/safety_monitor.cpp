@@ -192,6 +192,7 @@ std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, const RobotState
   std::uint32_t s = 0;
   *slow = false;
   result_.separation_computed = false;
+  resume_clearance_m_ = -std::numeric_limits<double>::infinity();
   if (!have_humans_) return s | protocol::kReasonNoHumanData;
   double age_s = 0;
   s |= human_data_causes(in, &age_s);
@@ -231,6 +232,7 @@ std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, const RobotState
     si.rate_schedule = verified_rate(model_, env, rate_.schedule(in.now_us));
     si.stop_horizon_s = rollout_.horizon_s;
     si.data_age_s = age_s;
+    si.reported_uncertainty_m = humans_.reported_uncertainty_m;
     if (rollout_.source == RolloutSource::kPlan) scaling_.path_speed(plan_.plan, rollout_, &si);
     for (std::size_t c = 0; c < payload_.count && c < protocol::kMaxPayloadCapsules; ++c) {
       const protocol::PayloadCapsule& pc = payload_.capsules[c];
@@ -262,6 +264,7 @@ std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, const RobotState
   if (!scaling) {
     // `!(gap >= req)` so that a NaN gap counts as a violation.
     if (!(gap >= req)) s |= protocol::kReasonSeparation;
+    if (gap >= req) resume_clearance_m_ = gap - req;
     if (config_.tri_modal && !(gap >= req + config_.slow_margin_m)) *slow = true;
     return s;
   }
@@ -273,6 +276,7 @@ std::uint32_t SafetyMonitor::stop_causes(const CycleInputs& in, const RobotState
   scaling_state_ = robot;
   stop_separation_ = result_.separation;
   if (result_.scaling.allowed_pct == 0) s |= protocol::kReasonSeparation;
+  if (result_.scaling.allowed_pct != 0) resume_clearance_m_ = result_.scaling.floor_clearance_m;
   result_.separation.min_gap_m = result_.scaling.gap_m;
   result_.separation.required_m = result_.scaling.required_m;
   // Verified speed: the scaled roll-outs hold only while the robot keeps to the override. It
@@ -335,6 +339,7 @@ void SafetyMonitor::reset_and_start(const CycleInputs& in, std::uint32_t faults_
 
 const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
   ++counters_.cycles;
+  const bool was_stopped = result_.mode == SafetyMode::kStop;  // the previous cycle's mode
   if (!started_) {
     started_ = true;
     last_stop_cause_us_ = in.now_us;  // the hold time runs from start-up too
@@ -370,7 +375,16 @@ const CycleResult& SafetyMonitor::step(const CycleInputs& in) {
   }
 
   if (start_required_) stops_now |= protocol::kReasonStartRequired;
-  if (stops_now != 0 || result_.fault_flags != 0) last_stop_cause_us_ = in.now_us;
+  if (stops_now != 0 || result_.fault_flags != 0) {
+    last_stop_cause_us_ = in.now_us;
+  } else if (was_stopped && config_.resume_age_margin_us > 0 &&
+             !(resume_clearance_m_ >= config_.separation.human_speed_m_s *
+                                          static_cast<double>(config_.resume_age_margin_us) *
+                                          1e-6)) {
+    // Clear, but not by the margin: the hold time starts over (MonitorConfig).
+    last_stop_cause_us_ = in.now_us;
+    ++counters_.resume_deferred_cycles;
+  }
   if (slow) last_slow_cause_us_ = in.now_us;
   const bool holding = in.now_us - last_stop_cause_us_ < config_.hold_time_us;
   const bool slow_hold =

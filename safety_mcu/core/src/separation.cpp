@@ -10,6 +10,7 @@ namespace hybridcell::safety {
 
 void make_snapshot(const protocol::HumanSpheres& msg, HumanSnapshot* out) {
   out->capture_time_us = msg.capture_time_us;
+  out->reported_uncertainty_m = 1e-3 * static_cast<double>(msg.tracking_uncertainty_mm);
   out->human_count = std::min<std::size_t>(msg.human_count, protocol::kMaxHumans);
   out->group_count = 0;
   for (std::size_t h = 0; h < out->human_count; ++h) {
@@ -135,6 +136,11 @@ double approach_distance_m(const SeparationConfig& c, double t_s) {
   return std::max(c.human_speed_m_s * t_s + c.intrusion_m, c.approach_transition_m);
 }
 
+double effective_tracking_uncertainty_m(const SeparationConfig& config, double reported_m) {
+  // NaN or a negative report cannot lower the floor: std::max keeps the first on NaN.
+  return std::max(config.tracking_uncertainty_m, std::isfinite(reported_m) ? reported_m : 0.0);
+}
+
 void compute_separation(const RobotModel& model, const SeparationConfig& config,
                         const Rollout& rollout, const HumanSnapshot& humans, double data_age_s,
                         const Payload& payload_in, SeparationWorkspace* ws, SeparationResult* out,
@@ -142,7 +148,8 @@ void compute_separation(const RobotModel& model, const SeparationConfig& config,
   Payload payload = payload_in;
   payload.count = std::min(payload.count, protocol::kMaxPayloadCapsules);
   out->required_m = approach_distance_m(config, std::max(data_age_s, 0.0) + rollout.horizon_s) +
-                    config.tracking_uncertainty_m + config.robot_uncertainty_m;
+                    effective_tracking_uncertainty_m(config, humans.reported_uncertainty_m) +
+                    config.robot_uncertainty_m;
   const std::size_t links = model.joint_count + 1 + payload.count;
   const std::size_t intervals = std::min(rollout.interval_count, kMaxRolloutIntervals);
   const std::size_t stop_intervals =

@@ -234,7 +234,8 @@ double SpeedScaling::worst_case_excess_m(std::uint8_t pct, const ScalingInput& i
 
 double SpeedScaling::required_m(double horizon, const ScalingInput& in) const {
   return approach_distance_m(separation_, std::max(in.data_age_s, 0.0) + horizon) +
-         separation_.tracking_uncertainty_m + separation_.robot_uncertainty_m;
+         effective_tracking_uncertainty_m(separation_, in.reported_uncertainty_m) +
+         separation_.robot_uncertainty_m;
 }
 
 double SpeedScaling::plan_extension_to_us(const ScalingInput& in, const Rollout& r) const {
@@ -288,10 +289,15 @@ void SpeedScaling::search(const ScalingInput& in, const RobotState& s, const Rol
     out->required_m = c.required_m;
     out->horizon_s = c.horizon_s;
   };
+  out->floor_clearance_m = -std::numeric_limits<double>::infinity();
   const ScaledCheck full = probe(100);
-  if (full.pass) return take(full, 100);
+  if (full.pass) {
+    out->floor_clearance_m = full.gap_m - full.required_m;
+    return take(full, 100);
+  }
   const ScaledCheck least = min_pct_ < 100 ? probe(min_pct_) : full;
   if (!least.pass) return take(least, 0);
+  out->floor_clearance_m = least.gap_m - least.required_m;
   // lo passes, hi does not; the result always passed its probe.
   std::uint8_t lo = min_pct_, hi = 100;
   ScaledCheck best = least;

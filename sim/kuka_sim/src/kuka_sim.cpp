@@ -207,6 +207,16 @@ hw::MotionStatus KukaSim::submit(const hw::MotionJob& job) {
   return model_.submit(job);
 }
 
+void KukaSim::late_line(Clock::time_point now, Clock::duration late) {
+  if (log_ == nullptr) return;
+  const auto us = [](auto d) {
+    return static_cast<long long>(std::chrono::duration_cast<std::chrono::microseconds>(d).count());
+  };
+  std::fprintf(log_, "kuka_sim event=late late_us=%lld mono_us=%lld\n", us(late),
+               us(now.time_since_epoch()));
+  std::fflush(log_);
+}
+
 void KukaSim::log_line(const hw::ControllerReport& r, const char* why) {
   if (log_ == nullptr) return;
   const Clock::time_point now = Clock::now();
@@ -265,6 +275,10 @@ void KukaSim::cycle_loop() {
     next += period;
     std::this_thread::sleep_until(next);
     const Clock::time_point now = Clock::now();
+    // A cycle that woke more than a period late: the scheduler of the shared machine delayed
+    // the simulated controller, which a real one's real-time cycle is not. Logged, so that
+    // tests that time the controller's reactions see the delay (tests/reliability row_checks).
+    if (now - next > period) late_line(now, now - next);
     if (now - next > 4 * period) next = now;  // overrun (suspended process): resynchronise
     const ActiveFault f = fault_now();
     hw::ControllerReport r;      // as published

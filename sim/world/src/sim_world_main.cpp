@@ -5,7 +5,7 @@
 //
 //   sim_world --config config/cell/jet_engine_sim.json --scenario all|1|2|3|4|none --seed N
 //             --skeleton-to HOST:PORT --scan-port N --display-url ws://HOST:PORT/ws --truth FILE
-//             [--log FILE] [--start-after PART] [--run-for S] [--scan-bind ADDR]
+//             [--log FILE] [--start-after PART] [--run-for S] [--scan-bind ADDR] [--taps FILE]
 //
 // Exit status: 0 after --run-for or SIGINT/SIGTERM, 2 on bad options or configuration.
 #include <atomic>
@@ -60,6 +60,7 @@ class EventLog {
 
 struct Options {
   std::string config, scenario = "all", skeleton_to, display_url, truth, log, start_after, scan_bind = "127.0.0.1";
+  std::string taps;  // non-empty: the worker's taps go to this file for a real screen, not over /ws
   std::uint64_t seed = 1;
   int scan_port = -1;
   double run_for_s = 0;  // 0 = until a signal
@@ -70,9 +71,15 @@ Options parse(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      std::printf("usage: sim_world --config FILE --skeleton-to HOST:PORT --scan-port N --display-url ws://HOST:PORT/ws\n"
-                  "                 --truth FILE [--scenario all|1|2|3|4|none] [--seed N] [--log FILE]\n"
-                  "                 [--start-after PART] [--run-for S] [--scan-bind ADDR]\n");
+      std::printf(
+          "usage: sim_world --config FILE --skeleton-to HOST:PORT --scan-port N --display-url "
+          "ws://HOST:PORT/ws\n"
+          "                 --truth FILE [--scenario all|1|2|3|4|none] [--seed N] [--log FILE]\n"
+          "                 [--start-after PART] [--run-for S] [--scan-bind ADDR] [--taps FILE]\n"
+          "  --taps FILE  the worker does not confirm over its display connection; each tap it\n"
+          "               would make is appended to FILE as 'tap id=ID' for whoever works the "
+          "real\n"
+          "               screen (a person, or the hardware-path test's headless Chromium)\n");
       std::exit(0);
     }
     if (i + 1 >= argc) fail("option " + a + " needs a value (or is unknown)");
@@ -86,6 +93,8 @@ Options parse(int argc, char** argv) {
     else if (a == "--log") o.log = v;
     else if (a == "--start-after") o.start_after = v;
     else if (a == "--scan-bind") o.scan_bind = v;
+    else if (a == "--taps")
+      o.taps = v;
     else if (a == "--seed") {
       o.seed = std::strtoull(v.c_str(), &end, 10);
       if (*end != '\0' || v.empty()) fail("--seed wants a non-negative integer, got \"" + v + "\"");
@@ -126,6 +135,9 @@ int main(int argc, char** argv) {
   EventLog log(log_file);
   std::FILE* truth = std::fopen(opt.truth.c_str(), "w");
   if (truth == nullptr) fail("cannot write the truth log " + opt.truth);
+  std::FILE* taps = nullptr;
+  if (!opt.taps.empty() && (taps = std::fopen(opt.taps.c_str(), "a")) == nullptr)
+    fail("cannot write the taps file " + opt.taps);
 
   world::WorldConfig config;
   std::unique_ptr<world::PartsWorld> parts;
@@ -209,6 +221,13 @@ int main(int argc, char** argv) {
                                return;
                              }
                            }
+                           if (taps !=
+                               nullptr) {  // the real screen's button is pressed by someone else
+                             log.line("event=tap_requested id=\"" + id + "\"");
+                             std::fprintf(taps, "tap id=%s\n", id.c_str());
+                             std::fflush(taps);
+                             return;
+                           }
                            log.line("event=confirm id=\"" + id + "\"");
                            display.send(R"({"type":"control","action":"acknowledge","alert_id":")" + id + "\"}");
                          });
@@ -238,6 +257,7 @@ int main(int argc, char** argv) {
            " scan_errors=" + std::to_string(scans.errors()) + " display_malformed=" + std::to_string(display.malformed()));
   scans.stop();
   std::fclose(truth);
+  if (taps != nullptr) std::fclose(taps);
   if (log_file != stdout) std::fclose(log_file);
   return 0;
 }

@@ -105,11 +105,12 @@ class Human:
 class HumanSpheres:
     type = HUMAN_SPHERES
 
-    def __init__(self, capture_time_us, humans=()):
+    def __init__(self, capture_time_us, humans=(), tracking_uncertainty_mm=0):
         self.capture_time_us, self.humans = capture_time_us, list(humans)
+        self.tracking_uncertainty_mm = tracking_uncertainty_mm  # 0: no estimate (docs/protocol.md)
 
     def pack(self):
-        out = struct.pack("<QB3x", self.capture_time_us, len(self.humans))
+        out = struct.pack("<QBHx", self.capture_time_us, len(self.humans), self.tracking_uncertainty_mm)
         for h in self.humans:
             out += struct.pack("<HBB", h.id, h.state, len(h.spheres))
             for s in h.spheres:
@@ -216,9 +217,9 @@ def _decode_payload(ptype, p):
             raise bad
         return SafetyStatus(struct.unpack(SafetyStatus.FORMAT, p))
     if ptype == HUMAN_SPHERES:
-        if len(p) < 12 or any(p[9:12]) or p[8] > 4:
+        if len(p) < 12 or p[11] or p[8] > 4:
             raise bad
-        capture, count = struct.unpack_from("<QB", p)
+        capture, count, uncertainty = struct.unpack_from("<QBH", p)
         at, humans = 12, []
         for _ in range(count):
             if len(p) < at + 4:
@@ -232,7 +233,7 @@ def _decode_payload(ptype, p):
             humans.append(Human(hid, state, spheres))
         if at != len(p):
             raise bad
-        return HumanSpheres(capture, humans)
+        return HumanSpheres(capture, humans, uncertainty)
     if len(p) < 16 or any(p[14:16]):
         raise bad
     plan_id, start, joints, count = struct.unpack_from("<IQBB", p)

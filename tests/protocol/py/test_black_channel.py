@@ -94,6 +94,7 @@ class Host:
         self.adopt = True          # echo safety_mcu's connection id once heard
         self.scene = "clear"       # clear | inside | silent | custom (the spheres in self.custom)
         self.custom = None
+        self.uncertainty_mm = 0    # the tracker's own uncertainty in every genuine HumanSpheres
         self.captures = {}         # sequence -> capture time of every genuine HumanSpheres sent
         self.scene_first_us = None  # send time of the first genuine frame of the current scene
         self.bad = None            # callable(host) -> [datagrams] sent instead of the genuine one
@@ -125,7 +126,8 @@ class Host:
     def spheres(self, spheres, capture_us=None, state=hc.TRACKED, key=KEY, **over):
         h = self.header(**over)
         cap = h.timestamp_us if capture_us is None else capture_us
-        return hc.encode(h, hc.HumanSpheres(cap, [hc.Human(1, state, spheres)]), key)
+        return hc.encode(h, hc.HumanSpheres(cap, [hc.Human(1, state, spheres)],
+                                            self.uncertainty_mm), key)
 
     def send(self, datagram, sock=None):
         (sock or self.sock).sendto(datagram, self.peer)
@@ -1005,8 +1007,12 @@ def case_approach_speed(case, cell, host):
     horizons = sorted({h for h in cell.horizons() if h > 0})
     case.see("%d statuses with a required separation; logged horizons %s s; modes %s" % (
         len(samples), horizons, sorted({m for _, _, m in samples})))
-    if not case.check(len(samples) >= 100 and len(horizons) == 1,
-                      "at least 100 samples and one horizon (robot at rest)"):
+    # At rest the horizon is H; a mode line logged in a cycle whose robot state came late (a
+    # loaded or sanitised run: CI's TSan variant logged 0.171 and 0.176 s) shows a longer one,
+    # never a shorter one, so H is the shortest logged. The median and lowest-sample checks below
+    # still fail if the samples do not sit on it.
+    if not case.check(len(samples) >= 100 and len(horizons) >= 1,
+                      "at least 100 samples and a logged horizon (robot at rest)"):
         return
     h = horizons[0]
     n = len(samples)
@@ -1048,6 +1054,45 @@ def case_approach_speed(case, cell, host):
              "2.0 x (age + H) + 0.06, the rest above it by up to %.1f mm (older robot state)" % (
                  h, expected, old_rule, k, n, youngest[0] * 1000, oldest_age * 1000, close,
                  (implied[-1] - h) * 2000))
+
+
+def case_reported_uncertainty(case, cell, host):
+    """Issue 27: a HumanSpheres frame that carries the tracker's own uncertainty (bytes 9-10 of
+    the payload, mm, docs/protocol.md) makes safety_mcu keep that much more separation where it
+    exceeds the configured Z_d, the floor; none (0) or less keeps the floor. Judged from
+    SafetyStatus.required_separation_m against the same statuses' data age, so the horizon and
+    the age drop out: the difference between two phases at the same data age is Z_d's."""
+    floor = float(shipped_value(cell.args.source_dir, "tracking_uncertainty_m"))
+
+    def phase(mm, seconds=1.0):
+        host.uncertainty_mm = mm
+        time.sleep(0.3)  # frames of the new kind in the pipe
+        t0 = now_us()
+        time.sleep(seconds)
+        out = []
+        for t, _, st in host.statuses:
+            cap = host.captures.get(st.last_spheres_seq)
+            if t >= t0 and cap is not None and st.required_separation_m > 0:
+                out.append(st.required_separation_m - 2.0 * (st.ts_us - cap) / 1e6)
+        out.sort()
+        return out[len(out) // 2] if out else None  # median of S - K x age: 2 H + C + Z_d + Z_r
+
+    base = phase(0)
+    high = phase(300)
+    low = phase(20)
+    case.see("median of S - 2.0 x age: %s m without a report, %s m at 300 mm, %s m at 20 mm; "
+             "floor %.3f m" % (base, high, low, floor))
+    if not case.check(None not in (base, high, low), "statuses with a required separation"):
+        return
+    case.check(abs((high - base) - (0.300 - floor)) <= 0.002,
+               "300 mm reported: the separation grows by 0.300 - %.3f m" % floor)
+    case.check(abs(low - base) <= 0.002, "20 mm reported (below the floor): the separation "
+               "stays at the floor's")
+    case.row("issue 27", case.slug, "genuine frames 8 m away carrying tracking uncertainty "
+             "0, 300 and 20 mm; SafetyStatus.required_separation_m less K x data age",
+             "+ (0.300 - Z_d floor) at 300 mm, unchanged at 20 mm",
+             "+%.4f m / %+.4f m" % (high - base, low - base), None, None,
+             "floor %.3f m (config/safety_mcu.conf tracking_uncertainty_m)" % floor)
 
 
 MONITOR_CLOCK_TESTS = [
@@ -1117,6 +1162,8 @@ CASES = [
      None),
     ("defect 7: the required separation at rest with fresh data uses K = 2.0 m/s",
      case_approach_speed, [("max_consecutive_link_errors", "shipped")]),
+    ("issue 27: a reported tracking uncertainty above the floor widens the separation",
+     case_reported_uncertainty, [("max_consecutive_link_errors", "shipped")]),
 ]
 
 

@@ -104,13 +104,16 @@ std::string speed_text(const SafetyView& v) {
 void show_safety(const SafetyView& view, DisplayState* state) {
   state->safety = view;
   const bool fault = view.mode == SafetyMode::kFault;
+  // After the last step the robot has no job left: a stop for the separation asks nothing of the
+  // worker (the panel still shows it). A FAULT still wants its reset.
+  const bool complete = state->action.kind == "done";
   for (Alert& a : state->alerts) {
     if (a.id.rfind("safety-", 0) != 0) continue;
     a.text = (fault ? "SAFETY FAULT: " : "ROBOT STOPPED: ") + view.reason;
-    if (!view.action.empty()) a.text += ". " + view.action;
-    a.severity = view.action.empty() ? Severity::kInfo
-                 : fault             ? Severity::kAlarm
-                                     : Severity::kWarning;
+    if (!view.action.empty() && !(complete && !fault)) a.text += ". " + view.action;
+    a.severity = view.action.empty() || (complete && !fault) ? Severity::kInfo
+                 : fault                                     ? Severity::kAlarm
+                                                             : Severity::kWarning;
   }
 }
 

@@ -56,7 +56,11 @@ export class Alerts {
       top = { severity: mode === 'FAULT' ? 'alarm' : 'warning', id: 'safety-' + mode,
         text: (mode === 'FAULT' ? 'ROBOT FAULT: ' : 'ROBOT STOPPED: ') + action };
     }
-    if (!top && this.finished) top = { severity: 'finished', id: 'run-finished', text: 'RUN FINISHED: assembly complete' };
+    // Once the completed run's server is gone nothing on the page is live any more: the last
+    // state's warnings are history, and the banner says the run is over.
+    if (this.finished && (!top || top.severity !== 'alarm')) {
+      top = { severity: 'finished', id: 'run-finished', text: 'RUN FINISHED: assembly complete' };
+    }
     banner.className = top ? 'banner ' + top.severity : 'banner hidden';
     banner.textContent = top ? top.text : '';
     document.body.dataset.alert = top ? top.severity : 'none';

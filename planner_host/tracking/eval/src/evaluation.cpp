@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "hybridcell/tracking/calibration_eval.hpp"
 #include "hybridcell/tracking/sphere_model.hpp"
 
 namespace hybridcell::tracking {
@@ -39,6 +40,17 @@ struct Accumulator {
 
 }  // namespace
 
+humans::Scene benchmark_scene(int sensors, std::uint64_t seed,
+                              const std::shared_ptr<const humans::KinectClip>& walker,
+                              const std::shared_ptr<const humans::KinectClip>& boxer) {
+  humans::Scene scene = walking_scene(sensors, seed, walker);
+  humans::Placement b;
+  b.position_m = {0.3, 0.8};
+  b.yaw_rad = -M_PI / 2;
+  scene.add_person(std::make_shared<humans::ClipPerformer>(boxer, b));
+  return scene;
+}
+
 Calibration nominal_calibration(const humans::Scene& scene, const EvalConfig& config) {
   Calibration c;
   for (const humans::NominalPose& n :
@@ -59,12 +71,20 @@ EvalResult evaluate(humans::Scene& scene, double duration_s, const TrackerConfig
   const std::size_t people = scene.truth(0).size();
   std::vector<Accumulator> acc(people);
   std::vector<double> frame_us;
+  std::vector<double> add_us;
+  std::vector<double> publish_us;
   frame_us.reserve(deliveries.size());
+  add_us.reserve(deliveries.size());
+  publish_us.reserve(deliveries.size());
   FusedHumans fused;
   protocol::HumanSpheres spheres;
   double age_sum = 0;
   std::size_t age_n = 0;
   double next_eval = config.warmup_s;
+  std::vector<double> estimates;  // per instant with an estimate
+  std::vector<double> beyond;     // per scored joint: true error beyond the sigma padding
+  std::size_t scored_instants = 0;
+  std::size_t within_estimate = 0;
   using Clock = std::chrono::steady_clock;
 
   const auto score = [&](double t_eval) {
@@ -72,6 +92,8 @@ EvalResult evaluate(humans::Scene& scene, double duration_s, const TrackerConfig
     make_human_spheres(fused, tracker_config.spheres, &spheres);
     age_sum += t_eval - static_cast<double>(fused.capture_time_us) * 1e-6;
     ++age_n;
+    ++scored_instants;
+    if (fused.uncertainty_m > 0) estimates.push_back(fused.uncertainty_m);
     const std::vector<humans::Pose> truth =
         scene.truth(static_cast<double>(fused.state_time_us) * 1e-6);
     for (std::size_t p = 0; p < people; ++p) {
@@ -101,6 +123,10 @@ EvalResult evaluate(humans::Scene& scene, double duration_s, const TrackerConfig
         a.sq += e * e;
         a.max = std::max(a.max, e);
         ++a.joints;
+        const double pad = std::min(tracker_config.spheres.pad_sigmas * v.sigma_m[j],
+                                    tracker_config.spheres.max_pad_m);
+        beyond.push_back(std::max(0.0, e - pad));
+        if (e <= pad + fused.uncertainty_m) ++within_estimate;
       }
       const protocol::Human& h = spheres.humans[std::min(best, protocol::kMaxHumans - 1)];
       for (const hw::Bone& b : hw::kBones) {
@@ -123,9 +149,13 @@ EvalResult evaluate(humans::Scene& scene, double duration_s, const TrackerConfig
     const auto start = Clock::now();
     const auto now_us = static_cast<std::uint64_t>(std::llround(d.arrival_s * 1e6));
     (void)tracker.add_frame(d.frame, now_us);
+    const auto added = Clock::now();
     tracker.snapshot(now_us, &fused);
     make_human_spheres(fused, tracker_config.spheres, &spheres);
-    frame_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+    const auto published = Clock::now();
+    frame_us.push_back(std::chrono::duration<double, std::micro>(published - start).count());
+    add_us.push_back(std::chrono::duration<double, std::micro>(added - start).count());
+    publish_us.push_back(std::chrono::duration<double, std::micro>(published - added).count());
   }
 
   EvalResult r;
@@ -158,8 +188,30 @@ EvalResult evaluate(humans::Scene& scene, double duration_s, const TrackerConfig
     std::sort(frame_us.begin(), frame_us.end());
     r.frame_us_median = frame_us[frame_us.size() / 2];
     r.frame_us_p99 = frame_us[std::min(frame_us.size() - 1, frame_us.size() * 99 / 100)];
+    const auto median = [](std::vector<double>& v) {
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+      return v[v.size() / 2];
+    };
+    r.add_us_median = median(add_us);
+    r.publish_us_median = median(publish_us);
   }
   r.data_age_ms = age_n > 0 ? 1e3 * age_sum / static_cast<double>(age_n) : 0;
+  const auto percentile = [](std::vector<double>& v, double q) {
+    const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    return v[static_cast<std::size_t>(k)];
+  };
+  if (!estimates.empty()) r.uncertainty_m_median = percentile(estimates, 0.5);
+  r.uncertainty_share = scored_instants > 0 ? static_cast<double>(estimates.size()) /
+                                                  static_cast<double>(scored_instants)
+                                            : 0;
+  if (!beyond.empty()) {
+    const auto joints_scored = static_cast<double>(beyond.size());
+    r.uncertainty_cover = static_cast<double>(within_estimate) / joints_scored;
+    r.sigma_cover =
+        static_cast<double>(std::count(beyond.begin(), beyond.end(), 0.0)) / joints_scored;
+    r.beyond_pad_p95_m = percentile(beyond, 0.95);
+  }
   return r;
 }
 

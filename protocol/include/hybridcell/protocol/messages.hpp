@@ -57,8 +57,14 @@ struct HumanSpheres {
   // time base (µs). The safety loop ages the data from this, not from the send time.
   std::uint64_t capture_time_us = 0;
   std::uint8_t human_count = 0;  // <= kMaxHumans; 0 means "tracking sees nobody"
+  // The tracker's own current bound on its joint position error beyond the sphere padding
+  // (calibration, a knocked sensor, a sensor's bias), mm. 0: no estimate; safety_mcu then uses
+  // its configured Z_d, and it never uses less than that (the floor). Above
+  // kMaxTrackingUncertaintyMm the frame is absurd (ReceiverChecker: out of range).
+  std::uint16_t tracking_uncertainty_mm = 0;
   std::array<Human, kMaxHumans> humans{};
 };
+inline constexpr std::uint16_t kMaxTrackingUncertaintyMm = 500;
 
 struct Waypoint {
   std::uint32_t t_offset_us = 0;  // from RobotPlan::start_time_us, strictly increasing

@@ -109,6 +109,10 @@ class CellFlow {
   struct Stats {
     int deviations_error = 0, deviations_improvement = 0, deviations_adjustment = 0;
     int safety_stops = 0, robot_failures = 0;
+    // Of safety_stops, those that began while a robot job was pending: the STOPs that held up
+    // the robot's work. The others held a robot that had nothing to do (a person working next
+    // to it), which is the standstill monitoring of ISO/TS 15066 rather than lost work.
+    int safety_stops_robot_pending = 0;
   };
   [[nodiscard]] Stats stats() const;
 

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -35,11 +36,15 @@ class EventLog {
   void input(const CellInput& in);
   void decisions(const std::vector<Decision>& ds);
   [[nodiscard]] bool ok() const { return file_ != nullptr && !failed_; }  // false after a write error
+  // Every line, as written, also goes to `sink` (planner_host's MCAP recording, issue 25); set
+  // before header(). Called on the writing thread; with no file open the sink still gets them.
+  void tee(std::function<void(const std::string& line)> sink) { sink_ = std::move(sink); }
 
  private:
   void line(const std::string& text);
   std::FILE* file_ = nullptr;
   bool failed_ = false;
+  std::function<void(const std::string&)> sink_;
 };
 
 struct ReplayResult {

@@ -15,6 +15,17 @@
 
 namespace hybridcell::motion {
 
+// The host's model of the controller's path progress between job-status samples (s of path
+// time): progress_s advanced by path_rate x dt_s, but never past limit_s, which the caller sets
+// to the end of the last job the controller has reported running or done, and no further than
+// the jobs sent. A controller that is held keeps a queued job unstarted, so the jobs after the
+// last reported one have not begun, whatever the host sent. Without this limit, a host that
+// counted its own planning time as motion put its windows ahead of a robot that never started
+// (fresh-clone CI, 2026-12-25): safety_mcu's plan check failed, its worst-case roll-out held the
+// robot, and no status came to correct the belief. Never moves progress back; negative or
+// non-finite rate or dt count as 0. O(1).
+double modelled_progress(double progress_s, double path_rate, double dt_s, double limit_s);
+
 class PlanTracker {
  public:
   explicit PlanTracker(const PlanWindowConfig& config = {}) : config_(config) {}

@@ -10,7 +10,9 @@
 // Cost O(window points); no allocation; never throws.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "hybridcell/motion/timed_path.hpp"
 #include "hybridcell/protocol/messages.hpp"
@@ -39,6 +41,12 @@ struct PlanWindowConfig {
   // 0: constant path_rate (clamped to [0.1, 1]).
   double ramp_per_s = 0.0;
   double rate_target = 1.0;  // (0, 1]: 1 in RUN, the override in SLOW
+  // Path time beyond which the controller has no motion (the end of the last job sent to it):
+  // the window ends there with the explicit hold, as at the path's end. A robot waiting for
+  // its next stretch is then declared at rest where it waits, not as about to drive on, which
+  // is true as long as the host sends the extended window before the next job (RobotDriver
+  // does). Infinity (the default): the whole path is with the controller. Must not be NaN.
+  double end_s = std::numeric_limits<double>::infinity();
 };
 
 // Path time covered `wall_s` seconds after now under the config's rate model, and its inverse.
@@ -51,8 +59,9 @@ double window_wall_time(const PlanWindowConfig& config, double path_advance_s);
 // chord velocities stay within safety_mcu's velocity tolerance at the robot's accelerations.
 // A window that
 // reaches the path's end closes with the final posture again kFinalHoldS later (an explicit
-// hold, which safety_mcu requires); past the end the window is that hold alone (2 waypoints). False (and *out holds still:
-// waypoint_count 0) for an empty path, a non-finite progress or a bad config.
+// hold, which safety_mcu requires); past the end the window is that hold alone (2 waypoints).
+// "The end" is the path's end or config.end_s, whichever comes first. False (and *out holds
+// still: waypoint_count 0) for an empty path, a non-finite progress or a bad config.
 bool robot_plan_window(const TimedPath& path, double progress_s, std::uint64_t now_us,
                        std::uint32_t plan_id, const PlanWindowConfig& config,
                        protocol::RobotPlan* out);

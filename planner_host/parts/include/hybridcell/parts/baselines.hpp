@@ -10,6 +10,18 @@
 
 namespace hybridcell::parts {
 
+// The baselines' decision: ranking sorted by MSE, margin (runner-up - best) / best; "known" when
+// the best misfit is at most accept_mse_m2 and the margin at least min_margin, else the reason.
+void rank_and_decide(Identification& id, double accept_mse_m2, double min_margin);
+
+// A rigid pose as the 4x4 float matrix PCL registration takes as its guess.
+[[nodiscard]] inline Eigen::Matrix4f to_matrix(const Similarity& s) {
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m.topLeftCorner<3, 3>() = s.rotation.cast<float>();
+  m.topRightCorner<3, 1>() = s.translation.cast<float>();
+  return m;
+}
+
 enum class BaselineMethod { kIcp, kGicp };
 
 struct BaselineConfig {

@@ -18,7 +18,10 @@ struct DepthImage {
   Intrinsics intrinsics;
   std::vector<float> depth_m;            // row-major, width*height; 0 = no measurement
   Eigen::Isometry3d camera_to_world = Eigen::Isometry3d::Identity();  // camera: x right, y down, z forward
-  [[nodiscard]] float at(int u, int v) const { return depth_m[static_cast<std::size_t>(v * intrinsics.width + u)]; }
+  [[nodiscard]] float at(int u, int v) const {
+    return depth_m[static_cast<std::size_t>(v) * static_cast<std::size_t>(intrinsics.width) +
+                   static_cast<std::size_t>(u)];
+  }
 };
 
 // Valid pixels back-projected into the world frame.

@@ -4,6 +4,7 @@
 // scale is near 1 (the paper's "different part" flag). Otherwise the cluster is "unknown".
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,14 @@ struct IdentifyConfig {
   // the answer is then "unknown" and the cell scans again.
   double min_silhouette_coverage = 0.0;
   double silhouette_cell_m = 0.01;
+  // Pose verdict: the best candidate's flip_probe alternative (a distinct pose, not a symmetry)
+  // must have an MSE above the best's by this fraction, else the answer is "uncertain" (part
+  // named, known = false, pose_ambiguous) and the reason gives both errors. The probe runs for
+  // candidates within 1.5x of the best MSE so far (as the twist sweep). Negative disables the
+  // probe and the verdict. Off by default for now: on the jet engine it calls the REAR BEARING
+  // and the COVER ambiguous (0.5-2 % margins; cell_control_point_tests), which needs their
+  // near-flip stated or judged first (docs/parts.md, issue 24). The general-set bench uses 0.10.
+  double min_pose_margin = -1.0;
   KinectNoiseModel noise;
 };
 
@@ -85,6 +94,8 @@ struct CandidateScore {
   double twist_gain = 1;         // MSE before / after the twist sweep (1: not run or no gain)
   double silhouette_coverage = 1;  // see IdentifyConfig::min_silhouette_coverage (1: not checked)
   bool silhouette_flag = false;    // coverage below the minimum: a larger part than the cluster
+  bool flip_corrected = false;     // flip_probe found a better pose than the refinement
+  double pose_alternative_mse_m2 = std::numeric_limits<double>::infinity();  // flip_probe's, m^2
 };
 
 struct Identification {
@@ -92,7 +103,11 @@ struct Identification {
   bool known = false;
   std::vector<CandidateScore> ranking;   // scale-consistent first, then by MSE
   double margin = 0;                     // (runner-up - best) / best misfit; 0 with one candidate
-  std::string reason;                    // why "unknown" (threshold, margin, scale, empty cluster)
+  // (best distinct pose of the best part - best) / best MSE; +inf when no distinct pose was found
+  // (every half turn a symmetry) or the probe did not run.
+  double pose_margin = std::numeric_limits<double>::infinity();
+  bool pose_ambiguous = false;  // pose_margin below min_pose_margin: "uncertain"
+  std::string reason;           // why not known (threshold, margin, scale, pose, empty)
 };
 
 // Fraction of `model`'s points, mapped by `model_to_scan`, whose orthographic projection along
@@ -104,9 +119,15 @@ struct Identification {
                                          const Points& model, const Similarity& model_to_scan, double cell_m);
 
 // Points in the scan frame (m); sensor_origin is the camera centre in that frame (for the noise
-// weights and the silhouette check). Cost: |models| Iterative-WEOPA runs; never throws.
-[[nodiscard]] Identification identify_cluster(const Points& cluster, const Eigen::Vector3d& sensor_origin,
-                                              const std::vector<PartModel>& models, const IdentifyConfig& config);
+// weights and the silhouette check). seeds (may be empty): per model, extra scan -> model starts
+// from a global stage (FeatureSeeder::seeds), tried before the principled and random restarts;
+// seeds[k] belongs to models[k], a shorter list leaves the rest unseeded. The seeds are computed on
+// cluster as given (not strided). Cost: |models| Iterative-WEOPA runs plus one coarse fit per
+// seed; never throws.
+[[nodiscard]] Identification identify_cluster(
+    const Points& cluster, const Eigen::Vector3d& sensor_origin,
+    const std::vector<PartModel>& models, const IdentifyConfig& config,
+    const std::vector<std::vector<Similarity>>& seeds = {});
 
 // The twist sweep of identify_cluster (IdentifyConfig::twist_sweep_steps): `fit` (scan -> model,
 // rigid) is tried at `steps` evenly spaced twists about the model's cyclic symmetry axis within one
@@ -116,6 +137,22 @@ struct Identification {
 // Cost (steps + 2 * rigid.max_iterations) correspondence passes over the cluster.
 [[nodiscard]] WeopaResult twist_sweep(const Points& cluster, const std::vector<double>& weights, const PartModel& model,
                                       const WeopaResult& fit, const WeopaConfig& rigid, int steps, bool* corrected);
+
+// Half-turn probe (issue 24: poses accepted flipped by 179 deg): `fit` (scan -> model, rigid) is
+// also tried turned by 180 deg about each of the model's principal axes through its centroid and
+// polished with `rigid`; a turn that is a symmetry of the part (modulo 5 deg / 1 cm) is skipped.
+// best: the lowest error of the fit and the polished turns; alternative_mse_m2: the lowest error
+// of a pose distinct from best (+inf when every turn was a symmetry), so the caller can tell a
+// pose the view pins down from one it cannot. Cost <= 3 * rigid.max_iterations correspondence
+// passes over the cluster.
+struct FlipProbe {
+  WeopaResult best;
+  double alternative_mse_m2 = std::numeric_limits<double>::infinity();
+  bool corrected = false;  // best is a turned pose, not `fit`
+};
+[[nodiscard]] FlipProbe flip_probe(const Points& cluster, const std::vector<double>& weights,
+                                   const PartModel& model, const WeopaResult& fit,
+                                   const WeopaConfig& rigid);
 
 // Noise-model weights 1/sigma^2 for each point, normalised to mean 1, and the mean variance (m^2).
 [[nodiscard]] std::vector<double> noise_weights(const Points& cluster, const Eigen::Vector3d& sensor_origin,

@@ -92,6 +92,9 @@ class RestartSearch {
  public:
   RestartSearch(const Points& scan, const std::vector<double>& weights, const ModelCloud& model,
                 const IterativeWeopaConfig& config);
+  // Extra starts from a global stage (feature_seeds.hpp), scan -> model; run on the coarse
+  // subset like any start. Call before run_principled(): they count toward the stopping rule.
+  void run_seeds(const std::vector<Similarity>& seeds);
   void run_principled();  // the principled starts (no-op after the first call)
   void run_random();      // random restarts until the stopping rule or max_restarts (bound)
   [[nodiscard]] double best_error_m2() const { return best_error_; }  // +inf before any start

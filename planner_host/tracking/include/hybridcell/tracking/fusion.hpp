@@ -4,8 +4,10 @@
 // Per frame: bodies are moved into the cell frame with the sensor's extrinsics, associated with
 // tracks by the median joint distance to the track's prediction at the frame's capture time
 // (sticky to the sensor's own body id), checked for jumps faster than a human can move, and
-// applied joint by joint to constant-velocity Kalman filters with measurement noise by joint
-// state and range and a chi-square gate against outliers. Unmatched bodies start tentative
+// applied joint by joint to two-model IMM estimators (joint_imm.hpp: a steady and a manoeuvre
+// constant-velocity Kalman filter) with measurement noise by joint state and range and a
+// chi-square gate against outliers. Each track learns its person's bone lengths (and six trunk
+// distances) and pulls every published pose toward them. Unmatched bodies start tentative
 // tracks that become confirmed after a few hits.
 //
 // Frozen sensors: a real body always shows sensor noise (Kinect joints move by millimetres
@@ -31,12 +33,17 @@
 #include "hybridcell/hw/skeleton.hpp"
 #include "hybridcell/protocol/messages.hpp"
 #include "hybridcell/tracking/calibration.hpp"
-#include "hybridcell/tracking/joint_filter.hpp"
+#include "hybridcell/tracking/joint_imm.hpp"
+#include "hybridcell/tracking/residual_uncertainty.hpp"
 
 namespace hybridcell::tracking {
 
 inline constexpr std::size_t kMaxTracks = 8;
 inline constexpr std::size_t kMaxSensors = 16;
+static_assert(kMaxSensors == kMaxResidualSensors);
+// The distances a person keeps: the 19 bones and, across the trunk, the hip and shoulder
+// breadths and the spine to each hip and shoulder (fusion.cpp, kLinks).
+inline constexpr std::size_t kLinkCount = hw::kBoneCount + 6;
 
 // Measurement sigma per axis: base(state) + per_m2 * range^2 (Kinect depth error grows with
 // the square of the range).
@@ -51,6 +58,20 @@ struct FusionConfig {
   double limb_accel_scale = 5.0;    // elbows and knees: accel_psd x this
   double distal_accel_scale = 20.0; // wrists, hands, ankles, feet (punches reach 8 m/s)
   double reinit_after_s = 0.15;     // a joint gated out this long restarts at the measurement
+  // Each joint is an IMM of two such filters (joint_imm.hpp) whose process noise is the joint's
+  // accel_psd times these scales; equal scales make it one constant-velocity filter.
+  double steady_accel_scale = 0.02;
+  double manoeuvre_accel_scale = 3.0;
+  double imm_switch_probability = 0.05;
+  // Per-person bone lengths (and the trunk's cross links, kLinkCount), learnt from the filtered
+  // joints while both ends are TRACKED (a running mean over up to bone_learn_samples updates):
+  // once bone_min_samples are in, the published joints are pulled toward the learnt lengths,
+  // each link's error shared by its ends by their variances, in bone_iterations sweeps;
+  // bone_constraint scales the pull (0 disables).
+  double bone_constraint = 1.0;
+  int bone_iterations = 2;
+  int bone_min_samples = 30;
+  int bone_learn_samples = 300;
   NoiseModel noise;
   double gate_chi2 = 11.34;       // per joint, 3 dof, 99 %
   double gate_floor_m = 0.05;     // innovations below this are never gated out
@@ -73,6 +94,8 @@ struct FusionConfig {
   int frozen_after_frames = 3;       // repeated frames in a row before a sensor counts as frozen
   double frozen_tolerance_m = 1e-4;  // per coordinate, sensor frame
   double frozen_hold_s = 1.0;        // claimed tracks stay implausible this long after the last
+  // The residuals between sensors behind FusedHumans::uncertainty_m (residual_uncertainty.hpp).
+  UncertaintyConfig uncertainty;
 };
 
 enum class FrameStatus : std::uint8_t {
@@ -99,6 +122,11 @@ struct FusedHumans {
   std::uint64_t capture_time_us = 0;  // oldest "newest measurement" over the reported tracks
   std::size_t count = 0;
   std::array<TrackView, kMaxTracks> tracks{};
+  // The tracker's current bound on joint position error beyond the sigma padding (m): the worst
+  // sensor's displacement from the others' consensus (residual_uncertainty.hpp), to be added to
+  // every sphere by the safety loop as Z_d. 0 = no estimate yet (fewer than two sensors with
+  // enough residuals); a shift common to all sensors is not in it.
+  double uncertainty_m = 0;
 };
 
 struct SensorStats {
@@ -133,13 +161,18 @@ class HumanTracker {
     double last_accepted_s = 0;
     double last_jump_s = -1;  // capture time of the newest rejected jump
     double last_frozen_s = -1;  // capture time of the newest frozen frame claiming this track
-    std::array<JointFilter, hw::kJointCount> joints{};
+    std::array<JointImm, hw::kJointCount> joints{};
     std::array<double, hw::kJointCount> last_tracked_s{};
     // Each joint's offset from HipCenter when last measured: a joint no sensor sees any more
     // moves with the body instead of staying where it was last seen.
     std::array<Eigen::Vector3d, hw::kJointCount> offset_from_root{};
+    std::array<double, kLinkCount> bone_m{};  // learnt link lengths (see FusionConfig)
+    std::array<int, kLinkCount> bone_samples{};
     std::array<std::uint32_t, kMaxSensors> body_of_sensor{};  // per sensor slot, last body id
     std::array<bool, kMaxSensors> has_body_of_sensor{};
+    // Per joint, the sensor slot whose measurement it last took: a residual counts only against
+    // an estimate another sensor has updated (against its own, a sensor's bias cancels).
+    std::array<std::uint8_t, hw::kJointCount> last_slot{};
   };
 
   double sigma_for(hw::JointState state, double range_m) const;
@@ -152,6 +185,10 @@ class HumanTracker {
   void mark_frozen(const std::array<Measured, hw::kMaxBodiesPerFrame>& bodies,
                    std::size_t body_count, double t_s, std::size_t slot);
   void view(const Track& track, double state_s, double now_s, TrackView* out) const;
+  // `at`: every initialised joint's estimate at the measurement time.
+  void learn_bones(Track& track, const Measured& body,
+                   const std::array<Eigen::Vector3d, hw::kJointCount>& at) const;
+  void constrain_bones(const Track& track, TrackView* out) const;
   // add_frame's three steps: the frame's admission (its sensor slot, or a refusal), its bodies
   // in the cell frame (those with at least min_joints tracked joints), and their greedy
   // association with the tracks (apply, or spawn a new track).
@@ -164,7 +201,7 @@ class HumanTracker {
 
   Calibration calibration_;
   FusionConfig config_;
-  std::array<JointFilterConfig, hw::kJointCount> filter_{};  // per joint, from config_
+  std::array<JointImmConfig, hw::kJointCount> filter_{};  // per joint, from config_
   std::array<SensorStats, kMaxSensors> sensor_stats_{};
   // Per sensor slot: the bodies a run of repeated frames started with, and the run's length.
   struct Repeats {
@@ -174,6 +211,7 @@ class HumanTracker {
   };
   std::array<Repeats, kMaxSensors> repeats_{};
   std::array<Track, kMaxTracks> tracks_{};
+  ResidualUncertainty uncertainty_;
   std::uint64_t refused_ = 0;
   std::uint16_t next_id_ = 1;
   double newest_capture_s_ = 0;

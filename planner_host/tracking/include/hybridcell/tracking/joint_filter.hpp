@@ -58,6 +58,7 @@ class JointFilter {
   double last_measured() const { return last_measured_; }
 
  private:
+  friend class JointImm;  // mixes the states of its models (joint_imm.cpp)
   bool initialised_ = false;
   Eigen::Vector3d p_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_ = Eigen::Vector3d::Zero();

@@ -44,8 +44,15 @@ struct SphereModelConfig {
 void make_spheres(const TrackView& track, const SphereModelConfig& config, protocol::Human* out);
 
 // All tracks of `fused`. More tracks than protocol::kMaxHumans: the last slot is reported
-// kImplausible so the safety loop stops rather than overlooking a person.
+// kImplausible so the safety loop stops rather than overlooking a person. The tracker's own
+// uncertainty (FusedHumans::uncertainty_m) goes out as tracking_uncertainty_mm, which safety_mcu
+// uses as Z_d above its configured floor; beyond the protocol's kMaxTrackingUncertaintyMm every
+// person is reported kLost (STOP).
 void make_human_spheres(const FusedHumans& fused, const SphereModelConfig& config,
                         protocol::HumanSpheres* out);
+
+// FusedHumans::uncertainty_m as the protocol carries it: mm rounded up, 0 for none (<= 0, NaN),
+// saturated at protocol::kMaxTrackingUncertaintyMm.
+std::uint16_t uncertainty_mm(double uncertainty_m);
 
 }  // namespace hybridcell::tracking

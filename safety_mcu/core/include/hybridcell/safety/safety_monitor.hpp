@@ -33,6 +33,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 
 #include "hybridcell/protocol/messages.hpp"
 #include "hybridcell/safety/body_plausibility.hpp"
@@ -59,6 +60,13 @@ struct MonitorConfig {
   double slow_margin_m = 0.30;                 // SLOW while gap < required + this (tri-modal)
   std::uint8_t slow_override_pct = 30;         // override commanded in SLOW
   std::uint64_t hold_time_us = 500'000;        // clear this long before RUN resumes
+  // While stopped, the separation counts as clear for the hold time only with a margin of
+  // separation.human_speed_m_s x this: the distance a person covers while the data ages until
+  // the next sphere frame. Without it, a resume decided on a fresh frame is undone a few cycles
+  // later by the age term alone (S_h x age grows 6.4 mm per cycle), and a person standing at
+  // the threshold makes stop-go chatter. Only the resume waits longer; no STOP comes later.
+  // 0: no margin.
+  std::uint64_t resume_age_margin_us = 0;
   std::uint64_t human_watchdog_us = 100'000;   // older human data => STOP
   // A capture time later than this cycle's protocol time by more than this is from the future
   // (a host clock glitch): STOP. Exclusive: exactly this far ahead is accepted.
@@ -156,6 +164,7 @@ struct MonitorCounters {
   std::uint32_t starts = 0;  // start edges that released a required start
   std::uint64_t scaled_cycles = 0;      // speed scaling: cycles commanded below 100 %
   std::uint32_t speed_not_reduced = 0;  // speed scaling: cycles faster than the override allows
+  std::uint64_t resume_deferred_cycles = 0;  // stopped cycles clear, but not by the resume margin
 };
 
 class SafetyMonitor {
@@ -228,6 +237,9 @@ class SafetyMonitor {
   ScalingInput scaling_input_;  // the last search's input
   const RobotState* scaling_state_ = nullptr;
   SeparationResult stop_separation_;  // the stop roll-out's result the last search read
+  // This cycle's gap - required of the comparison that decides whether the robot may move at
+  // all (bi-modal: the separation; scaling: the slowest fraction's); -inf when not computed.
+  double resume_clearance_m_ = -std::numeric_limits<double>::infinity();
   std::uint64_t good_state_us_ = 0;
   bool last_reset_input_ = false;
   bool reset_pulse_ = false;

@@ -6,7 +6,9 @@
 //   S_h + C = ISO 13855's S = K x T + C with T = data age + horizon (the human's travel while
 //         data ages and the robot reacts and stops) and the standard's rule for K: K = 2.0 m/s
 //         where that gives S <= 0.5 m (at least 0.1 m), else K = 1.6 m/s (at least 0.5 m);
-//   Z_d, Z_r: configured constants. docs/safety.md has the numbers and their sources.
+//   Z_d: the tracker's reported uncertainty, never below the configured floor
+//        (effective_tracking_uncertainty_m); Z_r: a configured constant. docs/safety.md has
+//        the numbers and their sources.
 //
 // The gap is exact for the swept volume as the roll-out describes it (hull of link capsules
 // between samples, grown by the interval's joint pads through the link levers and by the
@@ -47,6 +49,9 @@ inline constexpr std::size_t kMaxGroups =
 // Human spheres in the cell frame, converted once per accepted message.
 struct HumanSnapshot {
   std::uint64_t capture_time_us = 0;
+  // The tracker's own bound on its joint error beyond the sphere padding, m (the message's
+  // tracking_uncertainty_mm; 0: not reported). effective_tracking_uncertainty_m applies it.
+  double reported_uncertainty_m = 0;
   std::size_t human_count = 0;
   std::array<protocol::TrackingState, protocol::kMaxHumans> state{};
   std::array<std::uint16_t, protocol::kMaxHumans> id{};  // tracker identity, for plausibility
@@ -65,6 +70,12 @@ struct HumanSnapshot {
 
 // Converts an accepted message (ranges already checked by the receiver checker).
 void make_snapshot(const protocol::HumanSpheres& msg, HumanSnapshot* out);
+
+// Z_d in force, m: the tracker's reported uncertainty where it exceeds the configured
+// tracking_uncertainty_m, which is the floor. A degraded tracker (a knocked sensor, a poor
+// calibration) thus widens the separation by itself, while one that reports less than the
+// floor, or nothing, can never narrow it (docs/safety.md, "Z_d").
+double effective_tracking_uncertainty_m(const SeparationConfig& config, double reported_m);
 
 struct SeparationResult {
   // Smallest surface gap over spheres x swept volume (<0: overlap), exact when it is at least

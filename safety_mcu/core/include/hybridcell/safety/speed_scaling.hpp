@@ -33,8 +33,10 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "hybridcell/safety/rate_bound.hpp"
 #include "hybridcell/safety/robot_io.hpp"
@@ -73,6 +75,7 @@ struct ScalingInput {
   double rate_schedule = 1;    // h1: rate at t <= h1 - rho (t - T_r) (OverrideRateBound)
   double stop_horizon_s = 0;   // H_stop, the stop roll-out's horizon
   double data_age_s = 0;       // age of the human data, as the separation uses it
+  double reported_uncertainty_m = 0;  // the tracker's Z_d (HumanSnapshot); config: the floor
   double payload_reach_m = 0;  // farthest payload point from the tool point (0: none)
   // The plan's joint speeds at path rate 1 over the roll-out (rad/s, magnitudes): braking from
   // lambda is from lambda x these (+ the plan velocity tolerance). Unset: 1.1 x max speed.
@@ -95,6 +98,10 @@ struct ScalingResult {
   double horizon_s = 0;          // H of the decisive lambda (allowed, or lambda_min's)
   double gap_m = 0;              // its gap ...
   double required_m = 0;         // ... and the separation it needs
+  // gap - required of the slowest fraction probed (lambda_min's, or 100 %'s when that passed
+  // first): whether motion is possible at all, which the resume margin is judged on
+  // (MonitorConfig::resume_age_margin_us). -inf when it failed.
+  double floor_clearance_m = -std::numeric_limits<double>::infinity();
 };
 
 class SpeedScaling {

@@ -141,6 +141,7 @@ class KukaSim {
   void cycle_loop();
   bool x11_input_open() const;  // config_.x11_file reads "0"
   void log_line(const hw::ControllerReport& r, const char* why);
+  void late_line(Clock::time_point now, Clock::duration late);  // "event=late": a delayed cycle
   void trace_line(const hw::ControllerReport& r, int requested, Clock::time_point now);
 
   bool start_modbus(std::string* error);

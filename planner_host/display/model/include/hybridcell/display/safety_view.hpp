@@ -39,7 +39,8 @@ namespace hybridcell::display {
 // the cell raises while it is stopped) from this view, so the banner gives the panel's reason:
 // "ROBOT STOPPED: <reason>[. <action>]". Such an alert is an alarm (FAULT) or a warning (STOP)
 // only when the worker must act (`action` set), otherwise an info line: the banner is up only
-// when the worker must act. Other alerts are left as they are.
+// when the worker must act; after the assembly (state->action.kind "done") a STOP asks nothing of
+// the worker, a FAULT still does. Other alerts are left as they are.
 void show_safety(const SafetyView& view, DisplayState* state);
 
 }  // namespace hybridcell::display
