@@ -23,6 +23,7 @@
 #include "hybridcell/planning/instructions.hpp"
 #include "hybridcell/planning/precedence.hpp"
 #include "hybridcell/recording/cell_recorder.hpp"
+#include "hybridcell/tracking/knock_guard.hpp"
 #include "hybridcell/tracking/live_tracker.hpp"
 #include "parts_station.hpp"
 #include "robot_driver.hpp"
@@ -70,6 +71,9 @@ struct Host {
   std::unique_ptr<SafetyLink> safety;
   std::unique_ptr<recording::CellRecorder> recorder;  // null without --mcap; outlives the tracker
   std::unique_ptr<tracking::LiveTracker> tracker;
+  // Sensors the running calibration check reported knocked (the tracker's check thread adds).
+  mutable std::mutex knock_mutex;
+  std::vector<tracking::KnockReport> knocked;        // under knock_mutex
   std::unique_ptr<dds_input::DdsSkeletonInput> dds;  // null without --dds-domain; feeds the tracker
   std::unique_ptr<PartsStation> station;
   std::unique_ptr<RobotDriver> robot;
@@ -163,6 +167,18 @@ void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, 
       r->skeleton(f, tracking::to_string(st), now_us);
     };
   }
+  // A knocked sensor: logged as an error with what to do, and listed on the display until the
+  // cell is recalibrated (restarted with the new calibration file).
+  hooks.on_knock = [h](const tracking::KnockReport& r, std::uint64_t now_us) {
+    std::printf(
+        "planner_host: tracking level=error event=sensor_knocked sensor=%u name=%s "
+        "score_mm=%.0f pairs=%d action=%s t_us=%llu (recalibrate: calibrate_sensors)\n",
+        static_cast<unsigned>(r.sensor_id), r.name.c_str(), r.score_m * 1e3, r.scored_pairs,
+        r.excluded ? "excluded" : "reported", static_cast<unsigned long long>(now_us));
+    std::fflush(stdout);
+    std::lock_guard<std::mutex> lock(h->knock_mutex);
+    h->knocked.push_back(r);
+  };
   h->tracker = std::make_unique<tracking::LiveTracker>(
       tracking::load_calibration(config.skeleton_sensors_path), tc,
       [link, r = h->recorder.get()](const protocol::HumanSpheres& s, std::uint64_t now_us) {
@@ -376,6 +392,16 @@ void publish_display(Host& h, const CellConfig& config, const CellFlow& flow,
   if (v.part) v.part->mesh_url = h.server->mesh_url(v.part->name).value_or("");
   for (auto& a : v.assembled) a.mesh_url = h.server->mesh_url(a.name).value_or("");
   display::show_safety(sv, &v);  // the panel and the banner give the same reason
+  {
+    // Info, not a banner: the worker need not act, the cell's maintainer must recalibrate.
+    std::lock_guard<std::mutex> lock(h.knock_mutex);
+    for (const tracking::KnockReport& r : h.knocked) {
+      v.alerts.push_back({display::Severity::kInfo, "sensor-knocked-" + std::to_string(r.sensor_id),
+                          "Sensor " + r.name + " has moved since calibration" +
+                              (r.excluded ? " and is no longer used" : "") +
+                              ": recalibrate the sensors (calibrate_sensors)"});
+    }
+  }
   display::TopView top;
   for (std::size_t p = 0; p < hs.human_count; ++p) {
     for (std::size_t k = 0; k < hs.humans[p].sphere_count; ++k) {
@@ -419,7 +445,12 @@ void print_summary(const Host& h, const CellFlow& flow, const HostOptions& o, co
         {"reduced_s", ls.reduced_s},
         {"mean_reduced_fraction", ls.reduced_s > 0 ? ls.reduced_lambda_s / ls.reduced_s : 1.0}}},
       {"scans", h.station->scans()},
-      {"tracker", {{"frames", tc.frames}, {"refused", tc.refused}, {"published", tc.published}}},
+      {"tracker",
+       {{"frames", tc.frames},
+        {"refused", tc.refused},
+        {"published", tc.published},
+        {"excluded", tc.excluded},
+        {"knocked_sensors", tc.knocked_sensors}}},
       {"scenario", o.scenario},
       {"log", o.log_path}};
   std::printf("summary %s\n", summary.dump().c_str());

@@ -17,6 +17,7 @@ add_library(hc_tracking
   src/extrinsic_pairs.cpp
   src/extrinsic_calibration.cpp
   src/calibration_monitor.cpp
+  src/knock_guard.cpp
   src/body_tracking_import.cpp)
 add_library(hybridcell::tracking ALIAS hc_tracking)
 target_include_directories(hc_tracking PUBLIC

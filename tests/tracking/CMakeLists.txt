@@ -24,8 +24,10 @@ hc_add_suite(NAME tracking_allocation_tests SOURCES test_no_allocation.cpp
 hc_add_suite(NAME tracking_depth_tests SOURCES test_depth_camera.cpp
              LIBS hc_hw_depth LABELS unit NO_LEAK_CHECK)
 
-# Extrinsic calibration from people and its knocked-sensor check (simulated cells, ~20 s).
+# Extrinsic calibration from people, its knocked-sensor check and what the live loop does with a
+# knock (simulated cells, ~30 s; LiveKnockCheck sends 11 s of frames in real time).
 hc_add_suite(NAME tracking_calibration_tests SOURCES test_extrinsic_calibration.cpp test_calibration_monitor.cpp
+             test_knock_guard.cpp test_knock_live.cpp
              LIBS hc_tracking_eval LABELS unit NO_LEAK_CHECK)
 hc_add_suite(NAME tracking_calibrate_tool_tests SOURCES test_calibrate_tool.cpp
              LIBS hc_tracking_eval hc_hw_host LABELS integration TIMEOUT 120 NO_LEAK_CHECK)

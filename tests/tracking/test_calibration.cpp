@@ -96,9 +96,45 @@ TEST(TrackerConfig, ReadsTheFrozenSensorRuleAndRefusesValuesOutOfRange) {
                error_of([] { parse_tracker_config("{\"fusion\":{\"frozen_tolerance_m\":0.02}}", "t"); }).c_str());
 }
 
+TEST(TrackerConfig, ReadsTheUncertaintyAndCalibrationCheckSettingsAndWantsFlagsAsBooleans) {
+  const TrackerConfig c = parse_tracker_config(
+      "{\"uncertainty\":{\"window_frames\":60,\"min_samples\":200,\"window_s\":2},"
+      "\"calibration_check\":{\"enabled\":false,\"exclude_knocked\":false,\"period_s\":1,"
+      "\"knock_m\":0.08,\"confirm\":3,\"min_matches\":50}}",
+      "t");
+  LONGS_EQUAL(60, c.fusion.uncertainty.window_frames);
+  LONGS_EQUAL(200, c.fusion.uncertainty.min_samples);
+  DOUBLES_EQUAL(2.0, c.fusion.uncertainty.window_s, 1e-12);
+  CHECK_FALSE(c.calibration_check.enabled);
+  CHECK_FALSE(c.calibration_check.exclude_knocked);
+  DOUBLES_EQUAL(1.0, c.calibration_check.period_s, 1e-12);
+  DOUBLES_EQUAL(0.08, c.calibration_check.monitor.knock_m, 1e-12);
+  LONGS_EQUAL(3, c.calibration_check.monitor.confirm);
+  LONGS_EQUAL(50, c.calibration_check.monitor.min_matches);
+  DOUBLES_EQUAL(MonitorConfig{}.ratio, c.calibration_check.monitor.ratio, 1e-12);
+  STRCMP_EQUAL("t: calibration_check.enabled: must be true or false",
+               error_of([] {
+                 parse_tracker_config("{\"calibration_check\":{\"enabled\":1}}", "t");
+               }).c_str());
+  STRCMP_EQUAL("t: calibration_check.knock_mm: unknown key",
+               error_of([] {
+                 parse_tracker_config("{\"calibration_check\":{\"knock_mm\":50}}", "t");
+               }).c_str());
+  // The residual ring holds at most kMaxWindowFrames frames per sensor.
+  STRCMP_EQUAL("t: uncertainty.window_frames: 500.000000 outside [1.000000, 128.000000]",
+               error_of([] {
+                 parse_tracker_config("{\"uncertainty\":{\"window_frames\":500}}", "t");
+               }).c_str());
+}
+
 TEST(TrackerConfig, ShippedDefaultFileLoads) {
   const TrackerConfig c = load_tracker_config(HC_TRACKING_CONFIG_DIR "/tracking.json");
   CHECK(c.fusion.lost_after_s > 0);
+  // The shipped file states the built-in defaults of the check and the uncertainty estimate.
+  CHECK(c.calibration_check.enabled);
+  CHECK(c.calibration_check.exclude_knocked);
+  LONGS_EQUAL(UncertaintyConfig{}.window_frames, c.fusion.uncertainty.window_frames);
+  DOUBLES_EQUAL(MonitorConfig{}.knock_m, c.calibration_check.monitor.knock_m, 1e-12);
   const Calibration cal = load_calibration(HC_TRACKING_CONFIG_DIR "/sensors.json");
   CHECK(cal.sensors.size() >= 4);
 }

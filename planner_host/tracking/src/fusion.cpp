@@ -52,6 +52,8 @@ const char* to_string(FrameStatus s) {
     case FrameStatus::kTooOld: return "frame too old";
     case FrameStatus::kFromFuture: return "frame from the future";
     case FrameStatus::kFrozen: return "sensor frozen (repeats its bodies)";
+    case FrameStatus::kExcluded:
+      return "sensor excluded (knocked since calibration)";
   }
   return "invalid";
 }

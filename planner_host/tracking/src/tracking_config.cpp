@@ -39,6 +39,31 @@ void read_section(const json& j, const std::string& name, const std::map<std::st
   }
 }
 
+// The section's true/false keys, taken out of it (the rest is numbers, read by read_section).
+json take_flags(const json& j, const std::string& name, const std::map<std::string, bool*>& flags,
+                const std::string& source) {
+  json rest = json::object();
+  if (!j.contains(name)) return rest;
+  const json& s = j[name];
+  if (!s.is_object()) throw ConfigError(source + ": \"" + name + "\" must be an object");
+  for (const auto& [key, v] : s.items()) {
+    const auto it = flags.find(key);
+    if (it == flags.end()) {
+      rest[key] = v;
+      continue;
+    }
+    if (!v.is_boolean()) {
+      std::string where = source;
+      where.append(": ").append(name).append(".").append(key).append(": must be true or false");
+      throw ConfigError(where);
+    }
+    *it->second = v.get<bool>();
+  }
+  json wrapped = json::object();
+  wrapped[name] = rest;
+  return wrapped;
+}
+
 }  // namespace
 
 std::string bone_name(std::size_t bone) {
@@ -51,7 +76,8 @@ TrackerConfig parse_tracker_config(const std::string& text, const std::string& s
   if (j.is_discarded() || !j.is_object()) throw ConfigError(source + ": not a JSON object");
   for (const auto& [key, v] : j.items()) {
     if (key != "filter" && key != "noise" && key != "fusion" && key != "spheres" &&
-        key != "limb_radius_m" && key != "comment") {
+        key != "limb_radius_m" && key != "uncertainty" && key != "calibration_check" &&
+        key != "comment") {
       std::string what = source;
       what.append(": unknown section \"").append(key).append("\"");
       throw ConfigError(what);
@@ -124,6 +150,32 @@ TrackerConfig parse_tracker_config(const std::string& text, const std::string& s
   std::map<std::string, Field> limbs;
   for (std::size_t b = 0; b < hw::kBoneCount; ++b) limbs[bone_name(b)] = {&s.limb_radius_m[b], 0, 1};
   read_section(j, "limb_radius_m", limbs, source);
+  UncertaintyConfig& u = f.uncertainty;
+  double window_frames = u.window_frames;
+  double min_samples = u.min_samples;
+  read_section(j, "uncertainty",
+               {{"window_frames", {&window_frames, 1, static_cast<double>(kMaxWindowFrames)}},
+                {"min_samples", {&min_samples, 1, 1e6}},
+                {"window_s", {&u.window_s, 0.1, 60}}},
+               source);
+  u.window_frames = static_cast<int>(window_frames);
+  u.min_samples = static_cast<int>(min_samples);
+  KnockGuardConfig& k = c.calibration_check;
+  const json numbers =
+      take_flags(j, "calibration_check",
+                 {{"enabled", &k.enabled}, {"exclude_knocked", &k.exclude_knocked}}, source);
+  double confirm = k.monitor.confirm;
+  double min_matches = static_cast<double>(k.monitor.min_matches);
+  read_section(numbers, "calibration_check",
+               {{"period_s", {&k.period_s, 0.05, 60}},
+                {"window_s", {&k.monitor.window_s, 0.5, 60}},
+                {"knock_m", {&k.monitor.knock_m, 0.005, 2}},
+                {"ratio", {&k.monitor.ratio, 1, 100}},
+                {"confirm", {&confirm, 1, 100}},
+                {"min_matches", {&min_matches, 1, 1e6}}},
+               source);
+  k.monitor.confirm = static_cast<int>(confirm);
+  k.monitor.min_matches = static_cast<std::size_t>(min_matches);
   if (f.lost_after_s > f.forget_after_s) {
     throw ConfigError(source + ": fusion.lost_after_s must not exceed fusion.forget_after_s");
   }

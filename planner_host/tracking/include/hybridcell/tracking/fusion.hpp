@@ -105,6 +105,8 @@ enum class FrameStatus : std::uint8_t {
   kTooOld,         // capture time older than max_frame_age_s
   kFromFuture,     // capture time later than now + max_frame_future_s
   kFrozen,         // the sensor repeats its bodies (frozen-sensor rule); its tracks implausible
+  kExcluded,       // not fused: the running calibration check found the sensor knocked
+                   // (LiveTracker with knock_guard.hpp; HumanTracker never returns it)
 };
 const char* to_string(FrameStatus s);
 

@@ -2,10 +2,13 @@
 // runs in-process): skeleton frames from the UDP/JSON stream -> SphereTracker -> HumanSpheres,
 // handed to `publish` at every fused frame and at least every `max_publish_period_s` without
 // input (so safety_mcu hears that tracks went lost instead of seeing silence).
-// One thread, started by start() and joined by stop()/the destructor. The publish callback and
-// the hooks run on that thread. latest() and counters() are thread-safe. Throws
-// std::runtime_error from start() when the listen socket cannot be opened; the loop itself never
-// throws and counts bad frames.
+// One thread, started by start() and joined by stop()/the destructor; with
+// tracker.calibration_check enabled a second one runs the check (knock_guard.hpp) every
+// period_s, off the tracking thread because an evaluation costs milliseconds, and a sensor it
+// reports is no longer fused (its frames count as refused and excluded). The publish callback and
+// the other hooks run on the tracking thread, on_knock on the check's. latest() and counters() are
+// thread-safe. Throws std::runtime_error from start() when the listen socket cannot be opened; the
+// loop itself never throws and counts bad frames.
 #pragma once
 
 #include <atomic>
@@ -33,7 +36,9 @@ struct LiveTrackerConfig {
 
 struct LiveTrackerCounters {
   std::uint64_t frames = 0, refused = 0, bad_datagrams = 0, published = 0;
-  std::size_t humans = 0;  // in the last snapshot
+  std::uint64_t excluded = 0;       // frames of a sensor found knocked, not fused (also in refused)
+  std::size_t humans = 0;           // in the last snapshot
+  std::size_t knocked_sensors = 0;  // reported by the calibration check (knock_guard.hpp)
 };
 
 // Optional observers for a tool that logs or records (track_humans); empty ones cost nothing.
@@ -42,6 +47,8 @@ struct LiveTrackerHooks {
   std::function<void(const hw::SkeletonFrame& frame, FrameStatus status, std::uint64_t now_us)> on_frame;
   // Every datagram that was not a valid skeleton frame: the receiver's message and its count.
   std::function<void(const std::string& error, std::uint64_t count)> on_bad_datagram;
+  // A sensor the calibration check reported knocked (once per sensor; from the check's thread).
+  std::function<void(const KnockReport& report, std::uint64_t now_us)> on_knock;
 };
 
 class LiveTracker {
@@ -62,11 +69,13 @@ class LiveTracker {
 
  private:
   void run();
+  void run_check();  // the calibration check's thread (tracker.calibration_check)
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::uint16_t port_ = 0;
   std::atomic<bool> stop_{false};
   std::thread thread_;
+  std::thread check_thread_;
   mutable std::mutex mutex_;
   protocol::HumanSpheres latest_{};
   LiveTrackerCounters counters_;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "hybridcell/tracking/fusion.hpp"
+#include "hybridcell/tracking/knock_guard.hpp"
 #include "hybridcell/tracking/sphere_model.hpp"
 
 namespace hybridcell::tracking {
@@ -18,8 +19,9 @@ class ConfigError : public std::runtime_error {
 };
 
 struct TrackerConfig {
-  FusionConfig fusion;
+  FusionConfig fusion;  // its `uncertainty` from the file's "uncertainty" section
   SphereModelConfig spheres;
+  KnockGuardConfig calibration_check;  // the running cell's check ("calibration_check")
 };
 
 TrackerConfig parse_tracker_config(const std::string& text, const std::string& source);
