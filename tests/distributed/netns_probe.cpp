@@ -9,6 +9,7 @@
 //       test::boxer_scene(3, S) to 127.0.0.1:P at T0 + their arrival time, stamped T0 + capture.
 //   netns_probe host --t0-us T0 --duration-s D --seed S --domain N --kill-pid PID --kill-at-s X
 //                    --offset-sensor A --lossy-sensor B [--report FILE]
+//                    [--cut-sensor C --cut-dev DEV --cut-at-s Y --cut-for-s Z]
 //       the host: DdsSkeletonInput for sensors 1..3 forwarding to a port of its own; SIGKILLs PID
 //       (sensor 3's node) at T0 + X; then scores and checks (each printed, PASS or FAIL):
 //       fused joint RMS of the received frames within 2 mm of the same scene's frames fed
@@ -18,7 +19,12 @@
 //       than 2 % of instants; and the
 //       latency from a frame reaching its node to its arrival here (median, p99), also written to
 //       FILE
-//       ("RMS_mm median_ms p99_ms") for the script's comparison of two runs. Exit 0 when all pass.
+//       ("RMS_mm median_ms p99_ms") for the script's comparison of two runs. With --cut-sensor,
+//       the link DEV (sensor C's veth, in this namespace) is set down at T0 + Y and up again Z s
+//       later, a partitioned sensor PC: no frame of C may pass while it is down, C's missed
+//       deadline must be reported within the QoS bound, its frames must flow again within 1 s of
+//       the link coming back (the kernel's link-up delay) and C be reported alive with them.
+//       Exit 0 when all pass.
 #include <signal.h>
 
 #include <algorithm>
@@ -139,13 +145,29 @@ int host(int argc, char** argv) {
   c.domain_id = static_cast<std::uint32_t>(arg(argc, argv, "--domain"));
   for (int k = 1; k <= kSensors; ++k) c.sensors.push_back(static_cast<std::uint16_t>(k));
   c.forward_port = rx.local_port();
+  const char* cut_dev = opt(argc, argv, "--cut-dev");
+  const auto cut_sensor =
+      cut_dev != nullptr ? static_cast<std::uint16_t>(arg(argc, argv, "--cut-sensor")) : 0;
+  const double cut_at_s = cut_dev != nullptr ? arg(argc, argv, "--cut-at-s") : 0,
+               cut_for_s = cut_dev != nullptr ? arg(argc, argv, "--cut-for-s") : 0;
   std::mutex m;
-  std::vector<std::pair<SensorHealth, std::uint64_t>> killed_events;
+  std::vector<std::pair<SensorHealth, std::uint64_t>> killed_events, cut_events;
   dds_input::DdsSkeletonInput input(c, [&](std::uint16_t s, SensorHealth h, std::uint64_t t) {
     std::lock_guard<std::mutex> lock(m);
     if (s == kSensors) killed_events.emplace_back(h, t);
+    if (s == cut_sensor) cut_events.emplace_back(h, t);
   });
   input.start();
+  // The partition: `ip link` on the bridge side of the sensor's veth (the sensor PC keeps its
+  // interface up and its DDS stack running, as a pulled cable or a dead switch port leaves it).
+  const auto set_link = [&](const char* state) {
+    const std::string cmd = std::string("ip link set ") + cut_dev + " " + state;
+    if (std::system(cmd.c_str()) != 0) fail("cannot run: " + cmd);
+    return monotonic_us();
+  };
+  std::uint64_t cut_us = 0, up_us = 0;
+  std::size_t passed_while_cut = 0;
+  std::uint64_t first_after_up_us = 0;  // the cut sensor's first frame after the link is back
 
   std::vector<Received> got;
   std::uint64_t killed_us = 0;
@@ -155,9 +177,21 @@ int host(int argc, char** argv) {
     Received r;
     if (rx.poll(&r.frame) == hw::StreamStatus::kOk) {
       r.arrival_us = monotonic_us();
+      // 5 ms of grace either side: a frame already past the bridge when the link went down.
+      if (r.frame.sensor_id == cut_sensor && cut_us != 0 && up_us == 0 &&
+          r.arrival_us > cut_us + 5000)
+        ++passed_while_cut;
+      if (r.frame.sensor_id == cut_sensor && up_us != 0 && first_after_up_us == 0)
+        first_after_up_us = r.arrival_us;
       got.push_back(r);
       continue;
     }
+    if (cut_dev != nullptr && cut_us == 0 &&
+        monotonic_us() >= t0 + static_cast<std::uint64_t>(cut_at_s * 1e6))
+      cut_us = set_link("down");
+    if (cut_us != 0 && up_us == 0 &&
+        monotonic_us() >= t0 + static_cast<std::uint64_t>((cut_at_s + cut_for_s) * 1e6))
+      up_us = set_link("up");
     if (killed_us == 0 && monotonic_us() >= t0 + static_cast<std::uint64_t>(kill_at_s * 1e6)) {
       at_kill = input.status();
       kill(kill_pid, SIGKILL);  // the script's own child in sensor 3's namespace
@@ -232,6 +266,32 @@ int host(int argc, char** argv) {
             "(bound %.3f)",
             missed, c.qos.deadline_s + c.poll_period_s, lost,
             c.qos.liveliness_lease_s + c.poll_period_s));
+
+  if (cut_dev != nullptr) {
+    if (up_us == 0) fail("the run ended before the cut link came back");
+    const auto after = [&](SensorHealth h, std::uint64_t from_us) -> double {
+      std::lock_guard<std::mutex> lock(m);
+      for (const auto& [e, t] : cut_events) {
+        if (e == h && t >= from_us) return static_cast<double>(t - from_us) * 1e-6;
+      }
+      return 1e9;
+    };
+    const double cut_missed = after(SensorHealth::kDeadlineMissed, cut_us),
+                 back = after(SensorHealth::kAlive, up_us);
+    const double first_s =
+        first_after_up_us == 0 ? 1e9 : static_cast<double>(first_after_up_us - up_us) * 1e-6;
+    // The kernel passes a veth's carrier-on through its link-watch work, run at most once a
+    // second, so frames flow again within 1 s of the `ip link set up`; DDS must then report the
+    // sensor alive with its first frame (measured 0.56-0.58 s, both together).
+    constexpr double kLinkUpS = 1.0;
+    check(passed_while_cut == 0 && cut_missed <= c.qos.deadline_s + c.poll_period_s + slack_s &&
+              first_s <= kLinkUpS + slack_s && back <= first_s + c.poll_period_s + slack_s,
+          fmt("sensor %.0f's link cut for %.1f s: deadline missed after %.3f s (bound %.3f), ",
+              cut_sensor, cut_for_s, cut_missed, c.qos.deadline_s + c.poll_period_s) +
+              fmt("first frame %.3f s after the link came back (bound %.3f), alive again after "
+                  "%.3f s, %.0f frames passed while it was down",
+                  first_s, kLinkUpS, back, static_cast<double>(passed_while_cut)));
+  }
 
   const dds_input::DdsSensorStatus& off = at_kill[offset_sensor - 1];
   // The estimate's error is bounded by half its best round trip (+1 ms); each corrected capture

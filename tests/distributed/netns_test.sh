@@ -5,7 +5,8 @@
 # (192.168.77.0/24, host .1, sensor K .1K). In each sensor namespace a sensor_node and a virtual
 # Kinect feeding it over that namespace's loopback; in the host namespace netns_probe host, which
 # receives the frames over DDS through the veths and checks: fused joint RMS within 2 mm of the
-# frames fed directly; sensor 3's node SIGKILLed and reported within the QoS bound; sensor 2's
+# frames fed directly; sensor 3's node SIGKILLed and reported within the QoS bound; sensor 1's
+# link cut for 1.5 s after that (namespace run only) reported and recovered; sensor 2's
 # node 200 ms ahead and corrected; sensor 3 losing 5 % of its DDS packets (Cyclone's
 # XmitLossiness: this kernel has no netem) with the fused data age within the 100 ms watchdog.
 # The same cell runs first with all processes in one namespace (the local run); the script then
@@ -16,7 +17,7 @@
 #   netns_test.sh SENSOR_NODE NETNS_PROBE
 set -euo pipefail
 node_bin=$1 probe=$2
-id=$$ seed=${HC_NETNS_SEED:-42} domain=7 duration_s=10 kill_at_s=8
+id=$$ seed=${HC_NETNS_SEED:-42} domain=7 duration_s=12 kill_at_s=8
 pids=()
 namespaces=()
 reports=$(mktemp -d)
@@ -72,10 +73,11 @@ for k in 1 2 3; do
   ip -n "$ns" link set eth0 up
 done
 
-# One cell run: run_cell NAME HOST_NS HOST_IF SENSOR_NS_PREFIX SENSOR_IF (sensor K in PREFIX$K,
-# or PREFIX itself when it names a namespace). Its figures go to $reports/NAME.
+# One cell run: run_cell NAME HOST_NS HOST_IF SENSOR_NS_PREFIX SENSOR_IF [PROBE ARGS] (sensor K
+# in PREFIX$K, or PREFIX itself when it names a namespace). Its figures go to $reports/NAME.
 run_cell() {
   local name=$1 hns=$2 hif=$3 sprefix=$4 sif=$5 k ns offset loss rc=0
+  shift 5
   local -a node_pid run_pids
   echo "== $name"
   local t0=$(($("$probe" now) + 6000000))  # the feeders build the scene meanwhile
@@ -96,7 +98,7 @@ run_cell() {
   done
   ip netns exec "$hns" env CYCLONEDDS_URI="$(cyclone_uri "$hif")" "$probe" host --t0-us "$t0" \
     --duration-s "$duration_s" --seed "$seed" --domain "$domain" --kill-pid "${node_pid[3]}" \
-    --kill-at-s "$kill_at_s" --offset-sensor 2 --lossy-sensor 3 --report "$reports/$name" &
+    --kill-at-s "$kill_at_s" --offset-sensor 2 --lossy-sensor 3 --report "$reports/$name" "$@" &
   run_pids+=($!)
   pids+=("${run_pids[@]}")
   wait $! || rc=$?
@@ -107,7 +109,9 @@ run_cell() {
 
 status=0
 run_cell local "hc${id}l" l0 "hc${id}l" l0 || status=1
-run_cell namespaces "$host_ns" br0 "hc${id}s" eth0 || status=1
+# Only across namespaces can one sensor PC be cut off: its veth's bridge side goes down.
+run_cell namespaces "$host_ns" br0 "hc${id}s" eth0 \
+  --cut-sensor 1 --cut-dev vs1 --cut-at-s $((kill_at_s + 1)) --cut-for-s 1.5 || status=1
 # What crossed each veth (the host side's counters): the frames had no other way.
 for k in 1 2 3; do
   stats=/sys/class/net/vs$k/statistics  # ip netns exec mounts the namespace's own sysfs

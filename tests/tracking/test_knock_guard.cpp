@@ -62,10 +62,11 @@ GuardRun run_guarded(bool exclude, double seconds) {
   }
   tracker.snapshot(us(seconds), &fused);
   r.uncertainty_end_m = fused.uncertainty_m;
-  std::printf("\nexclude=%d: %zu report(s), first at %.1f s, %d frames excluded, uncertainty "
-              "%.1f mm before the knock, %.1f mm at %.0f s\n",
-              exclude ? 1 : 0, r.reports.size(), r.reports.empty() ? -1.0 : r.report_s[0],
-              r.excluded_frames, r.uncertainty_before_m * 1e3, r.uncertainty_end_m * 1e3, seconds);
+  std::printf(
+      "\nexclude=%d: %zu report(s), first at %.1f s, %d frames excluded, uncertainty "
+      "%.1f mm before the knock, %.1f mm at %.0f s\n",
+      exclude ? 1 : 0, r.reports.size(), r.reports.empty() ? -1.0 : r.report_s[0],
+      r.excluded_frames, r.uncertainty_before_m * 1e3, r.uncertainty_end_m * 1e3, seconds);
   return r;
 }
 

@@ -39,8 +39,9 @@ TEST(LiveKnockCheck, ALiveTrackerReportsAKnockedSensorOnItsCheckThreadAndStopsFu
     std::lock_guard<std::mutex> lock(mutex);
     reports.push_back(r);
   };
-  LiveTracker tracker(nominal_calibration(scene, eval), config,
-                      [&](const protocol::HumanSpheres&, std::uint64_t) { ++published; }, hooks);
+  LiveTracker tracker(
+      nominal_calibration(scene, eval), config,
+      [&](const protocol::HumanSpheres&, std::uint64_t) { ++published; }, hooks);
   tracker.start();
   hw::SkeletonUdpSender tx;
   CHECK(tx.open("127.0.0.1", tracker.local_port()) == hw::StreamStatus::kOk);
@@ -59,8 +60,8 @@ TEST(LiveKnockCheck, ALiveTrackerReportsAKnockedSensorOnItsCheckThreadAndStopsFu
   tracker.stop();
 
   std::printf("\n%zu report(s), %llu of %llu frames excluded, %d publications\n", reports.size(),
-              static_cast<unsigned long long>(c.excluded), static_cast<unsigned long long>(c.frames),
-              published_at_end);
+              static_cast<unsigned long long>(c.excluded),
+              static_cast<unsigned long long>(c.frames), published_at_end);
   LONGS_EQUAL(1, reports.size());
   LONGS_EQUAL(2, reports[0].sensor_id);
   CHECK(reports[0].excluded);

@@ -6,13 +6,15 @@
 namespace hybridcell::tracking {
 namespace {
 
-constexpr std::size_t kMaxGuarded = 32;    // bits of the exclusion mask
-constexpr std::size_t kMaxQueued = 4096;   // ~30 s of four 30 Hz sensors between two checks
+constexpr std::size_t kMaxGuarded = 32;   // bits of the exclusion mask
+constexpr std::size_t kMaxQueued = 4096;  // ~30 s of four 30 Hz sensors between two checks
 
 }  // namespace
 
 KnockGuard::KnockGuard(Calibration calibration, const KnockGuardConfig& config)
-    : calibration_(std::move(calibration)), config_(config), monitor_(calibration_, config.monitor) {
+    : calibration_(std::move(calibration)),
+      config_(config),
+      monitor_(calibration_, config.monitor) {
   queue_.reserve(kMaxQueued);
   taken_.reserve(kMaxQueued);
 }

@@ -224,6 +224,14 @@ RunCounts run_live(const Options& opt, tracking::Calibration calibration, const 
                   static_cast<unsigned long long>(count));
     }
   };
+  hooks.on_knock = [](const tracking::KnockReport& r, std::uint64_t now_us) {
+    std::printf(
+        "track_humans: level=error event=sensor_knocked sensor=%u name=%s score_mm=%.0f "
+        "pairs=%d action=%s t_us=%llu (recalibrate: calibrate_sensors)\n",
+        static_cast<unsigned>(r.sensor_id), r.name.c_str(), r.score_m * 1e3, r.scored_pairs,
+        r.excluded ? "excluded" : "reported", static_cast<unsigned long long>(now_us));
+    std::fflush(stdout);
+  };
   tracking::LiveTracker tracker(
       std::move(calibration), live, [&](const protocol::HumanSpheres& msg, std::uint64_t t_us) { output->publish(msg, t_us); },
       std::move(hooks));

@@ -3,12 +3,13 @@
 // fused, so the people are tracked from the sensors that still agree with the calibration.
 //
 // Why exclude rather than only report: a knocked Kinect's joints are displaced by the knock
-// itself (10 cm for a 10 cm shift, about 10 cm at 3 m for a 2° turn). While it is fused, every joint it
-// sees is pulled toward a wrong place and the tracker's own uncertainty (residual_uncertainty.hpp)
-// grows the spheres by the whole displacement until someone recalibrates. Without it the other
-// sensors carry the cell; where they see nobody the person is lost and safety_mcu stops the
-// robot (the safe direction). With only two sensors the residual cannot tell which one moved, so
-// both are reported and both excluded: the cell stops until it is recalibrated.
+// itself (10 cm for a 10 cm shift, about 10 cm at 3 m for a 2° turn). While it is fused, every
+// joint it sees is pulled toward a wrong place and the tracker's own uncertainty
+// (residual_uncertainty.hpp) grows the spheres by the whole displacement until someone
+// recalibrates. Without it the other sensors carry the cell; where they see nobody the person is
+// lost and safety_mcu stops the robot (the safe direction). With only two sensors the residual
+// cannot tell which one moved, so both are reported and both excluded: the cell stops until it is
+// recalibrated.
 //
 // An exclusion lasts until the process restarts with a new calibration (calibrate_sensors):
 // nothing here un-knocks a sensor, because a sensor that agrees again after a knock is as likely
