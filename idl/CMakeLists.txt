@@ -34,7 +34,8 @@ target_include_directories(hc_dds_msgs SYSTEM PUBLIC ${HC_IDL_OUT})
 target_link_libraries(hc_dds_msgs PUBLIC CycloneDDS::ddsc)
 set_target_properties(hc_dds_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_library(hc_dds_common STATIC src/skeleton_topic.cpp src/clock_topic.cpp src/participant.cpp)
+add_library(hc_dds_common STATIC src/skeleton_topic.cpp src/clock_topic.cpp src/participant.cpp
+                                 src/spheres_topic.cpp)
 target_include_directories(hc_dds_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hc_dds_common PUBLIC hc_dds_msgs hc_hw_host)
+target_link_libraries(hc_dds_common PUBLIC hc_dds_msgs hc_hw_host hc_protocol)
 hc_target_options(hc_dds_common)

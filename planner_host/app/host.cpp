@@ -17,6 +17,7 @@
 #include "hybridcell/cell/event_log.hpp"
 #include "hybridcell/cell/zones.hpp"
 #include "hybridcell/dds_input/dds_skeleton_input.hpp"
+#include "hybridcell/dds_input/dds_spheres_output.hpp"
 #include "hybridcell/display/confirm_button.hpp"
 #include "hybridcell/display/display_server.hpp"
 #include "hybridcell/display/safety_view.hpp"
@@ -70,6 +71,8 @@ struct Host {
   std::unique_ptr<display::ConfirmButton> button;  // null without "confirm_button"
   std::unique_ptr<SafetyLink> safety;
   std::unique_ptr<recording::CellRecorder> recorder;  // null without --mcap; outlives the tracker
+  // The spheres for DDS viewers: null without --dds-domain; outlives the tracker that writes it.
+  std::unique_ptr<dds_input::DdsSpheresOutput> dds_spheres;
   std::unique_ptr<tracking::LiveTracker> tracker;
   // Sensors the running calibration check reported knocked (the tracker's check thread adds).
   mutable std::mutex knock_mutex;
@@ -179,11 +182,16 @@ void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, 
     std::lock_guard<std::mutex> lock(h->knock_mutex);
     h->knocked.push_back(r);
   };
+  if (o.dds_domain >= 0)
+    h->dds_spheres =
+        std::make_unique<dds_input::DdsSpheresOutput>(static_cast<std::uint32_t>(o.dds_domain));
   h->tracker = std::make_unique<tracking::LiveTracker>(
       tracking::load_calibration(config.skeleton_sensors_path), tc,
-      [link, r = h->recorder.get()](const protocol::HumanSpheres& s, std::uint64_t now_us) {
-        (void)link->send(s, now_us);
+      [link, r = h->recorder.get(), d = h->dds_spheres.get()](const protocol::HumanSpheres& s,
+                                                              std::uint64_t now_us) {
+        (void)link->send(s, now_us);  // the safety channel first
         if (r != nullptr) r->spheres(s, now_us);
+        if (d != nullptr) (void)d->publish(s);
       },
       hooks);
   h->station = std::make_unique<PartsStation>(config, *h->assembly, temp_dir);
