@@ -173,11 +173,7 @@ void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, 
   // A knocked sensor: logged as an error with what to do, and listed on the display until the
   // cell is recalibrated (restarted with the new calibration file).
   hooks.on_knock = [h](const tracking::KnockReport& r, std::uint64_t now_us) {
-    std::printf(
-        "planner_host: tracking level=error event=sensor_knocked sensor=%u name=%s "
-        "score_mm=%.0f pairs=%d action=%s t_us=%llu (recalibrate: calibrate_sensors)\n",
-        static_cast<unsigned>(r.sensor_id), r.name.c_str(), r.score_m * 1e3, r.scored_pairs,
-        r.excluded ? "excluded" : "reported", static_cast<unsigned long long>(now_us));
+    std::printf("planner_host: tracking level=error %s\n", tracking::describe(r, now_us).c_str());
     std::fflush(stdout);
     std::lock_guard<std::mutex> lock(h->knock_mutex);
     h->knocked.push_back(r);

@@ -4,6 +4,7 @@
 // and the guard checks every 0.5 s of arrival time, as LiveTracker's check thread does.
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "fusion_fixtures.hpp"
 #include "hybridcell/tracking/evaluation.hpp"
@@ -81,6 +82,9 @@ TEST(KnockGuard, ReportsTheKnockedSensorOnceWithinTenSecondsAndStopsFusingIt) {
   CHECK(r.reports[0].excluded);
   CHECK(r.report_s[0] > kKnockS && r.report_s[0] <= kKnockS + 10);
   CHECK(r.excluded_frames > 0);
+  const std::string line = describe(r.reports[0], us(r.report_s[0]));
+  STRCMP_CONTAINS("event=sensor_knocked sensor=2 name=", line.c_str());
+  STRCMP_CONTAINS("action=excluded t_us=13000000 (recalibrate: calibrate_sensors)", line.c_str());
   // With the knocked sensor out, the others agree again: the tracker's own bound falls back
   // to where it was before the knock instead of carrying the 10 cm until a recalibration.
   CHECK(r.uncertainty_end_m < 0.04);

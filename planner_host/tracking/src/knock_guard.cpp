@@ -1,6 +1,7 @@
 #include "hybridcell/tracking/knock_guard.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 namespace hybridcell::tracking {
@@ -10,6 +11,16 @@ constexpr std::size_t kMaxGuarded = 32;   // bits of the exclusion mask
 constexpr std::size_t kMaxQueued = 4096;  // ~30 s of four 30 Hz sensors between two checks
 
 }  // namespace
+
+std::string describe(const KnockReport& r, std::uint64_t now_us) {
+  char text[192];
+  std::snprintf(text, sizeof text,
+                "event=sensor_knocked sensor=%u name=%s score_mm=%.0f pairs=%d action=%s t_us=%llu "
+                "(recalibrate: calibrate_sensors)",
+                static_cast<unsigned>(r.sensor_id), r.name.c_str(), r.score_m * 1e3, r.scored_pairs,
+                r.excluded ? "excluded" : "reported", static_cast<unsigned long long>(now_us));
+  return text;
+}
 
 KnockGuard::KnockGuard(Calibration calibration, const KnockGuardConfig& config)
     : calibration_(std::move(calibration)),

@@ -225,11 +225,7 @@ RunCounts run_live(const Options& opt, tracking::Calibration calibration, const 
     }
   };
   hooks.on_knock = [](const tracking::KnockReport& r, std::uint64_t now_us) {
-    std::printf(
-        "track_humans: level=error event=sensor_knocked sensor=%u name=%s score_mm=%.0f "
-        "pairs=%d action=%s t_us=%llu (recalibrate: calibrate_sensors)\n",
-        static_cast<unsigned>(r.sensor_id), r.name.c_str(), r.score_m * 1e3, r.scored_pairs,
-        r.excluded ? "excluded" : "reported", static_cast<unsigned long long>(now_us));
+    std::printf("track_humans: level=error %s\n", tracking::describe(r, now_us).c_str());
     std::fflush(stdout);
   };
   tracking::LiveTracker tracker(

@@ -47,6 +47,10 @@ struct KnockReport {
   bool excluded = false;
 };
 
+// The log text of a report: "event=sensor_knocked sensor=2 name=east score_mm=98 pairs=3
+// action=excluded t_us=... (recalibrate: calibrate_sensors)", for every program that logs one.
+std::string describe(const KnockReport& report, std::uint64_t now_us);
+
 class KnockGuard {
  public:
   // At most 32 calibrated sensors take part (the exclusion is a bitmask); more are ignored.
