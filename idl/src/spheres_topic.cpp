@@ -32,10 +32,10 @@ void to_sample(const protocol::HumanSpheres& in, SpheresStorage* storage, Sphere
     const std::size_t n = std::min<std::size_t>(hu.sphere_count, protocol::kMaxSpheresPerHuman);
     for (std::size_t k = 0; k < n; ++k) {
       const protocol::Sphere& s = hu.spheres[k];
-      storage->spheres[h][k] = {{static_cast<double>(s.x), static_cast<double>(s.y),
-                                  static_cast<double>(s.z)},
-                                 s.radius,
-                                 static_cast<float>(s.quality) / 255.0F};
+      storage->spheres[h][k] = {
+          {static_cast<double>(s.x), static_cast<double>(s.y), static_cast<double>(s.z)},
+          s.radius,
+          static_cast<float>(s.quality) / 255.0F};
     }
     o.spheres._maximum = static_cast<std::uint32_t>(protocol::kMaxSpheresPerHuman);
     o.spheres._length = static_cast<std::uint32_t>(n);

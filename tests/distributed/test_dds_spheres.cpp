@@ -28,7 +28,8 @@ protocol::HumanSpheres two_people() {
     p.state = h == 0 ? protocol::TrackingState::kTracked : protocol::TrackingState::kOccluded;
     p.sphere_count = h == 0 ? 22 : 3;
     for (std::uint8_t k = 0; k < p.sphere_count; ++k)
-      p.spheres[k] = {0.1F * k, -0.2F * h, 1.0F, 0.05F + 0.01F * k, static_cast<std::uint8_t>(255 - k)};
+      p.spheres[k] = {0.1F * k, -0.2F * h, 1.0F, 0.05F + 0.01F * k,
+                      static_cast<std::uint8_t>(255 - k)};
   }
   return s;
 }

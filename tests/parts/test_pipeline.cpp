@@ -221,6 +221,52 @@ TEST(Files, ADepthFrameWithoutPointsIsRefusedBeforePclReadsIt) {
   STRCMP_CONTAINS("no POINTS count", load_scan("/tmp/hc_parts_nocount.pcd").error.c_str());
 }
 
+TEST(Files, ScansWithDoubleOrIntegerCoordinatesReadAsTheirValuesAndMissingFieldsAreNamed) {
+  // PCL's typed conversion to PointXYZ copies float fields only: a PLY in doubles came back as
+  // three points at the origin (issue 24). Every numeric type PLY and PCD declare reads as its
+  // value; a scan without x, y or z is an error naming the field and the fields there are.
+  const auto ply = [](const char* path, const char* type, const char* rows) {
+    std::ofstream(path) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty " << type
+                        << " x\nproperty " << type << " y\nproperty " << type << " z\nend_header\n"
+                        << rows;
+  };
+  ply("/tmp/hc_parts_double.ply", "double", "0.1 0.2 0.3\n0.4 0.5 0.6\n0.7 0.8 1.25\n");
+  const ScanFile d = load_scan("/tmp/hc_parts_double.ply");
+  CHECK_TEXT(d.ok(), d.error.c_str());
+  LONGS_EQUAL(3, d.points.size());
+  DOUBLES_EQUAL(0.4, d.points[1].x(), 1e-12);
+  DOUBLES_EQUAL(1.25, d.points[2].z(), 1e-12);
+  ply("/tmp/hc_parts_int.ply", "int", "1 2 3\n-4 5 6\n7 8 9\n");
+  const ScanFile i = load_scan("/tmp/hc_parts_int.ply");
+  CHECK_TEXT(i.ok(), i.error.c_str());
+  DOUBLES_EQUAL(-4.0, i.points[1].x(), 0);
+  std::ofstream("/tmp/hc_parts_double.pcd")
+      << "VERSION 0.7\nFIELDS x y z\nSIZE 8 8 8\nTYPE F F F\n"
+         "COUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 1.8 1 0 0 0\n"
+         "POINTS 2\nDATA ascii\n0.5 0.25 2\nnan 0 0\n";
+  const ScanFile p = load_scan("/tmp/hc_parts_double.pcd");
+  CHECK_TEXT(p.ok(), p.error.c_str());
+  LONGS_EQUAL(1, p.points.size());
+  LONGS_EQUAL(1, p.dropped_non_finite);
+  DOUBLES_EQUAL(0.25, p.points[0].y(), 1e-12);
+  DOUBLES_EQUAL(1.8, p.sensor_origin.z(), 1e-6);
+  std::ofstream("/tmp/hc_parts_noz.pcd")
+      << "VERSION 0.7\nFIELDS x y intensity\nSIZE 4 4 4\nTYPE F F F\n"
+         "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n";
+  STRCMP_CONTAINS("hc_parts_noz.pcd: scan has no 'z' field (fields: x y intensity)",
+                  load_scan("/tmp/hc_parts_noz.pcd").error.c_str());
+}
+
+TEST(Files, AMeshWithANanCoordinateIsRefusedNamingTheFileAndLine) {
+  // An OFF file (assimp's reader carries on past "nan" with a finite value): the loader refuses
+  // the token, naming file and line, instead of handing registration a corrupt model.
+  std::ofstream("/tmp/hc_parts_nan.off") << "OFF\n4 4 0\n0 0 0\n1 0 0\n0 nan 0\n0 0 1\n"
+                                            "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const std::string error = load_mesh_list({"/tmp/hc_parts_nan.off"}, 1.0).error;
+  STRCMP_CONTAINS("hc_parts_nan.off", error.c_str());
+  STRCMP_CONTAINS("line 5: 'nan' is not a finite coordinate", error.c_str());
+}
+
 TEST(Files, TheJetEngineManifestLoadsWithTheBladeSymmetries) {
   const PartSet set = load_manifest(HC_SOURCE_DIR "/data/jet_engine/manifest.json");
   CHECK_TEXT(set.ok(), set.error.c_str());

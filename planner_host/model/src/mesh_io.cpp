@@ -6,10 +6,14 @@
 #include <assimp/Importer.hpp>
 
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
+#include <sstream>
+#include <string>
 
 namespace hybridcell::model {
 
@@ -35,6 +39,36 @@ Mesh weld(const Mesh& in) {
   return out;
 }
 
+// assimp's text readers (OFF, OBJ, ASCII STL and PLY) take "nan" or "inf" for a number they
+// cannot parse and carry on with a finite value, so a corrupt coordinate would load as a
+// plausible mesh. A text file is therefore scanned for such tokens first (outside '#'
+// comments); binary files hold IEEE values, which the finiteness check after import catches.
+// Returns the error text, or "" when the file is binary or has no such token.
+std::string non_finite_token(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[512];
+  in.read(head, sizeof head);
+  const std::streamsize got = in.gcount();
+  for (std::streamsize i = 0; i < got; ++i) {
+    if (head[i] == '\0') return "";  // binary
+  }
+  in.clear();
+  in.seekg(0);
+  std::string line;
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    std::istringstream words(line.substr(0, line.find('#')));
+    for (std::string w; words >> w;) {
+      std::string t;
+      for (const char c : w) t += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      if (!t.empty() && (t[0] == '-' || t[0] == '+')) t.erase(0, 1);
+      if (t.rfind("nan", 0) == 0 || t == "inf" || t == "infinity") {
+        return path + ": line " + std::to_string(n) + ": '" + w + "' is not a finite coordinate";
+      }
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 bool load_mesh(const std::string& path, double unit_scale, Mesh* out, std::string* error) {
@@ -45,6 +79,10 @@ bool load_mesh(const std::string& path, double unit_scale, Mesh* out, std::strin
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     *error = path + ": no such mesh file";
+    return false;
+  }
+  if (std::string bad = non_finite_token(path); !bad.empty()) {
+    *error = std::move(bad);
     return false;
   }
   Assimp::Importer importer;

@@ -14,11 +14,12 @@ constexpr std::size_t kMaxQueued = 4096;  // ~30 s of four 30 Hz sensors between
 
 std::string describe(const KnockReport& r, std::uint64_t now_us) {
   char text[192];
-  std::snprintf(text, sizeof text,
-                "event=sensor_knocked sensor=%u name=%s score_mm=%.0f pairs=%d action=%s t_us=%llu "
-                "(recalibrate: calibrate_sensors)",
-                static_cast<unsigned>(r.sensor_id), r.name.c_str(), r.score_m * 1e3, r.scored_pairs,
-                r.excluded ? "excluded" : "reported", static_cast<unsigned long long>(now_us));
+  (void)std::snprintf(
+      text, sizeof text,
+      "event=sensor_knocked sensor=%u name=%s score_mm=%.0f pairs=%d action=%s t_us=%llu "
+      "(recalibrate: calibrate_sensors)",
+      static_cast<unsigned>(r.sensor_id), r.name.c_str(), r.score_m * 1e3, r.scored_pairs,
+      r.excluded ? "excluded" : "reported", static_cast<unsigned long long>(now_us));
   return text;
 }
 

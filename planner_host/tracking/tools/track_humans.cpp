@@ -15,6 +15,7 @@
 // JSON summary.
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -67,6 +68,17 @@ bool split_address(const std::string& s, std::string* host, std::uint16_t* port)
   return true;
 }
 
+// The option's value as a number within [lo, hi]; anything else is a usage error naming it.
+double number(const std::string& option, const std::string& text, double lo, double hi) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end == nullptr || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
+    usage_error(option + " wants a number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                "], not '" + text + "'");
+  }
+  return v;
+}
+
 Options parse(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
@@ -86,9 +98,12 @@ Options parse(int argc, char** argv) {
     else if (a == "--no-auth") o.no_auth = true;
     else if (a == "--realtime") o.realtime = true;
     else if (a == "--print") o.print = true;
-    else if (a == "--source-id") o.source_id = static_cast<std::uint16_t>(std::atoi(value().c_str()));
-    else if (a == "--destination-id") o.destination_id = static_cast<std::uint16_t>(std::atoi(value().c_str()));
-    else if (a == "--duration") o.duration_s = std::atof(value().c_str());
+    else if (a == "--source-id")
+      o.source_id = static_cast<std::uint16_t>(number(a, value(), 0, 65535));
+    else if (a == "--destination-id")
+      o.destination_id = static_cast<std::uint16_t>(number(a, value(), 0, 65535));
+    else if (a == "--duration")
+      o.duration_s = number(a, value(), 0, 1e6);
     else usage_error("unknown option " + a);
   }
   if (o.calibration.empty()) usage_error("--calibration is required");
@@ -299,9 +314,7 @@ RunCounts run_replay(const Options& opt, tracking::Calibration calibration, cons
   return n;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   const Options opt = parse(argc, argv);
   tracking::TrackerConfig config;
   tracking::Calibration calibration;
@@ -320,8 +333,8 @@ int main(int argc, char** argv) {
   hw::SkeletonRecorder recorder;
   std::string error;
   if (!opt.record.empty() && !recorder.open(opt.record, &error)) usage_error(error);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  (void)std::signal(SIGINT, on_signal);
+  (void)std::signal(SIGTERM, on_signal);
   Output output(opt, &publisher);
   const RunCounts n = opt.listen.empty() ? run_replay(opt, std::move(calibration), config, &output, &recorder)
                                          : run_live(opt, std::move(calibration), config, &output, &recorder);
@@ -337,4 +350,19 @@ int main(int argc, char** argv) {
                             {"humans_at_end", n.humans}};
   std::printf("%s\n", summary.dump().c_str());
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Whatever escapes (an allocation failure, a JSON dump of bad text) ends with its message and
+  // exit code 2, never an unexplained abort.
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "track_humans: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "track_humans: unknown error\n");
+  }
+  return 2;
 }
