@@ -267,6 +267,20 @@ TEST(Files, AMeshWithANanCoordinateIsRefusedNamingTheFileAndLine) {
   STRCMP_CONTAINS("line 5: 'nan' is not a finite coordinate", error.c_str());
 }
 
+TEST(Files, AModelSetWhoseSizesCannotBeTheScansGetsAUnitsHint) {
+  // The scan holds the exhaust turbine at its true size; the same mesh read 1000x too large
+  // (millimetres declared as metres) or 1000x too small cannot be it, whatever the fit says.
+  const std::string mesh = HC_SOURCE_DIR "/data/jet_engine/meshes/exhaust_turbine.stl";
+  const PartSet right = load_mesh_list({mesh}, 1.0);
+  CHECK_TEXT(right.ok(), right.error.c_str());
+  const Points cluster = sample_surface(right.parts[0].mesh, 400, 7);
+  STRCMP_EQUAL("", units_hint(cluster, right).c_str());
+  const std::string big = units_hint(cluster, load_mesh_list({mesh}, 1000.0));
+  STRCMP_CONTAINS("check the units of the models (mm declared as m?)", big.c_str());
+  const std::string small = units_hint(cluster, load_mesh_list({mesh}, 0.001));
+  STRCMP_CONTAINS("(m declared as mm?)", small.c_str());
+}
+
 TEST(Files, TheJetEngineManifestLoadsWithTheBladeSymmetries) {
   const PartSet set = load_manifest(HC_SOURCE_DIR "/data/jet_engine/manifest.json");
   CHECK_TEXT(set.ok(), set.error.c_str());

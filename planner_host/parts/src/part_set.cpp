@@ -1,5 +1,7 @@
 #include "hybridcell/parts/part_set.hpp"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -112,6 +114,41 @@ ModelBuild build_models(const PartSet& set, const std::vector<std::string>& name
     add(*it);
   }
   return b;
+}
+
+namespace {
+
+double largest_extent(const std::vector<Eigen::Vector3d>& points) {
+  if (points.empty()) return 0;
+  Eigen::Vector3d lo = points.front(), hi = points.front();
+  for (const Eigen::Vector3d& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return (hi - lo).maxCoeff();
+}
+
+std::string metres(double m) {
+  char text[32];
+  (void)std::snprintf(text, sizeof text, m >= 0.1 ? "%.2f m" : "%.3f m", m);
+  return text;
+}
+
+}  // namespace
+
+std::string units_hint(const Points& cluster, const PartSet& set, double factor) {
+  const double c = largest_extent(cluster);
+  if (!(c > 0) || set.parts.empty()) return "";
+  double lo = 0, hi = 0;
+  for (const PartSpec& p : set.parts) {
+    const double e = largest_extent(p.mesh.vertices);
+    if (e > 0 && e <= factor * c && c <= factor * e) return "";
+    lo = lo == 0 ? e : std::min(lo, e);
+    hi = std::max(hi, e);
+  }
+  return "cluster " + metres(c) + " across, the parts " + metres(lo) + "-" + metres(hi) +
+         ": check the units of the models (" +
+         (hi < c ? "m declared as mm?" : "mm declared as m?") + ")";
 }
 
 }  // namespace hybridcell::parts

@@ -113,6 +113,11 @@ int main(int argc, char** argv) {
                         {"known", id.known},
                         {"reason", id.reason},
                         {"margin", id.margin}};
+    if (const std::string hint = units_hint(seg.clusters[i], set); !hint.empty()) {
+      j["units_warning"] = hint;
+      std::cerr << "identify_part: warning: " << scan_path << ": cluster " << i << ": " << hint
+                << "\n";
+    }
     if (!id.ranking.empty()) {
       const CandidateScore& b = id.ranking.front();
       j["best"] = b.name;

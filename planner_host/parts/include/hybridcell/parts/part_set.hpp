@@ -48,4 +48,12 @@ struct ModelBuild {
 [[nodiscard]] ModelBuild build_models(const PartSet& set, const std::vector<std::string>& names,
                                       std::size_t samples, double max_spacing_m = 0.0);
 
+// A hint when the scan and the models cannot be the same objects in the same units: "" when
+// some part in `set` is within `factor` of the cluster's size (largest bounding-box edge), else
+// "cluster 0.14 m across, the parts 140-220 m: check the units of the models (mm declared as
+// m?)". A cluster is a partial view (up to a whole part), so only a mismatch of several times
+// either way is reported. Cost O(cluster points + mesh vertices); never throws.
+[[nodiscard]] std::string units_hint(const Points& cluster, const PartSet& set,
+                                     double factor = 5.0);
+
 }  // namespace hybridcell::parts
