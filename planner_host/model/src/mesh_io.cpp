@@ -62,7 +62,9 @@ std::string non_finite_token(const std::string& path) {
       for (const char c : w) t += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
       if (!t.empty() && (t[0] == '-' || t[0] == '+')) t.erase(0, 1);
       if (t.rfind("nan", 0) == 0 || t == "inf" || t == "infinity") {
-        return path + ": line " + std::to_string(n) + ": '" + w + "' is not a finite coordinate";
+        std::string message = path;
+        message.append(": line ").append(std::to_string(n)).append(": '").append(w);
+        return message.append("' is not a finite coordinate");
       }
     }
   }

@@ -40,9 +40,7 @@ nlohmann::json pose_json(const Similarity& p) {
           {"scale", p.scale}};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string manifest, scan_path, parts_arg;
   std::vector<std::string> meshes;
   double unit_scale = 1.0, threshold_cm2 = 0.09, samples = 6000, voxel = -1, seed = 7, range = -1;
@@ -139,4 +137,18 @@ int main(int argc, char** argv) {
   }
   std::cout << out.dump(2) << "\n";
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Whatever escapes (an allocation failure, the JSON of a bad string) ends with its message
+  // and fail()'s exit code, never an unexplained abort.
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  } catch (...) {
+    return fail("unknown error");
+  }
 }
