@@ -17,6 +17,8 @@ if ! command -v clang++ >/dev/null; then
   echo "run_fuzz: clang++ not found; skipping $name"
   exit 77
 fi
+# Leaks inside third-party libraries (documented one by one in the file) are not findings here.
+export LSAN_OPTIONS="suppressions=$(cd "$(dirname "$0")/../.." && pwd)/fuzz/lsan_third_party.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 mkdir -p "$work/corpus_$name" "$work/artifacts_$name"
 cp -n "$corpus"/* "$work/corpus_$name"/ 2>/dev/null || true
 bin="$work/$name"
@@ -54,7 +56,10 @@ if [[ ${#replay[@]} -gt 0 ]]; then
 fi
 [[ "$seconds" == 0 ]] && exit 0
 
+# The seed is printed so that a finding can be replayed (FUZZ_SEED=N repeats a run).
+seed=${FUZZ_SEED:-$(( (RANDOM << 15 | RANDOM) + 1 ))}
+echo "run_fuzz: $name seed $seed"
 # shellcheck disable=SC2086  # FUZZ_FLAGS is a list of flags
-"$bin" ${FUZZ_FLAGS:-} -error_exitcode=1 -timeout_exitcode=1 -max_total_time="$seconds" \
+"$bin" ${FUZZ_FLAGS:-} -seed="$seed" -error_exitcode=1 -timeout_exitcode=1 -max_total_time="$seconds" \
        -timeout=10 -print_final_stats=1 \
        -artifact_prefix="$work/artifacts_$name/" "$work/corpus_$name" 2>&1 | tail -n 25
