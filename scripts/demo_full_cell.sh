@@ -8,7 +8,7 @@
 #
 # Usage: scripts/demo_full_cell.sh [--build DIR] [--scenario all|1|2|3|4|none] [--start-after PART]
 #                                  [--headless] [--timeout S] [--link-errors N] [--work DIR] [--hw]
-#                                  [--safety KEY=VALUE]... [--seed N] [--mcap FILE]
+#                                  [--safety KEY=VALUE]... [--seed N] [--mcap FILE] [--dds]
 #   --headless  do not open a browser (the display is served either way; its URL is printed)
 #   --work DIR  keep the work files (logs, traces, event log) in DIR instead of a new /tmp folder;
 #               DIR/result then holds "host=RC verify=RC replay=RC" (tests/integration read it)
@@ -16,6 +16,10 @@
 #               keys and values: docs/safety.md "Configuration"); may be given more than once
 #   --seed N    the simulated world's seed (default 1: the worker's timing, the scans' noise)
 #   --mcap FILE planner_host also records the session as MCAP (docs/recording.md)
+#   --dds       every skeleton Kinect gets its own sensor PC: one sensor_node per Kinect takes that
+#               Kinect's frames from sim_world and publishes them over Cyclone DDS, and planner_host
+#               subscribes (--dds-domain, a domain of this run's own) and publishes the cell's state
+#               there (docs/distributed.md). The safety channel stays the UDP protocol.
 #   --hw        real hardware: only planner_host, with config/cell/jet_engine_hw.json (OpenNI2
 #               depth sensors, the KR C4's motion channel, the real safety_mcu); no simulators.
 #   --hw-sim    the hardware cell's configuration (config/cell/jet_engine_hw.json: no confirmation
@@ -34,6 +38,7 @@ link_errors=8
 safety_set=()
 seed=1
 mcap=()
+dds=0
 while (($#)); do
   case $1 in
     --build) build=$2; shift ;;
@@ -46,6 +51,7 @@ while (($#)); do
     --safety) safety_set+=("$2"); shift ;;
     --seed) seed=$2; shift ;;
     --mcap) mcap=(--mcap "$2"); shift ;;
+    --dds) dds=1 ;;
     --hw) hw=1 ;;
     --hw-sim) hw_sim=1 ;;
     *) echo "demo_full_cell: unknown option $1" >&2; exit 2 ;;
@@ -60,11 +66,13 @@ if ((hw)); then
   exec "$bin/planner_host" --config "$root/config/cell/jet_engine_hw.json" --log "cell-$(date +%Y%m%d-%H%M%S).jsonl"
 fi
 hc_require demo_full_cell 1 "$bin" kuka_sim safety_mcu planner_host sim_world verify_safety
+((dds)) && hc_require demo_full_cell 1 "$bin" sensor_node
 if [[ -n "$work" ]]; then mkdir -p "$work"; else work=$(mktemp -d /tmp/hybridcell-cell.XXXXXX); fi
 pids=()
 trap hc_end_pids EXIT
 
-base=$(free_port_base 7) || exit 1
+# With --dds, up to 8 more: one per sensor_node.
+base=$(free_port_base $((dds ? 15 : 7))) || exit 1
 modbus=$base motion=$((base + 1)) mcu=$((base + 2)) host=$((base + 3)) skel=$((base + 4)) scan=$((base + 5))
 display=$((base + 6))
 hc_safety_mcu_conf "$work" "$mcu" "$host" "$modbus" "1.9 0 0.8" \
@@ -111,11 +119,32 @@ alive "$sim_pid" kuka_sim "$work/kuka_sim.out"
 "$bin/safety_mcu" --config "$work/safety_mcu.conf" >"$work/safety_mcu.out" 2>"$work/safety_mcu.err" &
 mcu_pid=$!
 pids+=($mcu_pid)
+# --dds: the sensor PCs, one sensor_node per Kinect of the cell's skeleton-sensor file, each
+# listening for its own Kinect's frames (sim_world --sensor-to) on a port of this run.
+dds_host=() sensor_to=()
+if ((dds)); then
+  domain=$((1 + $$ % 200))
+  sensors_file=$root/config/cell/$(tr -d '\n' <"$root/config/cell/jet_engine_sim.json" |
+    sed -n 's/.*"skeleton_sensors": *"\([^"]*\)".*/\1/p')
+  ids=$(grep -o '"id": *[0-9]*' "$sensors_file" | grep -o '[0-9]*$')
+  [[ -n "$ids" ]] || { echo "demo_full_cell: no sensor ids in $sensors_file" >&2; exit 1; }
+  k=7
+  for id in $ids; do
+    ((k < 15)) || { echo "demo_full_cell: --dds runs at most 8 sensor nodes" >&2; exit 1; }
+    "${confine[@]}" "$bin/sensor_node" --sensor "$id" --listen "127.0.0.1:$((base + k))" \
+      --domain "$domain" >"$work/sensor_node_$id.out" 2>&1 &
+    pids+=($!)
+    sensor_to+=(--sensor-to "$id=127.0.0.1:$((base + k))")
+    k=$((k + 1))
+  done
+  dds_host=(--dds-domain "$domain")
+  echo "-- sensor PCs over DDS: domain $domain, sensor_node for sensors $(echo $ids)"
+fi
 "${confine[@]}" "$bin/planner_host" --config "$config" --key "$work/key" --log "$work/cell.jsonl" --scenario "$scenario" \
   --endpoint "safety_mcu=127.0.0.1:$mcu" --endpoint "host_bind=127.0.0.1:$host" \
   --endpoint "motion=127.0.0.1:$motion" --endpoint "scan=127.0.0.1:$scan" \
   --endpoint "skeleton_listen=127.0.0.1:$skel" --endpoint "display_bind=127.0.0.1:$display" \
-  "${after[@]}" "${mcap[@]}" $( ((headless)) && echo --headless) >"$work/planner_host.out" 2>"$work/planner_host.err" &
+  "${after[@]}" "${mcap[@]}" "${dds_host[@]}" $( ((headless)) && echo --headless) >"$work/planner_host.out" 2>"$work/planner_host.err" &
 host_pid=$!
 pids+=($host_pid)
 for _ in $(seq 1 600); do
@@ -130,7 +159,7 @@ echo "-- operator display: $url"
 if ((!headless)) && command -v xdg-open >/dev/null && [[ -n "${DISPLAY:-}" ]]; then xdg-open "$url" >/dev/null 2>&1 || true; fi
 "${confine[@]}" "$bin/sim_world" --config "$config" --scenario "$scenario" --seed "$seed" --skeleton-to "127.0.0.1:$skel" \
   --scan-port "$scan" --display-url "ws://127.0.0.1:$display/ws" --truth "$work/truth.log" \
-  --log "$work/world.log" "${after[@]}" "${taps[@]}" >"$work/sim_world.out" 2>&1 &
+  --log "$work/world.log" "${after[@]}" "${taps[@]}" "${sensor_to[@]}" >"$work/sim_world.out" 2>&1 &
 world_pid=$!
 pids+=($world_pid)
 sleep 0.5

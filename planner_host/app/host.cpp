@@ -457,6 +457,20 @@ void print_summary(const Host& h, const CellFlow& flow, const HostOptions& o, co
         {"knocked_sensors", tc.knocked_sensors}}},
       {"scenario", o.scenario},
       {"log", o.log_path}};
+  if (h.dds) {
+    // Per sensor PC (--dds-domain): what reached the tracker over DDS, and the clock's offset.
+    nlohmann::json sensors = nlohmann::json::array();
+    for (const dds_input::DdsSensorStatus& s : h.dds->status()) {
+      sensors.push_back({{"sensor", s.sensor_id},
+                         {"health", dds_input::to_string(s.health)},
+                         {"frames", s.frames},
+                         {"refused", s.refused},
+                         {"clock_refused", s.clock_refused},
+                         {"clock_offset_ms", s.clock.valid ? s.clock.offset_us * 1e-3 : 0.0},
+                         {"deadline_missed", s.deadline_missed}});
+    }
+    summary["dds_sensors"] = sensors;
+  }
   std::printf("summary %s\n", summary.dump().c_str());
   std::fflush(stdout);
 }

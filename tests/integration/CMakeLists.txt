@@ -23,4 +23,11 @@ if(HC_CELL_SCENARIO_TESTS AND TARGET sim_world AND TARGET verify_safety AND TARG
   # Issue 22, part 3: the hardware configuration end to end, every human confirmation a tap on
   # the display in headless Chromium (test_hw_path.cpp); one complete assembly, 5-8 min on 2 cores.
   hc_cell_run_suite(hw_path_display_confirmations test_hw_path.cpp hc_display_test_browser)
+  # Issue 25: the cell with its Kinects on sensor PCs, over Cyclone DDS (test_cell_dds.cpp);
+  # about 80 s on 2 cores.
+  if(TARGET sensor_node)
+    hc_cell_run_suite(cell_over_dds test_cell_dds.cpp)
+    add_dependencies(cell_over_dds sensor_node)
+    set_property(TEST cell_over_dds APPEND PROPERTY LABELS distributed)
+  endif()
 endif()

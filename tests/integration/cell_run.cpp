@@ -106,6 +106,7 @@ CellRunResult run_cell(const CellRunOptions& o) {
     args.push_back(o.start_after);
   }
   if (o.hw_sim) args.push_back("--hw-sim");
+  if (o.dds) args.push_back("--dds");
   const pid_t demo = spawn_to_file(args, d + "/demo.out");
   std::atomic<bool> stop{false};
   std::vector<std::string> states;

@@ -31,6 +31,7 @@ struct CellRunOptions {
   std::string start_after;        // a part name or ""
   double run_for_s = 120;         // the demo's --timeout
   bool hw_sim = false;            // demo_full_cell.sh --hw-sim: the hardware configuration
+  bool dds = false;               // demo_full_cell.sh --dds: one sensor_node per Kinect, over DDS
   // Called every 200 ms while the cell runs, once the display is up: its port and the demo's work
   // folder (WORK/taps lists the simulated worker's due taps with hw_sim). May block briefly.
   std::function<void(int display_port, const std::string& work)> on_tick;

@@ -71,3 +71,42 @@ TEST(SkeletonStream, SendsFramesTheTrackingReceiverAcceptsAndWritesTheTrueBody) 
     }
   }
 }
+
+TEST(SkeletonStream, ARoutedSensorsFramesGoToItsOwnReceiverAndOnlyThere) {
+  // sim_world --sensor-to: one sensor PC per Kinect (docs/distributed.md).
+  hw::SkeletonUdpReceiver rest_rx, two_rx;
+  CHECK(rest_rx.open("127.0.0.1", 0) == hw::StreamStatus::kOk);
+  CHECK(two_rx.open("127.0.0.1", 0) == hw::StreamStatus::kOk);
+  hw::SkeletonUdpSender rest_tx, two_tx;
+  CHECK(rest_tx.open("127.0.0.1", rest_rx.local_port()) == hw::StreamStatus::kOk);
+  CHECK(two_tx.open("127.0.0.1", two_rx.local_port()) == hw::StreamStatus::kOk);
+  const double t0 = 1000.0;
+  ReactiveWorker worker({0.2, -0.6}, 0.0, t0);
+  SkeletonStream stream(kinect_configs(test::shipped_config(), t0, 5), &worker, &rest_tx, nullptr);
+  CHECK(stream.route(2, &two_tx));
+  int to_two = 0, to_rest = 0;
+  for (int k = 0; k <= 100; ++k) {  // 1 s
+    stream.poll(t0 + 0.01 * k);
+    hw::SkeletonFrame f;
+    while (two_rx.poll(&f) == hw::StreamStatus::kOk) {
+      LONGS_EQUAL(2, f.sensor_id);
+      ++to_two;
+    }
+    while (rest_rx.poll(&f) == hw::StreamStatus::kOk) {
+      CHECK(f.sensor_id != 2);
+      ++to_rest;
+    }
+  }
+  CHECK(to_two >= 20);           // 30 Hz for ~1 s, minus latency and drops
+  CHECK(to_rest >= 3 * to_two);  // the other sensors, at least three of them
+}
+
+TEST(SkeletonStream, RefusesARouteBeyondItsCapacity) {
+  hw::SkeletonUdpSender tx;
+  CHECK(tx.open("127.0.0.1", 9) == hw::StreamStatus::kOk);
+  const double t0 = 1000.0;
+  ReactiveWorker worker({0.2, -0.6}, 0.0, t0);
+  SkeletonStream stream(kinect_configs(test::shipped_config(), t0, 5), &worker, &tx, nullptr);
+  for (std::uint16_t id = 1; id <= SkeletonStream::kMaxRoutes; ++id) CHECK(stream.route(id, &tx));
+  CHECK_FALSE(stream.route(99, &tx));
+}

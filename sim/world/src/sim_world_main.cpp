@@ -6,6 +6,10 @@
 //   sim_world --config config/cell/jet_engine_sim.json --scenario all|1|2|3|4|none --seed N
 //             --skeleton-to HOST:PORT --scan-port N --display-url ws://HOST:PORT/ws --truth FILE
 //             [--log FILE] [--start-after PART] [--run-for S] [--scan-bind ADDR] [--taps FILE]
+//             [--sensor-to ID=HOST:PORT]...
+//
+// --sensor-to sends sensor ID's frames to their own address (that sensor's sensor_node, one per
+// Kinect as on a cell with a PC per sensor, docs/distributed.md); the others go to --skeleton-to.
 //
 // Exit status: 0 after --run-for or SIGINT/SIGTERM, 2 on bad options or configuration.
 #include <atomic>
@@ -19,6 +23,8 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "hybridcell/world/display_client.hpp"
 #include "hybridcell/world/scan_server.hpp"
@@ -60,6 +66,7 @@ class EventLog {
 
 struct Options {
   std::string config, scenario = "all", skeleton_to, display_url, truth, log, start_after, scan_bind = "127.0.0.1";
+  std::vector<std::pair<std::uint16_t, std::string>> sensor_to;  // --sensor-to ID=HOST:PORT
   std::string taps;  // non-empty: the worker's taps go to this file for a real screen, not over /ws
   std::uint64_t seed = 1;
   int scan_port = -1;
@@ -76,6 +83,9 @@ Options parse(int argc, char** argv) {
           "ws://HOST:PORT/ws\n"
           "                 --truth FILE [--scenario all|1|2|3|4|none] [--seed N] [--log FILE]\n"
           "                 [--start-after PART] [--run-for S] [--scan-bind ADDR] [--taps FILE]\n"
+          "                 [--sensor-to ID=HOST:PORT]...\n"
+          "  --sensor-to  sensor ID's frames go to HOST:PORT (its sensor_node), the others to\n"
+          "               --skeleton-to\n"
           "  --taps FILE  the worker does not confirm over its display connection; each tap it\n"
           "               would make is appended to FILE as 'tap id=ID' for whoever works the "
           "real\n"
@@ -95,7 +105,14 @@ Options parse(int argc, char** argv) {
     else if (a == "--scan-bind") o.scan_bind = v;
     else if (a == "--taps")
       o.taps = v;
-    else if (a == "--seed") {
+    else if (a == "--sensor-to") {
+      const auto eq = v.find('=');
+      const long id = eq == std::string::npos ? -1 : std::strtol(v.substr(0, eq).c_str(), &end, 10);
+      if (eq == std::string::npos || eq == 0 || *end != '\0' || id < 1 || id > 65535 ||
+          v.rfind(':') == std::string::npos || v.rfind(':') < eq)
+        fail("--sensor-to wants ID=HOST:PORT (ID 1..65535), got \"" + v + "\"");
+      o.sensor_to.emplace_back(static_cast<std::uint16_t>(id), v.substr(eq + 1));
+    } else if (a == "--seed") {
       o.seed = std::strtoull(v.c_str(), &end, 10);
       if (*end != '\0' || v.empty()) fail("--seed wants a non-negative integer, got \"" + v + "\"");
     } else if (a == "--scan-port") {
@@ -211,6 +228,19 @@ int main(int argc, char** argv) {
     fail("cannot open a UDP socket to " + opt.skeleton_to);
   }
   world::SkeletonStream skeletons(world::kinect_configs(config, t0, opt.seed), &body, &sender, truth);
+  std::vector<std::unique_ptr<hw::SkeletonUdpSender>> routes;
+  for (const auto& [id, to] : opt.sensor_to) {
+    const auto c = to.rfind(':');
+    const long port = std::strtol(to.c_str() + c + 1, nullptr, 10);
+    routes.push_back(std::make_unique<hw::SkeletonUdpSender>());
+    if (port < 1 || port > 65535 ||
+        routes.back()->open(to.substr(0, c), static_cast<std::uint16_t>(port)) !=
+            hw::StreamStatus::kOk)
+      fail("--sensor-to: cannot open a UDP socket to \"" + to + "\"");
+    if (!skeletons.route(id, routes.back().get()))
+      fail("--sensor-to: at most " + std::to_string(world::SkeletonStream::kMaxRoutes) +
+           " sensors");
+  }
   world::DisplayClient display(url, [&log](const std::string& s) { log.line(s); });
   world::WorkerMind mind(config, mind_config, scenarios, parts.get(), &body, [&log](const std::string& s) { log.line(s); },
                          [&](const std::string& id) {

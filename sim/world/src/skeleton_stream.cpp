@@ -33,6 +33,14 @@ SkeletonStream::SkeletonStream(std::vector<humans::KinectConfig> sensors, const 
   for (const auto& c : sensors) sensors_.emplace_back(c);
 }
 
+bool SkeletonStream::route(std::uint16_t sensor_id, hw::SkeletonUdpSender* sender) {
+  if (route_count_ == kMaxRoutes) return false;
+  route_sensor_[route_count_] = sensor_id;
+  route_sender_[route_count_] = sender;
+  ++route_count_;
+  return true;
+}
+
 void SkeletonStream::poll(double now_s) {
   // Captures in time order across sensors, so the truth log's time increases.
   for (;;) {
@@ -59,7 +67,13 @@ void SkeletonStream::poll(double now_s) {
     }
   }
   while (!pending_.empty() && pending_.front().arrival_s <= now_s) {
-    if (sender_->send(pending_.front().frame) == hw::StreamStatus::kOk) ++stats_.sent;
+    const hw::SkeletonFrame& frame = pending_.front().frame;
+    hw::SkeletonUdpSender* to = sender_;
+    for (std::size_t r = 0; r < route_count_; ++r) {
+      if (route_sensor_[r] == frame.sensor_id) to = route_sender_[r];
+    }
+    if (to->send(frame) == hw::StreamStatus::kOk)
+      ++stats_.sent;
     else ++stats_.send_errors;
     pending_.pop_front();
   }

@@ -7,6 +7,7 @@
 // Allocates only for the truth line and the pending-delivery queue (bounded by sensors x latency).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <deque>
@@ -33,13 +34,21 @@ class SkeletonStream {
   // `sender` must be open; `truth` may be null (no truth log). Neither is owned.
   SkeletonStream(std::vector<humans::KinectConfig> sensors, const humans::Performer* person, hw::SkeletonUdpSender* sender,
                  std::FILE* truth);
+  // Sends `sensor_id`'s frames to `sender` (not owned, open) instead of the default sender: one
+  // sensor PC per Kinect (sensor_node, docs/distributed.md). At most kMaxRoutes routes; false
+  // when full.
+  [[nodiscard]] bool route(std::uint16_t sensor_id, hw::SkeletonUdpSender* sender);
   void poll(double now_s);
+  static constexpr std::size_t kMaxRoutes = 8;
   [[nodiscard]] const SkeletonStreamStats& stats() const { return stats_; }
 
  private:
   std::vector<humans::VirtualKinect> sensors_;
   const humans::Performer* person_;
   hw::SkeletonUdpSender* sender_;
+  std::array<std::uint16_t, kMaxRoutes> route_sensor_{};
+  std::array<hw::SkeletonUdpSender*, kMaxRoutes> route_sender_{};
+  std::size_t route_count_ = 0;
   std::FILE* truth_;
   std::deque<humans::Delivery> pending_;  // sorted by arrival
   double last_truth_s_ = -1;
