@@ -8,13 +8,15 @@
 //       a virtual Kinect beside sensor K's node: replays sensor K's frames of
 //       test::boxer_scene(3, S) to 127.0.0.1:P at T0 + their arrival time, stamped T0 + capture.
 //   netns_probe host --t0-us T0 --duration-s D --seed S --domain N --kill-pid PID --kill-at-s X
-//                    --offset-sensor A --lossy-sensor B [--report FILE]
+//                    --offset-sensor A --lossy-sensor B [--drift-ppm R --node-start-us S0]
+//                    [--report FILE]
 //                    [--cut-sensor C --cut-dev DEV --cut-at-s Y --cut-for-s Z]
 //       the host: DdsSkeletonInput for sensors 1..3 forwarding to a port of its own; SIGKILLs PID
 //       (sensor 3's node) at T0 + X; then scores and checks (each printed, PASS or FAIL):
 //       fused joint RMS of the received frames within 2 mm of the same scene's frames fed
 //       directly to the tracker (no network), the kill reported within the QoS bound, sensor A's
-//       200 ms offset estimated and its frames' corrected capture times within 20 ms, sensor B's
+//       200 ms offset (plus R ppm of drift since S0, the node's start) estimated and its
+//       frames' corrected capture times within 20 ms, sensor B's
 //       frames lost at about 5 % with the fused data age beyond the 100 ms watchdog at no more
 //       than 2 % of instants; and the
 //       latency from a frame reaching its node to its arrival here (median, p99), also written to
@@ -136,6 +138,11 @@ int host(int argc, char** argv) {
   const auto offset_sensor = static_cast<std::uint16_t>(arg(argc, argv, "--offset-sensor"));
   const auto lossy_sensor = static_cast<std::uint16_t>(arg(argc, argv, "--lossy-sensor"));
   const auto kill_pid = static_cast<pid_t>(arg(argc, argv, "--kill-pid"));
+  // Sensor A's clock also runs fast by R ppm from its start (sensor_node --drift-ppm): its true
+  // offset grows from 200 ms, and the estimate must follow it.
+  const double drift_ppm = opt(argc, argv, "--drift-ppm") != nullptr ? arg(argc, argv, "--drift-ppm") : 0;
+  const double node_start_us =
+      opt(argc, argv, "--node-start-us") != nullptr ? arg(argc, argv, "--node-start-us") : 0;
   std::printf("netns_probe: host seed=%llu duration_s=%.1f kill sensor %d (pid %d) at %.1f s\n",
               static_cast<unsigned long long>(seed), duration_s, kSensors, kill_pid, kill_at_s);
 
@@ -297,13 +304,20 @@ int host(int argc, char** argv) {
   // The estimate's error is bounded by half its best round trip (+1 ms); each corrected capture
   // time also carries the node's scheduling on the loaded machine, so it is held to 20 ms: a tenth
   // of the offset, which the uncorrected stamps miss by 200 ms.
-  const double offset_bound_ms = 1.0 + 0.5 * off.clock.delay_us * 1e-3;
-  check(std::fabs(off.clock.offset_us * 1e-3 - 200.0) <= offset_bound_ms &&
+  // With drift the true offset at the estimate's reference time is 200 ms + R ppm x the time
+  // since the node started; S0 is known to within the script's start-up (well under 1 s, so
+  // R x 1 s more is allowed).
+  const double true_offset_ms =
+      200.0 + drift_ppm * 1e-6 * (static_cast<double>(off.clock.ref_us) - node_start_us) * 1e-3;
+  const double offset_bound_ms = 1.0 + 0.5 * off.clock.delay_us * 1e-3 + drift_ppm * 1e-3;
+  check(std::fabs(off.clock.offset_us * 1e-3 - true_offset_ms) <= offset_bound_ms &&
             worst_offset_err_ms < 20.0 && recv[offset_sensor] >= sent[offset_sensor] * 8 / 10,
-        fmt("sensor %.0f 200 ms ahead: estimated %.3f ms (min round trip %.3f ms), worst corrected "
-            "capture-time error %.3f ms",
-            offset_sensor, off.clock.offset_us * 1e-3, off.clock.delay_us * 1e-3,
-            worst_offset_err_ms) +
+        fmt("sensor %.0f 200 ms ahead", offset_sensor) +
+            fmt(" drifting %.0f ppm: true offset %.3f ms", drift_ppm, true_offset_ms) +
+            fmt(", estimated %.3f ms (bound %.3f, min round trip %.3f ms)", off.clock.offset_us * 1e-3,
+                offset_bound_ms, off.clock.delay_us * 1e-3) +
+            fmt(", drift estimated %.0f ppm", off.clock.drift_ppm) +
+            fmt(", worst corrected capture-time error %.3f ms", worst_offset_err_ms) +
             fmt(", frames %.0f of %.0f", static_cast<double>(recv[offset_sensor]),
                 static_cast<double>(sent[offset_sensor])));
 

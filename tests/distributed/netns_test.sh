@@ -76,20 +76,21 @@ done
 # One cell run: run_cell NAME HOST_NS HOST_IF SENSOR_NS_PREFIX SENSOR_IF [PROBE ARGS] (sensor K
 # in PREFIX$K, or PREFIX itself when it names a namespace). Its figures go to $reports/NAME.
 run_cell() {
-  local name=$1 hns=$2 hif=$3 sprefix=$4 sif=$5 k ns offset loss rc=0
+  local name=$1 hns=$2 hif=$3 sprefix=$4 sif=$5 k ns offset drift loss rc=0
   shift 5
   local -a node_pid run_pids
   echo "== $name"
   local t0=$(($("$probe" now) + 6000000))  # the feeders build the scene meanwhile
   for k in 1 2 3; do
-    ns=$sprefix$k offset=0 loss=""
+    ns=$sprefix$k offset=0 drift=0 loss=""
     [ -e "/run/netns/$ns" ] || ns=$sprefix
-    [ "$k" = 2 ] && offset=200
+    # Sensor 2's PC clock: 200 ms ahead and running 100 ppm fast (a PC without time sync).
+    [ "$k" = 2 ] && offset=200 drift=100
     [ "$k" = 3 ] && loss=50
     # ip netns exec and env exec: $! is the node's own pid, the one the host kills.
     ip netns exec "$ns" env CYCLONEDDS_URI="$(cyclone_uri "$sif" $loss)" "$node_bin" \
       --sensor "$k" --listen 127.0.0.1:740$k --domain "$domain" --offset-ms "$offset" \
-      --exit-with-parent &
+      --drift-ppm "$drift" --exit-with-parent &
     node_pid[$k]=$!
     run_pids+=($!)
     ip netns exec "$ns" "$probe" feed --sensor "$k" --port "740$k" --t0-us "$t0" \
@@ -98,7 +99,8 @@ run_cell() {
   done
   ip netns exec "$hns" env CYCLONEDDS_URI="$(cyclone_uri "$hif")" "$probe" host --t0-us "$t0" \
     --duration-s "$duration_s" --seed "$seed" --domain "$domain" --kill-pid "${node_pid[3]}" \
-    --kill-at-s "$kill_at_s" --offset-sensor 2 --lossy-sensor 3 --report "$reports/$name" "$@" &
+    --kill-at-s "$kill_at_s" --offset-sensor 2 --drift-ppm 100 \
+    --node-start-us $((t0 - 6000000)) --lossy-sensor 3 --report "$reports/$name" "$@" &
   run_pids+=($!)
   pids+=("${run_pids[@]}")
   wait $! || rc=$?
