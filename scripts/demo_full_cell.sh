@@ -19,7 +19,9 @@
 #   --dds       every skeleton Kinect gets its own sensor PC: one sensor_node per Kinect takes that
 #               Kinect's frames from sim_world and publishes them over Cyclone DDS, and planner_host
 #               subscribes (--dds-domain, a domain of this run's own) and publishes the cell's state
-#               there (docs/distributed.md). The safety channel stays the UDP protocol.
+#               there; each control point's depth sensors answer the host's scan requests through
+#               a scan_node (--dds-scans) (docs/distributed.md). The safety channel stays the UDP
+#               protocol.
 #   --hw        real hardware: only planner_host, with config/cell/jet_engine_hw.json (OpenNI2
 #               depth sensors, the KR C4's motion channel, the real safety_mcu); no simulators.
 #   --hw-sim    the hardware cell's configuration (config/cell/jet_engine_hw.json: no confirmation
@@ -66,7 +68,7 @@ if ((hw)); then
   exec "$bin/planner_host" --config "$root/config/cell/jet_engine_hw.json" --log "cell-$(date +%Y%m%d-%H%M%S).jsonl"
 fi
 hc_require demo_full_cell 1 "$bin" kuka_sim safety_mcu planner_host sim_world verify_safety
-((dds)) && hc_require demo_full_cell 1 "$bin" sensor_node
+((dds)) && hc_require demo_full_cell 1 "$bin" sensor_node scan_node
 if [[ -n "$work" ]]; then mkdir -p "$work"; else work=$(mktemp -d /tmp/hybridcell-cell.XXXXXX); fi
 pids=()
 trap hc_end_pids EXIT
@@ -137,8 +139,14 @@ if ((dds)); then
     sensor_to+=(--sensor-to "$id=127.0.0.1:$((base + k))")
     k=$((k + 1))
   done
-  dds_host=(--dds-domain "$domain")
-  echo "-- sensor PCs over DDS: domain $domain, sensor_node for sensors $(echo $ids)"
+  # The control points' depth PCs: a scan_node each, answering over DDS from sim_world's scans.
+  for cp in cp1 cp2; do
+    "${confine[@]}" "$bin/scan_node" --control-point "$cp" --scan-server "127.0.0.1:$scan" \
+      --domain "$domain" >"$work/scan_node_$cp.out" 2>&1 &
+    pids+=($!)
+  done
+  dds_host=(--dds-domain "$domain" --dds-scans)
+  echo "-- sensor PCs over DDS: domain $domain, sensor_node for sensors $(echo $ids), scan_node for cp1 cp2"
 fi
 "${confine[@]}" "$bin/planner_host" --config "$config" --key "$work/key" --log "$work/cell.jsonl" --scenario "$scenario" \
   --endpoint "safety_mcu=127.0.0.1:$mcu" --endpoint "host_bind=127.0.0.1:$host" \

@@ -16,6 +16,7 @@
 #include "hybridcell/cell/cell_plan.hpp"
 #include "hybridcell/cell/event_log.hpp"
 #include "hybridcell/cell/zones.hpp"
+#include "hybridcell/dds_input/dds_scan_source.hpp"
 #include "hybridcell/dds_input/dds_skeleton_input.hpp"
 #include "hybridcell/dds_input/dds_spheres_output.hpp"
 #include "hybridcell/display/confirm_button.hpp"
@@ -78,6 +79,7 @@ struct Host {
   mutable std::mutex knock_mutex;
   std::vector<tracking::KnockReport> knocked;        // under knock_mutex
   std::unique_ptr<dds_input::DdsSkeletonInput> dds;  // null without --dds-domain; feeds the tracker
+  std::unique_ptr<dds_input::DdsScanSource> dds_scans;  // null without --dds-scans; the station's
   std::unique_ptr<PartsStation> station;
   std::unique_ptr<RobotDriver> robot;
 };
@@ -191,6 +193,23 @@ void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, 
       },
       hooks);
   h->station = std::make_unique<PartsStation>(config, *h->assembly, temp_dir);
+  if (o.dds_scans) {
+    h->dds_scans = std::make_unique<dds_input::DdsScanSource>(
+        static_cast<std::uint32_t>(o.dds_domain), std::vector<std::string>{config.cp1.name, config.cp2.name});
+    h->station->set_scan_source([s = h->dds_scans.get()](const std::string& cp, int frames, int timeout_ms) {
+      const dds_input::DdsScanAnswer a = s->request(cp, frames, timeout_ms);
+      ScanResult r;
+      r.error = a.error;
+      for (const dds_input::DdsScanFrame& f : a.frames) {
+        parts::ScanFile file;
+        file.points = f.points;
+        file.sensor_origin = f.origin;
+        file.dropped_non_finite = f.dropped_non_finite;
+        r.frames.push_back(std::move(file));
+      }
+      return r;
+    });
+  }
   if (h->recorder) {
     h->station->set_scan_observer([r = h->recorder.get()](const std::string& cp,
                                                           const std::vector<Eigen::Vector3d>& pts,

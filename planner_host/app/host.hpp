@@ -23,6 +23,9 @@ struct HostOptions {
   // Skeleton frames over DDS too (docs/distributed.md): the DDS domain of the sensor_node
   // processes, one reader per calibrated sensor; -1 = UDP/JSON input only.
   int dds_domain = -1;
+  // The control points' scans from their depth nodes over DDS (scan_node, dds_scan_source.hpp)
+  // instead of the scan channel; needs dds_domain.
+  bool dds_scans = false;
 };
 
 // Returns the process exit status (see main.cpp).

@@ -2,7 +2,7 @@
 //
 //   planner_host [--config config/cell/jet_engine_sim.json] [--log FILE] [--start-after PART]
 //                [--mcap FILE] [--run-for S] [--headless] [--scenario NAME] [--key FILE]
-//                [--endpoint NAME=HOST:PORT]... [--web-root DIR] [--dds-domain N]
+//                [--endpoint NAME=HOST:PORT]... [--web-root DIR] [--dds-domain N [--dds-scans]]
 //   planner_host --replay LOG
 //   planner_host --check-config [the options above]
 //
@@ -66,6 +66,11 @@ int main(int argc, char** argv) {
         usage("--dds-domain wants 0..230");
       continue;
     }
+    // The control points' scans from their depth nodes (scan_node) over DDS too.
+    if (a == "--dds-scans") {
+      o.dds_scans = true;
+      continue;
+    }
     if (a == "--config") o.config_path = value();
     else if (a == "--log") o.log_path = value();
     else if (a == "--start-after") o.start_after = value();
@@ -83,6 +88,7 @@ int main(int argc, char** argv) {
     else if (a == "--help" || a == "-h") usage("help");
     else usage("unknown option " + a);
   }
+  if (o.dds_scans && o.dds_domain < 0) usage("--dds-scans needs --dds-domain N");
   if (!replay.empty()) {
     const hybridcell::cell::ReplayResult r = hybridcell::cell::replay_log(replay);
     if (!r.error.empty()) {

@@ -48,6 +48,7 @@ struct PartsStation::Impl {
   std::vector<CellInput> inputs;
   std::atomic<std::uint64_t> scans{0};
   PartsStation::ScanObserver on_scan;      // set before the thread starts
+  PartsStation::ScanSource scan_source;    // the same; empty: the scan channel
   std::atomic<bool> cp1_reference{false};  // the CP1 watch has a reference of the bin
   std::atomic<bool> stop{false};
   std::thread thread;
@@ -89,8 +90,10 @@ struct PartsStation::Impl {
   // Scan + segmentation of one control point; false (logged) on any error.
   bool clusters(const ControlPointConfig& cp, std::vector<parts::Points>* out, Eigen::Vector3d* origin,
                 double part_radius_m = 0.0) {
-    const ScanResult r = request_scan(config.endpoints.scan.host, config.endpoints.scan.port, cp.name,
-                                      config.timings.scan_frames, 5000, temp_dir);
+    const ScanResult r =
+        scan_source ? scan_source(cp.name, config.timings.scan_frames, 5000)
+                    : request_scan(config.endpoints.scan.host, config.endpoints.scan.port, cp.name,
+                                   config.timings.scan_frames, 5000, temp_dir);
     ++scans;
     if (!r.ok()) {
       log_error(r.error.empty() ? cp.name + ": no frames" : r.error);
@@ -260,6 +263,8 @@ void PartsStation::start(const std::atomic<bool>& stop) {
   std::printf("planner_host: level=info cp1_reference=ready after_s=%.2f\n", elapsed());
   std::fflush(stdout);
 }
+
+void PartsStation::set_scan_source(ScanSource source) { impl_->scan_source = std::move(source); }
 
 void PartsStation::set_scan_observer(ScanObserver observer) {
   impl_->on_scan = std::move(observer);

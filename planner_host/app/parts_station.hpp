@@ -28,6 +28,7 @@
 #include "hybridcell/cell/cell_config.hpp"
 #include "hybridcell/cell/cell_flow.hpp"
 #include "hybridcell/model/assembly.hpp"
+#include "scan_client.hpp"
 
 namespace hybridcell::cell {
 
@@ -59,6 +60,11 @@ class PartsStation {
   using ScanObserver = std::function<void(
       const std::string& cp, const std::vector<Eigen::Vector3d>& points, std::size_t clusters)>;
   void set_scan_observer(ScanObserver observer);
+  // Where the scans come from: by default the scan channel (scan_client.hpp, endpoints.scan);
+  // planner_host --dds-scans sets the control points' depth nodes over DDS. Called on the scan
+  // thread, blocks up to timeout_ms, returns errors as values. Set before start().
+  using ScanSource = std::function<ScanResult(const std::string& cp, int frames, int timeout_ms)>;
+  void set_scan_source(ScanSource source);
   void set_task(const StationTask& task);
   [[nodiscard]] std::vector<CellInput> take_inputs();  // t_s filled when the scan was taken
   [[nodiscard]] std::uint64_t scans() const;

@@ -5,4 +5,6 @@ add_library(hc_dds_input STATIC src/dds_skeleton_input.cpp src/clock_estimator.c
                                 src/dds_spheres_output.cpp)
 target_include_directories(hc_dds_input PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hc_dds_input PUBLIC hc_dds_common PRIVATE hc_hw_host hc_protocol_messages)
+# The control points' depth scans (dds_scan_source.hpp).
+target_sources(hc_dds_input PRIVATE src/dds_scan_source.cpp)
 hc_target_options(hc_dds_input)
