@@ -11,7 +11,9 @@ find_program(HC_IDLC idlc REQUIRED)
 
 set(HC_IDL_FILES builtin_interfaces/msg/Time.idl std_msgs/msg/Header.idl geometry_msgs/msg/Point.idl
                  hybridcell_msgs/msg/SkeletonFrame.idl hybridcell_msgs/msg/HumanSpheres.idl
-                 hybridcell_msgs/msg/ClockExchange.idl)
+                 hybridcell_msgs/msg/ClockExchange.idl sensor_msgs/msg/JointState.idl
+                 hybridcell_msgs/msg/SafetyStatus.idl hybridcell_msgs/msg/Instruction.idl
+                 hybridcell_msgs/msg/CellEvent.idl)
 # Any change to an included IDL file regenerates all (the files include each other).
 list(TRANSFORM HC_IDL_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE HC_IDL_FILES_ABS)
 set(HC_IDL_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated)
@@ -35,7 +37,7 @@ target_link_libraries(hc_dds_msgs PUBLIC CycloneDDS::ddsc)
 set_target_properties(hc_dds_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(hc_dds_common STATIC src/skeleton_topic.cpp src/clock_topic.cpp src/participant.cpp
-                                 src/spheres_topic.cpp)
+                                 src/spheres_topic.cpp src/cell_topics.cpp)
 target_include_directories(hc_dds_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hc_dds_common PUBLIC hc_dds_msgs hc_hw_host hc_protocol)
 hc_target_options(hc_dds_common)
