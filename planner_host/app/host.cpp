@@ -16,6 +16,7 @@
 #include "hybridcell/cell/cell_plan.hpp"
 #include "hybridcell/cell/event_log.hpp"
 #include "hybridcell/cell/zones.hpp"
+#include "hybridcell/dds_input/dds_cell_output.hpp"
 #include "hybridcell/dds_input/dds_skeleton_input.hpp"
 #include "hybridcell/dds_input/dds_spheres_output.hpp"
 #include "hybridcell/display/confirm_button.hpp"
@@ -73,6 +74,9 @@ struct Host {
   std::unique_ptr<recording::CellRecorder> recorder;  // null without --mcap; outlives the tracker
   // The spheres for DDS viewers: null without --dds-domain; outlives the tracker that writes it.
   std::unique_ptr<dds_input::DdsSpheresOutput> dds_spheres;
+  // The cell's state for DDS viewers (joints, safety status, instruction, event-log lines):
+  // null without --dds-domain; written by the main loop only.
+  std::unique_ptr<dds_input::DdsCellOutput> dds_cell;
   std::unique_ptr<tracking::LiveTracker> tracker;
   // Sensors the running calibration check reported knocked (the tracker's check thread adds).
   mutable std::mutex knock_mutex;
@@ -178,9 +182,11 @@ void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, 
     std::lock_guard<std::mutex> lock(h->knock_mutex);
     h->knocked.push_back(r);
   };
-  if (o.dds_domain >= 0)
-    h->dds_spheres =
-        std::make_unique<dds_input::DdsSpheresOutput>(static_cast<std::uint32_t>(o.dds_domain));
+  if (o.dds_domain >= 0) {
+    const auto domain = static_cast<std::uint32_t>(o.dds_domain);
+    h->dds_spheres = std::make_unique<dds_input::DdsSpheresOutput>(domain);
+    h->dds_cell = std::make_unique<dds_input::DdsCellOutput>(domain);
+  }
   h->tracker = std::make_unique<tracking::LiveTracker>(
       tracking::load_calibration(config.skeleton_sensors_path), tc,
       [link, r = h->recorder.get(), d = h->dds_spheres.get()](const protocol::HumanSpheres& s,
@@ -276,6 +282,7 @@ struct LoopState {
   double complete_at = -1, last_publish = 0;
   std::string last_json;
   std::uint64_t recorded_status_us = 0;  // the last safety_mcu status recorded (--mcap)
+  std::string dds_instruction;           // the instruction last written to DDS (--dds-domain)
   // Where the robot's time went (issue 21's side-by-side figures), summed over the loop's turns.
   double last_t = -1;
   double robot_pending_s = 0;   // a robot job was pending (CellFlow::robot_busy)
@@ -300,10 +307,46 @@ void account_robot_time(LoopState& st, const CellFlow& flow, const protocol::Saf
   }
 }
 
-// The recording's samples of this turn: safety_mcu's status when a new one came, the posture.
+protocol::SafetyMode to_protocol(display::SafetyMode m) {
+  switch (m) {
+    case display::SafetyMode::kRun:
+      return protocol::SafetyMode::kRun;
+    case display::SafetyMode::kSlow:
+      return protocol::SafetyMode::kSlow;
+    case display::SafetyMode::kStop:
+      return protocol::SafetyMode::kStop;
+    case display::SafetyMode::kFault:
+      break;
+  }
+  return protocol::SafetyMode::kFault;
+}
+
+// The DDS viewers' samples of this turn (the loop's rate, 20 Hz): the posture and safety_mcu's
+// status as the display shows it, repeated every turn so a viewer also sees safety_mcu fall silent.
+void publish_dds_turn(Host& h, const display::SafetyView& sv, const std::vector<double>& q,
+                      std::uint64_t now) {
+  (void)h.dds_cell->publish_joints(q, now);
+  dds_input::CellSafety s;
+  if (const auto reading = h.safety->latest()) {
+    s.status = reading->status;
+    s.received_us = reading->received_us;
+    s.fresh = now - reading->received_us < 500'000;
+  }
+  s.mode = to_protocol(sv.mode);
+  s.mode_text = display::to_string(sv.mode);
+  s.reason = sv.reason;
+  s.action = sv.action;
+  (void)h.dds_cell->publish_safety(s);
+}
+
+// The recording's samples of this turn: safety_mcu's status when a new one came, the posture;
+// and the DDS viewers' (publish_dds_turn), with or without the recording.
 void record_turn(Host& h, const display::SafetyView& sv, LoopState& st) {
-  if (!h.recorder) return;
+  if (!h.recorder && !h.dds_cell) return;
   const std::uint64_t now = tracking::monotonic_us();
+  const std::vector<double> q = h.robot->posture();
+  if (h.dds_cell) publish_dds_turn(h, sv, q, now);
+  if (!h.recorder) return;
   if (const auto reading = h.safety->latest();
       reading && reading->received_us != st.recorded_status_us) {
     st.recorded_status_us = reading->received_us;
@@ -314,7 +357,7 @@ void record_turn(Host& h, const display::SafetyView& sv, LoopState& st) {
     r.received_us = reading->received_us;
     h.recorder->safety(r, now);
   }
-  h.recorder->joints(h.robot->posture(), now);
+  h.recorder->joints(q, now);
 }
 
 // safety_mcu's status: a mode change is an input; silence over 0.5 s reads as STOP. Returns
@@ -387,12 +430,34 @@ void update_station(Host& h, const CellConfig& config, const CellFlow& flow,
   h.station->set_task(task);
 }
 
+// The current instruction for DDS viewers, written when what it says changes (the writer keeps
+// it for viewers that join later).
+void publish_dds_instruction(Host& h, const display::DisplayState& v, LoopState& st) {
+  if (!h.dds_cell) return;
+  const display::InstructionView& iv = v.instruction;
+  std::string key = std::to_string(iv.step) + "|" + v.action.kind + "|" + iv.part_name + "|" +
+                    iv.text + "|" + iv.look_alike_hint + "|" + v.action.confirm_id;
+  if (key == st.dds_instruction) return;
+  st.dds_instruction = std::move(key);
+  dds_input::CellInstruction in;
+  in.step = iv.step;
+  in.step_count = iv.step_count;
+  in.action = v.action.kind;
+  in.part = iv.part_name;
+  in.text = iv.text;
+  in.hint = iv.look_alike_hint;
+  in.confirm_id = v.action.confirm_id;
+  in.since_us = tracking::monotonic_us();
+  (void)h.dds_cell->publish_instruction(in);
+}
+
 // The display: the flow's view, mesh URLs, safety, the top view; published on change and at
-// least every 0.5 s.
+// least every 0.5 s. The instruction also goes to DDS viewers.
 void publish_display(Host& h, const CellConfig& config, const CellFlow& flow,
                      const protocol::HumanSpheres& hs, const display::SafetyView& sv, LoopState& st,
                      double t) {
   display::DisplayState v = flow.view();
+  publish_dds_instruction(h, v, st);
   if (v.part) v.part->mesh_url = h.server->mesh_url(v.part->name).value_or("");
   for (auto& a : v.assembled) a.mesh_url = h.server->mesh_url(a.name).value_or("");
   display::show_safety(sv, &v);  // the panel and the banner give the same reason
@@ -493,9 +558,11 @@ int run_host(const CellConfig& config, const HostOptions& o) {
     std::fprintf(stderr, "planner_host: %s\n", error.c_str());
     return 2;
   }
-  if (h.recorder) {
-    log.tee([r = h.recorder.get()](const std::string& line) {
-      r->log_line(line, tracking::monotonic_us());
+  if (h.recorder || h.dds_cell) {
+    log.tee([r = h.recorder.get(), d = h.dds_cell.get()](const std::string& line) {
+      const std::uint64_t now = tracking::monotonic_us();
+      if (r != nullptr) r->log_line(line, now);
+      if (d != nullptr) (void)d->publish_event(line, now);
     });
   }
   log.header(h.plan, fc, config.file);
@@ -554,6 +621,16 @@ int run_host(const CellConfig& config, const HostOptions& o) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   print_summary(h, flow, o, st, t0);
+  if (h.dds_cell) {
+    std::printf(
+        "planner_host: level=info dds_out spheres_written=%llu spheres_failed=%llu "
+        "cell_written=%llu cell_failed=%llu\n",
+        static_cast<unsigned long long>(h.dds_spheres->written()),
+        static_cast<unsigned long long>(h.dds_spheres->failed_writes()),
+        static_cast<unsigned long long>(h.dds_cell->written()),
+        static_cast<unsigned long long>(h.dds_cell->failed_writes()));
+    std::fflush(stdout);
+  }
   h.robot.reset();
   h.station.reset();
   h.tracker.reset();

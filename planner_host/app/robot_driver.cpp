@@ -423,8 +423,10 @@ std::vector<std::array<double, 2>> RobotDriver::link_polyline() const {
 }
 
 std::vector<double> RobotDriver::posture() const {
+  // The robot's joints only: q has room for the largest robot (safety::kMaxRobotJoints).
+  const auto n = static_cast<std::ptrdiff_t>(std::min(impl_->robot.joint_count, impl_->q.size()));
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  return {impl_->q.begin(), impl_->q.end()};
+  return {impl_->q.begin(), impl_->q.begin() + n};
 }
 
 bool RobotDriver::connected() const { return impl_->connected_flag; }

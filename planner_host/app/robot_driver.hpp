@@ -60,7 +60,8 @@ class RobotDriver {
   // The posture the driver believes the robot has (rad) and the link capsules' floor projection
   // end points (cell frame, m) for the top view.
   [[nodiscard]] std::vector<std::array<double, 2>> link_polyline() const;
-  // The believed posture itself (rad, one per joint), for the recording's joint states.
+  // The believed posture itself (rad, one per joint of the robot model), for the recording's and
+  // the DDS viewers' joint states.
   [[nodiscard]] std::vector<double> posture() const;
   [[nodiscard]] bool connected() const;
   [[nodiscard]] std::string status_line() const;
