@@ -12,7 +12,9 @@ find_program(HC_IDLC idlc REQUIRED)
 
 set(HC_IDL_FILES builtin_interfaces/msg/Time.idl std_msgs/msg/Header.idl geometry_msgs/msg/Point.idl
                  hybridcell_msgs/msg/SkeletonFrame.idl hybridcell_msgs/msg/HumanSpheres.idl
-                 hybridcell_msgs/msg/ClockExchange.idl)
+                 hybridcell_msgs/msg/ClockExchange.idl sensor_msgs/msg/JointState.idl
+                 hybridcell_msgs/msg/SafetyStatus.idl hybridcell_msgs/msg/Instruction.idl
+                 hybridcell_msgs/msg/CellEvent.idl)
 # The control points' depth scans (scan_topic.hpp).
 list(APPEND HC_IDL_FILES sensor_msgs/msg/PointField.idl sensor_msgs/msg/PointCloud2.idl
                          hybridcell_msgs/msg/DepthScan.idl)
@@ -39,7 +41,7 @@ target_link_libraries(hc_dds_msgs PUBLIC CycloneDDS::ddsc)
 set_target_properties(hc_dds_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(hc_dds_common STATIC src/skeleton_topic.cpp src/clock_topic.cpp src/participant.cpp
-                                 src/spheres_topic.cpp)
+                                 src/spheres_topic.cpp src/cell_topics.cpp)
 target_include_directories(hc_dds_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hc_dds_common PUBLIC hc_dds_msgs hc_hw_host hc_protocol Eigen3::Eigen)
 target_sources(hc_dds_common PRIVATE src/scan_topic.cpp)
