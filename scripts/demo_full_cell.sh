@@ -125,7 +125,9 @@ pids+=($mcu_pid)
 # listening for its own Kinect's frames (sim_world --sensor-to) on a port of this run.
 dds_host=() sensor_to=()
 if ((dds)); then
-  domain=$((1 + $$ % 200))
+  # Below 101: Cyclone's ports (7400 + 250 x domain + ...) then stay under Linux's ephemeral
+  # range (32768 on), where any socket of the machine may hold one.
+  domain=$((1 + $$ % 100))
   sensors_file=$root/config/cell/$(tr -d '\n' <"$root/config/cell/jet_engine_sim.json" |
     sed -n 's/.*"skeleton_sensors": *"\([^"]*\)".*/\1/p')
   ids=$(grep -o '"id": *[0-9]*' "$sensors_file" | grep -o '[0-9]*$')

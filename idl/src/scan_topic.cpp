@@ -84,10 +84,14 @@ void error_sample(std::uint32_t seq, const char* error, DepthScanStorage* st,
 
 const char* to_string(CloudCheck c) {
   switch (c) {
-    case CloudCheck::kOk: return "ok";
-    case CloudCheck::kBadLayout: return "not an x, y, z FLOAT32 little-endian cloud";
-    case CloudCheck::kBadLength: return "data shorter than its rows and points say";
-    case CloudCheck::kTooManyPoints: return "more points than a scan may have";
+    case CloudCheck::kOk:
+      return "ok";
+    case CloudCheck::kBadLayout:
+      return "not an x, y, z FLOAT32 little-endian cloud";
+    case CloudCheck::kBadLength:
+      return "data shorter than its rows and points say";
+    case CloudCheck::kTooManyPoints:
+      return "more points than a scan may have";
   }
   return "invalid";
 }
@@ -95,7 +99,8 @@ const char* to_string(CloudCheck c) {
 CloudCheck from_sample(const DepthScanSample& s, std::vector<Eigen::Vector3d>* points,
                        std::size_t* dropped_non_finite) {
   const auto& c = s.cloud;
-  if (c.is_bigendian || c.point_step < 12 || c.fields._buffer == nullptr) return CloudCheck::kBadLayout;
+  if (c.is_bigendian || c.point_step < 12 || c.fields._buffer == nullptr)
+    return CloudCheck::kBadLayout;
   std::uint32_t found = 0;
   const char axes[3] = {'x', 'y', 'z'};
   for (std::uint32_t f = 0; f < c.fields._length; ++f) {
@@ -113,7 +118,8 @@ CloudCheck from_sample(const DepthScanSample& s, std::vector<Eigen::Vector3d>* p
   const std::uint64_t n = static_cast<std::uint64_t>(c.width) * c.height;
   if (n > kMaxScanPoints) return CloudCheck::kTooManyPoints;
   if (static_cast<std::uint64_t>(c.row_step) < static_cast<std::uint64_t>(c.width) * c.point_step ||
-      static_cast<std::uint64_t>(c.data._length) < static_cast<std::uint64_t>(c.row_step) * c.height ||
+      static_cast<std::uint64_t>(c.data._length) <
+          static_cast<std::uint64_t>(c.row_step) * c.height ||
       (n > 0 && c.data._buffer == nullptr)) {
     return CloudCheck::kBadLength;
   }

@@ -201,20 +201,22 @@ void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, 
   h->station = std::make_unique<PartsStation>(config, *h->assembly, temp_dir);
   if (o.dds_scans) {
     h->dds_scans = std::make_unique<dds_input::DdsScanSource>(
-        static_cast<std::uint32_t>(o.dds_domain), std::vector<std::string>{config.cp1.name, config.cp2.name});
-    h->station->set_scan_source([s = h->dds_scans.get()](const std::string& cp, int frames, int timeout_ms) {
-      const dds_input::DdsScanAnswer a = s->request(cp, frames, timeout_ms);
-      ScanResult r;
-      r.error = a.error;
-      for (const dds_input::DdsScanFrame& f : a.frames) {
-        parts::ScanFile file;
-        file.points = f.points;
-        file.sensor_origin = f.origin;
-        file.dropped_non_finite = f.dropped_non_finite;
-        r.frames.push_back(std::move(file));
-      }
-      return r;
-    });
+        static_cast<std::uint32_t>(o.dds_domain),
+        std::vector<std::string>{config.cp1.name, config.cp2.name});
+    h->station->set_scan_source(
+        [s = h->dds_scans.get()](const std::string& cp, int frames, int timeout_ms) {
+          const dds_input::DdsScanAnswer a = s->request(cp, frames, timeout_ms);
+          ScanResult r;
+          r.error = a.error;
+          for (const dds_input::DdsScanFrame& f : a.frames) {
+            parts::ScanFile file;
+            file.points = f.points;
+            file.sensor_origin = f.origin;
+            file.dropped_non_finite = f.dropped_non_finite;
+            r.frames.push_back(std::move(file));
+          }
+          return r;
+        });
   }
   if (h->recorder) {
     h->station->set_scan_observer([r = h->recorder.get()](const std::string& cp,

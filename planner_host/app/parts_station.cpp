@@ -90,10 +90,10 @@ struct PartsStation::Impl {
   // Scan + segmentation of one control point; false (logged) on any error.
   bool clusters(const ControlPointConfig& cp, std::vector<parts::Points>* out, Eigen::Vector3d* origin,
                 double part_radius_m = 0.0) {
-    const ScanResult r =
-        scan_source ? scan_source(cp.name, config.timings.scan_frames, 5000)
-                    : request_scan(config.endpoints.scan.host, config.endpoints.scan.port, cp.name,
-                                   config.timings.scan_frames, 5000, temp_dir);
+    const ScanResult r = scan_source
+                             ? scan_source(cp.name, config.timings.scan_frames, 5000)
+                             : request_scan(config.endpoints.scan.host, config.endpoints.scan.port,
+                                            cp.name, config.timings.scan_frames, 5000, temp_dir);
     ++scans;
     if (!r.ok()) {
       log_error(r.error.empty() ? cp.name + ": no frames" : r.error);

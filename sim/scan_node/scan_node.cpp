@@ -78,7 +78,8 @@ Options parse(int argc, char** argv) {
   const auto colon = server.rfind(':');
   if (colon == std::string::npos) fail("--scan-server HOST:PORT is required");
   o.server_host = server.substr(0, colon);
-  o.server_port = static_cast<unsigned>(integer("--scan-server port", server.substr(colon + 1), 1, 65535));
+  o.server_port =
+      static_cast<unsigned>(integer("--scan-server port", server.substr(colon + 1), 1, 65535));
   return o;
 }
 
@@ -94,7 +95,8 @@ void serve(const Options& o, const dds::ScanRequestSample& rq, dds_entity_t writ
             std::to_string(dds::kMaxScanFrames) + ")";
   } else {
     r = cell::request_scan(o.server_host, o.server_port, o.cp, rq.frames, o.timeout_ms, temp_dir);
-    if (!r.ok()) error = r.error.empty() ? "the source sent no frames" : r.error;
+    if (!r.ok())
+      error = r.error.empty() ? "the source sent no frames" : r.error;
     else if (r.frames.size() > dds::kMaxScanAnswer)
       error = std::to_string(r.frames.size()) + " clouds, more than one answer may have";
   }
@@ -137,11 +139,13 @@ int main(int argc, char** argv) {
   try {
     const dds::Participant participant(o.domain);
     const dds_entity_t p = participant.handle();
-    const dds_entity_t requests = dds::create_scan_reader(p, dds::create_scan_request_topic(p, o.cp));
+    const dds_entity_t requests =
+        dds::create_scan_reader(p, dds::create_scan_request_topic(p, o.cp));
     const dds_entity_t writer = dds::create_scan_writer(p, dds::create_depth_scan_topic(p, o.cp));
     const dds_entity_t waitset = dds::check(dds_create_waitset(p), "dds_create_waitset");
-    dds::check(dds_waitset_attach(waitset, dds::check(dds_create_readcondition(requests, DDS_ANY_STATE),
-                                                      "dds_create_readcondition"),
+    dds::check(dds_waitset_attach(waitset,
+                                  dds::check(dds_create_readcondition(requests, DDS_ANY_STATE),
+                                             "dds_create_readcondition"),
                                   0),
                "dds_waitset_attach");
     std::printf("scan_node: control_point=%s topic=%s domain=%u source=%s:%u\n", o.cp.c_str(),

@@ -1,10 +1,11 @@
 # Issue 25 §1: the perception side on DDS. distributed_dds_tests: the host's DDS input against real
 # Cyclone participants and sensor_node processes (frames intact, bad samples refused, a killed or
 # frozen node reported within the QoS bound and its person lost), and the spheres and the cell's
-# state (joints, safety status, instruction, events) written for viewers.
+# state (joints, safety status, instruction, events) written for viewers; the control points'
+# depth scans asked for and answered (test_dds_scan.cpp).
 if(TARGET hc_dds_input AND TARGET sensor_node)
   hc_add_suite(NAME distributed_dds_tests
-               SOURCES test_dds_input.cpp test_dds_spheres.cpp test_dds_cell.cpp
+               SOURCES test_dds_input.cpp test_dds_spheres.cpp test_dds_cell.cpp test_dds_scan.cpp
                LIBS hc_dds_input hc_tracking hc_humans LABELS "distributed" TIMEOUT 60 NO_LEAK_CHECK)
   target_include_directories(distributed_dds_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/tracking)
   target_compile_definitions(distributed_dds_tests PRIVATE HC_SENSOR_NODE="$<TARGET_FILE:sensor_node>")

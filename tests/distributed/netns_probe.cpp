@@ -140,7 +140,8 @@ int host(int argc, char** argv) {
   const auto kill_pid = static_cast<pid_t>(arg(argc, argv, "--kill-pid"));
   // Sensor A's clock also runs fast by R ppm from its start (sensor_node --drift-ppm): its true
   // offset grows from 200 ms, and the estimate must follow it.
-  const double drift_ppm = opt(argc, argv, "--drift-ppm") != nullptr ? arg(argc, argv, "--drift-ppm") : 0;
+  const double drift_ppm =
+      opt(argc, argv, "--drift-ppm") != nullptr ? arg(argc, argv, "--drift-ppm") : 0;
   const double node_start_us =
       opt(argc, argv, "--node-start-us") != nullptr ? arg(argc, argv, "--node-start-us") : 0;
   std::printf("netns_probe: host seed=%llu duration_s=%.1f kill sensor %d (pid %d) at %.1f s\n",
@@ -314,8 +315,8 @@ int host(int argc, char** argv) {
             worst_offset_err_ms < 20.0 && recv[offset_sensor] >= sent[offset_sensor] * 8 / 10,
         fmt("sensor %.0f 200 ms ahead", offset_sensor) +
             fmt(" drifting %.0f ppm: true offset %.3f ms", drift_ppm, true_offset_ms) +
-            fmt(", estimated %.3f ms (bound %.3f, min round trip %.3f ms)", off.clock.offset_us * 1e-3,
-                offset_bound_ms, off.clock.delay_us * 1e-3) +
+            fmt(", estimated %.3f ms (bound %.3f, min round trip %.3f ms)",
+                off.clock.offset_us * 1e-3, offset_bound_ms, off.clock.delay_us * 1e-3) +
             fmt(", drift estimated %.0f ppm", off.clock.drift_ppm) +
             fmt(", worst corrected capture-time error %.3f ms", worst_offset_err_ms) +
             fmt(", frames %.0f of %.0f", static_cast<double>(recv[offset_sensor]),

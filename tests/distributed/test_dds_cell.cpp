@@ -1,7 +1,7 @@
 // The cell's state on DDS for viewers (dds_cell_output.hpp): what planner_host writes on the
 // joint-state, safety-status, instruction and event topics is what a subscriber of the ROS 2-named
 // topics reads, field by field, with real Cyclone readers on a domain of this process's own
-// (1 + pid % 200); a late viewer still gets the current instruction (transient-local).
+// (1 + pid % 100); a late viewer still gets the current instruction (transient-local).
 #include <unistd.h>
 
 #include <chrono>
@@ -23,7 +23,7 @@ using dds_input::DdsCellOutput;
 
 namespace {
 
-std::uint32_t own_domain() { return static_cast<std::uint32_t>(1 + getpid() % 200); }
+std::uint32_t own_domain() { return static_cast<std::uint32_t>(1 + getpid() % 100); }
 
 // A viewer: its own participant with one reader of `topic`.
 struct Viewer {

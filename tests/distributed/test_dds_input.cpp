@@ -2,7 +2,7 @@
 // reach the tracker's entry point intact, bad samples are refused, and a sensor_node process
 // that dies (SIGKILL) or freezes (SIGSTOP) is reported within the QoS bound while the people
 // only it saw go lost. Real Cyclone DDS participants on a domain of this process's own
-// (1 + pid % 200, printed), real sensor_node processes, real sockets.
+// (1 + pid % 100, printed), real sensor_node processes, real sockets.
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -37,7 +37,7 @@ using protocol::monotonic_us;
 
 std::uint32_t test_domain() {
   static const std::uint32_t d = [] {
-    const auto id = static_cast<std::uint32_t>(1 + getpid() % 200);
+    const auto id = static_cast<std::uint32_t>(1 + getpid() % 100);
     std::printf("\n  [dds domain %u]\n", id);
     return id;
   }();

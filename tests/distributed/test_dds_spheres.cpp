@@ -1,6 +1,6 @@
 // The fused spheres on DDS for viewers (dds_spheres_output.hpp): what planner_host writes on
 // rt/hybridcell/humans/spheres is what a subscriber of the ROS 2-named topic reads, field by field,
-// with a real Cyclone reader on a domain of this process's own (1 + pid % 200).
+// with a real Cyclone reader on a domain of this process's own (1 + pid % 100).
 #include <unistd.h>
 
 #include <chrono>
@@ -39,7 +39,7 @@ protocol::HumanSpheres two_people() {
 TEST_GROUP(DdsSpheres){};
 
 TEST(DdsSpheres, AViewerReadsEverySphereTheHostWroteWithItsStampStateAndUncertainty) {
-  const auto domain = static_cast<std::uint32_t>(1 + getpid() % 200);
+  const auto domain = static_cast<std::uint32_t>(1 + getpid() % 100);
   dds_input::DdsSpheresOutput out(domain);
   dds::Participant viewer(domain);
   const dds_entity_t topic = dds::create_spheres_topic(viewer.handle());

@@ -20,12 +20,14 @@ struct DdsScanSource::Impl {
   std::vector<Point> points;
 };
 
-DdsScanSource::DdsScanSource(std::uint32_t domain_id, const std::vector<std::string>& control_points)
+DdsScanSource::DdsScanSource(std::uint32_t domain_id,
+                             const std::vector<std::string>& control_points)
     : impl_(std::make_unique<Impl>(domain_id)) {
   const dds_entity_t p = impl_->participant.handle();
   for (const std::string& cp : control_points) {
     if (!dds::valid_control_point_name(cp))
-      throw std::invalid_argument("control point name \"" + cp + "\" cannot be a DDS topic component (1..32 of a-z, 0-9, _)");
+      throw std::invalid_argument("control point name \"" + cp +
+                                  "\" cannot be a DDS topic component (1..32 of a-z, 0-9, _)");
     Impl::Point pt;
     pt.name = cp;
     pt.requests = dds::create_scan_writer(p, dds::create_scan_request_topic(p, cp));
@@ -75,7 +77,8 @@ DdsScanAnswer DdsScanSource::request(const std::string& cp, int frames, int time
   char frame_id[] = "host";
   rq.header.frame_id = frame_id;
   rq.header.stamp = dds::to_time_msg(static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch()).count()));
+      std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch())
+          .count()));
   rq.seq = seq;
   rq.frames = static_cast<std::uint16_t>(frames);
   if (const dds_return_t rc = dds_write(pt->requests, &rq); rc < 0) {
