@@ -93,8 +93,8 @@ struct HandCloud {
     s.cloud.fields = {3, 3, fields, false};
     s.cloud.point_step = step;
     s.cloud.row_step = step * static_cast<std::uint32_t>(pts.size());
-    s.cloud.data = {static_cast<std::uint32_t>(data.size()), static_cast<std::uint32_t>(data.size()),
-                    data.data(), false};
+    s.cloud.data = {static_cast<std::uint32_t>(data.size()),
+                    static_cast<std::uint32_t>(data.size()), data.data(), false};
     s.cloud.is_dense = true;
   }
 };
@@ -211,7 +211,8 @@ TEST(DdsScan, TheConversionRoundTripsPointsOriginAndStamp) {
   const std::vector<float> xyz = {1, 2, 3, -4, 5.5F, 6};
   dds::DepthScanStorage st{};
   dds::DepthScanSample s{};
-  dds::to_sample(xyz.data(), 2, Eigen::Vector3d(0.1, 0.2, 0.3), 123456789, 7, 1, 2, "cell", &st, &s);
+  dds::to_sample(xyz.data(), 2, Eigen::Vector3d(0.1, 0.2, 0.3), 123456789, 7, 1, 2, "cell", &st,
+                 &s);
   STRCMP_EQUAL("cell", s.cloud.header.frame_id);
   STRCMP_EQUAL("", s.error);
   LONGS_EQUAL(7, s.request_seq);

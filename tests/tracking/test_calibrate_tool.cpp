@@ -79,6 +79,12 @@ TEST(CalibrateSensorsTool, WritesTheCalibrationTheTrackerReadsAndPrintsTheResidu
               e.max_rad * 180 / M_PI);
   CHECK(e.max_m <= 0.010);
   CHECK(e.max_rad <= 0.5 * M_PI / 180);
+  // Every sensor's offset from the others is stated in the file (the tracker's uncertainty
+  // floor): a calibrated cell's few mm to 2 cm (calibration_monitor.hpp), never 0.
+  for (const SensorPose& s : load_calibration(out).sensors) {
+    std::printf("sensor %u: error_mm %.1f\n", s.sensor_id, s.error_m * 1e3);
+    CHECK_TEXT(s.error_m > 0 && s.error_m <= 0.03, text.c_str());
+  }
   for (const std::string& f : {rec, start, out, log}) std::remove(f.c_str());
 }
 

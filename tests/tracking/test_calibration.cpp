@@ -28,6 +28,22 @@ TEST(Calibration, RoundTripsThroughItsFileFormat) {
   // The sensor's optical axis (+z) points from its position at the target.
   const Eigen::Vector3d axis = s->cell_from_sensor.linear().col(2);
   CHECK((axis - Eigen::Vector3d(-3, 0, -1).normalized()).norm() < 1e-9);
+  DOUBLES_EQUAL(0, s->error_m, 0);  // not stated: not written, read back as 0
+}
+
+TEST(Calibration, CarriesEachSensorsStatedErrorInMillimetres) {
+  Calibration c;
+  c.sensors.push_back(sensor_looking_at(4, {3, 0, 2}, {0, 0, 1}));
+  c.sensors[0].error_m = 0.0123;
+  const std::string text = calibration_to_json(c);
+  CHECK_TEXT(text.find("\"error_mm\"") != std::string::npos, text.c_str());
+  DOUBLES_EQUAL(0.0123, parse_calibration(text, "mem").find(4)->error_m, 1e-12);
+  for (const char* bad : {"-1", "\"5\"", "1001"}) {
+    const std::string file = std::string("{\"sensors\":[{\"id\":4,\"position_m\":[0,0,0],") +
+                             "\"quaternion_wxyz\":[1,0,0,0],\"error_mm\":" + bad + "}]}";
+    STRCMP_EQUAL("f.json: sensors[0] (id 4): \"error_mm\" must be a number of mm in 0..1000",
+                 error_of([&] { parse_calibration(file, "f.json"); }).c_str());
+  }
 }
 
 TEST(Calibration, NamesFileSensorAndFieldOfEveryError) {

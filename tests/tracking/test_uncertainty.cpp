@@ -147,6 +147,39 @@ TEST(TrackerUncertainty, NoEstimateBeforeEnoughResiduals) {
   DOUBLES_EQUAL(0, fused.uncertainty_m, 0);
 }
 
+TEST(TrackerUncertainty, ASingleSensorReportsTheErrorItsCalibrationStates) {
+  // The calibration's quality is the estimate's floor: with no second sensor to compare with,
+  // the tracker reports what calibrate_sensors measured, not "no estimate".
+  tracking::TrackerConfig config;
+  tracking::Calibration calibration = identity_calibration();
+  calibration.sensors[0].error_m = 0.012;
+  tracking::HumanTracker single(calibration, config.fusion);
+  const humans::Pose pose = clip("Boxing_Toes.bvh")->frames[0];
+  tracking::FusedHumans fused;
+  for (std::uint32_t seq = 1; seq <= 90; ++seq) {
+    const double t = seq / 30.0;
+    (void)single.add_frame(frame_of(pose, {0, 0, 2.5}, t, seq), us(t + 0.05));
+  }
+  single.snapshot(us(3.1), &fused);
+  CHECK_EQUAL(1u, fused.count);
+  DOUBLES_EQUAL(0.012, fused.uncertainty_m, 1e-12);
+}
+
+TEST(TrackerUncertainty, AStatedCalibrationErrorAboveTheResidualEstimateIsWhatTheTrackerReports) {
+  tracking::EvalConfig eval;
+  eval.seed = kSeed;
+  humans::Scene scene = cell(kSeed);
+  tracking::Calibration stated = tracking::nominal_calibration(scene, eval);
+  stated.sensors[1].error_m = 0.08;  // a poor calibration, by its own account
+  const double estimate = median_estimate(scene, stated);
+  humans::Scene again = cell(kSeed);
+  const double residual_only = median_estimate(again, tracking::nominal_calibration(again, eval));
+  const std::string figures = mm("stated 80 mm", estimate) + ", " + mm("not stated", residual_only);
+  UT_PRINT(figures.c_str());
+  CHECK_TEXT(residual_only < 0.08, figures.c_str());  // otherwise the test shows nothing
+  DOUBLES_EQUAL(0.08, estimate, 1e-12);
+}
+
 TEST_GROUP(ResidualUncertainty){};
 
 TEST(ResidualUncertainty, ReportsTheWorstSensorsOffsetFromTheOthersOnceEachHasEnoughResiduals) {

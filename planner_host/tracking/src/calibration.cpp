@@ -67,6 +67,13 @@ Calibration parse_calibration(const std::string& text, const std::string& source
     if (std::abs(p[0]) > 50 || std::abs(p[1]) > 50 || std::abs(p[2]) > 50) {
       throw CalibrationError(where + ": \"position_m\" farther than 50 m from the cell origin");
     }
+    if (s.contains("error_mm")) {
+      const json& e = s["error_mm"];
+      if (!e.is_number() || !(e.get<double>() >= 0 && e.get<double>() <= 1000)) {
+        throw CalibrationError(where + ": \"error_mm\" must be a number of mm in 0..1000");
+      }
+      pose.error_m = e.get<double>() * 1e-3;
+    }
     const Eigen::Quaterniond quat(q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm);
     pose.cell_from_sensor = Eigen::Isometry3d::Identity();
     pose.cell_from_sensor.linear() = quat.toRotationMatrix();
@@ -90,10 +97,12 @@ std::string calibration_to_json(const Calibration& calibration) {
   for (const SensorPose& s : calibration.sensors) {
     const Eigen::Quaterniond q(s.cell_from_sensor.linear());
     const Eigen::Vector3d t = s.cell_from_sensor.translation();
-    sensors.push_back({{"id", s.sensor_id},
-                       {"name", s.name},
-                       {"position_m", {t.x(), t.y(), t.z()}},
-                       {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}});
+    json entry = {{"id", s.sensor_id},
+                  {"name", s.name},
+                  {"position_m", {t.x(), t.y(), t.z()}},
+                  {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+    if (s.error_m > 0) entry["error_mm"] = s.error_m * 1e3;
+    sensors.push_back(entry);
   }
   return json{{"sensors", sensors}}.dump(2);
 }

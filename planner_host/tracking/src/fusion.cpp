@@ -66,6 +66,7 @@ HumanTracker::HumanTracker(Calibration calibration, FusionConfig config)
   }
   for (std::size_t i = 0; i < calibration_.sensors.size(); ++i) {
     sensor_stats_[i].sensor_id = calibration_.sensors[i].sensor_id;
+    calibration_error_m_ = std::max(calibration_error_m_, calibration_.sensors[i].error_m);
   }
   using hw::Joint;
   for (std::size_t j = 0; j < hw::kJointCount; ++j) {
@@ -442,7 +443,7 @@ void HumanTracker::snapshot(std::uint64_t now_us, FusedHumans* out) const {
   out->state_time_us = to_us(newest_capture_s_);
   out->capture_time_us = out->state_time_us;
   out->count = 0;
-  out->uncertainty_m = uncertainty_.estimate_m();
+  out->uncertainty_m = std::max(uncertainty_.estimate_m(), calibration_error_m_);
   for (const Track& tr : tracks_) {
     if (!tr.used || !tr.confirmed || now - tr.last_accepted_s > config_.forget_after_s) continue;
     TrackView& v = out->tracks[out->count++];

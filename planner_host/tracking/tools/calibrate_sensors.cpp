@@ -8,10 +8,12 @@
 //
 // The initial file gives the sensors' ids and names and the reference's surveyed pose; the other
 // poses in it may be far off (they are only compared with the result). Prints every pair's
-// matches, every sensor's residual and how far it moved, then a JSON summary line. Exit codes:
-// 0 done (check: no knocked sensor), 2 bad options, unreadable files or input that cannot
+// matches, every sensor's residual, its offset from the others with the new poses (written to
+// the file as error_mm, calibration.hpp) and how far it moved, then a JSON summary line. Exit
+// codes: 0 done (check: no knocked sensor), 2 bad options, unreadable files or input that cannot
 // determine the poses (a message naming the sensor and the reason; nothing is written),
 // 3 check: a sensor was knocked.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -117,16 +119,47 @@ tracking::Calibration load(const std::string& path) {
   }
 }
 
+// Each sensor's stated error (SensorPose::error_m): the median, over the recording evaluated
+// every 0.5 s, of its residual offset against the others (CalibrationMonitor's score) with the
+// new calibration: how far its view still sits from the consensus, which the tracker then never
+// reports an uncertainty below. 0 for a sensor never scored.
+void state_errors(const std::vector<Arrival>& arrivals, tracking::Calibration* calibration) {
+  tracking::CalibrationMonitor monitor(*calibration, tracking::MonitorConfig{});
+  std::vector<std::vector<double>> scores(calibration->sensors.size());
+  constexpr std::uint64_t kEveryUs = 500000;
+  std::uint64_t next = arrivals.empty() ? 0 : arrivals.front().arrival_us + kEveryUs;
+  const auto evaluate = [&](std::uint64_t now) {
+    const std::vector<tracking::SensorCheck>& checks = monitor.evaluate(now);
+    for (std::size_t i = 0; i < checks.size(); ++i) {
+      if (checks[i].scored_pairs > 0) scores[i].push_back(checks[i].score_m);
+    }
+  };
+  for (const Arrival& a : arrivals) {
+    for (; next <= a.arrival_us; next += kEveryUs) evaluate(next);
+    monitor.add_frame(a.frame);
+  }
+  evaluate(next);
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    std::vector<double>& v = scores[i];
+    if (v.empty()) continue;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    // Rounded up to 0.1 mm, so the file never states less than was measured.
+    calibration->sensors[i].error_m = std::ceil(v[v.size() / 2] * 1e4) * 1e-4;
+  }
+}
+
 int calibrate(const Options& o) {
   const tracking::Calibration initial = load(o.initial);
+  const std::vector<Arrival> arrivals = read_recording(o.recording);
   std::vector<hw::SkeletonFrame> frames;
-  for (const Arrival& a : read_recording(o.recording)) frames.push_back(a.frame);
+  for (const Arrival& a : arrivals) frames.push_back(a.frame);
   tracking::ExtrinsicResult r;
   try {
     r = tracking::calibrate_extrinsics(frames, initial, static_cast<std::uint16_t>(o.reference));
   } catch (const tracking::CalibrationError& e) {
     fail(std::string(e.what()) + "; nothing written");
   }
+  state_errors(arrivals, &r.calibration);
   nlohmann::json summary{{"reference", o.reference}, {"iterations", r.iterations}};
   for (const tracking::PairEstimate& p : r.pairs) {
     std::printf("pair %u-%u: %d shared frames, %zu joint matches, %zu inliers, rms %.1f mm%s%s\n",
@@ -135,11 +168,15 @@ int calibrate(const Options& o) {
   }
   for (std::size_t i = 0; i < r.sensors.size(); ++i) {
     const tracking::SensorResidual& s = r.sensors[i];
-    std::printf("sensor %u (%s): residual %.1f mm over %zu joint matches, %s %.1f mm, %.2f deg\n",
-                s.sensor_id, initial.sensors[i].name.c_str(), s.rms_m * 1e3, s.matches,
-                s.sensor_id == o.reference ? "reference, moved" : "moved from the initial file by",
-                s.moved_m * 1e3, s.moved_rad / kDeg);
+    const double error_mm = r.calibration.sensors[i].error_m * 1e3;
+    std::printf(
+        "sensor %u (%s): residual %.1f mm over %zu joint matches, offset from the others %.1f mm, "
+        "%s %.1f mm, %.2f deg\n",
+        s.sensor_id, initial.sensors[i].name.c_str(), s.rms_m * 1e3, s.matches, error_mm,
+        s.sensor_id == o.reference ? "reference, moved" : "moved from the initial file by",
+        s.moved_m * 1e3, s.moved_rad / kDeg);
     summary["residual_mm"][std::to_string(s.sensor_id)] = s.rms_m * 1e3;
+    summary["error_mm"][std::to_string(s.sensor_id)] = error_mm;
   }
   // Written whole or not at all: a tracker never reads half a calibration.
   const std::string tmp = o.out + ".tmp";

@@ -1,7 +1,12 @@
 // Sensor extrinsics: where each skeleton sensor sits in the cell frame, read from a calibration
 // file the user edits (format in docs/tracking.md, default config/tracking/sensors.json):
 //
-//   {"sensors":[{"id":1,"name":"north","position_m":[x,y,z],"quaternion_wxyz":[w,x,y,z]}]}
+//   {"sensors":[{"id":1,"name":"north","position_m":[x,y,z],"quaternion_wxyz":[w,x,y,z],
+//                "error_mm":E}]}
+//
+// error_mm (optional, 0..1000): the calibration's own figure for how far this sensor's view sits
+// from the others' (calibrate_sensors writes the median residual offset of its pairs over the
+// calibration recording); the tracker never reports an uncertainty below the largest one.
 //
 // cell_from_sensor maps sensor-frame points (Kinect skeleton space) into the cell frame (m).
 // Loading allocates and throws CalibrationError with file, sensor and field named; nothing else
@@ -26,6 +31,7 @@ struct SensorPose {
   std::uint16_t sensor_id = 0;
   std::string name;
   Eigen::Isometry3d cell_from_sensor = Eigen::Isometry3d::Identity();
+  double error_m = 0;  // the file's error_mm in m; 0: not stated
 };
 
 struct Calibration {

@@ -125,9 +125,11 @@ struct FusedHumans {
   std::size_t count = 0;
   std::array<TrackView, kMaxTracks> tracks{};
   // The tracker's current bound on joint position error beyond the sigma padding (m): the worst
-  // sensor's displacement from the others' consensus (residual_uncertainty.hpp), to be added to
-  // every sphere by the safety loop as Z_d. 0 = no estimate yet (fewer than two sensors with
-  // enough residuals); a shift common to all sensors is not in it.
+  // sensor's displacement from the others' consensus (residual_uncertainty.hpp), never below the
+  // largest error the calibration file states (SensorPose::error_m: the same displacement as
+  // measured when the sensors were calibrated), to be added to every sphere by the safety loop
+  // as Z_d. 0 = no estimate (fewer than two sensors with enough residuals, and no stated
+  // calibration error); a shift common to all sensors is not in it.
   double uncertainty_m = 0;
 };
 
@@ -214,6 +216,7 @@ class HumanTracker {
   std::array<Repeats, kMaxSensors> repeats_{};
   std::array<Track, kMaxTracks> tracks_{};
   ResidualUncertainty uncertainty_;
+  double calibration_error_m_ = 0;  // the largest SensorPose::error_m, uncertainty_m's floor
   std::uint64_t refused_ = 0;
   std::uint16_t next_id_ = 1;
   double newest_capture_s_ = 0;
