@@ -20,6 +20,7 @@ hc_target_options_relaxed(hc_planning_ompl)
 
 add_library(hc_planning STATIC src/collision.cpp src/removal.cpp src/planner.cpp src/planner_refine.cpp src/planner_replay.cpp src/kmeans.cpp src/precedence.cpp
                                src/similarity.cpp src/instructions.cpp src/synthetic.cpp src/geometry.cpp src/interchangeable.cpp src/support.cpp src/support_order.cpp src/gearbox.cpp
+                               src/twist_locks.cpp
                                $<TARGET_OBJECTS:hc_planning_ompl>)
 target_include_directories(hc_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hc_planning PUBLIC hc_planning_model PRIVATE fcl ${OMPL_LIBRARIES})

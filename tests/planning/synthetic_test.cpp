@@ -125,3 +125,38 @@ TEST(BadGeometry, AManifestWithoutProductPartsIsRejected) {
   m.base.clear();
   CHECK_THROWS(ManifestError, Planner(m, config_from(m)));
 }
+
+TEST_GROUP(TwistLockAssembly){};
+
+TEST(TwistLockAssembly, HasTheRackAndOneKeyPerLock) {
+  const Manifest m = make_twist_lock_assembly(40);
+  LONGS_EQUAL(41, m.parts.size());
+  STRCMP_EQUAL("RACK", m.base.c_str());
+  CHECK(m.find("KEY 40") >= 0);
+}
+
+TEST(TwistLockAssembly, NoStraightMoveFreesAKeyButATurnedOneComesOutThroughItsSlot) {
+  // Two locks (about 5 s on 2 cores): each key's removal is found by the SE(3) search and turns.
+  const Manifest m = make_twist_lock_assembly(2);
+  PlannerConfig c = config_from(m);
+  c.time_budget_s = 200;
+  Planner planner(m, c);
+  const PlanResult r = planner.plan();
+  CHECK_TEXT(r.status == PlanStatus::kComplete, r.message.c_str());
+  for (const char* key : {"KEY 1", "KEY 2"}) {
+    const RemovalResult& rm = r.removal[static_cast<std::size_t>(m.find(key))];
+    CHECK_TEXT(rm.method == RemovalMethod::kSe3Rrt, key);
+    CHECK_TEXT(path_rotation_deg(rm.path) >= 45.0, key);
+  }
+  // The straight sweep alone (every axis and face normal) frees no key.
+  std::vector<const Mesh*> meshes;
+  std::vector<Eigen::Isometry3d> poses;
+  for (const PartSpec& p : m.parts) {
+    meshes.push_back(&p.mesh);
+    poses.push_back(p.pose);
+  }
+  CollisionScene scene(meshes, poses, c.contact_tolerance_m);
+  const RemovalResult straight =
+      directional_removal(scene, {m.find("KEY 1")}, {m.find("RACK"), m.find("KEY 2")}, c.removal);
+  CHECK(straight.outcome == RemovalOutcome::kUnknown);
+}

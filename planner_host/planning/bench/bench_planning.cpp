@@ -1,5 +1,7 @@
 // bench_planning [--json] [--manifest PATH] [--max-parts N] [--puzzles DIR] [--puzzle NAME]...
 //                [--seeds N] [--no-puzzles] [--only-puzzles] [--puzzle-budget S]
+//                [--twist-locks N] [--only-twist-locks]
+// --twist-locks N: the rotation assembly's lock count (2N + 1 parts, default 20: 41 parts).
 // --puzzle-budget S: wall budget of both the planner and the baseline per puzzle run (a loaded
 // machine gives each less CPU per wall second).
 // Plans the jet engine and generated tower assemblies of 20, 40 and 80 parts, times the
@@ -16,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <iostream>
@@ -103,6 +106,39 @@ double oracle_ns(const FeasibilityOracle& o) {
   return ns;
 }
 
+// The assembly that needs rotations to come apart (make_twist_lock_assembly): planned, and each
+// key's removal checked to turn (its path rotates) and to have been found by the SE(3) search.
+nlohmann::ordered_json twist_locks(int locks) {
+  const Manifest m = make_twist_lock_assembly(locks);
+  const Case c = run(m, true);
+  int keys = 0, turned = 0, se3 = 0;
+  double max_turn = 0;
+  for (std::size_t i = 0; i < m.parts.size(); ++i) {
+    if (m.parts[i].name.rfind("KEY", 0) != 0) continue;
+    ++keys;
+    if (i >= c.plan.removal.size()) continue;
+    const RemovalResult& r = c.plan.removal[i];
+    const double deg = path_rotation_deg(r.path);
+    max_turn = std::max(max_turn, deg);
+    if (r.outcome == RemovalOutcome::kRemovable && deg >= 45) ++turned;
+    if (r.method == RemovalMethod::kSe3Rrt) ++se3;
+  }
+  const bool complete = c.plan.status == PlanStatus::kComplete;
+  std::cout << "twist locks, " << m.parts.size() << " parts: " << c.total_s << " s wall, "
+            << c.cpu_s << " s cpu, " << (complete ? "complete" : "INCOMPLETE") << ", " << turned
+            << " of " << keys << " keys removed turning >= 45 deg (" << se3
+            << " by the SE(3) search, most turn " << max_turn << " deg)\n";
+  nlohmann::ordered_json j;
+  j["twist_locks_parts"] = m.parts.size();
+  j["twist_locks_s"] = c.total_s;
+  j["twist_locks_cpu_s"] = c.cpu_s;
+  j["twist_locks_solved"] = complete;
+  j["twist_locks_keys_turned"] = turned;
+  j["twist_locks_keys"] = keys;
+  j["twist_locks"] = phases(c);
+  return j;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -113,6 +149,8 @@ int main(int argc, char** argv) {
   bool run_puzzles = true;
   bool only_puzzles = false;
   bool named = false;
+  int locks = 20;
+  bool only_locks = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--puzzles" && i + 1 < argc) {
@@ -128,6 +166,10 @@ int main(int argc, char** argv) {
     } else if (a == "--puzzle-budget" && i + 1 < argc) {
       puzzles.planner_budget_s = std::stod(argv[++i]);
       puzzles.bare_budget_s = puzzles.planner_budget_s;
+    } else if (a == "--twist-locks" && i + 1 < argc) {
+      locks = std::max(1, std::stoi(argv[++i]));
+    } else if (a == "--only-twist-locks") {
+      only_locks = true;
     } else if (a == "--no-puzzles") {
       run_puzzles = false;
     } else if (a == "--only-puzzles") {
@@ -142,12 +184,17 @@ int main(int argc, char** argv) {
       std::cerr
           << "usage: bench_planning [--json] [--manifest PATH] [--max-parts N] [--puzzles DIR]"
              " [--puzzle NAME]... [--seeds N] [--no-puzzles] [--only-puzzles] [--puzzle-budget "
-             "S]\n";
+             "S] [--twist-locks N] [--only-twist-locks]\n";
       return 2;
     }
   }
   nlohmann::ordered_json j;
   try {
+    if (only_locks) {
+      j = twist_locks(locks);
+      if (json) std::cout << j.dump() << "\n";
+      return 0;
+    }
     if (only_puzzles) {
       j = bench::run_puzzles(puzzles);
       if (json) std::cout << j.dump() << "\n";
@@ -198,6 +245,7 @@ int main(int argc, char** argv) {
     j["gearbox_floaters_without_gravity"] = without.floating;
     j["oracle_jet_engine_ns"] = ns_jet;
     j["oracle_64_parts_ns"] = ns_64;
+    j.update(twist_locks(locks));
     if (run_puzzles) j.update(bench::run_puzzles(puzzles));
   } catch (const std::exception& e) {
     std::cerr << "bench_planning: " << e.what() << "\n";

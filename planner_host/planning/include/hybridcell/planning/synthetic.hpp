@@ -18,4 +18,12 @@ namespace hybridcell::planning {
 // sideways under the clips, so without gravity a clip could go in before the cover exists.
 [[nodiscard]] Manifest make_gearbox_assembly();
 
+// An assembly that needs rotations to come apart (issue 23's benchmark): a RACK (a base plate
+// carrying `locks` frames in a grid, each four legs and a plate with a slot along x; one part,
+// the base) and a KEY per frame whose crossbar rests on the base plate under the slotted plate,
+// turned across the slot, its shaft rising through it. A key comes out only turned a quarter
+// about z (then the crossbar fits the slot) and lifted: no straight move frees it. locks + 1
+// parts (locks >= 1), meshes in memory, metres, gravity -z.
+[[nodiscard]] Manifest make_twist_lock_assembly(int locks);
+
 }  // namespace hybridcell::planning
