@@ -1,30 +1,14 @@
 #include "hybridcell/planning/synthetic.hpp"
 
+#include "generated_parts.hpp"
+
 namespace hybridcell::planning {
 
 namespace {
 
-Eigen::Isometry3d at(double x, double y, double z) {
-  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.translate(Eigen::Vector3d(x, y, z));
-  return p;
-}
-
-// A box between two corners (m).
-Mesh block(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  const Eigen::Vector3d c = 0.5 * (lo + hi);
-  return make_box(0.5 * (hi - lo), at(c.x(), c.y(), c.z()));
-}
-
-PartSpec part(const std::string& name, const std::string& file, Mesh mesh,
-              const Eigen::Isometry3d& pose) {
-  PartSpec p;
-  p.name = name;
-  p.mesh_file = file;
-  p.mesh = std::move(mesh);
-  p.pose = pose;
-  return p;
-}
+using generated::at;
+using generated::block;
+using generated::part;
 
 }  // namespace
 

@@ -1,32 +1,16 @@
 #include "hybridcell/planning/synthetic.hpp"
 
+#include "generated_parts.hpp"
+
 #include <vector>
 
 namespace hybridcell::planning {
 
 namespace {
 
-Eigen::Isometry3d at(double x, double y, double z) {
-  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.translate(Eigen::Vector3d(x, y, z));
-  return p;
-}
-
-// A box between two corners (m), in the part's own frame.
-Mesh block(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  const Eigen::Vector3d c = 0.5 * (lo + hi);
-  return make_box(0.5 * (hi - lo), at(c.x(), c.y(), c.z()));
-}
-
-PartSpec part(const std::string& name, const std::string& file, Mesh mesh,
-              const Eigen::Isometry3d& pose) {
-  PartSpec p;
-  p.name = name;
-  p.mesh_file = file;
-  p.mesh = std::move(mesh);
-  p.pose = pose;
-  return p;
-}
+using generated::at;
+using generated::block;
+using generated::part;
 
 // Heights (m). The base's top is kFloor; the frame's legs stand on it and carry the slotted top
 // plate from kPlateLo to kPlateHi; the key's crossbar rests on the base, its shaft rises through
@@ -35,13 +19,13 @@ constexpr double kFloor = 0.01;
 constexpr double kPlateLo = 0.06, kPlateHi = 0.07;
 constexpr double kBarTop = 0.02;
 constexpr double kShaftTop = 0.10;
-constexpr double kFrameHalf = 0.05;     // the frame's footprint, +-x and +-y
-constexpr double kSlotHalfX = 0.035;    // the slot, along x ...
-constexpr double kSlotHalfY = 0.012;    // ... and across (the crossbar passes within 16 deg)
-constexpr double kBarHalfLong = 0.025;  // the crossbar fits the slot's length ...
-constexpr double kBarHalfShort = 0.005; // ... and its width, only when turned along x
-constexpr double kShaftHalf = 0.005;    // turns inside the slot (half-diagonal 7.1 mm < 12 mm)
-constexpr double kPitch = 0.13;         // lock to lock
+constexpr double kFrameHalf = 0.05;      // the frame's footprint, +-x and +-y
+constexpr double kSlotHalfX = 0.035;     // the slot, along x ...
+constexpr double kSlotHalfY = 0.012;     // ... and across (the crossbar passes within 16 deg)
+constexpr double kBarHalfLong = 0.025;   // the crossbar fits the slot's length ...
+constexpr double kBarHalfShort = 0.005;  // ... and its width, only when turned along x
+constexpr double kShaftHalf = 0.005;     // turns inside the slot (half-diagonal 7.1 mm < 12 mm)
+constexpr double kPitch = 0.13;          // lock to lock
 
 Mesh frame_mesh() {
   Mesh m;
@@ -49,7 +33,8 @@ Mesh frame_mesh() {
   for (const double sx : {-1.0, 1.0}) {
     for (const double sy : {-1.0, 1.0}) {
       const Eigen::Vector3d c(sx * (kFrameHalf - 0.005), sy * (kFrameHalf - 0.005), 0);
-      m.append(block({c.x() - 0.005, c.y() - 0.005, kFloor}, {c.x() + 0.005, c.y() + 0.005, kPlateLo}));
+      m.append(
+          block({c.x() - 0.005, c.y() - 0.005, kFloor}, {c.x() + 0.005, c.y() + 0.005, kPlateLo}));
     }
   }
   m.append(block({-kFrameHalf, -kFrameHalf, kPlateLo}, {kFrameHalf, -kSlotHalfY, kPlateHi}));
@@ -80,7 +65,8 @@ Manifest make_twist_lock_assembly(int locks) {
   Mesh rack = block({-half_x, -half_y, 0}, {half_x, half_y, kFloor});
   std::vector<Eigen::Vector2d> centres;
   for (int i = 0; i < locks; ++i) {
-    centres.emplace_back(-half_x + kPitch * (0.5 + i % columns), -half_y + kPitch * (0.5 + i / columns));
+    centres.emplace_back(-half_x + kPitch * (0.5 + i % columns),
+                         -half_y + kPitch * (0.5 + i / columns));
     Mesh frame = frame_mesh();
     frame.transform(at(centres.back().x(), centres.back().y(), 0));
     rack.append(frame);
@@ -88,8 +74,9 @@ Manifest make_twist_lock_assembly(int locks) {
   m.parts.push_back(part("RACK", "meshes/rack.stl", rack, at(0, 0, 0)));
   const Mesh key = key_mesh();
   for (int i = 0; i < locks; ++i) {
-    m.parts.push_back(part("KEY " + std::to_string(i + 1), "meshes/key.stl", key,
-                           at(centres[static_cast<std::size_t>(i)].x(), centres[static_cast<std::size_t>(i)].y(), 0)));
+    m.parts.push_back(part(
+        "KEY " + std::to_string(i + 1), "meshes/key.stl", key,
+        at(centres[static_cast<std::size_t>(i)].x(), centres[static_cast<std::size_t>(i)].y(), 0)));
   }
   return m;
 }
