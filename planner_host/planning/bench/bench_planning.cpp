@@ -1,7 +1,8 @@
 // bench_planning [--json] [--manifest PATH] [--max-parts N] [--puzzles DIR] [--puzzle NAME]...
 //                [--seeds N] [--no-puzzles] [--only-puzzles] [--puzzle-budget S]
-//                [--twist-locks N] [--only-twist-locks]
-// --twist-locks N: the rotation assembly's lock count (2N + 1 parts, default 20: 41 parts).
+//                [--twist-locks N] [--only-twist-locks] [--no-twist-locks]
+// --twist-locks N: the rotation assembly's lock count (N + 1 parts, default 40: 41 parts; up to
+// the 600 s planning budget of a case).
 // --puzzle-budget S: wall budget of both the planner and the baseline per puzzle run (a loaded
 // machine gives each less CPU per wall second).
 // Plans the jet engine and generated tower assemblies of 20, 40 and 80 parts, times the
@@ -151,6 +152,7 @@ int main(int argc, char** argv) {
   bool named = false;
   int locks = 20;
   bool only_locks = false;
+  bool run_locks = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--puzzles" && i + 1 < argc) {
@@ -170,6 +172,8 @@ int main(int argc, char** argv) {
       locks = std::max(1, std::stoi(argv[++i]));
     } else if (a == "--only-twist-locks") {
       only_locks = true;
+    } else if (a == "--no-twist-locks") {
+      run_locks = false;
     } else if (a == "--no-puzzles") {
       run_puzzles = false;
     } else if (a == "--only-puzzles") {
@@ -184,7 +188,7 @@ int main(int argc, char** argv) {
       std::cerr
           << "usage: bench_planning [--json] [--manifest PATH] [--max-parts N] [--puzzles DIR]"
              " [--puzzle NAME]... [--seeds N] [--no-puzzles] [--only-puzzles] [--puzzle-budget "
-             "S] [--twist-locks N] [--only-twist-locks]\n";
+             "S] [--twist-locks N] [--only-twist-locks] [--no-twist-locks]\n";
       return 2;
     }
   }
@@ -245,7 +249,7 @@ int main(int argc, char** argv) {
     j["gearbox_floaters_without_gravity"] = without.floating;
     j["oracle_jet_engine_ns"] = ns_jet;
     j["oracle_64_parts_ns"] = ns_64;
-    j.update(twist_locks(locks));
+    if (run_locks) j.update(twist_locks(locks));
     if (run_puzzles) j.update(bench::run_puzzles(puzzles));
   } catch (const std::exception& e) {
     std::cerr << "bench_planning: " << e.what() << "\n";
