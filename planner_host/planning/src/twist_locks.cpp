@@ -65,8 +65,8 @@ Manifest make_twist_lock_assembly(int locks) {
   Mesh rack = block({-half_x, -half_y, 0}, {half_x, half_y, kFloor});
   std::vector<Eigen::Vector2d> centres;
   for (int i = 0; i < locks; ++i) {
-    centres.emplace_back(-half_x + kPitch * (0.5 + i % columns),
-                         -half_y + kPitch * (0.5 + i / columns));
+    const int column = i % columns, row = i / columns;  // whole rows first
+    centres.emplace_back(-half_x + kPitch * (0.5 + column), -half_y + kPitch * (0.5 + row));
     Mesh frame = frame_mesh();
     frame.transform(at(centres.back().x(), centres.back().y(), 0));
     rack.append(frame);

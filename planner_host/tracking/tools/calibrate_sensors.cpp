@@ -152,6 +152,7 @@ int calibrate(const Options& o) {
   const tracking::Calibration initial = load(o.initial);
   const std::vector<Arrival> arrivals = read_recording(o.recording);
   std::vector<hw::SkeletonFrame> frames;
+  frames.reserve(arrivals.size());
   for (const Arrival& a : arrivals) frames.push_back(a.frame);
   tracking::ExtrinsicResult r;
   try {
