@@ -1016,9 +1016,14 @@ def case_approach_speed(case, cell, host):
         return
     h = horizons[0]
     n = len(samples)
-    ma = sum(a for a, _, _ in samples) / n
-    mr = sum(r for _, r, _ in samples) / n
-    k = sum((a - ma) * (r - mr) for a, r, _ in samples) / sum((a - ma) ** 2 for a, _, _ in samples)
+    # K is the slope of the separation over the data age. Theil-Sen (the median of the slopes of
+    # all sample pairs more than 1 ms of age apart), not least squares: a cycle whose robot
+    # state came late sits above the line by its longer horizon (up to 0.1 m measured on a
+    # loaded CI run), and two such samples of 367 pulled a least-squares slope to 1.93; every
+    # sample still counts, and the checks below still fail if most do not sit on K = 2.0.
+    slopes = sorted((r2 - r1) / (a2 - a1) for i, (a1, r1, _) in enumerate(samples)
+                    for (a2, r2, _) in samples[i + 1:] if abs(a2 - a1) > 0.001)
+    k = slopes[len(slopes) // 2] if slopes else float("nan")
     margin = SEPARATION_Z_M
     # The horizon each sample implies under K = 2.0. A robot state older than usual (kuka_sim
     # descheduled) lengthens that cycle's horizon, never shortens it: deviations are upward.
@@ -1036,8 +1041,11 @@ def case_approach_speed(case, cell, host):
              "%.3f + %.2f = %.4f; youngest sample %.4f m at %.2f ms" % (
                  k, h_median, implied[0], implied[-1], close, n, h, s0, h, margin, expected, h,
                  margin, old_rule, youngest[1], youngest[0] * 1000))
-    case.check(2.0 * (oldest_age + implied[-1]) <= 0.5,
-               "2.0 x T stays within 0.5 m for every sample (the K = 2.0 branch)")
+    # The test's premise: at the at-rest horizon every sample's T = age + H keeps 2.0 x T within
+    # 0.5 m (the K = 2.0 branch). A late robot state's longer horizon may leave that branch in
+    # its own cycle, as the rule says it should; the median and lowest-sample checks judge those.
+    case.check(2.0 * (oldest_age + h) <= 0.5,
+               "2.0 x (age + H) stays within 0.5 m for every sample (the K = 2.0 branch)")
     case.check(abs(k - 2.0) <= 0.05, "K = 2.0 m/s (measured %.4f; 1.6 would be the old rule)" % k)
     # Half a unit of the logged horizon's 3 decimals, plus float32.
     case.check(abs(h_median - h) <= 0.0006, "the median sample is 2.0 x (age + %.3f) + %.2f" % (
