@@ -205,12 +205,12 @@ void wire(const CellConfig& config, const HostOptions& o, const char* temp_dir, 
         std::vector<std::string>{config.cp1.name, config.cp2.name});
     h->station->set_scan_source(
         [s = h->dds_scans.get()](const std::string& cp, int frames, int timeout_ms) {
-          const dds_input::DdsScanAnswer a = s->request(cp, frames, timeout_ms);
+          dds_input::DdsScanAnswer a = s->request(cp, frames, timeout_ms);
           ScanResult r;
-          r.error = a.error;
-          for (const dds_input::DdsScanFrame& f : a.frames) {
+          r.error = std::move(a.error);
+          for (dds_input::DdsScanFrame& f : a.frames) {
             parts::ScanFile file;
-            file.points = f.points;
+            file.points = std::move(f.points);  // the clouds are handed on, not copied
             file.sensor_origin = f.origin;
             file.dropped_non_finite = f.dropped_non_finite;
             r.frames.push_back(std::move(file));
